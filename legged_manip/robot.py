@@ -93,7 +93,11 @@ FINGER_KP, FINGER_KD = 200.0, 5.0
 """Stiff PD that holds the fingers at their commanded opening [N/m], [N·s/m]."""
 
 EFFORT_LIMITS: dict[str, float] = {
-    **{f"{leg}_{kind}_joint": eff for leg in LEGS for kind, eff in zip(LEG_JOINT_KINDS, (23.7, 23.7, 35.55), strict=True)},
+    **{
+        f"{leg}_{kind}_joint": eff
+        for leg in LEGS
+        for kind, eff in zip(LEG_JOINT_KINDS, (23.7, 23.7, 35.55), strict=True)
+    },
     "widow_waist": 10.0,
     "widow_shoulder": 20.0,
     "widow_elbow": 15.0,

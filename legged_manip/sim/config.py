@@ -16,8 +16,8 @@ class TerrainCfg:
 
     kind: str = "rough"
     """``"flat"`` (a plane) or ``"rough"`` (fractal noise; supplementary section 3)."""
-    size: tuple[float, float] = (16.0, 16.0)
-    """Extent of the rough patch [m] in x and y, centred on each world's origin."""
+    size: tuple[float, float] = (40.0, 40.0)
+    """Extent of the rough patch [m] in x and y, centred on the world origin (20 s at 0.9 m/s is 18 m)."""
     horizontal_scale: float = 0.05
     """Grid spacing of the heightfield [m]. Octave 2 of the noise has 0.05 m cells at frequency 10."""
     octaves: int = 2
@@ -69,10 +69,16 @@ class PDCfg:
     finger_opening: float = robot.FINGER_OPEN
     """Default commanded finger slide [m] (left finger; right mirrored): fully open (URDF range 0.015-0.037)."""
 
+    armature_leg: float = 0.01
+    """Reflected rotor inertia of each leg joint [kg·m²] (MuJoCo Menagerie's Go1 uses 0.01)."""
+    armature_arm: float = 0.01
+    """Reflected rotor inertia of each arm joint [kg·m²]. Keeps the explicit 200 Hz PD stable on the light wrist
+    (explicit damping needs Kd·dt/I < 2); the reference asset got the same effect from 1e-3 kg·m² dummy links."""
+
     def __post_init__(self) -> None:
         """Validate every field."""
         check_field_types(self, "pd.")
-        for name in ("leg_kp", "leg_kd", "arm_kp", "arm_kd", "finger_kp", "finger_kd"):
+        for name in ("leg_kp", "leg_kd", "arm_kp", "arm_kd", "finger_kp", "finger_kd", "armature_leg", "armature_arm"):
             check_number(f"pd.{name}", getattr(self, name), low=0.0, high=1e4)
         check_number("pd.finger_opening", self.finger_opening, low=robot.FINGER_CLOSED, high=robot.FINGER_OPEN)
 
@@ -81,11 +87,12 @@ class PDCfg:
 class ContactCfg:
     """Contact generation and buffer sizes of the MuJoCo-Warp solver."""
 
-    margin: float = 0.005
-    """Contact margin [m]: contacts are generated when shapes are closer than this."""
-    nconmax_per_world: int = 32
-    """Contact slots per world. A standing robot uses 4-8 (measured, see docs/performance.md)."""
-    njmax_per_world: int = 160
+    gap: float = 0.005
+    """Contact detection distance [m]: shape pairs closer than this produce contact candidates (Newton's default
+    of 0.1 m fills the buffers with far-apart pairs of this compact robot)."""
+    nconmax_per_world: int = 48
+    """Contact slots per world (MuJoCo-Warp ``nconmax``); see docs/performance.md for the measured use."""
+    njmax_per_world: int = 256
     """Constraint rows per world (contacts x cone edges + joint limits)."""
     foot_contact_threshold: float = 1.5
     """A foot is in contact when the norm of its contact force exceeds this [N] (reference code: 1.5)."""
@@ -93,7 +100,7 @@ class ContactCfg:
     def __post_init__(self) -> None:
         """Validate every field."""
         check_field_types(self, "contact.")
-        check_number("contact.margin", self.margin, low=0.0, high=0.1)
+        check_number("contact.gap", self.gap, low=0.0, high=0.2)
         check_number("contact.nconmax_per_world", self.nconmax_per_world, low=1, high=4096, integer=True)
         check_number("contact.njmax_per_world", self.njmax_per_world, low=1, high=65536, integer=True)
         check_number("contact.foot_contact_threshold", self.foot_contact_threshold, low=0.0, high=1e4)

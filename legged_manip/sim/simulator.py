@@ -1,0 +1,549 @@
+"""Batched Newton simulation of the Go1 + WidowX 250s: N worlds on one Warp device, MuJoCo-Warp solver.
+
+The control loop is the paper's: the task sets joint targets once per policy step (50 Hz); each of the
+``substeps`` physics steps (200 Hz) recomputes an explicit PD torque from the fresh joint state,
+
+    tau = clip(Kp * (q_target - q) - Kd * qd, -effort, effort),
+
+and applies it as a generalized force. The fingers are not part of the policy: a stiff MuJoCo position servo holds
+them at a commanded opening. Every state the task reads is a zero-copy torch view of the Warp arrays
+(``wp.to_torch``), so task code runs in torch on the same device without transfers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+import warp as wp
+
+wp.config.quiet = True
+
+import newton  # noqa: E402
+from newton.sensors import SensorContact  # noqa: E402
+
+from legged_manip import robot  # noqa: E402
+from legged_manip.sim.config import SimCfg  # noqa: E402
+from legged_manip.sim.terrain import TerrainSampler, fractal_heights  # noqa: E402
+
+ROOT_COORDS = 7
+"""Coordinates of the free root joint in ``joint_q``: position xyz, then quaternion xyzw."""
+ROOT_DOFS = 6
+"""Degrees of freedom of the free root joint in ``joint_qd``: linear xyz, then angular xyz (world frame)."""
+ROOT_POS = slice(0, 3)
+ROOT_QUAT = slice(3, 7)
+ROOT_LIN = slice(0, 3)
+ROOT_ANG = slice(3, 6)
+
+SIM_JOINT_ORDER: tuple[str, ...] = robot.ALL_JOINTS
+"""Newton's internal order of the 20 non-root joints. The URDF lists them in policy order and Newton keeps the file
+order (depth-first), so policy index i is Newton joint i; ``WidowGo1Sim`` checks this at build time."""
+
+TRACKED_BODIES: tuple[str, ...] = (robot.BASE_BODY, *robot.CALF_BODIES, robot.GRIPPER_BODY)
+"""Bodies whose poses the task reads; fixed links (feet, EE) are welded to these and found by fixed offsets."""
+
+
+@wp.kernel
+def _pd_torque_kernel(
+    joint_q: wp.array2d[float],
+    joint_qd: wp.array2d[float],
+    q_target: wp.array2d[float],
+    kp: wp.array2d[float],
+    kd: wp.array2d[float],
+    effort: wp.array[float],
+    joint_f: wp.array2d[float],
+    torques: wp.array2d[float],
+):
+    """Explicit PD torque of the 18 actuated joints of every world, clipped to the effort limits."""
+    w, j = wp.tid()
+    q = joint_q[w, ROOT_COORDS + j]
+    qd = joint_qd[w, ROOT_DOFS + j]
+    tau = kp[w, j] * (q_target[w, j] - q) - kd[w, j] * qd
+    tau = wp.clamp(tau, -effort[j], effort[j])
+    joint_f[w, ROOT_DOFS + j] = tau
+    torques[w, j] = tau
+
+
+@wp.kernel
+def _reset_kernel(
+    mask: wp.array[wp.bool],
+    root_pose: wp.array2d[float],
+    root_vel: wp.array2d[float],
+    q: wp.array2d[float],
+    qd: wp.array2d[float],
+    joint_q: wp.array2d[float],
+    joint_qd: wp.array2d[float],
+):
+    """Write root pose/velocity and joint positions/velocities of the masked worlds."""
+    w, k = wp.tid()
+    if not mask[w]:
+        return
+    if k < ROOT_COORDS:
+        joint_q[w, k] = root_pose[w, k]
+    else:
+        joint_q[w, k] = q[w, k - ROOT_COORDS]
+    if k < ROOT_DOFS:
+        joint_qd[w, k] = root_vel[w, k]
+    elif k - ROOT_DOFS < qd.shape[1]:
+        joint_qd[w, k] = qd[w, k - ROOT_DOFS]
+
+
+@dataclass
+class BodyIndices:
+    """Indices (within one world) of the bodies the task reads."""
+
+    base: int
+    calves: tuple[int, ...]
+    gripper: int
+
+
+class WidowGo1Sim:
+    """N worlds of the Go1 + WidowX 250s on flat or rough ground, stepped at the policy rate.
+
+    Usage: write joint targets into :attr:`q_target` (policy order, 18 joints), call :meth:`step`, read the torch
+    views (:attr:`root_pos`, :attr:`joint_pos`, :attr:`foot_forces`, ...). Reset selected worlds with
+    :meth:`reset_worlds`; randomize per world with :meth:`set_friction`, :meth:`set_base_mass`,
+    :meth:`set_payload`; gains per world and joint through :attr:`kp_scale` and :attr:`kd_scale`.
+    """
+
+    def __init__(self, cfg: SimCfg) -> None:
+        """Build the worlds, the solver and every buffer; raises ValueError on an unusable device."""
+        self.cfg = cfg
+        self.num_envs = cfg.num_envs
+        try:
+            self.wp_device = wp.get_device(cfg.device)
+        except Exception as err:  # Warp raises RuntimeError or ValueError depending on the string
+            raise ValueError(f"sim.device: {cfg.device!r} is not available here ({err})") from err
+        self.device = torch.device(str(self.wp_device) if self.wp_device.is_cuda else "cpu")
+        self.num_actuated = robot.NUM_ACTUATED
+        self.num_joints = robot.NUM_JOINTS
+
+        with wp.ScopedDevice(self.wp_device):
+            self._build_model()
+            self._build_solver()
+            self._build_buffers()
+            self._graph = None
+            if self.wp_device.is_cuda and cfg.use_cuda_graph:
+                self._capture()
+
+    # ------------------------------------------------------------------------------------------------------------
+    # Construction
+    # ------------------------------------------------------------------------------------------------------------
+    def _robot_builder(self) -> newton.ModelBuilder:
+        cfg = self.cfg
+        rb = newton.ModelBuilder()
+        newton.solvers.SolverMuJoCo.register_custom_attributes(rb)
+        rb.default_shape_cfg.gap = cfg.contact.gap
+        rb.add_urdf(
+            cfg.urdf_path,
+            xform=wp.transform((0.0, 0.0, robot.INIT_BASE_HEIGHT), wp.quat_identity()),
+            floating=True,
+            collapse_fixed_joints=True,
+            enable_self_collisions=True,
+        )
+        labels = [lbl.split("/")[-1] for lbl in rb.joint_label]
+        if tuple(labels[1:]) != SIM_JOINT_ORDER:
+            raise RuntimeError(f"URDF joint order {labels[1:]} differs from the expected {SIM_JOINT_ORDER}")
+        # Default pose, armature, and the finger servos; legs and arm are driven by explicit torques.
+        default_q = (*robot.DEFAULT_ACTUATED_POS, cfg.pd.finger_opening, -cfg.pd.finger_opening)
+        for j, value in enumerate(default_q):
+            rb.joint_q[ROOT_COORDS + j] = value
+            dof = ROOT_DOFS + j
+            is_finger = j >= robot.NUM_ACTUATED
+            rb.joint_armature[dof] = 0.0 if is_finger else (
+                cfg.pd.armature_leg if j < robot.NUM_LEG_JOINTS else cfg.pd.armature_arm)
+            rb.joint_target_mode[dof] = int(
+                newton.JointTargetMode.POSITION if is_finger else newton.JointTargetMode.NONE)
+            rb.joint_target_ke[dof] = cfg.pd.finger_kp if is_finger else 0.0
+            rb.joint_target_kd[dof] = cfg.pd.finger_kd if is_finger else 0.0
+            rb.joint_target_q[ROOT_COORDS + j] = value if is_finger else 0.0
+        # Robot shapes win MuJoCo's contact-parameter priority over the ground: a contact takes the robot's
+        # friction, so the per-world friction randomization is the effective coefficient.
+        return rb
+
+    def _build_model(self) -> None:
+        cfg = self.cfg
+        rb = self._robot_builder()
+        self._bodies_per_world = rb.body_count
+        self._shapes_per_world = rb.shape_count
+        self._coords_per_world = rb.joint_coord_count
+        self._dofs_per_world = rb.joint_dof_count
+        body_names = [lbl.split("/")[-1] for lbl in rb.body_label]
+        self.body_names = tuple(body_names)
+        self.body_idx = BodyIndices(
+            base=body_names.index(robot.BASE_BODY),
+            calves=tuple(body_names.index(n) for n in robot.CALF_BODIES),
+            gripper=body_names.index(robot.GRIPPER_BODY),
+        )
+        # Foot collision spheres: the sphere shapes on the calves that collide.
+        sphere = int(newton.GeoType.SPHERE)
+        self._foot_shapes = []
+        for calf in self.body_idx.calves:
+            cands = [s for s in range(rb.shape_count)
+                     if rb.shape_body[s] == calf and rb.shape_type[s] == sphere
+                     and rb.shape_flags[s] & int(newton.ShapeFlags.COLLIDE_SHAPES)]
+            if len(cands) != 1:
+                raise RuntimeError(f"expected one foot collision sphere on body {body_names[calf]}, got {cands}")
+            self._foot_shapes.append(cands[0])
+        self._robot_collision_shapes = [
+            s for s in range(rb.shape_count) if rb.shape_flags[s] & int(newton.ShapeFlags.COLLIDE_SHAPES)]
+        self._base_mass_nominal = float(rb.body_mass[self.body_idx.base])
+        self._gripper_mass_nominal = float(rb.body_mass[self.body_idx.gripper])
+        self.total_mass = float(sum(rb.body_mass))
+
+        builder = newton.ModelBuilder()
+        newton.solvers.SolverMuJoCo.register_custom_attributes(builder)
+        spacing = (cfg.env_spacing, cfg.env_spacing, 0.0)
+        builder.replicate(rb, cfg.num_envs, spacing=spacing)
+        ground_cfg = newton.ModelBuilder.ShapeConfig(mu=cfg.terrain.friction, gap=cfg.contact.gap)
+        if cfg.terrain.kind == "flat":
+            builder.add_ground_plane(cfg=ground_cfg)
+            self.terrain = TerrainSampler.flat(self.device)
+        else:
+            heights = fractal_heights(cfg.terrain)
+            nrow, ncol = heights.shape
+            hx, hy = cfg.terrain.size[0] / 2.0, cfg.terrain.size[1] / 2.0
+            hfield = newton.Heightfield(data=heights, nrow=nrow, ncol=ncol, hx=hx, hy=hy,
+                                        min_z=float(heights.min()), max_z=float(heights.max()))
+            builder.add_shape_heightfield(heightfield=hfield, cfg=ground_cfg)
+            self.terrain = TerrainSampler(torch.as_tensor(heights, device=self.device), (hx, hy))
+        self.model = builder.finalize(device=self.wp_device)
+        # Give every robot shape priority 1 over the ground (priority 0).
+        priority = self.model.mujoco.geom_priority.numpy()
+        n_robot_shapes = self._shapes_per_world * cfg.num_envs
+        priority[:n_robot_shapes] = 1
+        self.model.mujoco.geom_priority.assign(priority)
+        if self.model.body_count != self._bodies_per_world * cfg.num_envs:
+            raise RuntimeError("unexpected body layout after replication")
+
+    def _build_solver(self) -> None:
+        cfg = self.cfg
+        self.solver = newton.solvers.SolverMuJoCo(
+            self.model,
+            nconmax=cfg.contact.nconmax_per_world,
+            njmax=cfg.contact.njmax_per_world,
+            cone="pyramidal",
+            integrator="implicitfast",
+        )
+        n, per_world = cfg.num_envs, self._shapes_per_world
+        foot_shapes = [w * per_world + s for w in range(n) for s in self._foot_shapes]
+        self.contact_sensor = SensorContact(self.model, sensing_shapes=foot_shapes, request_contact_attributes=False)
+        self.collision_pipeline = newton.CollisionPipeline(
+            self.model, rigid_contact_max=self.solver.get_max_contact_count(), soft_contact_max=0)
+        self.contacts = self.collision_pipeline.contacts()
+        kinds = set(self.contact_sensor.solver_observable_kinds)
+        if not self.wp_device.is_cpu:
+            kinds.add(self.solver.ObservableKind.OVERFLOW)
+        self.observables = self.solver.observables(kinds=kinds, contacts=self.contacts)
+
+    def _build_buffers(self) -> None:
+        cfg, n = self.cfg, self.num_envs
+        self.state_0 = self.model.state()
+        self.state_1 = self.model.state()
+        self.control = self.model.control()
+        newton.eval_fk(self.model, self.state_0.joint_q, self.state_0.joint_qd, self.state_0)
+
+        # Zero-copy torch views of the state (stable: the substep loop always ends on state_0's buffers).
+        self._joint_q = wp.to_torch(self.state_0.joint_q).view(n, self._coords_per_world)
+        self._joint_qd = wp.to_torch(self.state_0.joint_qd).view(n, self._dofs_per_world)
+        self._body_q = wp.to_torch(self.state_0.body_q).view(n, self._bodies_per_world, 7)
+        self._body_qd = wp.to_torch(self.state_0.body_qd).view(n, self._bodies_per_world, 6)
+        self._body_com = wp.to_torch(self.model.body_com).view(n, self._bodies_per_world, 3)
+        self._foot_force = wp.to_torch(self.contact_sensor.total_force).view(n, len(robot.FOOT_BODIES), 3)
+        self._wp_joint_q2 = self.state_0.joint_q.reshape((n, self._coords_per_world))
+        self._wp_joint_qd2 = self.state_0.joint_qd.reshape((n, self._dofs_per_world))
+        self._wp_joint_f2 = self.control.joint_f.reshape((n, self._dofs_per_world))
+
+        # Control inputs: joint targets (policy order), per-world gains, effort limits, finger targets.
+        na = self.num_actuated
+        kp = [cfg.pd.leg_kp] * robot.NUM_LEG_JOINTS + [cfg.pd.arm_kp] * robot.NUM_ARM_JOINTS
+        kd = [cfg.pd.leg_kd] * robot.NUM_LEG_JOINTS + [cfg.pd.arm_kd] * robot.NUM_ARM_JOINTS
+        self.nominal_kp = torch.tensor(kp, device=self.device)
+        self.nominal_kd = torch.tensor(kd, device=self.device)
+        self.effort_limit = torch.tensor([robot.EFFORT_LIMITS[j] for j in robot.ACTUATED_JOINTS], device=self.device)
+        self.default_q = torch.tensor(robot.DEFAULT_ACTUATED_POS, device=self.device)
+        self.q_target = self.default_q.repeat(n, 1).contiguous()
+        """(N, 18) joint position targets [rad], policy order. Written by the task each policy step."""
+        self.kp_scale = torch.ones(n, na, device=self.device)
+        """(N, 18) multipliers of Kp per world and joint (randomization hook; 1 = nominal)."""
+        self.kd_scale = torch.ones(n, na, device=self.device)
+        """(N, 18) multipliers of Kd per world and joint (randomization hook; 1 = nominal)."""
+        self._kp = (self.nominal_kp * self.kp_scale).contiguous()
+        self._kd = (self.nominal_kd * self.kd_scale).contiguous()
+        self.torques = torch.zeros(n, na, device=self.device)
+        """(N, 18) PD torques of the last physics substep [N·m], policy order."""
+        self._wp_q_target = wp.from_torch(self.q_target)
+        self._wp_kp = wp.from_torch(self._kp)
+        self._wp_kd = wp.from_torch(self._kd)
+        self._wp_effort = wp.from_torch(self.effort_limit)
+        self._wp_torques = wp.from_torch(self.torques)
+        self._finger_target = wp.to_torch(self.control.joint_target_q).view(n, self._coords_per_world)[
+            :, ROOT_COORDS + robot.NUM_ACTUATED:]
+        self._finger_target[:, 0] = cfg.pd.finger_opening
+        self._finger_target[:, 1] = -cfg.pd.finger_opening
+
+        # Reset staging buffers.
+        self._reset_mask = torch.zeros(n, dtype=torch.bool, device=self.device)
+        self._reset_root_pose = torch.zeros(n, ROOT_COORDS, device=self.device)
+        self._reset_root_vel = torch.zeros(n, ROOT_DOFS, device=self.device)
+        self._reset_q = torch.zeros(n, self.num_joints, device=self.device)
+        self._reset_qd = torch.zeros(n, self.num_joints, device=self.device)
+        self._wp_fk_mask = wp.from_torch(self._reset_mask, dtype=wp.bool)
+
+        # Randomizable body properties (host copies of the nominal values).
+        self._mass_np = self.model.body_mass.numpy().copy()
+        self._com_np = self.model.body_com.numpy().copy()
+        self._inertia_np = self.model.body_inertia.numpy().copy()
+        self._mass_nominal = self._mass_np.copy()
+        self._com_nominal = self._com_np.copy()
+        self._inertia_nominal = self._inertia_np.copy()
+        self.overflow_count = torch.zeros((), dtype=torch.long, device=self.device)
+        """Steps in which some world overflowed a MuJoCo-Warp buffer (contacts, constraints); CUDA only."""
+
+    def _substeps(self) -> None:
+        n, dt = self.num_envs, self.cfg.physics_dt
+        for i in range(self.cfg.substeps):
+            wp.launch(
+                _pd_torque_kernel, dim=(n, self.num_actuated),
+                inputs=[self._wp_joint_q2, self._wp_joint_qd2, self._wp_q_target, self._wp_kp, self._wp_kd,
+                        self._wp_effort],
+                outputs=[self._wp_joint_f2, self._wp_torques],
+            )
+            last = i == self.cfg.substeps - 1
+            self.solver.step(self.state_0, self.state_1, self.control, self.contacts, dt,
+                             observables=self.observables if last else None)
+            self.state_0, self.state_1 = self.state_1, self.state_0
+            self._wp_joint_q2 = self.state_0.joint_q.reshape((n, self._coords_per_world))
+            self._wp_joint_qd2 = self.state_0.joint_qd.reshape((n, self._dofs_per_world))
+        if self.cfg.substeps % 2 == 1:
+            self.state_1.assign(self.state_0)
+            self.state_0, self.state_1 = self.state_1, self.state_0
+            self._wp_joint_q2 = self.state_0.joint_q.reshape((n, self._coords_per_world))
+            self._wp_joint_qd2 = self.state_0.joint_qd.reshape((n, self._dofs_per_world))
+        self.contact_sensor.update(self.state_0, self.contacts, observables=self.observables)
+
+    def _capture(self) -> None:
+        # Warm up (compiles kernels, allocates solver scratch), then record one policy step.
+        self._substeps()
+        with wp.ScopedCapture(device=self.wp_device) as capture:
+            self._substeps()
+        self._graph = capture.graph
+
+    # ------------------------------------------------------------------------------------------------------------
+    # Stepping and reset
+    # ------------------------------------------------------------------------------------------------------------
+    def step(self) -> None:
+        """Advance every world by one policy step (``substeps`` physics steps) towards :attr:`q_target`."""
+        torch.mul(self.nominal_kp, self.kp_scale, out=self._kp)
+        torch.mul(self.nominal_kd, self.kd_scale, out=self._kd)
+        with wp.ScopedDevice(self.wp_device):
+            if self._graph is not None:
+                wp.capture_launch(self._graph)
+            else:
+                self._substeps()
+        if self.observables.overflow is not None:
+            overflow = wp.to_torch(self.observables.overflow)
+            self.overflow_count += (overflow != 0).any().long()
+
+    def reset_worlds(self, mask: torch.Tensor, root_pose: torch.Tensor, root_vel: torch.Tensor,
+                     joint_pos: torch.Tensor, joint_vel: torch.Tensor) -> None:
+        """Set the state of the worlds selected by ``mask``; the other worlds are untouched.
+
+        Args:
+            mask: (N,) bool, the worlds to reset.
+            root_pose: (N, 7) root position [m] and quaternion xyzw; rows outside the mask are ignored.
+            root_vel: (N, 6) root linear [m/s] and angular [rad/s] velocity, world frame.
+            joint_pos: (N, 20) joint positions, policy order (18 actuated, then the 2 fingers).
+            joint_vel: (N, 20) joint velocities, policy order.
+        """
+        self._reset_mask.copy_(mask)
+        self._reset_root_pose.copy_(root_pose)
+        self._reset_root_vel.copy_(root_vel)
+        self._reset_q.copy_(joint_pos)
+        self._reset_qd.copy_(joint_vel)
+        with wp.ScopedDevice(self.wp_device):
+            wp.launch(
+                _reset_kernel, dim=(self.num_envs, self._coords_per_world),
+                inputs=[self._wp_fk_mask, wp.from_torch(self._reset_root_pose), wp.from_torch(self._reset_root_vel),
+                        wp.from_torch(self._reset_q), wp.from_torch(self._reset_qd)],
+                outputs=[self._wp_joint_q2, self._wp_joint_qd2],
+            )
+            world_mask = self._body_world_mask()
+            newton.eval_fk(self.model, self.state_0.joint_q, self.state_0.joint_qd, self.state_0, mask=world_mask)
+        self.torques[mask] = 0.0
+        self._foot_force[mask] = 0.0
+
+    def _body_world_mask(self) -> wp.array:
+        # eval_fk's mask selects articulations; there is one articulation per world.
+        return self._wp_fk_mask
+
+    # ------------------------------------------------------------------------------------------------------------
+    # Randomization (host side, at construction or between episodes; never inside the step)
+    # ------------------------------------------------------------------------------------------------------------
+    def set_friction(self, friction: torch.Tensor) -> None:
+        """Set the friction coefficient of every robot shape, per world: ``friction`` (N,)."""
+        mu = self.model.shape_material_mu.numpy()
+        values = friction.detach().cpu().numpy()
+        for w in range(self.num_envs):
+            base = w * self._shapes_per_world
+            mu[[base + s for s in self._robot_collision_shapes]] = values[w]
+        self.model.shape_material_mu.assign(mu)
+        self.solver.notify_model_changed(newton.ModelFlags.SHAPE_PROPERTIES)
+
+    def set_body_randomization(self, added_base_mass: torch.Tensor, base_com_offset: torch.Tensor,
+                               payload: torch.Tensor) -> None:
+        """Add mass to the base and shift its COM, and hang a point payload at the EE, per world.
+
+        Args:
+            added_base_mass: (N,) mass added to the trunk [kg] (may be negative, down to -50% of the trunk).
+            base_com_offset: (N, 3) shift of the trunk's COM in the trunk frame [m].
+            payload: (N,) point mass at the EE frame [kg], merged into the gripper body (parallel-axis rule).
+        """
+        nb, bi = self._bodies_per_world, self.body_idx
+        add = added_base_mass.detach().cpu().numpy().astype(np.float64)
+        com = base_com_offset.detach().cpu().numpy().astype(np.float64)
+        pay = payload.detach().cpu().numpy().astype(np.float64)
+        mass, com_arr, inertia = self._mass_nominal.copy(), self._com_nominal.copy(), self._inertia_nominal.copy()
+        ee = np.asarray(robot.EE_OFFSET_IN_GRIPPER)
+        for w in range(self.num_envs):
+            b = w * nb + bi.base
+            m0 = mass[b]
+            if m0 + add[w] <= 0.5 * m0:
+                raise ValueError(f"added_base_mass[{w}] = {add[w]} would leave under half the trunk mass {m0}")
+            scale = (m0 + add[w]) / m0
+            mass[b] = m0 + add[w]
+            inertia[b] = inertia[b] * scale
+            com_arr[b] = com_arr[b] + com[w]
+            g = w * nb + bi.gripper
+            mg, cg = mass[g], com_arr[g].astype(np.float64)
+            if pay[w] > 0.0:
+                new_m = mg + pay[w]
+                new_c = (mg * cg + pay[w] * ee) / new_m
+                d0, d1 = cg - new_c, ee - new_c
+                shift = mg * _parallel_axis(d0) + pay[w] * _parallel_axis(d1)
+                mass[g], com_arr[g], inertia[g] = new_m, new_c, inertia[g] + shift
+        self.model.body_mass.assign(mass.astype(np.float32))
+        self.model.body_com.assign(com_arr.astype(np.float32))
+        self.model.body_inertia.assign(inertia.astype(np.float32))
+        inv_mass = np.where(mass > 0, 1.0 / np.maximum(mass, 1e-12), 0.0).astype(np.float32)
+        self.model.body_inv_mass.assign(inv_mass)
+        self.model.body_inv_inertia.assign(np.linalg.inv(inertia.astype(np.float64)).astype(np.float32))
+        self.solver.notify_model_changed(newton.ModelFlags.BODY_INERTIAL_PROPERTIES)
+
+    def set_finger_opening(self, opening: torch.Tensor) -> None:
+        """Command the finger slide per world: ``opening`` (N,) [m] for the left finger, mirrored on the right."""
+        o = opening.clamp(robot.FINGER_CLOSED, robot.FINGER_OPEN)
+        self._finger_target[:, 0] = o
+        self._finger_target[:, 1] = -o
+
+    # ------------------------------------------------------------------------------------------------------------
+    # Views of the state (torch, zero-copy, on the sim device)
+    # ------------------------------------------------------------------------------------------------------------
+    @property
+    def root_pos(self) -> torch.Tensor:
+        """(N, 3) trunk origin position [m], world frame."""
+        return self._joint_q[:, ROOT_POS]
+
+    @property
+    def root_quat(self) -> torch.Tensor:
+        """(N, 4) trunk orientation, quaternion xyzw."""
+        return self._joint_q[:, ROOT_QUAT]
+
+    @property
+    def root_ang_vel_w(self) -> torch.Tensor:
+        """(N, 3) trunk angular velocity [rad/s], world frame."""
+        return self._body_qd[:, self.body_idx.base, 3:6]
+
+    @property
+    def root_lin_vel_w(self) -> torch.Tensor:
+        """(N, 3) velocity of the trunk origin [m/s], world frame (from the COM velocity: v_o = v_c + w x (o - c))."""
+        b = self.body_idx.base
+        v_com = self._body_qd[:, b, 0:3]
+        w = self._body_qd[:, b, 3:6]
+        q = self._body_q[:, b, 3:7]
+        com_w = _quat_rotate(q, self._body_com[:, b])
+        return v_com - torch.cross(w, com_w, dim=-1)
+
+    @property
+    def joint_pos(self) -> torch.Tensor:
+        """(N, 20) joint positions, policy order (18 actuated [rad], then the 2 finger slides [m])."""
+        return self._joint_q[:, ROOT_COORDS:]
+
+    @property
+    def joint_vel(self) -> torch.Tensor:
+        """(N, 20) joint velocities, policy order."""
+        return self._joint_qd[:, ROOT_DOFS:]
+
+    @property
+    def body_pos(self) -> torch.Tensor:
+        """(N, B, 3) positions of every body's origin [m], world frame; names in :attr:`body_names`."""
+        return self._body_q[..., 0:3]
+
+    @property
+    def body_quat(self) -> torch.Tensor:
+        """(N, B, 4) orientations of every body, quaternion xyzw."""
+        return self._body_q[..., 3:7]
+
+    def ee_pos(self) -> torch.Tensor:
+        """(N, 3) position of ``ee_gripper_link`` [m], world frame."""
+        g = self.body_idx.gripper
+        offset = torch.tensor(robot.EE_OFFSET_IN_GRIPPER, device=self.device).expand(self.num_envs, 3)
+        return self._body_q[:, g, 0:3] + _quat_rotate(self._body_q[:, g, 3:7], offset)
+
+    def ee_quat(self) -> torch.Tensor:
+        """(N, 4) orientation of ``ee_gripper_link`` (that of the gripper body), quaternion xyzw."""
+        return self._body_q[:, self.body_idx.gripper, 3:7]
+
+    def foot_pos(self) -> torch.Tensor:
+        """(N, 4, 3) foot centres [m], world frame, legs FR, FL, RR, RL."""
+        calves = list(self.body_idx.calves)
+        offset = torch.tensor(robot.FOOT_OFFSET_IN_CALF, device=self.device).expand(self.num_envs, len(calves), 3)
+        return self._body_q[:, calves, 0:3] + _quat_rotate(self._body_q[:, calves, 3:7], offset)
+
+    def foot_quat(self) -> torch.Tensor:
+        """(N, 4, 4) foot orientations (those of the calves), quaternion xyzw, legs FR, FL, RR, RL."""
+        return self._body_q[:, list(self.body_idx.calves), 3:7]
+
+    @property
+    def foot_forces(self) -> torch.Tensor:
+        """(N, 4, 3) total contact force on each foot sphere [N], world frame, after the last substep."""
+        return self._foot_force
+
+    def foot_contact(self) -> torch.Tensor:
+        """(N, 4) bool: the norm of the foot's contact force exceeds ``contact.foot_contact_threshold``."""
+        return self._foot_force.norm(dim=-1) > self.cfg.contact.foot_contact_threshold
+
+    def contact_count(self) -> torch.Tensor:
+        """Number of active contacts in the last step over all worlds (a 0-dim tensor)."""
+        return wp.to_torch(self.solver.mjw_data.nacon)[0].clone()
+
+    def terrain_height(self, xy: torch.Tensor) -> torch.Tensor:
+        """Ground height [m] under world positions ``xy`` (..., 2)."""
+        return self.terrain.height_at(xy)
+
+    @property
+    def policy_dt(self) -> float:
+        """Duration of one :meth:`step` [s]."""
+        return self.cfg.policy_dt
+
+
+def _quat_rotate(q: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
+    """Rotate vectors ``v`` (..., 3) by quaternions ``q`` (..., 4), xyzw."""
+    xyz, w = q[..., 0:3], q[..., 3:4]
+    t = 2.0 * torch.cross(xyz, v, dim=-1)
+    return v + w * t + torch.cross(xyz, t, dim=-1)
+
+
+def _parallel_axis(d: np.ndarray) -> np.ndarray:
+    """Inertia of a unit point mass at offset ``d`` from the reference point: |d|^2 I - d d^T."""
+    return d @ d * np.eye(3) - np.outer(d, d)
+
+
+def stand_height_range() -> tuple[float, float]:
+    """Trunk height [m] expected for a robot standing at the default pose: nominal, minus/plus 5 cm of sag/noise."""
+    h = robot.NOMINAL_STAND_HEIGHT
+    return h - 0.05, h + 0.03
+
+
+__all__ = ["ROOT_COORDS", "ROOT_DOFS", "SIM_JOINT_ORDER", "WidowGo1Sim", "stand_height_range"]

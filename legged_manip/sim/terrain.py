@@ -1,0 +1,111 @@
+"""The paper's rough ground: fractal (multi-octave Perlin) noise sampled on a regular grid.
+
+Supplementary section 3: 2 octaves, lacunarity 2.0, gain 0.25, frequency 10, amplitude 0.15 m. Octave ``k`` has
+``frequency * lacunarity**k`` noise cells per metre and amplitude ``amplitude * gain**k``; each octave's Perlin value
+is remapped from [-1, 1] to [0, 1] before scaling, as the authors' terrain does. The field is shifted to zero mean so
+the robot stands, on average, where it would on flat ground (the EE-goal frame sits at a fixed world height).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from legged_manip.sim.config import TerrainCfg
+
+
+def _fade(t: np.ndarray) -> np.ndarray:
+    """Quintic fade curve 6t^5 - 15t^4 + 10t^3 of Perlin's improved noise."""
+    return t * t * t * (t * (t * 6.0 - 15.0) + 10.0)
+
+
+def perlin_2d(x: np.ndarray, y: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """Gradient (Perlin) noise at points given in lattice units, in about [-1, 1].
+
+    Args:
+        x: Sample x coordinates in lattice cells, any shape.
+        y: Sample y coordinates in lattice cells, same shape as ``x``.
+        rng: Source of the random unit gradients (one per lattice corner).
+
+    Returns:
+        Noise values of the shape of ``x``.
+    """
+    x0 = np.floor(x).astype(np.int64)
+    y0 = np.floor(y).astype(np.int64)
+    nx, ny = int(x0.max()) + 2, int(y0.max()) + 2
+    angles = rng.uniform(0.0, 2.0 * np.pi, size=(nx, ny))
+    gx, gy = np.cos(angles), np.sin(angles)
+    fx, fy = x - x0, y - y0
+
+    def corner(dx: int, dy: int) -> np.ndarray:
+        ix, iy = x0 + dx, y0 + dy
+        return gx[ix, iy] * (fx - dx) + gy[ix, iy] * (fy - dy)
+
+    u, v = _fade(fx), _fade(fy)
+    bottom = corner(0, 0) * (1.0 - u) + corner(1, 0) * u
+    top = corner(0, 1) * (1.0 - u) + corner(1, 1) * u
+    # A 2-D Perlin value lies in [-sqrt(2)/2, sqrt(2)/2]; scale to [-1, 1].
+    return np.sqrt(2.0) * (bottom * (1.0 - v) + top * v)
+
+
+def fractal_heights(cfg: TerrainCfg) -> np.ndarray:
+    """Heights [m] of the rough ground on its grid, indexed ``[iy, ix]`` (rows along y, columns along x).
+
+    The grid spans ``[-size_x/2, size_x/2] x [-size_y/2, size_y/2]`` with ``horizontal_scale`` spacing.
+    """
+    rng = np.random.default_rng(cfg.seed)
+    ncol = round(cfg.size[0] / cfg.horizontal_scale) + 1
+    nrow = round(cfg.size[1] / cfg.horizontal_scale) + 1
+    xs = np.linspace(0.0, cfg.size[0], ncol)
+    ys = np.linspace(0.0, cfg.size[1], nrow)
+    xx, yy = np.meshgrid(xs, ys)  # (nrow, ncol): rows along y
+    heights = np.zeros_like(xx)
+    for octave in range(cfg.octaves):
+        freq = cfg.frequency * cfg.lacunarity**octave
+        amp = cfg.amplitude * cfg.gain**octave
+        noise = perlin_2d(xx * freq, yy * freq, rng)
+        heights += amp * 0.5 * (noise + 1.0)
+    return (heights - heights.mean()).astype(np.float32)
+
+
+@dataclass
+class TerrainSampler:
+    """Ground height under world xy points, by bilinear interpolation of the grid (torch, on the sim device).
+
+    Flat ground is a zero-height sampler. Points outside the grid take the height of the nearest edge.
+    """
+
+    heights: torch.Tensor
+    """(nrow, ncol) heights [m], rows along y."""
+    half_extent: tuple[float, float]
+    """Half size of the grid [m] in x and y; the grid is centred on the world origin."""
+
+    @classmethod
+    def flat(cls, device: str | torch.device) -> TerrainSampler:
+        """A sampler of flat ground at z = 0."""
+        return cls(torch.zeros(2, 2, device=device), (1.0, 1.0))
+
+    @property
+    def is_flat(self) -> bool:
+        """Whether every height is zero."""
+        return bool(torch.all(self.heights == 0.0))
+
+    def height_at(self, xy: torch.Tensor) -> torch.Tensor:
+        """Ground height [m] at world positions ``xy`` of shape (..., 2); returns shape (...)."""
+        nrow, ncol = self.heights.shape
+        hx, hy = self.half_extent
+        gx = ((xy[..., 0] + hx) / (2.0 * hx) * (ncol - 1)).clamp(0.0, ncol - 1.000001)
+        gy = ((xy[..., 1] + hy) / (2.0 * hy) * (nrow - 1)).clamp(0.0, nrow - 1.000001)
+        ix, iy = gx.floor().long(), gy.floor().long()
+        fx, fy = gx - ix, gy - iy
+        h = self.heights
+        h00, h01 = h[iy, ix], h[iy, ix + 1]
+        h10, h11 = h[iy + 1, ix], h[iy + 1, ix + 1]
+        return (h00 * (1 - fx) + h01 * fx) * (1 - fy) + (h10 * (1 - fx) + h11 * fx) * fy
+
+    def in_bounds(self, xy: torch.Tensor, margin: float = 0.0) -> torch.Tensor:
+        """Whether world positions ``xy`` (..., 2) lie on the grid at least ``margin`` [m] from its edge."""
+        hx, hy = self.half_extent
+        return (xy[..., 0].abs() <= hx - margin) & (xy[..., 1].abs() <= hy - margin)

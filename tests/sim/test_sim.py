@@ -1,0 +1,185 @@
+"""Simulation core on Warp's CPU device: joint order, kinematics, mass, standing, PD, reset, determinism, errors."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+import torch
+
+from legged_manip import robot
+from legged_manip.sim.config import SimCfg, TerrainCfg
+from legged_manip.sim.simulator import SIM_JOINT_ORDER, WidowGo1Sim, stand_height_range
+from legged_manip.validation import ConfigError
+
+FLAT = TerrainCfg(kind="flat")
+ROUGH = TerrainCfg(kind="rough", size=(8.0, 8.0))
+STEPS_2S = 100  # 2 s at the 50 Hz policy rate
+
+
+def _roll_pitch(q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    x, y, z, w = q.unbind(-1)
+    roll = torch.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = torch.asin((2 * (w * y - z * x)).clamp(-1, 1))
+    return roll, pitch
+
+
+def _default_joint_state(n: int, sim: WidowGo1Sim) -> tuple[torch.Tensor, torch.Tensor]:
+    q = torch.tensor((*robot.DEFAULT_ACTUATED_POS, robot.FINGER_OPEN, -robot.FINGER_OPEN)).repeat(n, 1)
+    return q.to(sim.device), torch.zeros(n, robot.NUM_JOINTS, device=sim.device)
+
+
+def _place(sim: WidowGo1Sim, xy: torch.Tensor) -> None:
+    """Reset every world at ``xy`` (N, 2), 0.42 m above the ground there, identity orientation."""
+    n = sim.num_envs
+    pose = torch.zeros(n, 7)
+    pose[:, :2] = xy
+    pose[:, 2] = sim.terrain_height(xy) + robot.INIT_BASE_HEIGHT
+    pose[:, 6] = 1.0
+    q, qd = _default_joint_state(n, sim)
+    sim.reset_worlds(torch.ones(n, dtype=torch.bool), pose, torch.zeros(n, 6), q, qd)
+
+
+@pytest.fixture(scope="module")
+def flat_sim() -> WidowGo1Sim:
+    return WidowGo1Sim(SimCfg(num_envs=8, terrain=FLAT))
+
+
+def test_joint_order_matches_policy_order(flat_sim: WidowGo1Sim) -> None:
+    labels = tuple(lbl.split("/")[-1] for lbl in flat_sim.model.joint_label[1 : 1 + robot.NUM_JOINTS])
+    assert labels == SIM_JOINT_ORDER == robot.ACTUATED_JOINTS + robot.FINGER_JOINTS
+    # Every joint has one coordinate after the 7 of the free root, in policy order.
+    q_start = flat_sim.model.joint_q_start.numpy()[1 : 1 + robot.NUM_JOINTS]
+    assert list(q_start) == list(range(7, 7 + robot.NUM_JOINTS))
+
+
+def test_forward_kinematics_matches_published_numbers(flat_sim: WidowGo1Sim) -> None:
+    # At construction every world is at (0, 0, 0.42), identity orientation, default legs, arm at zero.
+    root = flat_sim.root_pos[0]
+    assert torch.allclose(root, torch.tensor([0.0, 0.0, robot.INIT_BASE_HEIGHT]), atol=1e-6)
+    ee_in_trunk = flat_sim.ee_pos()[0] - root
+    assert torch.allclose(ee_in_trunk, torch.tensor([0.4883, 0.0, 0.4177]), atol=1e-3)
+    feet_in_trunk = flat_sim.foot_pos()[0] - root
+    expected = torch.tensor([[0.1725, -0.1574, -0.3018], [0.1725, 0.1574, -0.3018],
+                             [-0.2037, -0.1574, -0.3018], [-0.2037, 0.1574, -0.3018]])
+    assert torch.allclose(feet_in_trunk, expected, atol=1e-3)
+
+
+def test_total_mass_equals_published_sum(flat_sim: WidowGo1Sim) -> None:
+    # robot_facts: Go1 13.1005 kg (with 8.1e-5 kg of dropped sensor frames) + arm 2.134879 kg (dummies negligible).
+    assert flat_sim.total_mass == pytest.approx(13.1005 + 2.134879, abs=1e-3)
+
+
+@pytest.mark.parametrize("terrain", [FLAT, ROUGH], ids=["flat", "rough"])
+def test_stands_for_two_seconds(terrain: TerrainCfg) -> None:
+    sim = WidowGo1Sim(SimCfg(num_envs=8, terrain=terrain))
+    g = torch.Generator().manual_seed(3)
+    xy = (torch.rand(8, 2, generator=g) - 0.5) * 4.0
+    _place(sim, xy)
+    lo, hi = stand_height_range()
+    for _ in range(STEPS_2S):
+        sim.step()
+        assert torch.all(sim.torques.abs() <= sim.effort_limit + 1e-5)
+    roll, pitch = _roll_pitch(sim.root_quat)
+    assert torch.all(roll.abs() < 0.2) and torch.all(pitch.abs() < 0.2)
+    # Height over the ground the feet stand on (on rough terrain the ground under the trunk is not what holds it).
+    feet = sim.foot_pos()
+    height = sim.root_pos[:, 2] - sim.terrain_height(feet[..., :2]).mean(-1)
+    assert torch.all((height > lo) & (height < hi)), height
+    assert torch.all(sim.foot_contact())
+    # Feet rest on the ground: the sphere bottom sits at the terrain height under it.
+    gap = feet[..., 2] - robot.FOOT_RADIUS - sim.terrain_height(feet[..., :2])
+    assert torch.all(gap.abs() < 0.01), gap
+    # Standing uses a handful of contacts per world: one per foot on a plane, a few per foot on the heightfield.
+    assert int(sim.contact_count()) <= 12 * sim.num_envs
+    # The feet carry the robot's weight.
+    assert sim.foot_forces[..., 2].sum(-1).mean() == pytest.approx(sim.total_mass * 9.81, rel=0.1)
+
+
+def test_pd_tracks_commanded_offset_with_expected_sign(flat_sim: WidowGo1Sim) -> None:
+    _place(flat_sim, torch.zeros(8, 2))
+    waist = robot.ACTUATED_JOINTS.index("widow_waist")
+    thigh = robot.ACTUATED_JOINTS.index("FR_thigh_joint")
+    target = flat_sim.default_q.repeat(8, 1)
+    target[:4, waist] += 0.5
+    target[4:, waist] -= 0.5
+    target[:, thigh] += 0.2
+    flat_sim.q_target.copy_(target)
+    for _ in range(50):
+        flat_sim.step()
+        assert torch.all(flat_sim.torques.abs() <= flat_sim.effort_limit + 1e-5)
+    q = flat_sim.joint_pos
+    assert torch.all(q[:4, waist] > 0.3) and torch.all(q[4:, waist] < -0.3)
+    assert torch.all(q[:, thigh] > robot.DEFAULT_LEG_POS[thigh] + 0.05)
+    flat_sim.q_target.copy_(flat_sim.default_q.repeat(8, 1))
+
+
+def test_reset_of_a_subset_leaves_the_others_untouched(flat_sim: WidowGo1Sim) -> None:
+    _place(flat_sim, torch.zeros(8, 2))
+    for _ in range(5):
+        flat_sim.step()
+    before_q = flat_sim._joint_q.clone()
+    before_qd = flat_sim._joint_qd.clone()
+    before_body = flat_sim._body_q.clone()
+    mask = torch.zeros(8, dtype=torch.bool)
+    mask[[1, 6]] = True
+    pose = torch.zeros(8, 7)
+    pose[:, 0] = 2.0
+    pose[:, 2] = 0.5
+    pose[:, 6] = 1.0
+    vel = torch.full((8, 6), 0.05)
+    q, qd = _default_joint_state(8, flat_sim)
+    flat_sim.reset_worlds(mask, pose, vel, q, qd)
+    keep = ~mask
+    assert torch.equal(flat_sim._joint_q[keep], before_q[keep])
+    assert torch.equal(flat_sim._joint_qd[keep], before_qd[keep])
+    assert torch.equal(flat_sim._body_q[keep], before_body[keep])
+    assert torch.allclose(flat_sim.root_pos[mask], torch.tensor([2.0, 0.0, 0.5]))
+    assert torch.allclose(flat_sim.joint_pos[mask], q[mask])
+    # Body poses of the reset worlds follow from the new joint state.
+    assert torch.allclose(flat_sim.body_pos[mask, flat_sim.body_idx.base], torch.tensor([2.0, 0.0, 0.5]))
+
+
+def test_same_seed_gives_the_same_trajectory() -> None:
+    def run() -> torch.Tensor:
+        sim = WidowGo1Sim(SimCfg(num_envs=2, terrain=FLAT))
+        g = torch.Generator().manual_seed(0)
+        out = []
+        for _ in range(20):
+            sim.q_target.copy_(sim.default_q + 0.2 * torch.randn(2, robot.NUM_ACTUATED, generator=g))
+            sim.step()
+            out.append(sim._joint_q.clone())
+        return torch.stack(out)
+
+    assert torch.equal(run(), run())
+
+
+def test_friction_and_mass_randomization_reach_the_solver(flat_sim: WidowGo1Sim) -> None:
+    friction = torch.linspace(0.25, 2.0, 8)
+    flat_sim.set_friction(friction)
+    mu = flat_sim.model.shape_material_mu.numpy()[: 8 * flat_sim._shapes_per_world].reshape(8, -1)
+    assert mu[3, flat_sim._foot_shapes[0]] == pytest.approx(float(friction[3]))
+    base_mass = flat_sim.model.body_mass.numpy().reshape(8, -1)[:, flat_sim.body_idx.base].copy()
+    added = torch.linspace(-0.5, 2.5, 8)
+    flat_sim.set_body_randomization(added, torch.zeros(8, 3), torch.full((8,), 0.1))
+    new_mass = flat_sim.model.body_mass.numpy().reshape(8, -1)
+    assert new_mass[:, flat_sim.body_idx.base] == pytest.approx(base_mass + added.numpy(), abs=1e-5)
+    total = new_mass.sum(axis=1)
+    assert total == pytest.approx(flat_sim.total_mass + added.numpy() + 0.1, abs=1e-4)
+    flat_sim.set_body_randomization(torch.zeros(8), torch.zeros(8, 3), torch.zeros(8))
+    flat_sim.set_friction(torch.ones(8))
+
+
+def test_bad_input_raises_clear_errors(tmp_path) -> None:
+    with pytest.raises(ConfigError, match=r"sim\.urdf_path"):
+        SimCfg(urdf_path=str(tmp_path / "missing.urdf"))
+    with pytest.raises(ConfigError, match=r"sim.num_envs.*\[1"):
+        SimCfg(num_envs=0)
+    with pytest.raises(ConfigError, match=r"sim\.device"):
+        SimCfg(device="tpu")
+    with pytest.raises(ConfigError, match=r"sim\.physics_dt"):
+        SimCfg(physics_dt=-0.01)
+    if not torch.cuda.is_available():
+        with pytest.raises(ValueError, match=r"sim\.device"):
+            WidowGo1Sim(SimCfg(num_envs=1, device="cuda:7", terrain=FLAT))
+    assert math.isfinite(stand_height_range()[0])
