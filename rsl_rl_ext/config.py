@@ -1,0 +1,398 @@
+"""Typed configs of the agent (algorithm, actor, critic, runner) and the two task variants' factories.
+
+Defaults follow the paper's supplementary material (Table 1, sections 2 and 4) and, where it is silent, the reference
+code (``WidowGo1RoughCfgPPO``). ``to_rsl_rl_dict()`` produces the fresh nested dict rsl_rl's runner consumes, with
+``"pkg.module:Class"`` strings as class names. Configs are frozen: factories build them with keyword arguments or
+``dataclasses.replace``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any
+
+from legged_manip.validation import ConfigError, check_choice, check_field_types, check_number
+from rsl_rl_ext.algorithm import OBS_SETS, ROA_MODES
+from rsl_rl_ext.layout import HEAD_SIZES, HEADS, REFERENCE_INIT_STD, STREAMS
+from rsl_rl_ext.losses import ADVANTAGE_NORMALIZATIONS
+from rsl_rl_ext.schedules import LinearSchedule, beta_ramp, paper_roa_lambda, release_roa_lambda
+
+ALGORITHM_CLASS = "rsl_rl_ext.algorithm:MixedAdvantageROAPPO"
+ACTOR_CLASS = "rsl_rl_ext.models:ROAActorModel"
+CRITIC_CLASS = "rsl_rl.models:MLPModel"
+NETWORK_CLASS = "rsl_rl_ext.networks:TwoHeadMLP"
+DISTRIBUTION_CLASS = "rsl_rl_ext.distributions:HeadwiseGaussian"
+
+ACTIVATIONS: tuple[str, ...] = (
+    "elu", "selu", "relu", "crelu", "lrelu", "tanh", "sigmoid", "softplus", "gelu", "swish", "mish", "identity"
+)
+"""Activation names rsl_rl resolves (``rsl_rl.utils.resolve_nn_activation``)."""
+
+OPTIMIZERS: tuple[str, ...] = ("adam", "adamw", "sgd", "rmsprop")
+"""Optimiser names rsl_rl resolves (``rsl_rl.utils.resolve_optimizer``)."""
+
+PAPER_MIN_STD: float = 0.2
+"""Minimum policy std of the paper (supplementary Table 1)."""
+
+RELEASE_MIN_STD: tuple[float, ...] = (0.15, 0.25, 0.25) * 4 + (0.2,) * 3 + (0.05,) * 3
+"""Per-joint minimum std of the reference code (``min_policy_std``): hip/thigh/calf per leg, then waist, shoulder,
+elbow and the three wrist joints."""
+
+
+def default_obs_groups() -> dict[str, tuple[str, ...]]:
+    """Observation sets to env groups: s_t for the actor, (s_t, e_t) for the critic, e_t for mu, history for phi."""
+    return {"actor": ("policy",), "critic": ("critic",), "encoder": ("privileged",), "adaptation": ("history",)}
+
+
+def _check_dims(name: str, dims: tuple[int, ...], allow_empty: bool = False) -> None:
+    """Check a tuple of layer widths (each an integer >= 1)."""
+    if not dims and not allow_empty:
+        raise ConfigError(f"{name}: needs at least one entry, got ()")
+    for i, d in enumerate(dims):
+        check_number(f"{name}[{i}]", d, low=1, high=100_000, integer=True)
+
+
+@dataclass(kw_only=True, frozen=True)
+class AlgorithmCfg:
+    """Keyword arguments of :class:`~rsl_rl_ext.algorithm.MixedAdvantageROAPPO`."""
+
+    class_name: str = ALGORITHM_CLASS
+    """The algorithm class, as a ``"module:Class"`` string."""
+    mode: str = "roa"
+    """``roa`` (supplementary Algorithm 1), ``rma`` (the same alternation with lambda = 0, see ``ROA_MODES``) or
+    ``expert`` (no phi)."""
+    num_learning_epochs: int = 5
+    """PPO epochs per update (supplementary Table 1: 5)."""
+    num_mini_batches: int = 4
+    """PPO mini-batches per epoch (supplementary Table 1: 4)."""
+    clip_param: float = 0.2
+    """PPO ratio clip, also the value clip (supplementary Table 1: 0.2; reference code clips the value too)."""
+    gamma: float = 0.99
+    """Discount factor (supplementary Table 1: 0.99)."""
+    lam: float = 0.95
+    """GAE lambda (supplementary Table 1: 0.95)."""
+    value_loss_coef: float = 1.0
+    """Weight of the value loss (reference code: 1.0)."""
+    entropy_coef: float = 0.0
+    """Weight of the entropy loss (reference code: 0.0)."""
+    learning_rate: float = 2e-4
+    """Adam learning rate of the policy phase (supplementary Table 1: 2e-4)."""
+    max_grad_norm: float = 1.0
+    """Gradient-norm clip of the policy phase (reference code: 1.0)."""
+    optimizer: str = "adam"
+    """Optimiser of the policy phase (reference code: Adam)."""
+    use_clipped_value_loss: bool = True
+    """Clip the value loss around the rollout values (reference code: True)."""
+    schedule: str = "fixed"
+    """Learning-rate schedule, ``fixed`` or ``adaptive`` on the KL (reference code: fixed)."""
+    desired_kl: float | None = None
+    """Target KL of the adaptive schedule (reference code: None, i.e. unused)."""
+    normalize_advantage_per_mini_batch: bool = False
+    """Normalise advantages per mini-batch instead of over the rollout (reference code: over the rollout)."""
+    use_mixed_precision: bool = False
+    """bf16 autocast in the policy phase (ours; off for reproduction)."""
+    adaptation_interval: int = 20
+    """H: every H-th update is an adaptation update (supplementary section 2: 20; reference ``dagger_update_freq``)."""
+    adaptation_learning_rate: float = 2e-4
+    """Adam learning rate of phi (reference code: the policy's 2e-4)."""
+    adaptation_num_learning_epochs: int = 5
+    """Epochs of an adaptation update (reference code: the PPO value, 5)."""
+    adaptation_num_mini_batches: int = 4
+    """Mini-batches per epoch of an adaptation update (reference code: the PPO value, 4)."""
+    adaptation_max_grad_norm: float = 1.0
+    """Gradient-norm clip of phi (reference code: 1.0)."""
+    beta_schedule: LinearSchedule = field(default_factory=beta_ramp)
+    """Advantage-mixing beta over updates (reference code: 0 to 1 over 3000 updates; the paper gives none)."""
+    roa_lambda_schedule: LinearSchedule = field(default_factory=paper_roa_lambda)
+    """ROA lambda over updates (supplementary section 2: min(max((itr - 5000) / 5000, 0), 1))."""
+    mixing: bool = True
+    """Advantage mixing on (supplementary section 5); ``False`` is the no-mixing ablation (supplementary Fig. 2)."""
+    advantage_normalization: str = "joint"
+    """``joint`` (reference code: one mean/std over both streams), ``per_stream`` or ``none``."""
+
+    def __post_init__(self) -> None:
+        """Validate every field."""
+        p = "algorithm."
+        check_field_types(self, p)
+        check_choice(f"{p}mode", self.mode, ROA_MODES)
+        check_number(f"{p}num_learning_epochs", self.num_learning_epochs, low=1, high=1000, integer=True)
+        check_number(f"{p}num_mini_batches", self.num_mini_batches, low=1, high=100_000, integer=True)
+        check_number(f"{p}clip_param", self.clip_param, low=0.0, low_inclusive=False, high=1.0)
+        check_number(f"{p}gamma", self.gamma, low=0.0, high=1.0)
+        check_number(f"{p}lam", self.lam, low=0.0, high=1.0)
+        check_number(f"{p}value_loss_coef", self.value_loss_coef, low=0.0, high=1e3)
+        check_number(f"{p}entropy_coef", self.entropy_coef, low=0.0, high=1e3)
+        check_number(f"{p}learning_rate", self.learning_rate, low=0.0, low_inclusive=False, high=1.0)
+        check_number(f"{p}max_grad_norm", self.max_grad_norm, low=0.0, low_inclusive=False, high=1e6)
+        check_choice(f"{p}optimizer", self.optimizer, OPTIMIZERS)
+        check_choice(f"{p}schedule", self.schedule, ("fixed", "adaptive"))
+        if self.desired_kl is not None:
+            check_number(f"{p}desired_kl", self.desired_kl, low=0.0, low_inclusive=False, high=10.0)
+        elif self.schedule == "adaptive":
+            raise ConfigError(f"{p}desired_kl: the 'adaptive' schedule needs a desired_kl > 0, got None")
+        check_number(f"{p}adaptation_interval", self.adaptation_interval, low=1, high=1_000_000, integer=True)
+        check_number(
+            f"{p}adaptation_learning_rate", self.adaptation_learning_rate, low=0.0, low_inclusive=False, high=1.0
+        )
+        check_number(f"{p}adaptation_num_learning_epochs", self.adaptation_num_learning_epochs, low=1, high=1000,
+                     integer=True)
+        check_number(f"{p}adaptation_num_mini_batches", self.adaptation_num_mini_batches, low=1, high=100_000,
+                     integer=True)
+        check_number(f"{p}adaptation_max_grad_norm", self.adaptation_max_grad_norm, low=0.0, low_inclusive=False,
+                     high=1e6)
+        check_number(f"{p}beta_schedule.start", self.beta_schedule.start, low=0.0, high=1.0)
+        check_number(f"{p}beta_schedule.end", self.beta_schedule.end, low=0.0, high=1.0)
+        check_number(f"{p}roa_lambda_schedule.start", self.roa_lambda_schedule.start, low=0.0, high=1e3)
+        check_number(f"{p}roa_lambda_schedule.end", self.roa_lambda_schedule.end, low=0.0, high=1e3)
+        check_choice(f"{p}advantage_normalization", self.advantage_normalization, ADVANTAGE_NORMALIZATIONS)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``algorithm`` node of the runner dict (schedules as plain dicts)."""
+        return dataclasses.asdict(self)
+
+
+@dataclass(kw_only=True, frozen=True)
+class ActorCfg:
+    """The ROA actor: policy network, output distribution, privileged encoder mu and adaptation module phi."""
+
+    class_name: str = ACTOR_CLASS
+    """The actor class, as a ``"module:Class"`` string."""
+    latent_dim: int = 20
+    """Width of the extrinsics latent z_t (supplementary section 4: 20)."""
+    trunk_dims: tuple[int, ...] = (128,)
+    """Shared policy layers (supplementary section 4: one layer of 128)."""
+    head_dims: tuple[int, ...] = (128, 128)
+    """Hidden layers of each policy head (supplementary section 4: two layers of 128)."""
+    head_sizes: tuple[int, ...] = tuple(HEAD_SIZES[h] for h in HEADS)
+    """Actions per head in output order: 12 leg, 6 arm (supplementary section 4)."""
+    activation: str = "elu"
+    """Hidden activation of every network (reference code: ELU)."""
+    output_activation: str | None = "tanh"
+    """Activation on each head's output (reference code: tanh)."""
+    obs_normalization: bool = False
+    """Running normalisation of s_t (reference code: none)."""
+    encoder_hidden_dims: tuple[int, ...] = (64,)
+    """Hidden layers of mu (reference code: 24 -> 64 -> 20)."""
+    adaptation_frame_embed_dim: int = 30
+    """Per-frame embedding width of phi (reference code: 30)."""
+    adaptation_conv_channels: tuple[int, ...] = (20, 10)
+    """Output channels of phi's temporal convolutions (reference code: 20, 10)."""
+    adaptation_kernel_sizes: tuple[int, ...] = (4, 2)
+    """Kernel sizes of phi's convolutions (reference code: 4, 2)."""
+    adaptation_strides: tuple[int, ...] = (2, 1)
+    """Strides of phi's convolutions (reference code: 2, 1)."""
+    init_std: tuple[float, ...] = REFERENCE_INIT_STD
+    """Initial action std per action (reference code: [0.8, 1, 1] x 4 legs + [1] x 6 arm)."""
+    min_std: float | tuple[float, ...] = PAPER_MIN_STD
+    """Std floor, a scalar or one per action (supplementary Table 1: 0.2; reference code: per joint)."""
+    std_type: str = "scalar"
+    """Std parameterisation, ``scalar`` (reference code: a raw std) or ``log``."""
+
+    def __post_init__(self) -> None:
+        """Validate every field."""
+        p = "actor."
+        check_field_types(self, p)
+        check_number(f"{p}latent_dim", self.latent_dim, low=1, high=10_000, integer=True)
+        _check_dims(f"{p}trunk_dims", self.trunk_dims)
+        _check_dims(f"{p}head_dims", self.head_dims, allow_empty=True)
+        _check_dims(f"{p}head_sizes", self.head_sizes)
+        if len(self.head_sizes) != len(HEADS):
+            raise ConfigError(f"{p}head_sizes: expected one size per head {HEADS}, got {self.head_sizes}")
+        check_choice(f"{p}activation", self.activation, ACTIVATIONS)
+        if self.output_activation is not None:
+            check_choice(f"{p}output_activation", self.output_activation, ACTIVATIONS)
+        _check_dims(f"{p}encoder_hidden_dims", self.encoder_hidden_dims, allow_empty=True)
+        check_number(f"{p}adaptation_frame_embed_dim", self.adaptation_frame_embed_dim, low=1, high=10_000,
+                     integer=True)
+        _check_dims(f"{p}adaptation_conv_channels", self.adaptation_conv_channels)
+        _check_dims(f"{p}adaptation_kernel_sizes", self.adaptation_kernel_sizes)
+        _check_dims(f"{p}adaptation_strides", self.adaptation_strides)
+        if not len(self.adaptation_conv_channels) == len(self.adaptation_kernel_sizes) == len(self.adaptation_strides):
+            raise ConfigError(
+                f"{p}adaptation_conv_channels/kernel_sizes/strides: need one entry per convolution, got"
+                f" {self.adaptation_conv_channels}, {self.adaptation_kernel_sizes}, {self.adaptation_strides}"
+            )
+        num_actions = sum(self.head_sizes)
+        if len(self.init_std) != num_actions:
+            raise ConfigError(f"{p}init_std: expected {num_actions} values (one per action), got {len(self.init_std)}")
+        for i, s in enumerate(self.init_std):
+            check_number(f"{p}init_std[{i}]", s, low=0.0, low_inclusive=False, high=100.0)
+        min_std = (self.min_std,) * num_actions if isinstance(self.min_std, int | float) else tuple(self.min_std)
+        if len(min_std) != num_actions:
+            raise ConfigError(f"{p}min_std: expected a scalar or {num_actions} values, got {len(min_std)}")
+        for i, (s, floor) in enumerate(zip(self.init_std, min_std, strict=True)):
+            check_number(f"{p}min_std[{i}]", floor, low=0.0, low_inclusive=False, high=s)
+        check_choice(f"{p}std_type", self.std_type, ("scalar", "log"))
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``actor`` node of the runner dict."""
+        return {
+            "class_name": self.class_name,
+            "latent_dim": self.latent_dim,
+            "activation": self.activation,
+            "obs_normalization": self.obs_normalization,
+            "encoder_obs_set": "encoder",
+            "adaptation_obs_set": "adaptation",
+            "network_cfg": {
+                "class_name": NETWORK_CLASS,
+                "trunk_dims": list(self.trunk_dims),
+                "head_dims": list(self.head_dims),
+                "head_sizes": list(self.head_sizes),
+                "head_names": list(HEADS),
+                "activation": self.activation,
+                "output_activation": self.output_activation,
+            },
+            "distribution_cfg": {
+                "class_name": DISTRIBUTION_CLASS,
+                "head_sizes": list(self.head_sizes),
+                "init_std": list(self.init_std),
+                "min_std": self.min_std if isinstance(self.min_std, int | float) else list(self.min_std),
+                "std_type": self.std_type,
+            },
+            "encoder_cfg": {"hidden_dims": list(self.encoder_hidden_dims), "activation": self.activation},
+            "adaptation_cfg": {
+                "frame_embed_dim": self.adaptation_frame_embed_dim,
+                "conv_channels": list(self.adaptation_conv_channels),
+                "kernel_sizes": list(self.adaptation_kernel_sizes),
+                "strides": list(self.adaptation_strides),
+                "activation": self.activation,
+            },
+        }
+
+
+@dataclass(kw_only=True, frozen=True)
+class CriticCfg:
+    """The critic: rsl_rl's ``MLPModel`` with a :class:`~rsl_rl_ext.networks.TwoHeadMLP`, one value head per stream."""
+
+    class_name: str = CRITIC_CLASS
+    """The critic class, as a ``"module:Class"`` string."""
+    trunk_dims: tuple[int, ...] = (128,)
+    """Shared critic layers (reference code: one layer of 128)."""
+    head_dims: tuple[int, ...] = (128, 128)
+    """Hidden layers of each value head (reference code: two layers of 128)."""
+    activation: str = "elu"
+    """Hidden activation (reference code: ELU)."""
+    obs_normalization: bool = False
+    """Running normalisation of the critic input (reference code: none)."""
+
+    def __post_init__(self) -> None:
+        """Validate every field."""
+        p = "critic."
+        check_field_types(self, p)
+        _check_dims(f"{p}trunk_dims", self.trunk_dims)
+        _check_dims(f"{p}head_dims", self.head_dims, allow_empty=True)
+        check_choice(f"{p}activation", self.activation, ACTIVATIONS)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``critic`` node of the runner dict."""
+        return {
+            "class_name": self.class_name,
+            "activation": self.activation,
+            "obs_normalization": self.obs_normalization,
+            "network_cfg": {
+                "class_name": NETWORK_CLASS,
+                "trunk_dims": list(self.trunk_dims),
+                "head_dims": list(self.head_dims),
+                "head_sizes": [1] * len(STREAMS),
+                "head_names": list(STREAMS),
+                "activation": self.activation,
+                "output_activation": None,
+            },
+        }
+
+
+@dataclass(kw_only=True, frozen=True)
+class RunnerCfg:
+    """Everything rsl_rl's ``OnPolicyRunner`` reads, plus the keys our training script reads."""
+
+    num_steps_per_env: int = 40
+    """Rollout length per env and update (supplementary Table 1: 40)."""
+    max_iterations: int = 10_000
+    """Updates to train (supplementary section 4: 10000); read by the training script, not by rsl_rl."""
+    save_interval: int = 500
+    """Checkpoint every this many updates (reference code: 500)."""
+    seed: int = 1
+    """Random seed (reference code: 1); read by the training script."""
+    experiment_name: str = "widow_go1"
+    """Folder under ``logs/`` (ours); read by the training script."""
+    run_name: str = ""
+    """Printed on the console by rsl_rl."""
+    logger: str = "tensorboard"
+    """rsl_rl log writer (``tensorboard``; rsl_rl 6.1.0 default)."""
+    check_for_nan: bool = True
+    """rsl_rl's NaN/Inf guard on the env outputs (rsl_rl default)."""
+    torch_compile_mode: str | None = None
+    """``torch.compile`` mode of the models (rsl_rl default: None)."""
+    obs_groups: dict[str, tuple[str, ...]] = field(default_factory=default_obs_groups)
+    """Observation sets to the env's observation groups (every set spelled out)."""
+    algorithm: AlgorithmCfg = field(default_factory=AlgorithmCfg)
+    """The algorithm."""
+    actor: ActorCfg = field(default_factory=ActorCfg)
+    """The actor."""
+    critic: CriticCfg = field(default_factory=CriticCfg)
+    """The critic."""
+
+    def __post_init__(self) -> None:
+        """Validate every field."""
+        p = "runner."
+        check_field_types(self, p)
+        check_number(f"{p}num_steps_per_env", self.num_steps_per_env, low=1, high=100_000, integer=True)
+        check_number(f"{p}max_iterations", self.max_iterations, low=1, high=10_000_000, integer=True)
+        check_number(f"{p}save_interval", self.save_interval, low=1, high=10_000_000, integer=True)
+        check_number(f"{p}seed", self.seed, low=0, integer=True)
+        if self.torch_compile_mode is not None:
+            check_choice(f"{p}torch_compile_mode", self.torch_compile_mode, ("default", "max-autotune-no-cudagraphs"))
+        if not isinstance(self.obs_groups, dict):
+            raise ConfigError(f"{p}obs_groups: expected a dict of set -> groups, got {type(self.obs_groups).__name__}")
+        needed = [s for s in OBS_SETS if not (s == "adaptation" and self.algorithm.mode == "expert")]
+        missing = [s for s in needed if s not in self.obs_groups]
+        if missing:
+            raise ConfigError(f"{p}obs_groups: missing the observation sets {missing}; needed {needed}")
+        for name, groups in self.obs_groups.items():
+            if (
+                not isinstance(groups, tuple | list)
+                or not groups
+                or not all(isinstance(g, str) and g for g in groups)
+            ):
+                raise ConfigError(f"{p}obs_groups[{name!r}]: expected a non-empty tuple of group names, got {groups!r}")
+
+    def to_rsl_rl_dict(self) -> dict[str, Any]:
+        """A fresh runner dict (rsl_rl's runner mutates the dict it receives, so build one per runner)."""
+        return {
+            "num_steps_per_env": self.num_steps_per_env,
+            "max_iterations": self.max_iterations,
+            "save_interval": self.save_interval,
+            "seed": self.seed,
+            "experiment_name": self.experiment_name,
+            "run_name": self.run_name,
+            "logger": self.logger,
+            "check_for_nan": self.check_for_nan,
+            "torch_compile_mode": self.torch_compile_mode,
+            "obs_groups": {name: list(groups) for name, groups in self.obs_groups.items()},
+            "algorithm": self.algorithm.to_dict(),
+            "actor": self.actor.to_dict(),
+            "critic": self.critic.to_dict(),
+        }
+
+
+def paper_agent_cfg() -> RunnerCfg:
+    """The paper's agent (task ``widow_go1``): lambda = min(max((itr - 5000) / 5000, 0), 1), minimum std 0.2 on every
+    action, 10000 iterations (supplementary sections 2, 4 and Table 1); beta as the reference code."""
+    return RunnerCfg(
+        max_iterations=10_000,
+        experiment_name="widow_go1",
+        algorithm=AlgorithmCfg(roa_lambda_schedule=paper_roa_lambda(), beta_schedule=beta_ramp()),
+        actor=ActorCfg(min_std=PAPER_MIN_STD),
+    )
+
+
+def release_agent_cfg() -> RunnerCfg:
+    """The reference code's agent (task ``widow_go1_release``): lambda 0 until 3000 then to 0.1 at 10000, the
+    per-joint minimum std, 40000 iterations."""
+    return RunnerCfg(
+        max_iterations=40_000,
+        experiment_name="widow_go1_release",
+        algorithm=AlgorithmCfg(roa_lambda_schedule=release_roa_lambda(), beta_schedule=beta_ramp()),
+        actor=ActorCfg(min_std=RELEASE_MIN_STD),
+    )

@@ -1,0 +1,117 @@
+"""Agent configs: the two factories' values, the runner dict's shape, and validation errors naming the field."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import pytest
+
+from legged_manip.validation import ConfigError
+from rsl_rl_ext.config import (
+    RELEASE_MIN_STD,
+    ActorCfg,
+    AlgorithmCfg,
+    CriticCfg,
+    RunnerCfg,
+    paper_agent_cfg,
+    release_agent_cfg,
+)
+from rsl_rl_ext.layout import HEAD_SLICES, REFERENCE_INIT_STD
+from rsl_rl_ext.schedules import LinearSchedule
+
+
+def test_factories_hold_the_paper_and_release_values() -> None:
+    """Shared PPO values from supplementary Table 1 / the reference code; lambda, min std, iterations differ."""
+    paper, release = paper_agent_cfg(), release_agent_cfg()
+    for cfg in (paper, release):
+        alg = cfg.algorithm
+        assert cfg.num_steps_per_env == 40 and cfg.save_interval == 500
+        assert (alg.num_learning_epochs, alg.num_mini_batches, alg.clip_param, alg.learning_rate) == (5, 4, 0.2, 2e-4)
+        assert (alg.gamma, alg.lam, alg.entropy_coef, alg.value_loss_coef, alg.max_grad_norm) == (0.99, 0.95, 0, 1, 1)
+        assert alg.adaptation_interval == 20 and alg.schedule == "fixed" and alg.desired_kl is None
+        assert alg.beta_schedule == LinearSchedule(start=0.0, end=1.0, begin_step=0, duration=3000)
+        assert cfg.actor.init_std == REFERENCE_INIT_STD
+    assert paper.max_iterations == 10_000 and release.max_iterations == 40_000
+    assert paper.algorithm.roa_lambda_schedule == LinearSchedule(start=0.0, end=1.0, begin_step=5000, duration=5000)
+    assert release.algorithm.roa_lambda_schedule == LinearSchedule(start=0.0, end=0.1, begin_step=3000, duration=7000)
+    assert paper.actor.min_std == 0.2
+    assert release.actor.min_std == RELEASE_MIN_STD
+    assert RELEASE_MIN_STD[HEAD_SLICES["leg"]] == (0.15, 0.25, 0.25) * 4
+    assert RELEASE_MIN_STD[HEAD_SLICES["arm"]] == (0.2, 0.2, 0.2, 0.05, 0.05, 0.05)
+
+
+def test_runner_dict_shape() -> None:
+    """Class strings, obs_groups, nested network/distribution nodes; JSON-serialisable and fresh on every call."""
+    cfg = release_agent_cfg()
+    d = cfg.to_rsl_rl_dict()
+    json.dumps(d)
+    assert d["obs_groups"] == {
+        "actor": ["policy"], "critic": ["critic"], "encoder": ["privileged"], "adaptation": ["history"],
+    }
+    assert d["algorithm"]["class_name"] == "rsl_rl_ext.algorithm:MixedAdvantageROAPPO"
+    assert d["algorithm"]["roa_lambda_schedule"] == {"start": 0.0, "end": 0.1, "begin_step": 3000, "duration": 7000}
+    assert d["actor"]["class_name"] == "rsl_rl_ext.models:ROAActorModel"
+    assert d["actor"]["network_cfg"]["class_name"] == "rsl_rl_ext.networks:TwoHeadMLP"
+    assert d["actor"]["network_cfg"]["head_sizes"] == [12, 6]
+    assert d["actor"]["distribution_cfg"]["class_name"] == "rsl_rl_ext.distributions:HeadwiseGaussian"
+    assert d["actor"]["distribution_cfg"]["min_std"] == list(RELEASE_MIN_STD)
+    assert d["critic"]["class_name"] == "rsl_rl.models:MLPModel"
+    assert d["critic"]["network_cfg"]["head_names"] == ["manip", "loco"]
+    assert d["critic"]["network_cfg"]["output_activation"] is None
+    d["obs_groups"]["actor"].append("mutated")
+    assert cfg.to_rsl_rl_dict()["obs_groups"]["actor"] == ["policy"]
+
+
+@pytest.mark.parametrize(
+    ("build", "field"),
+    [
+        (lambda: AlgorithmCfg(learning_rate=-1e-3), "algorithm.learning_rate"),
+        (lambda: AlgorithmCfg(learning_rate="fast"), "algorithm.learning_rate"),
+        (lambda: AlgorithmCfg(num_mini_batches=0), "algorithm.num_mini_batches"),
+        (lambda: AlgorithmCfg(num_learning_epochs=2.5), "algorithm.num_learning_epochs"),
+        (lambda: AlgorithmCfg(mode="student"), "algorithm.mode"),
+        (lambda: AlgorithmCfg(gamma=1.5), "algorithm.gamma"),
+        (lambda: AlgorithmCfg(schedule="adaptive"), "algorithm.desired_kl"),
+        (lambda: AlgorithmCfg(adaptation_interval=0), "algorithm.adaptation_interval"),
+        (lambda: AlgorithmCfg(mixing="yes"), "algorithm.mixing"),
+        (lambda: AlgorithmCfg(beta_schedule=LinearSchedule(end=2.0)), "algorithm.beta_schedule.end"),
+        (lambda: AlgorithmCfg(roa_lambda_schedule={"start": 0.0}), "algorithm.roa_lambda_schedule"),
+        (lambda: AlgorithmCfg(advantage_normalization="batch"), "algorithm.advantage_normalization"),
+        (lambda: ActorCfg(min_std=(0.2,) * 17), "actor.min_std"),
+        (lambda: ActorCfg(min_std=2.0), "actor.min_std[0]"),
+        (lambda: ActorCfg(init_std=(1.0,) * 3), "actor.init_std"),
+        (lambda: ActorCfg(trunk_dims=()), "actor.trunk_dims"),
+        (lambda: ActorCfg(head_dims=(128, -1)), "actor.head_dims[1]"),
+        (lambda: ActorCfg(activation="sine"), "actor.activation"),
+        (lambda: ActorCfg(adaptation_kernel_sizes=(4,)), "actor.adaptation_conv_channels"),
+        (lambda: CriticCfg(trunk_dims=(0,)), "critic.trunk_dims[0]"),
+        (lambda: RunnerCfg(num_steps_per_env=0), "runner.num_steps_per_env"),
+        (lambda: RunnerCfg(save_interval=10.0), "runner.save_interval"),
+        (lambda: RunnerCfg(obs_groups={"actor": ("policy",)}), "runner.obs_groups"),
+        (lambda: RunnerCfg(obs_groups={**paper_agent_cfg().obs_groups, "encoder": ()}), "runner.obs_groups"),
+        (lambda: RunnerCfg(algorithm=ActorCfg()), "runner.algorithm"),
+    ],
+)
+def test_bad_values_raise_config_error_naming_the_field(build: object, field: str) -> None:
+    """Each bad value fails at construction with the field's dotted name in the message."""
+    with pytest.raises(ConfigError) as err:
+        build()  # type: ignore[operator]
+    assert str(err.value).startswith(field), str(err.value)
+
+
+def test_negative_schedule_duration_and_expert_obs_groups() -> None:
+    """A schedule whose step range is inverted (negative duration) is refused; expert mode needs no adaptation set."""
+    with pytest.raises(ConfigError, match=r"schedule\.duration"):
+        LinearSchedule(start=0.0, end=1.0, begin_step=10, duration=-5)
+    groups = {k: v for k, v in paper_agent_cfg().obs_groups.items() if k != "adaptation"}
+    expert = RunnerCfg(obs_groups=groups, algorithm=AlgorithmCfg(mode="expert"))
+    assert "adaptation" not in expert.to_rsl_rl_dict()["obs_groups"]
+
+
+def test_configs_are_frozen() -> None:
+    """Configs cannot be edited after construction; variants use dataclasses.replace."""
+    cfg = paper_agent_cfg()
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        cfg.max_iterations = 5  # type: ignore[misc]
+    assert dataclasses.replace(cfg, max_iterations=5).max_iterations == 5
