@@ -68,11 +68,19 @@ FOOT_OFFSET_IN_CALF = (0.0, 0.0, -0.213)
 """Foot centre in its calf frame [m] (robot_facts B.1, ``*_foot_fixed``)."""
 EE_OFFSET_IN_GRIPPER = (0.093575, 0.0, 0.0)
 """``ee_gripper_link`` origin in the ``gripper_link`` frame [m] (robot_facts A.4)."""
+NOMINAL_FEET_XY: tuple[tuple[float, float], ...] = ((0.1725, -0.1574), (0.1725, 0.1574), (-0.2037, -0.1574),
+                                                   (-0.2037, 0.1574))
+"""Foot centres in the trunk frame at the default pose [m], x and y, legs FR, FL, RR, RL (robot_facts B.1)."""
 FOOT_RADIUS = 0.02
 """Foot collision sphere radius [m] (robot_facts B.1)."""
 
 ARM_MOUNT_XYZ = (0.03, 0.0, 0.057)
 """Arm base pose in the trunk frame [m] (robot_facts C.1)."""
+
+ARM_BASE_MASS = 0.538736
+"""Mass of the arm's base link [kg] (robot_facts A.2); welded to the trunk, so merged into it in simulation."""
+ARM_BASE_COM_IN_TRUNK = (0.03 - 0.0380446, 0.000613892, 0.057 + 0.0193354)
+"""COM of the arm's base link in the trunk frame [m]: mount (C.1) plus its link-frame COM (A.2)."""
 
 DEFAULT_LEG_POS: tuple[float, ...] = (-0.1, 0.8, -1.5, 0.1, 0.8, -1.5, -0.1, 0.8, -1.5, 0.1, 0.8, -1.5)
 """Default leg joint targets [rad], FR, FL, RR, RL (paper supplementary, section 3)."""

@@ -393,43 +393,47 @@ class WidowGo1Sim:
 
     def set_body_randomization(self, added_base_mass: torch.Tensor, base_com_offset: torch.Tensor,
                                payload: torch.Tensor) -> None:
-        """Add mass to the base and shift its COM, and hang a point payload at the EE, per world.
+        """Randomize the base's mass and COM and hang a point payload at the EE, per world.
+
+        The reference applies the added mass and COM shift to its body 0, the arm's base link (0.539 kg), which is
+        welded to the trunk. Here that link is merged into the trunk body, so the same change is applied to the
+        merged body: the arm base's share (m_ab + dm) moves by the offset and dm sits at the arm base's COM.
 
         Args:
-            added_base_mass: (N,) mass added to the trunk [kg] (may be negative, down to -50% of the trunk).
-            base_com_offset: (N, 3) shift of the trunk's COM in the trunk frame [m].
+            added_base_mass: (N,) mass added to the arm's base link [kg] (>= -0.5 kg in the reference range).
+            base_com_offset: (N, 3) shift of the arm base link's COM [m], trunk frame.
             payload: (N,) point mass at the EE frame [kg], merged into the gripper body (parallel-axis rule).
         """
         nb, bi = self._bodies_per_world, self.body_idx
         add = added_base_mass.detach().cpu().numpy().astype(np.float64)
-        com = base_com_offset.detach().cpu().numpy().astype(np.float64)
+        off = base_com_offset.detach().cpu().numpy().astype(np.float64)
         pay = payload.detach().cpu().numpy().astype(np.float64)
-        mass, com_arr, inertia = self._mass_nominal.copy(), self._com_nominal.copy(), self._inertia_nominal.copy()
+        mass, com_arr = self._mass_nominal.astype(np.float64), self._com_nominal.astype(np.float64)
+        inertia = self._inertia_nominal.astype(np.float64)
+        p_ab = np.asarray(robot.ARM_BASE_COM_IN_TRUNK)
         ee = np.asarray(robot.EE_OFFSET_IN_GRIPPER)
         for w in range(self.num_envs):
+            if robot.ARM_BASE_MASS + add[w] <= 0.0:
+                raise ValueError(f"added_base_mass[{w}] = {add[w]} leaves the arm base link without mass")
             b = w * nb + bi.base
-            m0 = mass[b]
-            if m0 + add[w] <= 0.5 * m0:
-                raise ValueError(f"added_base_mass[{w}] = {add[w]} would leave under half the trunk mass {m0}")
-            scale = (m0 + add[w]) / m0
-            mass[b] = m0 + add[w]
-            inertia[b] = inertia[b] * scale
-            com_arr[b] = com_arr[b] + com[w]
-            g = w * nb + bi.gripper
-            mg, cg = mass[g], com_arr[g].astype(np.float64)
+            mass[b], com_arr[b], inertia[b] = _add_point_masses(
+                mass[b], com_arr[b], inertia[b],
+                [(add[w], p_ab), (robot.ARM_BASE_MASS + add[w], off[w])], shift_only_second=True)
             if pay[w] > 0.0:
-                new_m = mg + pay[w]
-                new_c = (mg * cg + pay[w] * ee) / new_m
-                d0, d1 = cg - new_c, ee - new_c
-                shift = mg * _parallel_axis(d0) + pay[w] * _parallel_axis(d1)
-                mass[g], com_arr[g], inertia[g] = new_m, new_c, inertia[g] + shift
+                g = w * nb + bi.gripper
+                mass[g], com_arr[g], inertia[g] = _add_point_masses(mass[g], com_arr[g], inertia[g], [(pay[w], ee)])
         self.model.body_mass.assign(mass.astype(np.float32))
         self.model.body_com.assign(com_arr.astype(np.float32))
         self.model.body_inertia.assign(inertia.astype(np.float32))
         inv_mass = np.where(mass > 0, 1.0 / np.maximum(mass, 1e-12), 0.0).astype(np.float32)
         self.model.body_inv_mass.assign(inv_mass)
-        self.model.body_inv_inertia.assign(np.linalg.inv(inertia.astype(np.float64)).astype(np.float32))
+        self.model.body_inv_inertia.assign(np.linalg.inv(inertia).astype(np.float32))
         self.solver.notify_model_changed(newton.ModelFlags.BODY_INERTIAL_PROPERTIES)
+
+    def set_root_velocity_xy(self, vxy: torch.Tensor, mask: torch.Tensor | None = None) -> None:
+        """Overwrite the horizontal root velocity [m/s] (world frame) of the worlds in ``mask`` (all by default)."""
+        lin = self._joint_qd[:, 0:2]
+        lin.copy_(vxy if mask is None else torch.where(mask.unsqueeze(-1), vxy, lin))
 
     def set_finger_opening(self, opening: torch.Tensor) -> None:
         """Command the finger slide per world: ``opening`` (N,) [m] for the left finger, mirrored on the right."""
@@ -533,6 +537,35 @@ def _quat_rotate(q: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
     xyz, w = q[..., 0:3], q[..., 3:4]
     t = 2.0 * torch.cross(xyz, v, dim=-1)
     return v + w * t + torch.cross(xyz, t, dim=-1)
+
+
+def _add_point_masses(mass: float, com: np.ndarray, inertia: np.ndarray, points: list[tuple[float, np.ndarray]],
+                      shift_only_second: bool = False) -> tuple[float, np.ndarray, np.ndarray]:
+    """Add point masses to a body (mass, COM, inertia about the COM), in the body frame.
+
+    ``points`` are ``(m, p)`` pairs. With ``shift_only_second``, the second pair ``(m, d)`` is not a new mass but
+    moves mass ``m`` already in the body by ``d`` (its COM moves by m d / total; inertia is kept).
+    """
+    total, moment = mass, mass * com
+    new_inertia = inertia.copy()
+    added = points[:1] if shift_only_second else points
+    for m, p in added:
+        total += m
+        moment = moment + m * p
+    new_com = moment / total
+    if shift_only_second:
+        m_moved, d = points[1]
+        new_com = new_com + m_moved * d / total
+    # Parallel-axis terms of the original body and of every added point about the new COM.
+    d0 = com - new_com
+    new_inertia = inertia + mass * _parallel_axis(d0)
+    for m, p in added:
+        if m != 0.0:
+            new_inertia = new_inertia + m * _parallel_axis(p - new_com)
+    w = np.linalg.eigvalsh(new_inertia)
+    if w.min() <= 0.0:  # a negative added mass can leave a tensor that is no inertia; keep the original then
+        new_inertia = inertia
+    return total, new_com, new_inertia
 
 
 def _parallel_axis(d: np.ndarray) -> np.ndarray:

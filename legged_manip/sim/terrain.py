@@ -96,6 +96,7 @@ class TerrainSampler:
         """Ground height [m] at world positions ``xy`` of shape (..., 2); returns shape (...)."""
         nrow, ncol = self.heights.shape
         hx, hy = self.half_extent
+        xy = torch.nan_to_num(xy, nan=0.0, posinf=hx, neginf=-hx)
         gx = ((xy[..., 0] + hx) / (2.0 * hx) * (ncol - 1)).clamp(0.0, ncol - 1.000001)
         gy = ((xy[..., 1] + hy) / (2.0 * hy) * (nrow - 1)).clamp(0.0, nrow - 1.000001)
         ix, iy = gx.floor().long(), gy.floor().long()

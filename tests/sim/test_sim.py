@@ -160,12 +160,20 @@ def test_friction_and_mass_randomization_reach_the_solver(flat_sim: WidowGo1Sim)
     mu = flat_sim.model.shape_material_mu.numpy()[: 8 * flat_sim._shapes_per_world].reshape(8, -1)
     assert mu[3, flat_sim._foot_shapes[0]] == pytest.approx(float(friction[3]))
     base_mass = flat_sim.model.body_mass.numpy().reshape(8, -1)[:, flat_sim.body_idx.base].copy()
+    nominal_com_y = flat_sim.model.body_com.numpy().reshape(8, -1, 3)[:, flat_sim.body_idx.base, 1].copy()
     added = torch.linspace(-0.5, 2.5, 8)
     flat_sim.set_body_randomization(added, torch.zeros(8, 3), torch.full((8,), 0.1))
     new_mass = flat_sim.model.body_mass.numpy().reshape(8, -1)
     assert new_mass[:, flat_sim.body_idx.base] == pytest.approx(base_mass + added.numpy(), abs=1e-5)
     total = new_mass.sum(axis=1)
     assert total == pytest.approx(flat_sim.total_mass + added.numpy() + 0.1, abs=1e-4)
+    # A COM offset of the arm base link (0.539 kg) moves the merged trunk's COM by m_ab d / M_total.
+    offset = torch.zeros(8, 3)
+    offset[:, 1] = 0.15
+    flat_sim.set_body_randomization(torch.zeros(8), offset, torch.zeros(8))
+    com_y = flat_sim.model.body_com.numpy().reshape(8, -1, 3)[:, flat_sim.body_idx.base, 1]
+    m_trunk = base_mass[0]
+    assert com_y - nominal_com_y == pytest.approx(robot.ARM_BASE_MASS * 0.15 / m_trunk, rel=1e-4)
     flat_sim.set_body_randomization(torch.zeros(8), torch.zeros(8, 3), torch.zeros(8))
     flat_sim.set_friction(torch.ones(8))
 

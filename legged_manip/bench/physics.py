@@ -1,0 +1,78 @@
+"""Physics throughput of the simulation core: env-steps/s (one env-step = one policy step = 4 physics substeps).
+
+Usage::
+
+    python -m legged_manip.bench.physics --device cuda:0 --envs 1024 4096 8192 16384 --terrain flat rough
+
+Prints one row per (terrain, envs, graph) with env-steps/s, contacts per world and GPU memory.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import torch
+
+from legged_manip.sim.config import SimCfg, TerrainCfg
+from legged_manip.sim.simulator import WidowGo1Sim
+
+
+def _sync(device: str) -> None:
+    if device.startswith("cuda"):
+        torch.cuda.synchronize()
+
+
+def measure(num_envs: int, device: str, terrain: str, graph: bool, steps: int, warmup: int) -> dict[str, float]:
+    """Build a simulation and time ``steps`` policy steps after ``warmup`` steps; returns the figures."""
+    if device.startswith("cuda"):
+        torch.cuda.reset_peak_memory_stats()
+    cfg = SimCfg(num_envs=num_envs, device=device, terrain=TerrainCfg(kind=terrain), use_cuda_graph=graph)
+    t0 = time.perf_counter()
+    sim = WidowGo1Sim(cfg)
+    build_s = time.perf_counter() - t0
+    g = torch.Generator(device=sim.device).manual_seed(0)
+    for _ in range(warmup):
+        sim.step()
+    _sync(device)
+    t0 = time.perf_counter()
+    for i in range(steps):
+        if i % 10 == 0:  # small random target changes keep the robots moving
+            sim.q_target.copy_(sim.default_q + 0.1 * torch.randn(sim.q_target.shape, generator=g, device=sim.device))
+        sim.step()
+    _sync(device)
+    dt = time.perf_counter() - t0
+    contacts = float(sim.contact_count()) / num_envs
+    mem = torch.cuda.max_memory_allocated() / 2**20 if device.startswith("cuda") else float("nan")
+    return {"env_steps_per_s": num_envs * steps / dt, "contacts_per_world": contacts, "build_s": build_s,
+            "torch_mem_mib": mem, "overflows": float(sim.overflow_count)}
+
+
+def main() -> None:
+    """Parse arguments, run every configuration, print a Markdown table."""
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--device", default="cpu")
+    parser.add_argument("--envs", type=int, nargs="+", default=[8, 32])
+    parser.add_argument("--terrain", nargs="+", default=["flat", "rough"], choices=["flat", "rough"])
+    parser.add_argument("--steps", type=int, default=50)
+    parser.add_argument("--warmup", type=int, default=10)
+    parser.add_argument("--no-graph-compare", action="store_true", help="on CUDA, skip the eager (no graph) rows")
+    args = parser.parse_args()
+    graphs = [True] if args.device == "cpu" or args.no_graph_compare else [True, False]
+    if args.device == "cpu":
+        graphs = [False]
+    name = torch.cuda.get_device_name() if args.device.startswith("cuda") else "cpu"
+    print(f"device: {args.device} ({name})")
+    print("| terrain | envs | CUDA graph | env-steps/s | contacts/world | build [s] | torch peak MiB | overflows |")
+    print("|---|---|---|---|---|---|---|---|")
+    for terrain in args.terrain:
+        for n in args.envs:
+            for graph in graphs:
+                r = measure(n, args.device, terrain, graph, args.steps, args.warmup)
+                print(f"| {terrain} | {n} | {'yes' if graph else 'no'} | {r['env_steps_per_s']:,.0f} | "
+                      f"{r['contacts_per_world']:.1f} | {r['build_s']:.1f} | {r['torch_mem_mib']:.0f} | "
+                      f"{r['overflows']:.0f} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()

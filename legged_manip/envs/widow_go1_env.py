@@ -1,0 +1,311 @@
+"""The whole-body task of the paper on the Newton simulation core, as an rsl-rl ``VecEnv``.
+
+One policy step, in the order of the authors' code (reference_impl section 10):
+
+1. delay the policy's actions (2 steps), turn them into joint targets, run 4 physics substeps of PD;
+2. read the state, advance the EE goal, resample due velocity commands, push the robots when due;
+3. check terminations (height, counter-productive tilt, time-out, non-finite state);
+4. compute the two reward streams (manip, loco) and accumulate the episode metrics;
+5. reset the finished envs; assemble the observations (policy, privileged, history, critic).
+
+Every step returns fresh observation tensors (rsl-rl keeps a reference across ``step``).
+"""
+
+from __future__ import annotations
+
+
+import torch
+from tensordict import TensorDict
+
+from legged_manip import robot
+from legged_manip.envs import commands as cmd
+from legged_manip.envs import math_utils as mu
+from legged_manip.envs import terminations as term
+from legged_manip.envs.config import EnvCfg
+from legged_manip.envs.observations import POLICY_LAYOUT, PRIVILEGED_LAYOUT, HistoryBuffer, compute_policy_obs
+from legged_manip.envs.randomization import privileged_obs, push_velocities, sample_randomization
+from legged_manip.envs.rewards import STREAMS, RewardLogger, RewardState, build_reward_terms, compute_rewards
+from legged_manip.sim.simulator import WidowGo1Sim
+
+try:  # rsl-rl's abstract interface; the env works without it (e.g. for scripted evaluation)
+    from rsl_rl.env import VecEnv
+except ImportError:  # pragma: no cover
+    VecEnv = object  # type: ignore[assignment,misc]
+
+OBS_GROUPS: tuple[str, ...] = ("policy", "privileged", "history", "critic")
+"""Observation groups returned by the env (see the module docstring of ``rsl_rl_ext``)."""
+SPAWN_MARGIN = 6.0
+"""Robots spawn at least this far [m] from the terrain edge."""
+
+
+class WidowGo1Env(VecEnv):
+    """Batched Go1 + WidowX 250s whole-body task: velocity commands for the legs, EE goals for the arm."""
+
+    def __init__(self, cfg: EnvCfg) -> None:
+        """Build the simulation, sample the per-env randomization, and reset every env."""
+        self.cfg = cfg
+        self.sim = WidowGo1Sim(cfg.sim)
+        self.device = self.sim.device
+        self.num_envs = cfg.sim.num_envs
+        self.num_actions = robot.NUM_ACTUATED
+        self.max_episode_length = cfg.max_episode_length
+        self.dt = cfg.policy_dt
+        self.step_dt = self.dt
+        n, dev = self.num_envs, self.device
+        self.generator = torch.Generator(device=dev).manual_seed(cfg.sim.seed)
+        self._episode_length = torch.zeros(n, dtype=torch.long, device=dev)
+        self.common_step_counter = 0
+        """Policy steps since construction (drives the periodic pushes, as in the reference)."""
+
+        # Randomization: sampled once per env, fixed for the run (reference code); e_t reports it.
+        self.randomization = sample_randomization(cfg.randomization, n, self.generator, dev,
+                                                  nominal_friction=cfg.sim.terrain.friction)
+        self.sim.set_friction(self.randomization.friction)
+        self.sim.set_body_randomization(self.randomization.added_mass, self.randomization.com_offset,
+                                        self.randomization.payload)
+        self.privileged = privileged_obs(self.randomization)
+
+        # Actions: scale, delay line (index 0 is the newest), last undelayed action.
+        self.action_scale = torch.tensor(cfg.control.action_scale, device=dev)
+        self.default_q = self.sim.default_q
+        self.default_joint_pos = torch.cat(
+            (self.default_q, torch.tensor([self.cfg.sim.pd.finger_opening, -self.cfg.sim.pd.finger_opening],
+                                          device=dev)))
+        self._delay = cfg.control.action_delay
+        self.action_buffer = torch.zeros(self._delay + 1, n, self.num_actions, device=dev)
+        self.last_actions = torch.zeros(n, self.num_actions, device=dev)
+        self.applied_actions = torch.zeros(n, self.num_actions, device=dev)
+
+        # Commands.
+        self.vel_commands = torch.zeros(n, cmd.VEL_CMD_DIM, device=dev)
+        self._vel_resample_steps = cfg.seconds_to_steps(cfg.commands.velocity.resampling_time)
+        self.ee_goal = cmd.EEGoalCommand(cfg.commands.ee, n, self.dt, self.generator, dev)
+        self._push_steps = cfg.seconds_to_steps(cfg.randomization.push_interval_s)
+
+        # Observations, rewards, bookkeeping.
+        self.history = HistoryBuffer(n, cfg.history_length, POLICY_LAYOUT.dim, dev)
+        self.reward_terms = build_reward_terms(cfg.rewards)
+        self.reward_logger = RewardLogger(self.reward_terms, n, dev)
+        self.nonfinite_resets = torch.zeros((), dtype=torch.long, device=dev)
+        """Envs reset because their state turned non-finite, since construction."""
+        self.reset_counts = {"height": torch.zeros((), dtype=torch.long, device=dev),
+                             "tilt": torch.zeros((), dtype=torch.long, device=dev),
+                             "time_out": torch.zeros((), dtype=torch.long, device=dev)}
+
+        feet = torch.tensor(robot.NOMINAL_FEET_XY, device=dev)
+        self._nominal_feet_xy = torch.cat((torch.zeros(1, 2, device=dev), feet), dim=0)  # (5, 2)
+        all_envs = torch.ones(n, dtype=torch.bool, device=dev)
+        self.vel_commands.copy_(cmd.sample_velocity_commands(cfg.commands.velocity, n, self.generator, dev))
+        self._reset(all_envs, resample_commands=all_envs)
+        self._obs = self._observations()
+
+    # ------------------------------------------------------------------------------------------------------------
+    # rsl-rl VecEnv interface
+    # ------------------------------------------------------------------------------------------------------------
+    @property
+    def episode_length_buf(self) -> torch.Tensor:
+        """(N,) policy steps since each env's last reset (rsl-rl may overwrite it for random start lengths)."""
+        return self._episode_length
+
+    @episode_length_buf.setter
+    def episode_length_buf(self, value: torch.Tensor) -> None:
+        self._episode_length.copy_(value.to(self._episode_length))
+
+    def get_observations(self) -> TensorDict:
+        """The observations of the current step (no reset, no stepping)."""
+        return self._obs
+
+    def reset(self) -> tuple[TensorDict, dict]:
+        """Reset every env and return the observations (rsl-rl does not call this; the constructor does)."""
+        all_envs = torch.ones(self.num_envs, dtype=torch.bool, device=self.device)
+        self._reset(all_envs, resample_commands=all_envs)
+        self._obs = self._observations()
+        return self._obs, {}
+
+    def step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict]:
+        """Apply ``actions`` (N, 18) for one policy step; returns (obs, reward (N,), dones (N,), extras)."""
+        cfg = self.cfg
+        actions = actions.to(self.device).clamp(-cfg.control.action_clip, cfg.control.action_clip)
+        # Replace non-finite actions by zero so one bad env cannot poison the simulation of the others.
+        actions = torch.nan_to_num(actions, nan=0.0, posinf=0.0, neginf=0.0)
+
+        # Delay the actions and turn them into joint targets.
+        self.action_buffer = torch.roll(self.action_buffer, 1, dims=0)
+        self.action_buffer[0] = actions
+        self.applied_actions = self.action_buffer[self._delay].clone()
+        self.last_actions = actions.clone()
+        self.sim.q_target.copy_(self.default_q + self.action_scale * self.applied_actions
+                                * self.randomization.motor_strength)
+        self.sim.step()
+        self._episode_length += 1
+        self.common_step_counter += 1
+
+        # Commands: EE goal, due velocity resampling, periodic pushes.
+        self.ee_goal.step()
+        due = cmd.velocity_resample_due(self._episode_length, self._vel_resample_steps)
+        self.vel_commands.copy_(cmd.resample_velocity_commands(self.vel_commands, due, cfg.commands.velocity,
+                                                               self.generator))
+        if cfg.randomization.push_robots and self.common_step_counter % self._push_steps == 0:
+            self._push()
+
+        # Terminations.
+        state = self._state()
+        nonfinite = term.nonfinite_mask(self.sim.root_pos, self.sim.root_quat, self.sim.joint_pos,
+                                        self.sim.joint_vel, self.sim.root_lin_vel_w)
+        height = term.height_terminated(state["base_height"], cfg.termination)
+        tilt = term.tilt_terminated(state["roll"], state["pitch"], self.ee_goal.current_sphere, cfg.termination)
+        out_of_bounds = ~self.sim.terrain.in_bounds(self.sim.root_pos[:, :2], margin=1.0) \
+            if cfg.sim.terrain.kind == "rough" else torch.zeros_like(height)
+        time_outs = term.time_out(self._episode_length, self.max_episode_length) | out_of_bounds
+        terminated = (height | tilt) & ~nonfinite
+        dones = terminated | time_outs | nonfinite
+
+        # Rewards (zero for non-finite envs, which are reset without a learning signal from garbage).
+        reward_state = self._reward_state(state)
+        streams, contributions = compute_rewards(reward_state, self.reward_terms, cfg.rewards.divisor, cfg.rewards)
+        streams = torch.where(nonfinite.unsqueeze(-1), torch.zeros_like(streams), torch.nan_to_num(streams))
+        self.reward_logger.add(reward_state, streams, contributions)
+
+        # Episode statistics of the finished envs, then reset them.
+        extras: dict = {"time_outs": time_outs & ~nonfinite, "reward_streams": streams, "log": {}}
+        self.reset_counts["height"] += height.sum()
+        self.reset_counts["tilt"] += tilt.sum()
+        self.reset_counts["time_out"] += time_outs.sum()
+        self.nonfinite_resets += nonfinite.sum()
+        extras["log"] = self._episode_log(dones)
+        self._reset(dones, resample_commands=time_outs | nonfinite)
+        self._obs = self._observations()
+        return self._obs, streams.sum(-1), dones, extras
+
+    # ------------------------------------------------------------------------------------------------------------
+    # Internals
+    # ------------------------------------------------------------------------------------------------------------
+    def _state(self) -> dict[str, torch.Tensor]:
+        """Derived base quantities of the current sim state."""
+        sim = self.sim
+        quat = sim.root_quat
+        roll, pitch, yaw = mu.euler_xyz_from_quat(quat)
+        feet_xy = sim.foot_pos()[..., :2]
+        ground = sim.terrain_height(feet_xy).mean(-1)
+        return {
+            "quat": quat, "roll": roll, "pitch": pitch, "yaw": yaw,
+            "lin_vel_b": mu.quat_rotate_inverse(quat, sim.root_lin_vel_w),
+            "ang_vel_b": mu.quat_rotate_inverse(quat, sim.root_ang_vel_w),
+            "base_height": sim.root_pos[:, 2] - ground,
+        }
+
+    def ee_sphere(self, yaw: torch.Tensor) -> torch.Tensor:
+        """EE position in the goal frame (base xy, fixed world height, base yaw only), spherical (N, 3)."""
+        local = mu.world_to_goal_frame(self.sim.ee_pos(), self.sim.root_pos, yaw, self.cfg.commands.ee.frame_height)
+        return mu.cart_to_sphere(local)
+
+    def ee_goal_world(self) -> torch.Tensor:
+        """Current EE goal in the world frame (N, 3) [m]."""
+        _, _, yaw = mu.euler_xyz_from_quat(self.sim.root_quat)
+        return mu.goal_frame_to_world(self.ee_goal.current_cart(), self.sim.root_pos, yaw,
+                                      self.cfg.commands.ee.frame_height)
+
+    def _reward_state(self, state: dict[str, torch.Tensor]) -> RewardState:
+        sim = self.sim
+        forces_local = mu.quat_rotate_inverse(sim.foot_quat(), sim.foot_forces)
+        return RewardState(
+            base_lin_vel_b=state["lin_vel_b"], base_ang_vel_b=state["ang_vel_b"], vel_commands=self.vel_commands,
+            torques=sim.torques, joint_vel=sim.joint_vel[:, : robot.NUM_ACTUATED], actions=self.applied_actions,
+            foot_force_z=forces_local[..., 2], ee_sphere=self.ee_sphere(state["yaw"]),
+            ee_goal_sphere=self.ee_goal.current_sphere,
+        )
+
+    def _episode_log(self, dones: torch.Tensor) -> dict[str, torch.Tensor]:
+        """Per-episode values of the envs that finished this step (1-D tensors; rsl-rl averages them)."""
+        log: dict[str, torch.Tensor] = {}
+        lg = self.reward_logger
+        if not bool(dones.any()):  # one host sync per step, for logging only
+            return log
+        steps = lg.steps[dones]
+        for k, (name, stream) in enumerate(zip(lg.term_names, lg.term_streams, strict=True)):
+            log[f"Episode_Reward/{stream}/{name}"] = lg.term_sums[dones, k]
+        for s, stream in enumerate(STREAMS):
+            log[f"Episode_Reward/{stream}/total"] = lg.stream_sums[dones, s]
+        log["Metrics/episode_vel_error"] = lg.vel_error_sum[dones]
+        log["Metrics/episode_ee_error"] = lg.ee_error_sum[dones]
+        log["Metrics/ee_error_cm"] = 100.0 * lg.ee_error_sum[dones] / steps.clamp(min=1.0)
+        log["Metrics/episode_steps"] = steps
+        log["Metrics/nonfinite_resets"] = self.nonfinite_resets.float()
+        lg.pop(dones)
+        return log
+
+    def _push(self) -> None:
+        """Set the base's horizontal velocity of every env to a random value (stronger for standing commands)."""
+        zero = cmd.is_zero_command(self.vel_commands)
+        vxy = push_velocities(self.cfg.randomization, self.num_envs, zero, self.generator)
+        self.sim.set_root_velocity_xy(vxy)
+
+    def _reset(self, mask: torch.Tensor, resample_commands: torch.Tensor) -> None:
+        """Reset the envs in ``mask``: pose, joints, buffers, goals; new velocity commands where asked."""
+        cfg, n, dev, g = self.cfg, self.num_envs, self.device, self.generator
+        rc = cfg.reset
+        # Root: a random spot on the terrain, 0.42 m above it, identity orientation (reference: yaw 0), small velocity.
+        if cfg.sim.terrain.kind == "rough":
+            hx, hy = self.sim.terrain.half_extent
+            span = torch.tensor([hx - SPAWN_MARGIN, hy - SPAWN_MARGIN], device=dev).clamp(min=0.0)
+            xy = (torch.rand(n, 2, generator=g, device=dev) * 2.0 - 1.0) * span
+        else:
+            xy = torch.zeros(n, 2, device=dev)
+        xy = xy + _uniform(rc.xy_perturb_range, (n, 2), g, dev)
+        pose = torch.zeros(n, 7, device=dev)
+        pose[:, :2] = xy
+        footprint = xy.unsqueeze(1) + self._nominal_feet_xy  # (N, 5, 2): base and feet at yaw 0
+        pose[:, 2] = self.sim.terrain_height(footprint).amax(-1) + rc.base_height
+        pose[:, 6] = 1.0
+        root_vel = _uniform(rc.root_vel_range, (n, 6), g, dev)
+        q = self.default_joint_pos.repeat(n, 1)
+        q[:, : robot.NUM_ACTUATED] *= _uniform(rc.joint_pos_scale_range, (n, robot.NUM_ACTUATED), g, dev)
+        qd = torch.zeros(n, robot.NUM_JOINTS, device=dev)
+        self.sim.reset_worlds(mask, pose, root_vel, q, qd)
+        self.sim.q_target.copy_(torch.where(mask.unsqueeze(-1), self.default_q, self.sim.q_target))
+
+        # Buffers.
+        self._episode_length.masked_fill_(mask, 0)
+        self.action_buffer.masked_fill_(mask.view(1, -1, 1), 0.0)
+        self.last_actions.masked_fill_(mask.unsqueeze(-1), 0.0)
+        self.applied_actions.masked_fill_(mask.unsqueeze(-1), 0.0)
+        self.history.reset(mask)
+        self.ee_goal.reset(mask)
+        self.vel_commands.copy_(cmd.resample_velocity_commands(self.vel_commands, mask & resample_commands,
+                                                               cfg.commands.velocity, g))
+
+    def _observations(self) -> TensorDict:
+        """Assemble fresh observation tensors of every group."""
+        state = self._state()
+        policy = compute_policy_obs(
+            roll=state["roll"], pitch=state["pitch"], base_ang_vel_b=state["ang_vel_b"],
+            joint_pos=self.sim.joint_pos, default_joint_pos=self.default_joint_pos, joint_vel=self.sim.joint_vel,
+            last_actions=self.last_actions, foot_contacts=self.sim.foot_contact(), vel_commands=self.vel_commands,
+            ee_goal_sphere=self.ee_goal.current_sphere,
+        )
+        policy = torch.nan_to_num(policy, nan=0.0, posinf=0.0, neginf=0.0).clamp(-100.0, 100.0)
+        history = self.history.get()
+        self.history.push(policy, self._episode_length)
+        privileged = self.privileged.clone()
+        return TensorDict(
+            {"policy": policy, "privileged": privileged, "history": history,
+             "critic": torch.cat((policy, privileged), dim=-1)},
+            batch_size=[self.num_envs], device=self.device,
+        )
+
+    def close(self) -> None:
+        """Nothing to release explicitly (Warp frees its arrays with the model)."""
+
+
+def _uniform(bounds: tuple[float, float], shape: tuple[int, ...], generator: torch.Generator,
+             device: torch.device) -> torch.Tensor:
+    lo, hi = bounds
+    return lo + (hi - lo) * torch.rand(shape, generator=generator, device=device)
+
+
+def obs_dims() -> dict[str, int | tuple[int, int]]:
+    """Widths of each observation group."""
+    return {"policy": POLICY_LAYOUT.dim, "privileged": PRIVILEGED_LAYOUT.dim,
+            "critic": POLICY_LAYOUT.dim + PRIVILEGED_LAYOUT.dim}
+
+

@@ -1,0 +1,104 @@
+"""The whole-body task on the simulation core (CPU, a few envs): smoke, layout, history, zero-action standing."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+import torch
+
+from legged_manip import robot
+from legged_manip.envs.observations import POLICY_LAYOUT, PRIVILEGED_LAYOUT
+from legged_manip.envs.rewards import STREAMS
+from legged_manip.envs.widow_go1_env import WidowGo1Env
+from legged_manip.sim.config import TerrainCfg
+from legged_manip.tasks.widow_go1 import widow_go1_env_cfg, widow_go1_release_env_cfg
+
+
+def _flat(cfg):
+    return dataclasses.replace(cfg, sim=dataclasses.replace(cfg.sim, terrain=TerrainCfg(kind="flat")))
+
+
+@pytest.mark.parametrize("factory", [widow_go1_env_cfg, widow_go1_release_env_cfg], ids=["paper", "release"])
+def test_smoke_random_actions(factory) -> None:
+    env = WidowGo1Env(factory(num_envs=4))
+    g = torch.Generator().manual_seed(0)
+    obs = env.get_observations()
+    previous_history = obs["history"]
+    logged = []
+    for _ in range(50):
+        obs, reward, dones, extras = env.step(torch.randn(4, robot.NUM_ACTUATED, generator=g))
+        assert obs["policy"].shape == (4, POLICY_LAYOUT.dim) == (4, 75)
+        assert obs["privileged"].shape == (4, PRIVILEGED_LAYOUT.dim) == (4, 24)
+        assert obs["history"].shape == (4, 10, 75)
+        assert obs["critic"].shape == (4, 99)
+        assert reward.shape == (4,) and dones.shape == (4,)
+        assert extras["reward_streams"].shape == (4, len(STREAMS))
+        assert torch.allclose(reward, extras["reward_streams"].sum(-1))
+        assert extras["time_outs"].dtype == torch.bool
+        for value in obs.values():
+            assert torch.isfinite(value).all()
+        # The history is a new tensor each step; envs that kept running shift it by one frame.
+        assert obs["history"].data_ptr() != previous_history.data_ptr()
+        running = (env.episode_length_buf > 2) & ~dones
+        assert torch.equal(obs["history"][running, :-1], previous_history[running, 1:])
+        previous_history = obs["history"]
+        if extras["log"]:
+            logged.append(extras["log"])
+    assert logged, "no episode finished in 50 steps of random actions"
+    assert all(torch.isfinite(v).all() for log in logged for v in log.values())
+
+
+def test_zero_actions_at_default_pose_do_not_terminate_within_two_seconds() -> None:
+    cfg = _flat(widow_go1_env_cfg(num_envs=4))
+    cfg = dataclasses.replace(cfg, reset=dataclasses.replace(cfg.reset, joint_pos_scale_range=(1.0, 1.0)))
+    env = WidowGo1Env(cfg)
+    for _ in range(100):  # 2 s
+        _, _, dones, _ = env.step(torch.zeros(4, robot.NUM_ACTUATED))
+        assert not dones.any()
+    assert torch.all(env.episode_length_buf == 100)
+
+
+def test_observation_slots_hold_what_they_claim() -> None:
+    env = WidowGo1Env(_flat(widow_go1_env_cfg(num_envs=2)))
+    obs = env.get_observations()["policy"]
+    # Joint positions: q - q_default in policy order, so a fresh reset at the default pose reads ~0 offsets.
+    q_block = obs[:, POLICY_LAYOUT.slice("joint_pos")]
+    expected = env.sim.joint_pos - env.default_joint_pos
+    assert torch.allclose(q_block, expected, atol=1e-6)
+    # Set one joint in the simulator; the next observation shows it in its own slot only.
+    elbow = robot.ALL_JOINTS.index("widow_elbow")
+    env.sim.joint_pos[0, elbow] += 0.3
+    fresh = env._observations()["policy"]
+    delta = fresh[:, POLICY_LAYOUT.slice("joint_pos")] - q_block
+    assert delta[0, elbow] == pytest.approx(0.3, abs=1e-5)
+    delta[0, elbow] = 0.0
+    assert torch.allclose(delta, torch.zeros_like(delta), atol=1e-6)
+    # Commands and goals sit in their blocks.
+    assert torch.equal(fresh[:, POLICY_LAYOUT.slice("vel_commands")], env.vel_commands)
+    assert torch.equal(fresh[:, POLICY_LAYOUT.slice("ee_goal_sphere")], env.ee_goal.current_sphere)
+    assert torch.equal(fresh[:, POLICY_LAYOUT.slice("ee_goal_orn_delta")], torch.zeros(2, 3))
+    # The privileged block reports the sampled randomization.
+    priv = env.get_observations()["privileged"]
+    assert torch.allclose(priv[:, PRIVILEGED_LAYOUT.slice("friction")].squeeze(-1), env.randomization.friction)
+    assert torch.allclose(priv[:, PRIVILEGED_LAYOUT.slice("motor_strength")], env.randomization.motor_strength - 1)
+
+
+def test_nonfinite_state_is_reset_counted_and_never_returned() -> None:
+    env = WidowGo1Env(_flat(widow_go1_env_cfg(num_envs=3)))
+    env.step(torch.zeros(3, robot.NUM_ACTUATED))
+    env.sim.joint_vel[1, 3] = float("nan")
+    obs, reward, dones, extras = env.step(torch.zeros(3, robot.NUM_ACTUATED))
+    assert bool(dones[1]) and not bool(extras["time_outs"][1])
+    assert int(env.nonfinite_resets) == 1
+    assert torch.isfinite(reward).all() and all(torch.isfinite(v).all() for v in obs.values())
+    assert torch.isfinite(env.sim.joint_vel).all()
+    assert float(extras["log"]["Metrics/nonfinite_resets"]) == 1.0
+
+
+def test_episode_length_buffer_setter_is_the_env_counter() -> None:
+    env = WidowGo1Env(_flat(widow_go1_env_cfg(num_envs=2)))
+    env.episode_length_buf = torch.tensor([5, env.max_episode_length - 1])
+    _, _, dones, extras = env.step(torch.zeros(2, robot.NUM_ACTUATED))
+    assert bool(extras["time_outs"][1]) and bool(dones[1])
+    assert int(env.episode_length_buf[0]) == 6 and int(env.episode_length_buf[1]) == 0
