@@ -22,3 +22,11 @@ test: install
 
 lint: install
 	$(VENV)/bin/ruff check .
+
+.PHONY: train bench
+# The main job: a small CPU training run (about 2 minutes on 2 cores); leaves logs/<task>/<run>/curves.png.
+train: install
+	$(PY) -m legged_manip.train widow_go1
+
+bench: install
+	$(PY) -m legged_manip.bench.physics

@@ -1,0 +1,62 @@
+"""Task registry: a name maps to an env-config factory, an agent-config factory and the env class."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from legged_manip.envs.config import EnvCfg
+from rsl_rl_ext.config import RunnerCfg, paper_agent_cfg, release_agent_cfg
+
+
+@dataclass(frozen=True)
+class TaskSpec:
+    """What a registered task is made of."""
+
+    name: str
+    env_cfg_factory: Callable[..., EnvCfg]
+    """``factory(num_envs=..., device=...) -> EnvCfg``."""
+    agent_cfg_factory: Callable[[], RunnerCfg]
+    """``factory() -> RunnerCfg``."""
+    description: str
+
+
+_REGISTRY: dict[str, TaskSpec] = {}
+
+
+def register_task(spec: TaskSpec) -> None:
+    """Add a task; a name may be registered once."""
+    if spec.name in _REGISTRY:
+        raise ValueError(f"task {spec.name!r} is already registered")
+    _REGISTRY[spec.name] = spec
+
+
+def get_task(name: str) -> TaskSpec:
+    """The task registered as ``name``; the error lists the registered names."""
+    if name not in _REGISTRY:
+        raise KeyError(f"unknown task {name!r}; registered tasks: {', '.join(sorted(_REGISTRY))}")
+    return _REGISTRY[name]
+
+
+def task_names() -> tuple[str, ...]:
+    """Names of every registered task, sorted."""
+    return tuple(sorted(_REGISTRY))
+
+
+def make_env(env_cfg: EnvCfg):  # noqa: ANN201 - returns the env class of the task
+    """Build the env of a task config (imports the simulator lazily, so configs load without Warp)."""
+    from legged_manip.envs.widow_go1_env import WidowGo1Env
+
+    return WidowGo1Env(env_cfg)
+
+
+def _register_builtin() -> None:
+    from legged_manip.tasks.widow_go1 import widow_go1_env_cfg, widow_go1_release_env_cfg
+
+    register_task(TaskSpec("widow_go1", widow_go1_env_cfg, paper_agent_cfg,
+                           "the paper's values (supplementary material); the default"))
+    register_task(TaskSpec("widow_go1_release", widow_go1_release_env_cfg, release_agent_cfg,
+                           "the authors' released code values"))
+
+
+_register_builtin()

@@ -1,0 +1,301 @@
+"""Train a unified whole-body policy.
+
+    python -m legged_manip.train <task> [--preset cpu|paper] [--device cpu|cuda:0] [--field.sub-field value ...]
+    python -m legged_manip.train --resume logs/<task>/<run>
+
+Every field of the env and agent configs is a flag (``--help`` lists them with their docstrings). The default
+preset ``cpu`` is a small run that finishes in a few minutes on 2 cores; ``--preset paper`` sets the paper's
+5000 envs x 40 steps x 10000 iterations (for a GPU). A run lives in ``logs/<task>/<timestamp>_<run-name>/``.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import datetime
+import os
+import pickle
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+
+from legged_manip import LOGS_DIR, REPO_ROOT
+from legged_manip.envs.config import EnvCfg
+from legged_manip.tasks.registry import get_task, make_env, task_names
+from legged_manip.validation import ConfigError
+from rsl_rl_ext.config import RunnerCfg
+
+PRESETS = ("cpu", "paper")
+ARGS_FILE = "params/train_args.pkl"
+"""The resolved configs of a run (exact, for ``--resume``); ``params/*.yaml`` are the readable copies."""
+
+
+@dataclass(kw_only=True)
+class TrainArgs:
+    """Everything a training run is made of."""
+
+    task: str = "widow_go1"
+    """Registered task (positional on the command line)."""
+    preset: Literal["cpu", "paper"] = "cpu"
+    """``cpu``: a small run for 2 CPU cores. ``paper``: 5000 envs x 40 steps x 10000 iterations."""
+    device: str = "cpu"
+    """Simulation and learning device (``cpu`` or ``cuda:<k>``); overrides ``env.sim.device``."""
+    run_name: str = ""
+    """Suffix of the run directory name."""
+    logs_dir: str = str(LOGS_DIR)
+    """Root of the run directories."""
+    plot: bool = True
+    """Draw ``curves.png`` from ``metrics.csv`` at the end."""
+    env: EnvCfg = field(default_factory=EnvCfg)
+    """Environment config."""
+    agent: RunnerCfg = field(default_factory=RunnerCfg)
+    """Learning config (rsl-rl runner)."""
+
+
+def preset_cfgs(task: str, preset: str) -> tuple[EnvCfg, RunnerCfg]:
+    """The env and agent configs of ``task`` with ``preset`` applied."""
+    if preset not in PRESETS:
+        raise ConfigError(f"preset: {preset!r} is not one of {list(PRESETS)}")
+    spec = get_task(task)
+    agent = spec.agent_cfg_factory()
+    if preset == "paper":
+        env = spec.env_cfg_factory(num_envs=5000, device="cuda:0")
+        agent = dataclasses.replace(agent, num_steps_per_env=40, max_iterations=10_000)
+    else:
+        env = spec.env_cfg_factory(num_envs=16, device="cpu")
+        # A short run: 30 iterations of 16 envs x 24 steps; the ROA alternation every 5 updates so both phases run.
+        agent = dataclasses.replace(
+            agent, num_steps_per_env=24, max_iterations=30, save_interval=10,
+            algorithm=dataclasses.replace(agent.algorithm, adaptation_interval=5, num_mini_batches=2),
+        )
+    return env, agent
+
+
+def parse_args(argv: list[str]) -> TrainArgs | tuple[str, Path]:
+    """Parse the command line; returns the run's args, or ``("resume", run_dir)``."""
+    import tyro
+
+    if argv[:1] == ["--resume"] or (len(argv) >= 2 and "--resume" in argv):
+        run_dir = Path(argv[argv.index("--resume") + 1]) if len(argv) > argv.index("--resume") + 1 else None
+        if run_dir is None:
+            raise SystemExit("--resume needs a run directory")
+        return ("resume", run_dir)
+    if not argv or argv[0].startswith("-"):
+        if argv[:1] in (["--help"], ["-h"]):
+            print(__doc__)
+            print(f"registered tasks: {', '.join(task_names())}\nrun `python -m legged_manip.train <task> --help`")
+            raise SystemExit(0)
+        raise SystemExit(f"usage: python -m legged_manip.train <task> [flags]; tasks: {', '.join(task_names())}")
+    task, rest = argv[0], argv[1:]
+    try:
+        get_task(task)
+    except KeyError as err:
+        raise SystemExit(str(err.args[0])) from None
+    preset = "cpu"
+    if "--preset" in rest:
+        i = rest.index("--preset")
+        preset = rest[i + 1] if i + 1 < len(rest) else ""
+    env, agent = preset_cfgs(task, preset)
+    device = "cuda:0" if preset == "paper" else "cpu"
+    default = TrainArgs(task=task, preset=preset, device=device, env=env, agent=agent)  # type: ignore[arg-type]
+    args = tyro.cli(TrainArgs, default=default, args=rest, description=__doc__)
+    if args.task != task:
+        raise SystemExit("the task is the first positional argument; do not pass --task")
+    return resolve(args)
+
+
+def resolve(args: TrainArgs) -> TrainArgs:
+    """Apply ``--device`` to the env config and validate the combination (before anything is built)."""
+    sim = dataclasses.replace(args.env.sim, device=args.device)
+    env = dataclasses.replace(args.env, sim=sim)
+    return dataclasses.replace(args, env=env)
+
+
+def _git(args: list[str]) -> str:
+    try:
+        return subprocess.run(["git", *args], cwd=REPO_ROOT, capture_output=True, text=True, timeout=20).stdout
+    except (OSError, subprocess.SubprocessError):
+        return ""
+
+
+def new_run_dir(args: TrainArgs) -> Path:
+    """Create ``logs/<task>/<timestamp>_<run-name>/``; an existing directory is never reused."""
+    stamp = datetime.datetime.now().strftime("%Y-%m-%d_%H-%M-%S")
+    name = f"{stamp}_{args.run_name}" if args.run_name else stamp
+    run_dir = Path(args.logs_dir) / args.task / name
+    suffix = 1
+    while run_dir.exists():
+        run_dir = Path(args.logs_dir) / args.task / f"{name}_{suffix}"
+        suffix += 1
+    (run_dir / "params").mkdir(parents=True)
+    (run_dir / "git").mkdir()
+    return run_dir
+
+
+def write_run_files(run_dir: Path, args: TrainArgs) -> None:
+    """Resolved configs as YAML (and exactly, for resume), and the git commit and diff."""
+    with open(run_dir / "params" / "env.yaml", "w") as f:
+        yaml.safe_dump(_plain(dataclasses.asdict(args.env)), f, sort_keys=False)
+    with open(run_dir / "params" / "agent.yaml", "w") as f:
+        yaml.safe_dump(_plain(args.agent.to_rsl_rl_dict()), f, sort_keys=False)
+    with open(run_dir / "params" / "train.yaml", "w") as f:
+        top = {k: v for k, v in dataclasses.asdict(args).items() if k not in ("env", "agent")}
+        yaml.safe_dump(_plain(top), f, sort_keys=False)
+    with open(run_dir / ARGS_FILE, "wb") as f:
+        pickle.dump(args, f)
+    (run_dir / "git" / "commit.txt").write_text(_git(["rev-parse", "HEAD"]) + _git(["status", "--short"]))
+    (run_dir / "git" / "diff.patch").write_text(_git(["diff", "HEAD"]))
+
+
+def _plain(obj: Any) -> Any:
+    """Tuples to lists, recursively, for YAML."""
+    if isinstance(obj, dict):
+        return {str(k): _plain(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_plain(v) for v in obj]
+    return obj
+
+
+def latest_checkpoint(run_dir: Path) -> Path:
+    """The checkpoint with the highest iteration in ``run_dir``; raises FileNotFoundError if there is none."""
+    ckpts = sorted(run_dir.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
+    if not ckpts:
+        raise FileNotFoundError(f"no checkpoint (model_<it>.pt) in {run_dir}")
+    return ckpts[-1]
+
+
+def load_run_args(run_dir: Path) -> TrainArgs:
+    """The resolved configs a run was started with."""
+    path = run_dir / ARGS_FILE
+    if not path.is_file():
+        raise FileNotFoundError(f"{run_dir} is not a run directory (no {ARGS_FILE})")
+    with open(path, "rb") as f:
+        return pickle.load(f)
+
+
+class MetricsWriter:
+    """Per-iteration scalars to ``metrics.csv`` and a one-line summary on the console (an iteration callback)."""
+
+    COLUMNS = ("iteration", "env_steps", "samples_per_s", "reward_manip", "reward_loco", "episode_vel_error",
+               "episode_ee_error", "ee_error_cm", "episode_steps", "beta", "lambda", "adaptation_phase",
+               "surrogate_loss", "value_loss", "adaptation_loss", "roa_regularizer", "std_leg", "std_arm")
+
+    def __init__(self, path: Path, num_envs: int, steps_per_env: int, max_iterations: int) -> None:
+        """Open (append to) the CSV file."""
+        self.path = path
+        self.batch = num_envs * steps_per_env
+        self.max_iterations = max_iterations
+        new = not path.exists()
+        self._file = open(path, "a", newline="")  # noqa: SIM115 - closed in close()
+        self._writer = csv.DictWriter(self._file, fieldnames=self.COLUMNS, extrasaction="ignore")
+        if new:
+            self._writer.writeheader()
+        self._t = time.perf_counter()
+        self._t0 = self._t
+        self._it0: int | None = None
+
+    def __call__(self, runner: Any, it: int, loss_dict: dict, stats_dict: dict) -> None:
+        """Write the row of iteration ``it``."""
+        now = time.perf_counter()
+        dt, self._t = now - self._t, now
+        if self._it0 is None:
+            self._it0 = it
+        row: dict[str, float] = {"iteration": it, "env_steps": (it + 1) * self.batch,
+                                 "samples_per_s": self.batch / max(dt, 1e-9)}
+        extras = getattr(runner.logger, "ep_extras", [])
+        for key, col in (("Metrics/episode_vel_error", "episode_vel_error"),
+                         ("Metrics/episode_ee_error", "episode_ee_error"), ("Metrics/ee_error_cm", "ee_error_cm"),
+                         ("Metrics/episode_steps", "episode_steps"),
+                         ("Episode_Reward/manip/total", "reward_manip"), ("Episode_Reward/loco/total", "reward_loco")):
+            values = [v.float().flatten() for e in extras if key in e for v in [e[key]]]
+            if values:
+                import torch
+
+                row[col] = float(torch.cat([v.cpu() for v in values]).mean())
+        for src in (loss_dict, stats_dict):
+            for k, v in src.items():
+                name = _metric_name(k)
+                if name in self.COLUMNS:
+                    row[name] = float(v)
+        self._writer.writerow(row)
+        self._file.flush()
+        done = it - self._it0 + 1
+        eta = (now - self._t0) / done * (self.max_iterations - 1 - it) if done else 0.0
+        vel, ee = row.get("episode_vel_error", float("nan")), row.get("ee_error_cm", float("nan"))
+        print(f"[it {it + 1}/{self.max_iterations}] {row['samples_per_s']:,.0f} samples/s | "
+              f"vel error/episode {vel:.2f} | EE error {ee:.1f} cm | ETA {eta:,.0f} s", flush=True)
+
+    def close(self) -> None:
+        """Close the CSV file."""
+        self._file.close()
+
+
+def _metric_name(key: str) -> str:
+    key = key.split("/")[-1]
+    aliases = {"surrogate": "surrogate_loss", "value": "value_loss", "value_function": "value_loss",
+               "adaptation": "adaptation_loss", "regularizer": "roa_regularizer", "roa_regulariser": "roa_regularizer",
+               "mean_std_leg": "std_leg", "mean_std_arm": "std_arm", "is_adaptation_iteration": "adaptation_phase"}
+    return aliases.get(key, key)
+
+
+def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None) -> Path:
+    """Build the env and runner, train, save; returns the run directory."""
+    import torch
+
+    from rsl_rl_ext.runner import ROAOnPolicyRunner
+
+    torch.manual_seed(args.agent.seed)
+    env = make_env(args.env)
+    runner = ROAOnPolicyRunner(env, args.agent.to_rsl_rl_dict(), log_dir=str(run_dir), device=args.device)
+    start = 0
+    if resume_from is not None:
+        runner.load(str(resume_from))
+        start = runner.current_learning_iteration + 1 if runner.current_learning_iteration is not None else 0
+    metrics = MetricsWriter(run_dir / "metrics.csv", env.num_envs, args.agent.num_steps_per_env,
+                            args.agent.max_iterations)
+    runner.iteration_callbacks.append(metrics)
+    remaining = args.agent.max_iterations - start
+    try:
+        if remaining > 0:
+            runner.learn(num_learning_iterations=remaining, init_at_random_ep_len=resume_from is None)
+    except KeyboardInterrupt:
+        it = runner.current_learning_iteration or 0
+        path = run_dir / f"model_{it}.pt"
+        runner.save(str(path))
+        print(f"\ninterrupted: saved {path}; continue with `python -m legged_manip.train --resume {run_dir}`")
+    finally:
+        metrics.close()
+    if args.plot:
+        from legged_manip.plots import plot_run
+
+        plot_run(run_dir)
+    return run_dir
+
+
+def main(argv: list[str] | None = None) -> Path:
+    """Command-line entry point."""
+    argv = sys.argv[1:] if argv is None else argv
+    try:
+        parsed = parse_args(argv)
+        if isinstance(parsed, tuple):
+            run_dir = parsed[1]
+            args = load_run_args(run_dir)
+            ckpt = latest_checkpoint(run_dir)
+            print(f"resuming {run_dir} from {ckpt.name}")
+            return train(args, run_dir, resume_from=ckpt)
+    except (ConfigError, FileNotFoundError) as err:
+        raise SystemExit(f"error: {err}") from None
+    run_dir = new_run_dir(parsed)
+    write_run_files(run_dir, parsed)
+    print(f"run directory: {run_dir}")
+    return train(parsed, run_dir)
+
+
+if __name__ == "__main__":
+    os.environ.setdefault("PYTHONUNBUFFERED", "1")
+    main()
