@@ -19,6 +19,7 @@ import torch
 import warp as wp
 
 wp.config.quiet = True
+wp.config.log_level = wp.LOG_WARNING  # no per-module load messages
 
 import newton  # noqa: E402
 from newton.sensors import SensorContact  # noqa: E402
