@@ -13,7 +13,6 @@ Every step returns fresh observation tensors (rsl-rl keeps a reference across ``
 
 from __future__ import annotations
 
-
 import torch
 from tensordict import TensorDict
 

@@ -43,7 +43,7 @@ def task_names() -> tuple[str, ...]:
     return tuple(sorted(_REGISTRY))
 
 
-def make_env(env_cfg: EnvCfg):  # noqa: ANN201 - returns the env class of the task
+def make_env(env_cfg: EnvCfg):
     """Build the env of a task config (imports the simulator lazily, so configs load without Warp)."""
     from legged_manip.envs.widow_go1_env import WidowGo1Env
 

@@ -1,0 +1,208 @@
+"""Observation layouts (the policy state s_t and the privileged extrinsics e_t) and the s_t history buffer.
+
+Blocks are addressed by name through :class:`Layout`; no other module slices an observation by number.
+Joint blocks are in policy order (``legged_manip.robot``): legs FR, FL, RR, RL, then the arm, then the fingers.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import torch
+
+from legged_manip import robot
+from legged_manip.envs.math_utils import wrap_to_pi
+
+JOINT_VEL_SCALE = 0.05
+"""Scale of the joint-velocity block of s_t (reference code: ``obs_scales.dof_vel`` 0.05)."""
+ANG_VEL_SCALE = 1.0
+"""Scale of the base angular-velocity block of s_t (reference code: ``obs_scales.ang_vel`` 1.0)."""
+WAIST_INDEX = robot.ALL_JOINTS.index("widow_waist")
+"""Index of the waist in a 20-wide joint block; its position offset is wrapped to [-pi, pi) (no joint limit)."""
+
+
+class Layout:
+    """Named, contiguous blocks of a flat observation vector."""
+
+    def __init__(self, blocks: Sequence[tuple[str, int]]) -> None:
+        """Build a layout from ``(name, width)`` pairs, in order.
+
+        Raises:
+            ValueError: on a repeated name or a non-positive width.
+        """
+        slices: dict[str, slice] = {}
+        start = 0
+        for name, width in blocks:
+            if name in slices:
+                raise ValueError(f"layout block {name!r} appears twice")
+            if width <= 0:
+                raise ValueError(f"layout block {name!r} has width {width}; it must be positive")
+            slices[name] = slice(start, start + width)
+            start += width
+        self._slices = slices
+        self.blocks: tuple[tuple[str, int], ...] = tuple(blocks)
+        """The ``(name, width)`` pairs, in order."""
+        self.dim: int = start
+        """Total width."""
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Block names, in order."""
+        return tuple(self._slices)
+
+    def slice(self, name: str) -> slice:
+        """The slice of block ``name`` in the flat vector.
+
+        Raises:
+            KeyError: naming the unknown block and listing the known ones.
+        """
+        if name not in self._slices:
+            raise KeyError(f"no observation block {name!r}; blocks are {list(self._slices)}")
+        return self._slices[name]
+
+    def width(self, name: str) -> int:
+        """The width of block ``name``."""
+        s = self.slice(name)
+        return s.stop - s.start
+
+    def assemble(self, parts: Mapping[str, torch.Tensor]) -> torch.Tensor:
+        """Concatenate the blocks in layout order into an (N, dim) tensor.
+
+        Args:
+            parts: One (N, width) tensor per block (a width-1 block may also be (N,)).
+
+        Raises:
+            ValueError: naming the block that is missing, unknown, or of the wrong shape.
+        """
+        unknown = sorted(set(parts) - set(self._slices))
+        if unknown:
+            raise ValueError(f"unknown observation block(s) {unknown}; blocks are {list(self._slices)}")
+        columns = []
+        batch: int | None = None
+        for name, width in self.blocks:
+            if name not in parts:
+                raise ValueError(f"observation block {name!r} is missing")
+            value = parts[name]
+            if value.dim() == 1 and width == 1:
+                value = value.unsqueeze(-1)
+            if value.dim() != 2 or value.shape[1] != width:
+                raise ValueError(f"observation block {name!r}: expected shape (N, {width}), got {tuple(value.shape)}")
+            if batch is None:
+                batch = value.shape[0]
+            elif value.shape[0] != batch:
+                raise ValueError(f"observation block {name!r}: batch size {value.shape[0]}, others have {batch}")
+            columns.append(value)
+        return torch.cat(columns, dim=-1)
+
+    def split(self, obs: torch.Tensor) -> dict[str, torch.Tensor]:
+        """Views of every block of (..., dim) observations, by name."""
+        return {name: obs[..., s] for name, s in self._slices.items()}
+
+
+POLICY_LAYOUT = Layout(
+    (
+        ("base_roll_pitch", 2),  # roll, pitch [rad]
+        ("base_ang_vel", 3),  # base angular velocity in the base frame [rad/s] x ANG_VEL_SCALE
+        ("joint_pos", robot.NUM_JOINTS),  # q - q_default [rad or m], 20 joints incl. fingers, waist wrapped
+        ("joint_vel", robot.NUM_JOINTS),  # q_dot x JOINT_VEL_SCALE, 20 joints
+        ("last_actions", robot.NUM_ACTUATED),  # the newest (undelayed, clipped) policy output
+        ("foot_contacts", len(robot.LEGS)),  # 1.0 in contact, else 0.0, feet FR, FL, RR, RL
+        ("vel_commands", 2),  # v_x [m/s], yaw rate [rad/s]
+        ("ee_goal_sphere", 3),  # current EE goal (l, p, y) in the goal frame
+        ("ee_goal_orn_delta", 3),  # EE orientation-goal delta (roll, pitch, yaw); always zero
+    )
+)
+"""The policy state s_t: 75 values (paper supplementary section 4; the reference code's 76 without v_y)."""
+
+PRIVILEGED_LAYOUT = Layout(
+    (
+        ("added_mass", 1),  # mass added to the base [kg]
+        ("com_offset", 3),  # base centre-of-mass offset x, y, z [m]
+        ("payload", 1),  # mass added at the end effector [kg]
+        ("friction", 1),  # friction coefficient
+        ("motor_strength", robot.NUM_ACTUATED),  # motor strength - 1, 18 joints in policy order
+    )
+)
+"""The privileged environment extrinsics e_t: 24 values (reference code's layout, joints in policy order)."""
+
+
+def joint_pos_offsets(joint_pos: torch.Tensor, default_joint_pos: torch.Tensor) -> torch.Tensor:
+    """q - q_default for the 20 joints (N, 20), with the waist offset wrapped to [-pi, pi) (reference code)."""
+    offsets = joint_pos - default_joint_pos
+    waist = wrap_to_pi(offsets[..., WAIST_INDEX : WAIST_INDEX + 1])
+    return torch.cat((offsets[..., :WAIST_INDEX], waist, offsets[..., WAIST_INDEX + 1 :]), dim=-1)
+
+
+def compute_policy_obs(*, roll: torch.Tensor, pitch: torch.Tensor, base_ang_vel_b: torch.Tensor,
+                       joint_pos: torch.Tensor, default_joint_pos: torch.Tensor, joint_vel: torch.Tensor,
+                       last_actions: torch.Tensor, foot_contacts: torch.Tensor, vel_commands: torch.Tensor,
+                       ee_goal_sphere: torch.Tensor) -> torch.Tensor:
+    """Assemble s_t (N, 75) from raw quantities, applying the scales of :data:`POLICY_LAYOUT`.
+
+    Args:
+        roll: Base roll (N,) [rad].
+        pitch: Base pitch (N,) [rad].
+        base_ang_vel_b: Base angular velocity in the base frame (N, 3) [rad/s].
+        joint_pos: Joint positions (N, 20), policy order incl. fingers.
+        default_joint_pos: Default joint positions (20,) or (N, 20).
+        joint_vel: Joint velocities (N, 20).
+        last_actions: The newest policy output (N, 18), before the delay.
+        foot_contacts: Foot contact flags (N, 4), bool or float, FR, FL, RR, RL.
+        vel_commands: Velocity commands (N, 2).
+        ee_goal_sphere: Current EE goal (N, 3) as (l, p, y).
+
+    Returns:
+        (N, 75) observations.
+    """
+    return POLICY_LAYOUT.assemble(
+        {
+            "base_roll_pitch": torch.stack((roll, pitch), dim=-1),
+            "base_ang_vel": base_ang_vel_b * ANG_VEL_SCALE,
+            "joint_pos": joint_pos_offsets(joint_pos, default_joint_pos),
+            "joint_vel": joint_vel * JOINT_VEL_SCALE,
+            "last_actions": last_actions,
+            "foot_contacts": foot_contacts.to(joint_pos.dtype),
+            "vel_commands": vel_commands,
+            "ee_goal_sphere": ee_goal_sphere,
+            "ee_goal_orn_delta": torch.zeros_like(ee_goal_sphere),
+        }
+    )
+
+
+class HistoryBuffer:
+    """The previous ``length`` policy states of every env, oldest first (the adaptation module's input).
+
+    Call :meth:`get` for the observation of this step, then :meth:`push` with the frame just assembled, so the
+    history holds frames t-length ... t-1 and never the current one (reference code).
+    """
+
+    def __init__(self, num_envs: int, length: int, frame_dim: int, device: torch.device | str,
+                 dtype: torch.dtype = torch.float32) -> None:
+        """Allocate a zeroed (num_envs, length, frame_dim) buffer."""
+        if length < 1 or frame_dim < 1 or num_envs < 1:
+            raise ValueError(f"history buffer sizes must be positive, got {num_envs=}, {length=}, {frame_dim=}")
+        self.length = length
+        self.frame_dim = frame_dim
+        self._buffer = torch.zeros(num_envs, length, frame_dim, device=device, dtype=dtype)
+
+    def get(self) -> torch.Tensor:
+        """A new (N, length, frame_dim) tensor of the history, oldest frame first (never a view of the buffer)."""
+        return self._buffer.clone()
+
+    def push(self, frame: torch.Tensor, episode_length: torch.Tensor) -> None:
+        """Append ``frame`` (N, frame_dim), dropping the oldest frame.
+
+        Envs with ``episode_length`` (N,) <= 1 (the first step of an episode) instead get every slot set to a copy
+        of ``frame``.
+        """
+        if frame.shape != (self._buffer.shape[0], self.frame_dim):
+            raise ValueError(f"history frame: expected shape {(self._buffer.shape[0], self.frame_dim)}, "
+                             f"got {tuple(frame.shape)}")
+        frame = frame.to(self._buffer.dtype).unsqueeze(1)  # (N, 1, D)
+        shifted = torch.cat((self._buffer[:, 1:], frame), dim=1)
+        refill = (episode_length <= 1).view(-1, 1, 1)
+        self._buffer.copy_(torch.where(refill, frame.expand_as(self._buffer), shifted))
+
+    def reset(self, mask: torch.Tensor) -> None:
+        """Zero the history of the envs in ``mask`` (N,) bool."""
+        self._buffer.masked_fill_(mask.view(-1, 1, 1), 0.0)

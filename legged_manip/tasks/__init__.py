@@ -1,0 +1,1 @@
+"""Task factories: functions that build a validated, frozen ``EnvCfg`` for each registered task."""

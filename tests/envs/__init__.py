@@ -1,0 +1,1 @@
+"""Tests of the task-side maths: commands, rewards, terminations, observations, randomization, configs."""

@@ -1,0 +1,174 @@
+"""Every reward term against hand-computed values, the stream assignment, the stream sum, and episode logging."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+import torch
+
+from legged_manip.envs import rewards as rw
+from legged_manip.envs.config import RewardsCfg
+
+
+def fabricated_state() -> rw.RewardState:
+    """Two envs with simple numbers; env 1 is mostly at rest and on target."""
+    torques = torch.zeros(2, 18)
+    joint_vel = torch.zeros(2, 18)
+    torques[0, :12] = 2.0  # env 0 legs: tau = 2, q_dot = 0.5 -> power 1 per joint
+    joint_vel[0, :12] = 0.5
+    torques[0, 12:] = torch.tensor([1.0, 2.0, 3.0, 4.0, 0.0, 0.0])  # arm
+    joint_vel[0, 12:] = torch.tensor([1.0, -1.0, 0.5, 0.0, 9.0, 0.0])  # power 1, -2, 1.5, 0, 0, 0
+    actions = torch.full((2, 18), 3.0)  # non-hip actions do not count
+    actions[0, [0, 3, 6, 9]] = torch.tensor([0.5, 1.0, -1.0, 2.0])  # hips of FR, FL, RR, RL
+    actions[1, [0, 3, 6, 9]] = 0.1
+    return rw.RewardState(
+        base_lin_vel_b=torch.tensor([[0.5, 0.1, 0.0], [0.2, 0.0, 0.0]]),
+        base_ang_vel_b=torch.tensor([[0.0, 0.0, 0.2], [0.0, 0.0, -0.4]]),
+        vel_commands=torch.tensor([[0.8, 0.5], [0.0, 0.0]]),
+        torques=torques,
+        joint_vel=joint_vel,
+        actions=actions,
+        foot_force_z=torch.tensor([[10.0, 20.0, 0.0, -5.0], [0.0, 0.0, 0.0, 0.0]]),
+        ee_sphere=torch.tensor([[0.5, 0.1, 0.2], [0.4, -0.3, 1.0]]),
+        ee_goal_sphere=torch.tensor([[0.6, -0.1, 0.5], [0.4, -0.3, 1.0]]),
+    )
+
+
+# Hand-computed values of every term for the two envs of fabricated_state()
+# tracking_lin_vel_x_l1: env 0 |0.8| - |0.8 - 0.5| = 0.5; env 1 |0| - |0 - 0.2| = -0.2
+# tracking_ang_vel_yaw_exp: env 0 exp(-|0.5 - 0.2| / 1) = exp(-0.3); env 1 exp(-|0 + 0.4|) = exp(-0.4)
+# survive: 1, 1
+# energy_square: env 0 12 joints x (2 x 0.5)^2 = 12; env 1 0
+# hip_action_l2: env 0 0.25 + 1 + 1 + 4 = 6.25; env 1 4 x 0.01 = 0.04
+# foot_contacts_z: env 0 100 + 400 + 0 + 25 = 525; env 1 0
+# tracking_ee_sphere: env 0 errors (0.1, 0.2, 0.3) x weights (2, 5/(3 pi), 5/(6 pi))
+#   = 0.2 + 1/(3 pi) + 0.25/pi = 0.2 + (7/12)/pi -> exp(-(0.2 + 7/(12 pi))); env 1 exp(0) = 1
+# arm_energy_abs_sum: env 0 |1| + |-2| + |1.5| + 0 + |0 x 9| + 0 = 4.5; env 1 0
+EE_ERR_0 = 0.2 + 7.0 / (12.0 * math.pi)
+EXPECTED = {
+    "tracking_lin_vel_x_l1": [0.5, -0.2],
+    "tracking_ang_vel_yaw_exp": [math.exp(-0.3), math.exp(-0.4)],
+    "survive": [1.0, 1.0],
+    "energy_square": [12.0, 0.0],
+    "hip_action_l2": [6.25, 0.04],
+    "foot_contacts_z": [525.0, 0.0],
+    "tracking_ee_sphere": [math.exp(-EE_ERR_0), 1.0],
+    "arm_energy_abs_sum": [4.5, 0.0],
+}
+STREAM_OF = {
+    "tracking_lin_vel_x_l1": "loco",
+    "tracking_ang_vel_yaw_exp": "loco",
+    "survive": "loco",
+    "energy_square": "loco",
+    "hip_action_l2": "loco",
+    "foot_contacts_z": "loco",
+    "tracking_ee_sphere": "manip",
+    "arm_energy_abs_sum": "manip",
+}
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_term_hand_computed(name: str) -> None:
+    """Each term equals its hand-computed value on both envs."""
+    func, _ = rw.TERM_REGISTRY[name]
+    torch.testing.assert_close(func(fabricated_state(), RewardsCfg()), torch.tensor(EXPECTED[name]))
+
+
+def test_streams_order_and_assignment() -> None:
+    """STREAMS is (manip, loco); every term sits in the stream of the reference code."""
+    assert rw.STREAMS == ("manip", "loco")
+    assert (rw.MANIP, rw.LOCO) == (0, 1)
+    assert {name: stream for name, (_, stream) in rw.TERM_REGISTRY.items()} == STREAM_OF
+    terms = rw.build_reward_terms(RewardsCfg())
+    assert {t.name: t.stream for t in terms} == STREAM_OF
+    assert {t.name: t.weight for t in terms} == {
+        "tracking_lin_vel_x_l1": 0.5,
+        "tracking_ang_vel_yaw_exp": 0.15,
+        "survive": 0.2,
+        "energy_square": -6e-5,
+        "hip_action_l2": -0.01,
+        "foot_contacts_z": -1e-4,
+        "tracking_ee_sphere": 0.55,
+        "arm_energy_abs_sum": -0.004,
+    }
+
+
+def test_zero_weights_are_dropped() -> None:
+    """A zero weight removes its term from the list."""
+    terms = rw.build_reward_terms(RewardsCfg(survive=0.0, arm_energy_abs_sum=0.0))
+    names = {t.name for t in terms}
+    assert "survive" not in names and "arm_energy_abs_sum" not in names
+    assert len(terms) == 6
+
+
+def test_compute_rewards_two_streams_and_divisor() -> None:
+    """Each stream is sum(weight x term) / 100, no dt; contributions add up to their stream."""
+    cfg = RewardsCfg()
+    terms = rw.build_reward_terms(cfg)
+    streams, contributions = rw.compute_rewards(fabricated_state(), terms, cfg.divisor, cfg)
+    # loco, env 0: (0.5 x 0.5 + 0.15 exp(-0.3) + 0.2 - 6e-5 x 12 - 0.01 x 6.25 - 1e-4 x 525) / 100
+    loco_0 = (0.25 + 0.15 * math.exp(-0.3) + 0.2 - 7.2e-4 - 0.0625 - 0.0525) / 100.0
+    # loco, env 1: (0.5 x -0.2 + 0.15 exp(-0.4) + 0.2 - 0 - 0.01 x 0.04 - 0) / 100
+    loco_1 = (-0.1 + 0.15 * math.exp(-0.4) + 0.2 - 4e-4) / 100.0
+    # manip, env 0: (0.55 exp(-(0.2 + 7/(12 pi))) - 0.004 x 4.5) / 100; env 1: 0.55 / 100
+    manip_0 = (0.55 * math.exp(-EE_ERR_0) - 0.018) / 100.0
+    manip_1 = 0.55 / 100.0
+    torch.testing.assert_close(streams, torch.tensor([[manip_0, loco_0], [manip_1, loco_1]]))
+    for s, stream in enumerate(rw.STREAMS):
+        total = sum(v for name, v in contributions.items() if STREAM_OF[name] == stream)
+        torch.testing.assert_close(total, streams[:, s])
+    torch.testing.assert_close(contributions["survive"], torch.tensor([0.2, 0.2]) / 100.0)
+    # A different divisor scales both streams
+    streams_10, _ = rw.compute_rewards(fabricated_state(), terms, 10.0, cfg)
+    torch.testing.assert_close(streams_10, streams * 10.0)
+
+
+def test_metrics_hand_computed() -> None:
+    """Vel error |dv_x| + |dw|; EE error is the Cartesian distance between EE and goal."""
+    state = fabricated_state()
+    # env 0: |0.8 - 0.5| + |0.5 - 0.2| = 0.6; env 1: |0 - 0.2| + |0 + 0.4| = 0.6
+    torch.testing.assert_close(rw.velocity_error(state), torch.tensor([0.6, 0.6]))
+    state.ee_sphere = torch.tensor([[1.0, 0.0, 0.0], [0.5, 0.0, 0.0]])  # (1, 0, 0) and (0.5, 0, 0)
+    state.ee_goal_sphere = torch.tensor([[1.0, 0.0, math.pi / 2], [0.5, 0.0, 0.0]])  # (0, 1, 0) and the same
+    torch.testing.assert_close(rw.ee_position_error(state), torch.tensor([math.sqrt(2.0), 0.0]))
+
+
+def test_logger_sums_means_and_zeroing() -> None:
+    """Episode sums over steps, means over the finished envs, and zeroed sums afterwards."""
+    cfg = RewardsCfg()
+    terms = rw.build_reward_terms(cfg)
+    logger = rw.RewardLogger(terms, num_envs=2, device="cpu")
+    state = fabricated_state()
+    state.ee_sphere = torch.tensor([[1.0, 0.0, 0.0], [0.5, 0.0, 0.0]])
+    state.ee_goal_sphere = torch.tensor([[1.0, 0.0, math.pi / 2], [0.5, 0.0, 0.0]])
+    streams, contributions = rw.compute_rewards(state, terms, cfg.divisor, cfg)
+    for _ in range(3):
+        logger.add(state, streams, contributions)
+
+    log = logger.pop(torch.tensor([True, False]))
+    assert all(v.dim() == 0 for v in log.values())
+    # Only env 0 finished: 3 steps x its per-step values
+    torch.testing.assert_close(log["Episode_Reward/loco/survive"], torch.tensor(3 * 0.2 / 100.0))
+    ee_term = contributions["tracking_ee_sphere"][0]
+    torch.testing.assert_close(log["Episode_Reward/manip/tracking_ee_sphere"], 3 * ee_term)
+    torch.testing.assert_close(log["Episode_Reward/loco/total"], 3 * streams[0, rw.LOCO])
+    torch.testing.assert_close(log["Metrics/episode_vel_error"], torch.tensor(3 * 0.6))
+    torch.testing.assert_close(log["Metrics/episode_ee_error"], torch.tensor(3 * math.sqrt(2.0)))
+    torch.testing.assert_close(log["Metrics/ee_error_cm"], torch.tensor(100.0 * math.sqrt(2.0)))
+    torch.testing.assert_close(log["Metrics/episode_steps"], torch.tensor(3.0))
+    torch.testing.assert_close(log["Metrics/num_finished"], torch.tensor(1.0))
+
+    # Env 0 restarts from zero; env 1 keeps accumulating: after one more step, both finish
+    logger.add(state, streams, contributions)
+    log = logger.pop(torch.tensor([True, True]))
+    # vel error: env 0 1 x 0.6, env 1 4 x 0.6 -> mean 1.5; ee error: env 0 sqrt2, env 1 0 -> mean sqrt2 / 2
+    torch.testing.assert_close(log["Metrics/episode_vel_error"], torch.tensor(1.5))
+    torch.testing.assert_close(log["Metrics/episode_ee_error"], torch.tensor(math.sqrt(2.0) / 2.0))
+    torch.testing.assert_close(log["Metrics/episode_steps"], torch.tensor(2.5))
+    assert (logger.term_sums == 0.0).all() and (logger.steps == 0.0).all()
+
+    # Nothing finished: zeros and a count of 0, without error
+    log = logger.pop(torch.tensor([False, False]))
+    assert log["Metrics/num_finished"].item() == 0.0
+    assert log["Metrics/episode_vel_error"].item() == 0.0
