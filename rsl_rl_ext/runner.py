@@ -10,6 +10,7 @@ import os
 from collections.abc import Mapping
 from typing import Any
 
+import torch
 from rsl_rl.runners import OnPolicyRunner
 
 from rsl_rl_ext.export import PolicyMetadata, export_onnx, export_torchscript
@@ -17,7 +18,28 @@ from rsl_rl_ext.models import ROAActorModel
 
 
 class ROAOnPolicyRunner(OnPolicyRunner):
-    """``OnPolicyRunner`` with metadata-carrying ONNX and TorchScript exports of phi + policy."""
+    """``OnPolicyRunner`` with metadata-carrying ONNX and TorchScript exports of phi + policy.
+
+    Distributed training (``torchrun``) uses rsl-rl's own NCCL set-up on CUDA devices; on the CPU it uses the gloo
+    backend instead, so the multi-process code path runs (and is tested) without GPUs.
+    """
+
+    def _configure_multi_gpu(self) -> None:
+        """rsl-rl's multi-GPU set-up, plus a gloo path for CPU processes."""
+        world_size = int(os.getenv("WORLD_SIZE", "1"))
+        if world_size <= 1 or str(self.device) != "cpu":
+            super()._configure_multi_gpu()
+            return
+        self.gpu_world_size = world_size
+        self.is_distributed = True
+        self.gpu_local_rank = int(os.getenv("LOCAL_RANK", "0"))
+        self.gpu_global_rank = int(os.getenv("RANK", "0"))
+        if self.gpu_global_rank >= world_size:
+            raise ValueError(f"RANK {self.gpu_global_rank} is not below WORLD_SIZE {world_size}.")
+        self.cfg["multi_gpu"] = {"global_rank": self.gpu_global_rank, "local_rank": self.gpu_local_rank,
+                                 "world_size": world_size}
+        if not torch.distributed.is_initialized():
+            torch.distributed.init_process_group(backend="gloo", rank=self.gpu_global_rank, world_size=world_size)
 
     def _policy(self) -> ROAActorModel:
         """The trained actor, which must be a :class:`ROAActorModel`."""
