@@ -87,6 +87,10 @@ class WidowGo1Env(VecEnv):
         self.reward_logger = RewardLogger(self.reward_terms, n, dev)
         self.nonfinite_resets = torch.zeros((), dtype=torch.long, device=dev)
         """Envs reset because their state turned non-finite, since construction."""
+        self.episode_log_interval = 40
+        """Policy steps between episode-statistics entries in ``extras["log"]`` (train sets the rollout length)."""
+        self._log_sums: dict[str, torch.Tensor] = {}
+        self._log_count = torch.zeros((), device=dev)
         self.reset_counts = {"height": torch.zeros((), dtype=torch.long, device=dev),
                              "tilt": torch.zeros((), dtype=torch.long, device=dev),
                              "time_out": torch.zeros((), dtype=torch.long, device=dev)}
@@ -215,22 +219,36 @@ class WidowGo1Env(VecEnv):
         )
 
     def _episode_log(self, dones: torch.Tensor) -> dict[str, torch.Tensor]:
-        """Per-episode values of the envs that finished this step (1-D tensors; rsl-rl averages them)."""
-        log: dict[str, torch.Tensor] = {}
+        """Accumulate the episodes that finished this step; every ``episode_log_interval`` steps, their means.
+
+        No host sync: the sums stay on the device, and the emission step is decided by a Python counter. With the
+        interval equal to the rollout length, each training iteration logs the exact mean over the episodes that
+        finished in it (``Metrics/num_episodes`` says how many; the means read 0 when none did).
+        """
         lg = self.reward_logger
-        if not bool(dones.any()):  # one host sync per step, for logging only
-            return log
-        steps = lg.steps[dones]
-        for k, (name, stream) in enumerate(zip(lg.term_names, lg.term_streams, strict=True)):
-            log[f"Episode_Reward/{stream}/{name}"] = lg.term_sums[dones, k]
-        for s, stream in enumerate(STREAMS):
-            log[f"Episode_Reward/{stream}/total"] = lg.stream_sums[dones, s]
-        log["Metrics/episode_vel_error"] = lg.vel_error_sum[dones]
-        log["Metrics/episode_ee_error"] = lg.ee_error_sum[dones]
-        log["Metrics/ee_error_cm"] = 100.0 * lg.ee_error_sum[dones] / steps.clamp(min=1.0)
-        log["Metrics/episode_steps"] = steps
-        log["Metrics/nonfinite_resets"] = self.nonfinite_resets.float()
+        done = dones.to(lg.steps.dtype)
+        values = {f"Episode_Reward/{stream}/{name}": lg.term_sums[:, k]
+                  for k, (name, stream) in enumerate(zip(lg.term_names, lg.term_streams, strict=True))}
+        values.update({f"Episode_Reward/{stream}/total": lg.stream_sums[:, s] for s, stream in enumerate(STREAMS)})
+        values["Metrics/episode_vel_error"] = lg.vel_error_sum
+        values["Metrics/episode_ee_error"] = lg.ee_error_sum
+        values["Metrics/ee_error_cm"] = 100.0 * lg.ee_error_sum / lg.steps.clamp(min=1.0)
+        values["Metrics/episode_steps"] = lg.steps
+        if not self._log_sums:
+            self._log_sums = {k: torch.zeros((), device=self.device) for k in values}
+        for key, v in values.items():
+            self._log_sums[key] += (v * done).sum()
+        self._log_count += done.sum()
         lg.pop(dones)
+        if self.common_step_counter % self.episode_log_interval != 0:
+            return {}
+        count = self._log_count.clamp(min=1.0)
+        log = {key: total / count for key, total in self._log_sums.items()}
+        log["Metrics/num_episodes"] = self._log_count.clone()
+        log["Metrics/nonfinite_resets"] = self.nonfinite_resets.float()
+        for total in self._log_sums.values():
+            total.zero_()
+        self._log_count.zero_()
         return log
 
     def _push(self) -> None:

@@ -22,6 +22,7 @@ def _flat(cfg):
 @pytest.mark.parametrize("factory", [widow_go1_env_cfg, widow_go1_release_env_cfg], ids=["paper", "release"])
 def test_smoke_random_actions(factory) -> None:
     env = WidowGo1Env(factory(num_envs=4))
+    env.episode_log_interval = 10
     g = torch.Generator().manual_seed(0)
     obs = env.get_observations()
     previous_history = obs["history"]
@@ -45,6 +46,7 @@ def test_smoke_random_actions(factory) -> None:
         previous_history = obs["history"]
         if extras["log"]:
             logged.append(extras["log"])
+            assert extras["log"]["Metrics/num_episodes"] >= 0
     assert logged, "no episode finished in 50 steps of random actions"
     assert all(torch.isfinite(v).all() for log in logged for v in log.values())
 
@@ -86,6 +88,7 @@ def test_observation_slots_hold_what_they_claim() -> None:
 
 def test_nonfinite_state_is_reset_counted_and_never_returned() -> None:
     env = WidowGo1Env(_flat(widow_go1_env_cfg(num_envs=3)))
+    env.episode_log_interval = 1
     env.step(torch.zeros(3, robot.NUM_ACTUATED))
     env.sim.joint_vel[1, 3] = float("nan")
     obs, reward, dones, extras = env.step(torch.zeros(3, robot.NUM_ACTUATED))
@@ -94,6 +97,7 @@ def test_nonfinite_state_is_reset_counted_and_never_returned() -> None:
     assert torch.isfinite(reward).all() and all(torch.isfinite(v).all() for v in obs.values())
     assert torch.isfinite(env.sim.joint_vel).all()
     assert float(extras["log"]["Metrics/nonfinite_resets"]) == 1.0
+    assert float(extras["log"]["Metrics/num_episodes"]) == 1.0
 
 
 def test_episode_length_buffer_setter_is_the_env_counter() -> None:
