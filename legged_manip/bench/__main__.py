@@ -1,0 +1,72 @@
+"""Run every benchmark and print (and optionally save) the Markdown tables.
+
+    python -m legged_manip.bench --device cuda:0 --envs 1024 4096 8192 16384 --train-envs 4096 8192 --out bench.md
+
+Tables: physics-only vs full env step (flat and rough), physics with and without the CUDA graph, training
+samples/s with GPU memory.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+import torch
+
+from legged_manip.bench.env_step import bench_env, bench_training
+from legged_manip.bench.physics import measure
+
+
+def main() -> None:
+    """Parse arguments, run the benchmarks, print the tables."""
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--device", default="cpu")
+    parser.add_argument("--envs", type=int, nargs="+", default=[8, 32])
+    parser.add_argument("--terrain", nargs="+", default=["flat", "rough"])
+    parser.add_argument("--graph-envs", type=int, nargs="*", default=None,
+                        help="env counts for the graph vs eager comparison (CUDA only; default: the second --envs)")
+    parser.add_argument("--train-envs", type=int, nargs="*", default=[16])
+    parser.add_argument("--train-iterations", type=int, default=3)
+    parser.add_argument("--steps", type=int, default=50)
+    parser.add_argument("--out", default="")
+    args = parser.parse_args()
+    lines: list[str] = []
+
+    def emit(line: str = "") -> None:
+        print(line, flush=True)
+        lines.append(line)
+
+    name = torch.cuda.get_device_name() if args.device.startswith("cuda") else "cpu"
+    emit(f"device: `{args.device}` ({name}); command: `python -m legged_manip.bench {' '.join(sys.argv[1:])}`")
+    emit()
+    emit("| terrain | envs | physics env-steps/s | full env-steps/s | full / physics time | MiB per env (torch) |")
+    emit("|---|---|---|---|---|---|")
+    for terrain in args.terrain:
+        for n in args.envs:
+            r = bench_env(n, args.device, terrain, args.steps, warmup=5)
+            emit(f"| {terrain} | {n} | {r['physics']:,.0f} | {r['full']:,.0f} | {r['ratio']:.2f} | "
+                 f"{r['mem_mib'] / n:.3f} |")
+    if args.device.startswith("cuda"):
+        graph_envs = args.graph_envs if args.graph_envs is not None else args.envs[1:2]
+        emit()
+        emit("| terrain | envs | CUDA graph | physics env-steps/s | contacts/world | overflow steps |")
+        emit("|---|---|---|---|---|---|")
+        for n in graph_envs:
+            for graph in (True, False):
+                r = measure(n, args.device, "rough", graph, args.steps, warmup=5)
+                emit(f"| rough | {n} | {'yes' if graph else 'no'} | {r['env_steps_per_s']:,.0f} | "
+                     f"{r['contacts_per_world']:.1f} | {r['overflows']:.0f} |")
+    if args.train_envs:
+        emit()
+        emit("| envs | training samples/s (rollout + PPO, 40 steps/env) | torch peak MiB |")
+        emit("|---|---|---|")
+        for n in args.train_envs:
+            r = bench_training(n, args.device, args.train_iterations)
+            emit(f"| {n} | {r['samples_per_s']:,.0f} | {r['mem_mib']:.0f} |")
+    if args.out:
+        with open(args.out, "w") as f:
+            f.write("\n".join(lines) + "\n")
+
+
+if __name__ == "__main__":
+    main()
