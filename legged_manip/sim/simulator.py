@@ -284,6 +284,11 @@ class WidowGo1Sim:
         self._finger_target[:, 0] = cfg.pd.finger_opening
         self._finger_target[:, 1] = -cfg.pd.finger_opening
 
+        # Constant offsets and indices, kept on the device (no host-to-device copies per step).
+        self._ee_offset = torch.tensor(robot.EE_OFFSET_IN_GRIPPER, device=self.device)
+        self._foot_offset = torch.tensor(robot.FOOT_OFFSET_IN_CALF, device=self.device)
+        self._calf_idx = torch.tensor(self.body_idx.calves, device=self.device)
+
         # Reset staging buffers.
         self._reset_mask = torch.zeros(n, dtype=torch.bool, device=self.device)
         self._reset_root_pose = torch.zeros(n, ROOT_COORDS, device=self.device)
@@ -493,7 +498,7 @@ class WidowGo1Sim:
     def ee_pos(self) -> torch.Tensor:
         """(N, 3) position of ``ee_gripper_link`` [m], world frame."""
         g = self.body_idx.gripper
-        offset = torch.tensor(robot.EE_OFFSET_IN_GRIPPER, device=self.device).expand(self.num_envs, 3)
+        offset = self._ee_offset.expand(self.num_envs, 3)
         return self._body_q[:, g, 0:3] + _quat_rotate(self._body_q[:, g, 3:7], offset)
 
     def ee_quat(self) -> torch.Tensor:
@@ -502,13 +507,13 @@ class WidowGo1Sim:
 
     def foot_pos(self) -> torch.Tensor:
         """(N, 4, 3) foot centres [m], world frame, legs FR, FL, RR, RL."""
-        calves = list(self.body_idx.calves)
-        offset = torch.tensor(robot.FOOT_OFFSET_IN_CALF, device=self.device).expand(self.num_envs, len(calves), 3)
-        return self._body_q[:, calves, 0:3] + _quat_rotate(self._body_q[:, calves, 3:7], offset)
+        calves = self._body_q[:, self._calf_idx]  # (N, 4, 7)
+        offset = self._foot_offset.expand(self.num_envs, len(robot.CALF_BODIES), 3)
+        return calves[..., 0:3] + _quat_rotate(calves[..., 3:7], offset)
 
     def foot_quat(self) -> torch.Tensor:
         """(N, 4, 4) foot orientations (those of the calves), quaternion xyzw, legs FR, FL, RR, RL."""
-        return self._body_q[:, list(self.body_idx.calves), 3:7]
+        return self._body_q[:, self._calf_idx, 3:7]
 
     @property
     def foot_forces(self) -> torch.Tensor:
