@@ -47,6 +47,8 @@ class TrainArgs:
     """Simulation and learning device (``cpu`` or ``cuda:<k>``); overrides ``env.sim.device``."""
     run_name: str = ""
     """Suffix of the run directory name."""
+    run_dir: str = ""
+    """Explicit run directory, used instead of ``<logs-dir>/<task>/<timestamp>_<run-name>`` (must not hold a run)."""
     logs_dir: str = str(LOGS_DIR)
     """Root of the run directories."""
     plot: bool = True
@@ -113,6 +115,8 @@ def resolve(args: TrainArgs) -> TrainArgs:
     """Apply ``--device`` to the env config and validate the combination (before anything is built)."""
     sim = dataclasses.replace(args.env.sim, device=args.device)
     env = dataclasses.replace(args.env, sim=sim)
+    if args.run_dir and (Path(args.run_dir) / ARGS_FILE).exists():
+        raise ConfigError(f"run_dir: {args.run_dir} already holds a run; continue it with --resume {args.run_dir}")
     return dataclasses.replace(args, env=env)
 
 
@@ -124,7 +128,12 @@ def _git(args: list[str]) -> str:
 
 
 def new_run_dir(args: TrainArgs) -> Path:
-    """Create ``logs/<task>/<timestamp>_<run-name>/``; an existing directory is never reused."""
+    """Create ``logs/<task>/<timestamp>_<run-name>/`` (or ``args.run_dir``); an existing run is never reused."""
+    if args.run_dir:
+        run_dir = Path(args.run_dir)
+        (run_dir / "params").mkdir(parents=True, exist_ok=True)
+        (run_dir / "git").mkdir(exist_ok=True)
+        return run_dir
     stamp = datetime.datetime.now().strftime("%Y-%m-%d_%H-%M-%S")
     name = f"{stamp}_{args.run_name}" if args.run_name else stamp
     run_dir = Path(args.logs_dir) / args.task / name
@@ -175,7 +184,17 @@ def load_run_args(run_dir: Path) -> TrainArgs:
     if not path.is_file():
         raise FileNotFoundError(f"{run_dir} is not a run directory (no {ARGS_FILE})")
     with open(path, "rb") as f:
-        return pickle.load(f)
+        return _RunArgsUnpickler(f).load()
+
+
+class _RunArgsUnpickler(pickle.Unpickler):
+    """Resolves ``__main__.TrainArgs`` (pickled by ``python -m legged_manip.train``) to this module's class."""
+
+    def find_class(self, module: str, name: str) -> Any:
+        """The class ``module.name``; names pickled from ``__main__`` are looked up here first."""
+        if module == "__main__" and name in globals():
+            return globals()[name]
+        return super().find_class(module, name)
 
 
 class MetricsWriter:
@@ -251,6 +270,7 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None) -> Pa
 
     torch.manual_seed(args.agent.seed)
     env = make_env(args.env)
+    env.episode_log_interval = args.agent.num_steps_per_env  # one exact episode-statistics entry per iteration
     runner = ROAOnPolicyRunner(env, args.agent.to_rsl_rl_dict(), log_dir=str(run_dir), device=args.device)
     start = 0
     if resume_from is not None:

@@ -1,0 +1,320 @@
+"""The command-line workflows on CPU: train (parsing, run directory, resume), play (replay, recording) and sweep."""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import pickle
+import shutil
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+
+from legged_manip import play, sweep, train
+
+TINY = ["--env.sim.num-envs", "4", "--agent.num-steps-per-env", "8"]
+"""The smallest useful training sizes."""
+
+
+def _no_env(*args: Any, **kwargs: Any) -> None:
+    raise AssertionError("the simulation was built")
+
+
+@pytest.fixture
+def no_sim(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Fail the test if any env is built."""
+    import legged_manip.tasks.registry as registry
+
+    for module in (registry, train, play):
+        monkeypatch.setattr(module, "make_env", _no_env)
+
+
+def _rows(path: Path) -> list[dict[str, str]]:
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+# ------------------------------------------------------------------------------------------------------------------
+# train: parsing and errors (nothing is built)
+# ------------------------------------------------------------------------------------------------------------------
+def test_train_overrides_and_presets() -> None:
+    """Presets set their sizes; flags override them; --device reaches the env config."""
+    args = train.parse_args(["widow_go1", "--agent.seed", "5", "--env.sim.num-envs", "7",
+                             "--agent.algorithm.no-mixing"])
+    assert not isinstance(args, tuple)
+    assert (args.agent.seed, args.env.sim.num_envs, args.agent.algorithm.mixing) == (5, 7, False)
+    assert args.preset == "cpu" and args.env.sim.device == "cpu"
+    paper = train.parse_args(["widow_go1", "--preset", "paper", "--device", "cuda:1"])
+    assert not isinstance(paper, tuple)
+    assert (paper.env.sim.num_envs, paper.agent.num_steps_per_env, paper.agent.max_iterations) == (5000, 40, 10_000)
+    assert paper.env.sim.device == "cuda:1"
+    assert train.parse_args(["--resume", "logs/x"]) == ("resume", Path("logs/x"))
+
+
+def test_train_unknown_task_lists_registered(no_sim: None) -> None:
+    """An unknown task fails and names the registered ones."""
+    with pytest.raises(SystemExit) as err:
+        train.main(["no_such_task"])
+    assert "no_such_task" in str(err.value.code)
+    assert "widow_go1" in str(err.value.code) and "widow_go1_release" in str(err.value.code)
+
+
+def test_train_unknown_field_fails(no_sim: None, capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    """An unknown flag fails on the command line."""
+    with pytest.raises(SystemExit) as err:
+        train.main(["widow_go1", "--agent.no-such-field", "3", "--logs-dir", str(tmp_path)])
+    assert err.value.code == 2
+    assert "--agent.no-such-field" in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize(("flag", "value", "field"), [("--agent.max-iterations", "0", "max_iterations"),
+                                                      ("--env.sim.num-envs", "0", "num_envs"),
+                                                      ("--env.termination.base-height", "-1", "base_height")])
+def test_train_out_of_range_fails_fast(no_sim: None, capsys: pytest.CaptureFixture[str], tmp_path: Path,
+                                       flag: str, value: str, field: str) -> None:
+    """An out-of-range value fails with the field's name before any simulation is built."""
+    t0 = time.perf_counter()
+    with pytest.raises(SystemExit) as err:
+        train.main(["widow_go1", flag, value, "--logs-dir", str(tmp_path)])
+    assert time.perf_counter() - t0 < 10.0
+    message = capsys.readouterr().err + str(err.value.code)
+    assert field in message and value in message
+    assert not any(tmp_path.iterdir())
+
+
+# ------------------------------------------------------------------------------------------------------------------
+# train: a run, resume
+# ------------------------------------------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def trained_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A 2-iteration run of tiny size."""
+    logs = tmp_path_factory.mktemp("logs")
+    return train.main(["widow_go1", *TINY, "--agent.max-iterations", "2", "--run-name", "tiny",
+                       "--logs-dir", str(logs)])
+
+
+def test_train_run_directory(trained_run: Path) -> None:
+    """The run directory holds the configs, git state, tensorboard events, metrics, checkpoints and curves."""
+    assert trained_run.parent.name == "widow_go1" and trained_run.name.endswith("_tiny")
+    for rel in ("params/env.yaml", "params/agent.yaml", "params/train.yaml", train.ARGS_FILE, "git/commit.txt",
+                "git/diff.patch", "curves.png", "model_0.pt", "model_1.pt"):
+        assert (trained_run / rel).is_file(), rel
+    assert list(trained_run.glob("events.out.tfevents.*"))
+    env_yaml = yaml.safe_load((trained_run / "params/env.yaml").read_text())
+    assert env_yaml["sim"]["num_envs"] == 4
+    assert yaml.safe_load((trained_run / "params/agent.yaml").read_text())["num_steps_per_env"] == 8
+    rows = _rows(trained_run / "metrics.csv")
+    assert [int(r["iteration"]) for r in rows] == [0, 1]
+    assert tuple(rows[0]) == train.MetricsWriter.COLUMNS
+    assert [int(r["env_steps"]) for r in rows] == [32, 64]
+    assert train.latest_checkpoint(trained_run).name == "model_1.pt"
+    assert train.load_run_args(trained_run).agent.max_iterations == 2
+
+
+def test_train_run_dir_refuses_an_existing_run(no_sim: None, trained_run: Path) -> None:
+    """--run-dir never overwrites a run; the message points at --resume."""
+    with pytest.raises(SystemExit) as err:
+        train.main(["widow_go1", "--run-dir", str(trained_run)])
+    assert "already holds a run" in str(err.value.code) and "--resume" in str(err.value.code)
+
+
+def test_train_resume_continues(trained_run: Path, tmp_path: Path) -> None:
+    """Resuming with a raised max_iterations trains iteration 2 and continues the ROA update counter."""
+    import torch
+
+    run = tmp_path / trained_run.name
+    shutil.copytree(trained_run, run)
+    args = train.load_run_args(run)
+    args = dataclasses.replace(args, agent=dataclasses.replace(args.agent, max_iterations=3))
+    with open(run / train.ARGS_FILE, "wb") as f:
+        pickle.dump(args, f)
+    assert train.main(["--resume", str(run)]) == run
+    assert [int(r["iteration"]) for r in _rows(run / "metrics.csv")] == [0, 1, 2]
+    newest = train.latest_checkpoint(run)
+    assert newest.name == "model_2.pt"
+    ckpt = torch.load(newest, weights_only=False, map_location="cpu")
+    assert ckpt["iter"] == 2 and ckpt["num_updates"] == 3
+
+
+# ------------------------------------------------------------------------------------------------------------------
+# play
+# ------------------------------------------------------------------------------------------------------------------
+def _entities(path: Path) -> set[str]:
+    from rerun.chunk import RrdReader
+
+    return {chunk.entity_path for chunk in RrdReader(path).stream()}
+
+
+def test_play_records_and_reports(trained_run: Path, tmp_path: Path) -> None:
+    """A replay of the newest checkpoint writes a recording and returns one result per finished episode."""
+    out = tmp_path / "replay.rrd"
+    result = play.main([str(trained_run), "--episodes", "1", "--num-envs", "2", "--episode-length-s", "0.2",
+                        "--max-steps", "50", "--out", str(out)])
+    assert "model_1.pt" in result["policy"] and "phi" in result["policy"]
+    (ep,) = result["episodes"]
+    assert set(ep) >= {"episode", "env", "vel_error", "ee_error_cm", "steps", "max_steps", "survival", "timed_out"}
+    assert ep["max_steps"] == 10 and 1 <= ep["steps"] <= 10 and 0.0 < ep["survival"] <= 1.0
+    assert ep["timed_out"] == (ep["steps"] == 10)
+    assert ep["vel_error"] >= 0.0 and ep["ee_error_cm"] > 0.0
+    assert result["steps"] <= 10 and result["recording"] == str(out)
+    assert out.is_file() and out.stat().st_size > 0
+    entities = _entities(out)
+    for name in ("/world/env_0/bodies", "/world/env_0/ee_goal", "/world/env_0/ee_trajectory", "/world/env_1/trunk",
+                 "/plots/env_0/lin_vel_x/command", "/plots/env_0/error/vel_error", "/plots/env_0/error/ee_error_cm"):
+        assert name in entities, name
+
+
+def test_play_exported_policy_without_run(trained_run: Path, tmp_path: Path) -> None:
+    """An exported ONNX policy replays on the registered task's defaults, with no run directory."""
+    from legged_manip.tasks.registry import make_env
+    from rsl_rl_ext.runner import ROAOnPolicyRunner
+
+    args = train.load_run_args(trained_run)
+    env = make_env(dataclasses.replace(args.env, sim=dataclasses.replace(args.env.sim, num_envs=1)))
+    runner = ROAOnPolicyRunner(env, args.agent.to_rsl_rl_dict(), log_dir=None, device="cpu")
+    runner.load(str(trained_run / "model_1.pt"))
+    runner.export_policy_to_onnx(str(tmp_path), "policy.onnx")
+    result = play.main(["--policy", str(tmp_path / "policy.onnx"), "--task", "widow_go1", "--episodes", "1",
+                        "--episode-length-s", "0.1", "--record-envs", "1"])
+    assert result["policy"].startswith("onnx policy") and len(result["episodes"]) == 1
+    assert Path(result["recording"]) == tmp_path / "play_policy_onnx.rrd"
+    assert Path(result["recording"]).stat().st_size > 0
+
+
+def test_play_errors_fail_before_the_sim(no_sim: None, trained_run: Path, tmp_path: Path) -> None:
+    """Bad play options fail with a message naming them, before anything is built."""
+    cases = [
+        ([], "run directory"),
+        ([str(trained_run), "--checkpoint", "7"], "model_7.pt"),
+        ([str(trained_run), "--episodes", "0"], "--episodes"),
+        ([str(trained_run), "--out", str(tmp_path / "x.txt")], "--out"),
+        ([str(tmp_path)], "not a run directory"),
+        (["--policy", str(tmp_path / "missing.onnx")], "--policy"),
+        (["--policy", str(trained_run / "curves.png")], "--policy"),
+        ([str(trained_run), "--task", "widow_go1_release"], "--task"),
+    ]
+    for argv, needle in cases:
+        with pytest.raises(SystemExit) as err:
+            play.main(argv)
+        assert needle in str(err.value.code), (argv, err.value.code)
+
+
+# ------------------------------------------------------------------------------------------------------------------
+# sweep
+# ------------------------------------------------------------------------------------------------------------------
+def _sweep_file(tmp_path: Path, **changes: Any) -> Path:
+    spec: dict[str, Any] = {
+        "name": "mix", "task": "widow_go1", "base": [*TINY, "--agent.max-iterations", 1],
+        "variants": {"mixing": ["--agent.algorithm.mixing"], "no_mixing": ["--agent.algorithm.no-mixing"]},
+        "seeds": [3], "logs_dir": str(tmp_path / "logs"),
+    }
+    spec.update(changes)
+    path = tmp_path / "sweep.yaml"
+    path.write_text(yaml.safe_dump(spec))
+    return path
+
+
+def test_sweep_runs_resumes_and_aggregates(tmp_path: Path) -> None:
+    """2 variants x 1 seed: run directories, done markers, curves (PNG, SVG), the table; a rerun skips them."""
+    result = sweep.main([str(_sweep_file(tmp_path))])
+    sweep_dir = tmp_path / "logs" / "sweeps" / "mix"
+    assert result["sweep_dir"] == sweep_dir
+    assert result["runs"] == {"mixing_seed3": "done", "no_mixing_seed3": "done"}
+    for name in ("mixing_seed3", "no_mixing_seed3"):
+        run = sweep_dir / name
+        assert (run / sweep.DONE_FILE).is_file() and (run / "model_0.pt").is_file()
+        assert train.load_run_args(run).agent.seed == 3
+        assert [int(r["iteration"]) for r in _rows(run / "metrics.csv")] == [0]
+    assert train.load_run_args(sweep_dir / "mixing_seed3").agent.algorithm.mixing is True
+    assert train.load_run_args(sweep_dir / "no_mixing_seed3").agent.algorithm.mixing is False
+    for name in ("curves.png", "curves.svg", "summary.md"):
+        assert (sweep_dir / name).is_file() and (sweep_dir / name).stat().st_size > 0, name
+    table = (sweep_dir / "summary.md").read_text()
+    assert "| mixing | 1 |" in table and "| no_mixing | 1 |" in table and "Episode Vel Error" in table
+    assert set(result["variants"]) == {"mixing", "no_mixing"}
+
+    mtime = (sweep_dir / "mixing_seed3" / "metrics.csv").stat().st_mtime
+    again = sweep.main([str(_sweep_file(tmp_path))])
+    assert again["runs"] == {"mixing_seed3": "skipped", "no_mixing_seed3": "skipped"}
+    assert (sweep_dir / "mixing_seed3" / "metrics.csv").stat().st_mtime == mtime
+
+
+def test_sweep_parallel_devices(tmp_path: Path) -> None:
+    """Several devices: one train subprocess per device at a time, each logging to <run>.log."""
+    path = _sweep_file(tmp_path, name="par", devices=["cpu", "cpu"],
+                       variants={"a": [], "b": ["--agent.algorithm.no-mixing"]})
+    result = sweep.main([str(path), "--no-aggregate"])
+    assert result["runs"] == {"a_seed3": "done", "b_seed3": "done"}
+    sweep_dir = tmp_path / "logs" / "sweeps" / "par"
+    for name in ("a_seed3", "b_seed3"):
+        assert (sweep_dir / name / sweep.DONE_FILE).is_file()
+        assert train.load_run_args(sweep_dir / name).device == "cpu"
+        assert "--device cpu" in (sweep_dir / f"{name}.log").read_text()
+    assert not (sweep_dir / "summary.md").exists()
+
+
+def test_sweep_file_errors(tmp_path: Path, no_sim: None) -> None:
+    """Bad sweep files fail with a message naming the entry, before any run starts."""
+    cases = [
+        ({"colour": "red"}, "colour"),
+        ({"task": "nope"}, "registered tasks"),
+        ({"seeds": []}, "seeds"),
+        ({"seeds": [1, 1]}, "repeats"),
+        ({"variants": {"a": ["--agent.seed", "4"]}}, "--agent.seed"),
+        ({"variants": {"a_seed1": []}}, "a_seed1"),
+        ({"variants": {"bad": ["--agent.no-such-field", "1"]}}, "run bad_seed3"),
+        ({"variants": {"bad": ["--agent.max-iterations", "0"]}}, "do not parse"),
+        ({"devices": ["cpu", "cpu"], "base": ["--device", "cpu"]}, "--device"),
+    ]
+    for changes, needle in cases:
+        with pytest.raises(SystemExit) as err:
+            sweep.main([str(_sweep_file(tmp_path, **changes))])
+        assert needle in str(err.value.code), (changes, err.value.code)
+    assert not (tmp_path / "logs").exists()
+    with pytest.raises(SystemExit, match="does not exist"):
+        sweep.main([str(tmp_path / "missing.yaml")])
+    with pytest.raises(SystemExit, match="does not exist"):
+        sweep.main(["aggregate", str(tmp_path / "missing")])
+
+
+def test_sweep_dry_run_changes_nothing(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """--dry-run prints the train command of every run and creates no directory."""
+    result = sweep.main([str(_sweep_file(tmp_path, seeds=[1, 2])), "--dry-run"])
+    assert result["runs"] == dict.fromkeys(("mixing_seed1", "mixing_seed2", "no_mixing_seed1", "no_mixing_seed2"),
+                                           "dry run")
+    out = capsys.readouterr().out
+    assert "--agent.algorithm.no-mixing --agent.seed 2 --run-dir" in out
+    assert not (tmp_path / "logs").exists()
+
+
+def test_aggregate_statistics(tmp_path: Path) -> None:
+    """Mean and sample std over seeds of the last iteration; a resumed run's repeated iterations count once."""
+    columns = train.MetricsWriter.COLUMNS
+    sweep_dir = tmp_path / "s"
+    values = {("a", 1): [3.0, 2.0], ("a", 2): [5.0, 4.0], ("b", 1): [7.0, 6.0]}
+    for (variant, seed), series in values.items():
+        run = sweep_dir / f"{variant}_seed{seed}"
+        run.mkdir(parents=True)
+        rows = [{"iteration": it, "env_steps": 10 * (it + 1), "episode_vel_error": v, "episode_ee_error": v / 10}
+                for it, v in enumerate(series)]
+        if (variant, seed) == ("a", 2):  # a resume repeated iteration 1: the last row wins
+            rows.insert(1, {"iteration": 1, "env_steps": 20, "episode_vel_error": 100.0, "episode_ee_error": 100.0})
+        rows[-1]["ee_error_cm"] = ""
+        with open(run / "metrics.csv", "w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=columns)
+            writer.writeheader()
+            writer.writerows(rows)
+    (sweep_dir / "notes").mkdir()  # not a run directory: ignored
+    result = sweep.main(["aggregate", str(sweep_dir), "--spread", "std"])
+    a = result["variants"]["a"]["episode_vel_error"]
+    assert a["mean"] == pytest.approx(3.0) and a["std"] == pytest.approx(2.0 ** 0.5) and a["n"] == 2
+    b = result["variants"]["b"]["episode_vel_error"]
+    assert b == {"mean": pytest.approx(6.0), "std": 0.0, "n": 1}
+    assert list(result["variants"]) == ["a", "b"]
+    table = (sweep_dir / "summary.md").read_text()
+    assert "| a | 2 | 1 | 20 | 3.00 ± 1.41 |" in table and "| b | 1 | 1 | 20 | 6.00 |" in table
+    assert result["png"].is_file() and result["svg"].is_file()
