@@ -115,7 +115,7 @@ def resolve(args: TrainArgs) -> TrainArgs:
     """Apply ``--device`` to the env config and validate the combination (before anything is built)."""
     sim = dataclasses.replace(args.env.sim, device=args.device)
     env = dataclasses.replace(args.env, sim=sim)
-    if args.run_dir and (Path(args.run_dir) / ARGS_FILE).exists():
+    if args.run_dir and (Path(args.run_dir) / ARGS_FILE).exists() and int(os.getenv("RANK", "0")) == 0:
         raise ConfigError(f"run_dir: {args.run_dir} already holds a run; continue it with --resume {args.run_dir}")
     return dataclasses.replace(args, env=env)
 
@@ -262,35 +262,61 @@ def _metric_name(key: str) -> str:
     return aliases.get(key, key)
 
 
+def distributed_rank() -> tuple[int, int, int]:
+    """``(world_size, rank, local_rank)`` from the variables ``torchrun`` sets; ``(1, 0, 0)`` without it."""
+    return int(os.getenv("WORLD_SIZE", "1")), int(os.getenv("RANK", "0")), int(os.getenv("LOCAL_RANK", "0"))
+
+
+def for_rank(args: TrainArgs) -> TrainArgs:
+    """This process's share of a ``torchrun`` job: its own GPU (``cuda:<LOCAL_RANK>``) and seeds offset by rank."""
+    world, rank, local_rank = distributed_rank()
+    if world == 1:
+        return args
+    device = f"cuda:{local_rank}" if args.device.startswith("cuda") else args.device
+    sim = dataclasses.replace(args.env.sim, device=device, seed=args.env.sim.seed + rank)
+    agent = dataclasses.replace(args.agent, seed=args.agent.seed + rank)
+    return dataclasses.replace(args, device=device, env=dataclasses.replace(args.env, sim=sim), agent=agent)
+
+
 def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None) -> Path:
-    """Build the env and runner, train, save; returns the run directory."""
+    """Build the env and runner, train, save; returns the run directory.
+
+    Under ``torchrun`` every rank runs its own envs on its own device; only rank 0 writes logs, metrics and
+    checkpoints (rsl-rl's runner synchronizes the parameters and reduces the gradients).
+    """
     import torch
 
     from rsl_rl_ext.runner import ROAOnPolicyRunner
 
+    args = for_rank(args)
+    is_main = distributed_rank()[1] == 0
     torch.manual_seed(args.agent.seed)
     env = make_env(args.env)
     env.episode_log_interval = args.agent.num_steps_per_env  # one exact episode-statistics entry per iteration
-    runner = ROAOnPolicyRunner(env, args.agent.to_rsl_rl_dict(), log_dir=str(run_dir), device=args.device)
+    runner = ROAOnPolicyRunner(env, args.agent.to_rsl_rl_dict(), log_dir=str(run_dir) if is_main else None,
+                               device=args.device)
     start = 0
     if resume_from is not None:
         runner.load(str(resume_from))
         start = runner.current_learning_iteration + 1 if runner.current_learning_iteration is not None else 0
-    metrics = MetricsWriter(run_dir / "metrics.csv", env.num_envs, args.agent.num_steps_per_env,
-                            args.agent.max_iterations)
-    runner.iteration_callbacks.append(metrics)
+    metrics = MetricsWriter(run_dir / "metrics.csv", env.num_envs * distributed_rank()[0], args.agent.num_steps_per_env,
+                            args.agent.max_iterations) if is_main else None
+    if metrics is not None:
+        runner.iteration_callbacks.append(metrics)
     remaining = args.agent.max_iterations - start
     try:
         if remaining > 0:
             runner.learn(num_learning_iterations=remaining, init_at_random_ep_len=resume_from is None)
     except KeyboardInterrupt:
-        it = runner.current_learning_iteration or 0
-        path = run_dir / f"model_{it}.pt"
-        runner.save(str(path))
-        print(f"\ninterrupted: saved {path}; continue with `python -m legged_manip.train --resume {run_dir}`")
+        if is_main:
+            it = runner.current_learning_iteration or 0
+            path = run_dir / f"model_{it}.pt"
+            runner.save(str(path))
+            print(f"\ninterrupted: saved {path}; continue with `python -m legged_manip.train --resume {run_dir}`")
     finally:
-        metrics.close()
-    if args.plot:
+        if metrics is not None:
+            metrics.close()
+    if args.plot and is_main:
         from legged_manip.plots import plot_run
 
         plot_run(run_dir)
@@ -310,9 +336,12 @@ def main(argv: list[str] | None = None) -> Path:
             return train(args, run_dir, resume_from=ckpt)
     except (ConfigError, FileNotFoundError) as err:
         raise SystemExit(f"error: {err}") from None
-    run_dir = new_run_dir(parsed)
-    write_run_files(run_dir, parsed)
-    print(f"run directory: {run_dir}")
+    if distributed_rank()[0] > 1 and not parsed.run_dir:
+        raise SystemExit("error: under torchrun, pass --run-dir so that every rank agrees on the run directory")
+    run_dir = new_run_dir(parsed) if distributed_rank()[1] == 0 else Path(parsed.run_dir)
+    if distributed_rank()[1] == 0:
+        write_run_files(run_dir, parsed)
+        print(f"run directory: {run_dir}")
     return train(parsed, run_dir)
 
 
