@@ -13,6 +13,8 @@ Every step returns fresh observation tensors (rsl-rl keeps a reference across ``
 
 from __future__ import annotations
 
+import gymnasium as gym
+import numpy as np
 import torch
 from tensordict import TensorDict
 
@@ -87,6 +89,17 @@ class WidowGo1Env(VecEnv):
         self.reward_logger = RewardLogger(self.reward_terms, n, dev)
         self.nonfinite_resets = torch.zeros((), dtype=torch.long, device=dev)
         """Envs reset because their state turned non-finite, since construction."""
+        # Spaces (gymnasium), from the named layouts.
+        box = lambda *shape: gym.spaces.Box(-np.inf, np.inf, shape=shape, dtype=np.float32)  # noqa: E731
+        self.observation_space = gym.spaces.Dict({
+            "policy": box(POLICY_LAYOUT.dim), "privileged": box(PRIVILEGED_LAYOUT.dim),
+            "history": box(cfg.history_length, POLICY_LAYOUT.dim),
+            "critic": box(POLICY_LAYOUT.dim + PRIVILEGED_LAYOUT.dim),
+        })
+        """Per-env observation space of each group (the batch dimension is not included)."""
+        clip = cfg.control.action_clip
+        self.action_space = gym.spaces.Box(-clip, clip, shape=(self.num_actions,), dtype=np.float32)
+        """Per-env action space: 18 values in policy order (legs FR, FL, RR, RL, then the arm)."""
         self.episode_log_interval = 40
         """Policy steps between episode-statistics entries in ``extras["log"]`` (train sets the rollout length)."""
         self._log_sums: dict[str, torch.Tensor] = {}

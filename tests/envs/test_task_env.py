@@ -25,6 +25,10 @@ def test_smoke_random_actions(factory) -> None:
     env.episode_log_interval = 10
     g = torch.Generator().manual_seed(0)
     obs = env.get_observations()
+    assert set(env.observation_space.spaces) == set(obs.keys())
+    for name, space in env.observation_space.spaces.items():
+        assert obs[name].shape[1:] == space.shape
+    assert env.action_space.shape == (robot.NUM_ACTUATED,)
     previous_history = obs["history"]
     logged = []
     for _ in range(50):
