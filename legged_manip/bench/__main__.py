@@ -17,6 +17,24 @@ from legged_manip.bench.env_step import bench_env, bench_training
 from legged_manip.bench.physics import measure
 
 
+def graph_gap(device: str) -> float:
+    """Largest difference between the CUDA-graph and the eager physics paths over 25 random-target steps."""
+    from legged_manip.sim.config import SimCfg, TerrainCfg
+    from legged_manip.sim.simulator import WidowGo1Sim
+
+    def run(graph: bool) -> torch.Tensor:
+        sim = WidowGo1Sim(SimCfg(num_envs=64, device=device, terrain=TerrainCfg(kind="rough"), use_cuda_graph=graph))
+        g = torch.Generator(device=device).manual_seed(0)
+        out = []
+        for _ in range(25):
+            sim.q_target.copy_(sim.default_q + 0.2 * torch.randn(sim.q_target.shape, generator=g, device=device))
+            sim.step()
+            out.append(torch.cat((sim._joint_q, sim.torques), dim=-1).clone())
+        return torch.stack(out)
+
+    return float((run(True) - run(False)).abs().max())
+
+
 def main() -> None:
     """Parse arguments, run the benchmarks, print the tables."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -29,6 +47,8 @@ def main() -> None:
     parser.add_argument("--train-iterations", type=int, default=3)
     parser.add_argument("--steps", type=int, default=50)
     parser.add_argument("--out", default="")
+    parser.add_argument("--check-graph", action="store_true",
+                        help="first compare 25 steps of the graph and eager physics paths (CUDA) and print the gap")
     args = parser.parse_args()
     lines: list[str] = []
 
@@ -37,6 +57,8 @@ def main() -> None:
         lines.append(line)
 
     name = torch.cuda.get_device_name() if args.device.startswith("cuda") else "cpu"
+    if args.check_graph and args.device.startswith("cuda"):
+        emit(f"graph vs eager physics, 64 envs x 25 steps: max |difference| = {graph_gap(args.device):.3e}")
     emit(f"device: `{args.device}` ({name}); command: `python -m legged_manip.bench {' '.join(sys.argv[1:])}`")
     emit()
     emit("| terrain | envs | physics env-steps/s | full env-steps/s | full / physics time | MiB per env (torch) |")
