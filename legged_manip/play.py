@@ -230,38 +230,6 @@ def default_out(args: PlayArgs) -> Path:
     return run_dir / f"play_{ckpt.stem}.rrd"
 
 
-class EpisodeTap:
-    """Per-env episode sums of the Figure 2 metrics, read from the env's reward logger before it clears them.
-
-    The env accumulates the velocity error, the EE error and the step count per env in ``env.reward_logger`` and
-    zeroes the finished envs inside ``step`` (``RewardLogger.pop``); the tap keeps a copy of the sums taken just
-    before that, so the totals of every finished episode and each step's increment are exact.
-    """
-
-    def __init__(self, env: Any) -> None:
-        """Wrap ``env.reward_logger.pop``."""
-        self.logger = env.reward_logger
-        for name in ("vel_error_sum", "ee_error_sum", "steps", "pop"):
-            if not hasattr(self.logger, name):
-                raise TypeError(f"the env's reward logger has no {name!r}; play cannot read the episode metrics")
-        self._snapshot: tuple[torch.Tensor, torch.Tensor, torch.Tensor] | None = None
-        original = self.logger.pop
-
-        def pop(done_mask: torch.Tensor) -> Any:
-            self._snapshot = (self.logger.vel_error_sum.clone(), self.logger.ee_error_sum.clone(),
-                              self.logger.steps.clone())
-            return original(done_mask)
-
-        self.logger.pop = pop
-
-    def sums(self) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        """(vel error sum, EE error sum [m], steps), each (N,), of the episodes so far including the last step."""
-        if self._snapshot is None:  # the env did not clear anything this step
-            return (self.logger.vel_error_sum.clone(), self.logger.ee_error_sum.clone(), self.logger.steps.clone())
-        snapshot, self._snapshot = self._snapshot, None
-        return snapshot
-
-
 class Recorder:
     """The rerun recording: 3-D scene of the first worlds and time series of commands and errors."""
 
@@ -423,7 +391,6 @@ def play(args: PlayArgs) -> dict[str, Any]:
     print(f"policy: {source}\nenv: {env.num_envs} worlds on {env.device}, episodes of {env.max_episode_length} steps")
     recorder = Recorder(env, args.record_envs, args.trail, out, args.spawn)
 
-    tap = EpisodeTap(env)
     n, dev = env.num_envs, env.device
     prev_vel = torch.zeros(n, device=dev)
     prev_ee = torch.zeros(n, device=dev)
@@ -436,7 +403,8 @@ def play(args: PlayArgs) -> dict[str, Any]:
             actions = policy(obs)
             obs, _, dones, extras = env.step(actions)
             step += 1
-            vel_sum, ee_sum, steps_sum = tap.sums()
+            sums = env.episode_sums  # this step's episode sums, before the env zeroed the finished envs
+            vel_sum, ee_sum, steps_sum = sums["vel_error"], sums["ee_error"], sums["steps"]
             errors = {"vel_error": vel_sum - prev_vel, "ee_error_cm": 100.0 * (ee_sum - prev_ee)}
             prev_vel = vel_sum.masked_fill(dones, 0.0)
             prev_ee = ee_sum.masked_fill(dones, 0.0)

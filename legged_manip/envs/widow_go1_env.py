@@ -103,6 +103,10 @@ class WidowGo1Env(VecEnv):
         self.episode_log_interval = 40
         """Policy steps between episode-statistics entries in ``extras["log"]`` (train sets the rollout length)."""
         self._log_sums: dict[str, torch.Tensor] = {}
+        self.episode_sums: dict[str, torch.Tensor] = {
+            k: torch.zeros(n, device=dev) for k in ("vel_error", "ee_error", "steps")}
+        """(N,) sums over each env's episode up to this step, taken before finished envs are zeroed: the velocity
+        error, the Cartesian EE error [m] and the step count (for scripted evaluation, e.g. ``play``)."""
         self._log_count = torch.zeros((), device=dev)
         self.reset_counts = {"height": torch.zeros((), dtype=torch.long, device=dev),
                              "tilt": torch.zeros((), dtype=torch.long, device=dev),
@@ -252,6 +256,8 @@ class WidowGo1Env(VecEnv):
         for key, v in values.items():
             self._log_sums[key] += (v * done).sum()
         self._log_count += done.sum()
+        self.episode_sums = {"vel_error": lg.vel_error_sum.clone(), "ee_error": lg.ee_error_sum.clone(),
+                             "steps": lg.steps.clone()}
         lg.pop(dones)
         if self.common_step_counter % self.episode_log_interval != 0:
             return {}
