@@ -110,3 +110,15 @@ def test_episode_length_buffer_setter_is_the_env_counter() -> None:
     _, _, dones, extras = env.step(torch.zeros(2, robot.NUM_ACTUATED))
     assert bool(extras["time_outs"][1]) and bool(dones[1])
     assert int(env.episode_length_buf[0]) == 6 and int(env.episode_length_buf[1]) == 0
+
+
+def test_env_leaves_its_config_untouched() -> None:
+    cfg = _flat(widow_go1_env_cfg(num_envs=2))
+    snapshot = dataclasses.asdict(cfg)
+    env = WidowGo1Env(cfg)
+    for _ in range(3):
+        env.step(torch.zeros(2, robot.NUM_ACTUATED))
+    assert env.cfg is cfg
+    assert dataclasses.asdict(cfg) == snapshot
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        cfg.sim.num_envs = 3  # type: ignore[misc]
