@@ -154,10 +154,7 @@ def export_onnx(
     Returns:
         The path written.
     """
-    wrapper = _deployable(actor)
-    meta = build_metadata(wrapper, metadata)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    wrapper, meta, path = _prepare(actor, path, metadata)
     names = [*wrapper.input_names, *wrapper.output_names]
     with warnings.catch_warnings():
         # The TorchScript-based exporter is chosen on purpose: it writes a single file (no external weights)
@@ -184,6 +181,16 @@ def export_onnx(
     return path
 
 
+def _prepare(actor: ROAActorModel, path: str | Path,
+             metadata: PolicyMetadata | Mapping[str, Any] | None) -> tuple[Any, dict[str, Any], Path]:
+    """The deployable wrapper, its full metadata, and the output path with its folder created."""
+    wrapper = _deployable(actor)
+    meta = build_metadata(wrapper, metadata)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return wrapper, meta, path
+
+
 def export_torchscript(
     actor: ROAActorModel, path: str | Path, metadata: PolicyMetadata | Mapping[str, Any] | None = None
 ) -> Path:
@@ -197,10 +204,7 @@ def export_torchscript(
     Returns:
         The path written.
     """
-    wrapper = _deployable(actor)
-    meta = build_metadata(wrapper, metadata)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    wrapper, meta, path = _prepare(actor, path, metadata)
     with warnings.catch_warnings():
         # torch.jit.script is deprecated upstream but is what rsl_rl's runner and C++ deployments load
         warnings.simplefilter("ignore", DeprecationWarning)
