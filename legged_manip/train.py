@@ -70,7 +70,7 @@ def preset_cfgs(task: str, preset: str) -> tuple[EnvCfg, RunnerCfg]:
         agent = dataclasses.replace(agent, num_steps_per_env=40, max_iterations=10_000)
     else:
         env = spec.env_cfg_factory(num_envs=16, device="cpu")
-        # A short run: 80 iterations of 16 envs x 24 steps (about 3 minutes on 2 cores);
+        # A short run: 80 iterations of 16 envs x 24 steps (about 2 minutes on 2 cores);
         # the ROA alternation every 5 updates so both phases run.
         agent = dataclasses.replace(
             agent, num_steps_per_env=24, max_iterations=80, save_interval=20,
