@@ -83,11 +83,11 @@ def parse_args(argv: list[str]) -> TrainArgs | tuple[str, Path]:
     """Parse the command line; returns the run's args, or ``("resume", run_dir)``."""
     import tyro
 
-    if argv[:1] == ["--resume"] or (len(argv) >= 2 and "--resume" in argv):
-        run_dir = Path(argv[argv.index("--resume") + 1]) if len(argv) > argv.index("--resume") + 1 else None
-        if run_dir is None:
+    if "--resume" in argv:
+        i = argv.index("--resume")
+        if i + 1 >= len(argv):
             raise SystemExit("--resume needs a run directory")
-        return ("resume", run_dir)
+        return ("resume", Path(argv[i + 1]))
     if not argv or argv[0].startswith("-"):
         if argv[:1] in (["--help"], ["-h"]):
             print(__doc__)
@@ -232,11 +232,9 @@ class MetricsWriter:
                          ("Metrics/episode_ee_error", "episode_ee_error"), ("Metrics/ee_error_cm", "ee_error_cm"),
                          ("Metrics/episode_steps", "episode_steps"),
                          ("Episode_Reward/manip/total", "reward_manip"), ("Episode_Reward/loco/total", "reward_loco")):
-            values = [v.float().flatten() for e in extras if key in e for v in [e[key]]]
+            values = [float(e[key].float().mean()) for e in extras if key in e]
             if values:
-                import torch
-
-                row[col] = float(torch.cat([v.cpu() for v in values]).mean())
+                row[col] = sum(values) / len(values)
         for src in (loss_dict, stats_dict):
             for k, v in src.items():
                 name = _metric_name(k)

@@ -14,25 +14,13 @@ import sys
 import torch
 
 from legged_manip.bench.env_step import bench_env, bench_training
-from legged_manip.bench.physics import measure
+from legged_manip.bench.physics import graph_and_eager_trajectories, measure
 
 
 def graph_gap(device: str) -> float:
     """Largest difference between the CUDA-graph and the eager physics paths over 25 random-target steps."""
-    from legged_manip.sim.config import SimCfg, TerrainCfg
-    from legged_manip.sim.simulator import WidowGo1Sim
-
-    def run(graph: bool) -> torch.Tensor:
-        sim = WidowGo1Sim(SimCfg(num_envs=64, device=device, terrain=TerrainCfg(kind="rough"), use_cuda_graph=graph))
-        g = torch.Generator(device=device).manual_seed(0)
-        out = []
-        for _ in range(25):
-            sim.q_target.copy_(sim.default_q + 0.2 * torch.randn(sim.q_target.shape, generator=g, device=device))
-            sim.step()
-            out.append(torch.cat((sim._joint_q, sim.torques), dim=-1).clone())
-        return torch.stack(out)
-
-    return float((run(True) - run(False)).abs().max())
+    graph, eager = graph_and_eager_trajectories(device)
+    return float((graph - eager).abs().max())
 
 
 def main() -> None:

@@ -19,13 +19,9 @@ import time
 
 import torch
 
+from legged_manip.bench.physics import sync
 from legged_manip.sim.config import TerrainCfg
 from legged_manip.tasks.registry import get_task, make_env
-
-
-def _sync(device: str) -> None:
-    if device.startswith("cuda"):
-        torch.cuda.synchronize()
 
 
 def bench_env(num_envs: int, device: str, terrain: str, steps: int, warmup: int) -> dict[str, float]:
@@ -40,16 +36,16 @@ def bench_env(num_envs: int, device: str, terrain: str, steps: int, warmup: int)
     for _ in range(warmup):
         env.step(actions)
         env.sim.step()
-    _sync(device)
+    sync(device)
     t0 = time.perf_counter()
     for _ in range(steps):
         env.sim.step()
-    _sync(device)
+    sync(device)
     physics = time.perf_counter() - t0
     t0 = time.perf_counter()
     for _ in range(steps):
         env.step(actions)
-    _sync(device)
+    sync(device)
     full = time.perf_counter() - t0
     mem = torch.cuda.max_memory_allocated() / 2**20 if device.startswith("cuda") else float("nan")
     return {"physics": num_envs * steps / physics, "full": num_envs * steps / full, "ratio": full / physics,
@@ -65,10 +61,10 @@ def bench_training(num_envs: int, device: str, iterations: int) -> dict[str, flo
     agent = dataclasses.replace(spec.agent_cfg_factory(), num_steps_per_env=40, save_interval=10_000_000)
     runner = ROAOnPolicyRunner(env, agent.to_rsl_rl_dict(), log_dir=None, device=device)
     runner.learn(num_learning_iterations=1)
-    _sync(device)
+    sync(device)
     t0 = time.perf_counter()
     runner.learn(num_learning_iterations=iterations)
-    _sync(device)
+    sync(device)
     dt = time.perf_counter() - t0
     mem = torch.cuda.max_memory_allocated() / 2**20 if device.startswith("cuda") else float("nan")
     return {"samples_per_s": num_envs * 40 * iterations / dt, "mem_mib": mem}

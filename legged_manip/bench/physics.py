@@ -18,7 +18,8 @@ from legged_manip.sim.config import SimCfg, TerrainCfg
 from legged_manip.sim.simulator import WidowGo1Sim
 
 
-def _sync(device: str) -> None:
+def sync(device: str) -> None:
+    """Wait for the device's queued work (a no-op on the CPU)."""
     if device.startswith("cuda"):
         torch.cuda.synchronize()
 
@@ -34,18 +35,38 @@ def measure(num_envs: int, device: str, terrain: str, graph: bool, steps: int, w
     g = torch.Generator(device=sim.device).manual_seed(0)
     for _ in range(warmup):
         sim.step()
-    _sync(device)
+    sync(device)
     t0 = time.perf_counter()
     for i in range(steps):
         if i % 10 == 0:  # small random target changes keep the robots moving
             sim.q_target.copy_(sim.default_q + 0.1 * torch.randn(sim.q_target.shape, generator=g, device=sim.device))
         sim.step()
-    _sync(device)
+    sync(device)
     dt = time.perf_counter() - t0
     contacts = float(sim.contact_count()) / num_envs
     mem = torch.cuda.max_memory_allocated() / 2**20 if device.startswith("cuda") else float("nan")
     return {"env_steps_per_s": num_envs * steps / dt, "contacts_per_world": contacts, "build_s": build_s,
             "torch_mem_mib": mem, "overflows": float(sim.overflow_count)}
+
+
+def graph_and_eager_trajectories(device: str, num_envs: int = 64, steps: int = 25) -> tuple[torch.Tensor, torch.Tensor]:
+    """The same random-target run with the CUDA-graph and the eager physics path: (steps, N, D) states each
+    (root and joint coordinates, PD torques, foot contact forces)."""
+
+    def run(graph: bool) -> torch.Tensor:
+        sim = WidowGo1Sim(SimCfg(num_envs=num_envs, device=device, terrain=TerrainCfg(kind="rough"),
+                                 use_cuda_graph=graph))
+        if (sim._graph is not None) != graph:
+            raise RuntimeError(f"expected the {'graph' if graph else 'eager'} path on {device}")
+        g = torch.Generator(device=sim.device).manual_seed(0)
+        states = []
+        for _ in range(steps):
+            sim.q_target.copy_(sim.default_q + 0.2 * torch.randn(sim.q_target.shape, generator=g, device=sim.device))
+            sim.step()
+            states.append(torch.cat((sim._joint_q, sim.torques, sim.foot_forces.flatten(1)), dim=-1).clone())
+        return torch.stack(states)
+
+    return run(True), run(False)
 
 
 def main() -> None:

@@ -51,7 +51,6 @@ class WidowGo1Env(VecEnv):
         self.num_actions = robot.NUM_ACTUATED
         self.max_episode_length = cfg.max_episode_length
         self.dt = cfg.policy_dt
-        self.step_dt = self.dt
         n, dev = self.num_envs, self.device
         self.generator = torch.Generator(device=dev).manual_seed(cfg.sim.seed)
         self._episode_length = torch.zeros(n, dtype=torch.long, device=dev)
@@ -114,10 +113,10 @@ class WidowGo1Env(VecEnv):
 
         feet = torch.tensor(robot.NOMINAL_FEET_XY, device=dev)
         self._nominal_feet_xy = torch.cat((torch.zeros(1, 2, device=dev), feet), dim=0)  # (5, 2)
-        all_envs = torch.ones(n, dtype=torch.bool, device=dev)
-        self.vel_commands.copy_(cmd.sample_velocity_commands(cfg.commands.velocity, n, self.generator, dev))
-        self._reset(all_envs, resample_commands=all_envs)
-        self._obs = self._observations()
+        # Robots spawn anywhere on the terrain at least SPAWN_MARGIN from its edge (flat ground: at the origin).
+        hx, hy = self.sim.terrain.half_extent if cfg.sim.terrain.kind == "rough" else (0.0, 0.0)
+        self._spawn_half_span = (max(hx - SPAWN_MARGIN, 0.0), max(hy - SPAWN_MARGIN, 0.0))
+        self.reset()
 
     # ------------------------------------------------------------------------------------------------------------
     # rsl-rl VecEnv interface
@@ -280,22 +279,19 @@ class WidowGo1Env(VecEnv):
         """Reset the envs in ``mask``: pose, joints, buffers, goals; new velocity commands where asked."""
         cfg, n, dev, g = self.cfg, self.num_envs, self.device, self.generator
         rc = cfg.reset
-        # Root: a random spot on the terrain, 0.42 m above it, identity orientation (reference: yaw 0), small velocity.
-        if cfg.sim.terrain.kind == "rough":
-            hx, hy = self.sim.terrain.half_extent
-            span = torch.tensor([hx - SPAWN_MARGIN, hy - SPAWN_MARGIN], device=dev).clamp(min=0.0)
-            xy = (torch.rand(n, 2, generator=g, device=dev) * 2.0 - 1.0) * span
-        else:
-            xy = torch.zeros(n, 2, device=dev)
-        xy = xy + _uniform(rc.xy_perturb_range, (n, 2), g, dev)
+        # Root: a random spot on the terrain, ``reset.base_height`` above the ground there, identity orientation
+        # (reference: yaw 0), small velocity.
+        sx, sy = self._spawn_half_span
+        xy = mu.sample_uniform((-sx, -sy), (sx, sy), (n, 2), g, dev)
+        xy = xy + mu.sample_uniform(*rc.xy_perturb_range, (n, 2), g, dev)
         pose = torch.zeros(n, 7, device=dev)
         pose[:, :2] = xy
         footprint = xy.unsqueeze(1) + self._nominal_feet_xy  # (N, 5, 2): base and feet at yaw 0
         pose[:, 2] = self.sim.terrain_height(footprint).amax(-1) + rc.base_height
         pose[:, 6] = 1.0
-        root_vel = _uniform(rc.root_vel_range, (n, 6), g, dev)
+        root_vel = mu.sample_uniform(*rc.root_vel_range, (n, 6), g, dev)
         q = self.default_joint_pos.repeat(n, 1)
-        q[:, : robot.NUM_ACTUATED] *= _uniform(rc.joint_pos_scale_range, (n, robot.NUM_ACTUATED), g, dev)
+        q[:, : robot.NUM_ACTUATED] *= mu.sample_uniform(*rc.joint_pos_scale_range, (n, robot.NUM_ACTUATED), g, dev)
         qd = torch.zeros(n, robot.NUM_JOINTS, device=dev)
         self.sim.reset_worlds(mask, pose, root_vel, q, qd)
         self.sim.q_target.copy_(torch.where(mask.unsqueeze(-1), self.default_q, self.sim.q_target))
@@ -331,17 +327,3 @@ class WidowGo1Env(VecEnv):
 
     def close(self) -> None:
         """Nothing to release explicitly (Warp frees its arrays with the model)."""
-
-
-def _uniform(bounds: tuple[float, float], shape: tuple[int, ...], generator: torch.Generator,
-             device: torch.device) -> torch.Tensor:
-    lo, hi = bounds
-    return lo + (hi - lo) * torch.rand(shape, generator=generator, device=device)
-
-
-def obs_dims() -> dict[str, int | tuple[int, int]]:
-    """Widths of each observation group."""
-    return {"policy": POLICY_LAYOUT.dim, "privileged": PRIVILEGED_LAYOUT.dim,
-            "critic": POLICY_LAYOUT.dim + PRIVILEGED_LAYOUT.dim}
-
-

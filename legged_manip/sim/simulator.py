@@ -252,8 +252,12 @@ class WidowGo1Sim:
         self._body_qd = wp.to_torch(self.state_0.body_qd).view(n, self._bodies_per_world, 6)
         self._body_com = wp.to_torch(self.model.body_com).view(n, self._bodies_per_world, 3)
         self._foot_force = wp.to_torch(self.contact_sensor.total_force).view(n, len(robot.FOOT_BODIES), 3)
-        self._wp_joint_q2 = self.state_0.joint_q.reshape((n, self._coords_per_world))
-        self._wp_joint_qd2 = self.state_0.joint_qd.reshape((n, self._dofs_per_world))
+        # (state, joint_q as (N, coords), joint_qd as (N, dofs)) of both state buffers, built once; a step starts and
+        # ends on the first slot, whose arrays back every torch view above.
+        self._slots = tuple(
+            (st, st.joint_q.reshape((n, self._coords_per_world)), st.joint_qd.reshape((n, self._dofs_per_world)))
+            for st in (self.state_0, self.state_1)
+        )
         self._wp_joint_f2 = self.control.joint_f.reshape((n, self._dofs_per_world))
 
         # Control inputs: joint targets (policy order), per-world gains, effort limits, finger targets.
@@ -298,35 +302,27 @@ class WidowGo1Sim:
         self._wp_fk_mask = wp.from_torch(self._reset_mask, dtype=wp.bool)
 
         # Randomizable body properties (host copies of the nominal values).
-        self._mass_np = self.model.body_mass.numpy().copy()
-        self._com_np = self.model.body_com.numpy().copy()
-        self._inertia_np = self.model.body_inertia.numpy().copy()
-        self._mass_nominal = self._mass_np.copy()
-        self._com_nominal = self._com_np.copy()
-        self._inertia_nominal = self._inertia_np.copy()
+        self._mass_nominal = self.model.body_mass.numpy().copy()
+        self._com_nominal = self.model.body_com.numpy().copy()
+        self._inertia_nominal = self.model.body_inertia.numpy().copy()
         self.overflow_count = torch.zeros((), dtype=torch.long, device=self.device)
         """Steps in which some world overflowed a MuJoCo-Warp buffer (contacts, constraints); CUDA only."""
 
     def _substeps(self) -> None:
         n, dt = self.num_envs, self.cfg.physics_dt
+        cur, nxt = self._slots
         for i in range(self.cfg.substeps):
             wp.launch(
                 _pd_torque_kernel, dim=(n, self.num_actuated),
-                inputs=[self._wp_joint_q2, self._wp_joint_qd2, self._wp_q_target, self._wp_kp, self._wp_kd,
-                        self._wp_effort],
+                inputs=[cur[1], cur[2], self._wp_q_target, self._wp_kp, self._wp_kd, self._wp_effort],
                 outputs=[self._wp_joint_f2, self._wp_torques],
             )
             last = i == self.cfg.substeps - 1
-            self.solver.step(self.state_0, self.state_1, self.control, self.contacts, dt,
+            self.solver.step(cur[0], nxt[0], self.control, self.contacts, dt,
                              observables=self.observables if last else None)
-            self.state_0, self.state_1 = self.state_1, self.state_0
-            self._wp_joint_q2 = self.state_0.joint_q.reshape((n, self._coords_per_world))
-            self._wp_joint_qd2 = self.state_0.joint_qd.reshape((n, self._dofs_per_world))
-        if self.cfg.substeps % 2 == 1:
-            self.state_1.assign(self.state_0)
-            self.state_0, self.state_1 = self.state_1, self.state_0
-            self._wp_joint_q2 = self.state_0.joint_q.reshape((n, self._coords_per_world))
-            self._wp_joint_qd2 = self.state_0.joint_qd.reshape((n, self._dofs_per_world))
+            cur, nxt = nxt, cur
+        if cur is not self._slots[0]:  # an odd number of substeps: copy the result back into the first slot
+            self._slots[0][0].assign(cur[0])
         self.contact_sensor.update(self.state_0, self.contacts, observables=self.observables)
 
     def _capture(self) -> None:
@@ -373,16 +369,13 @@ class WidowGo1Sim:
                 _reset_kernel, dim=(self.num_envs, self._coords_per_world),
                 inputs=[self._wp_fk_mask, wp.from_torch(self._reset_root_pose), wp.from_torch(self._reset_root_vel),
                         wp.from_torch(self._reset_q), wp.from_torch(self._reset_qd)],
-                outputs=[self._wp_joint_q2, self._wp_joint_qd2],
+                outputs=[self._slots[0][1], self._slots[0][2]],
             )
-            world_mask = self._body_world_mask()
-            newton.eval_fk(self.model, self.state_0.joint_q, self.state_0.joint_qd, self.state_0, mask=world_mask)
+            # eval_fk's mask selects articulations; there is one articulation per world.
+            newton.eval_fk(self.model, self.state_0.joint_q, self.state_0.joint_qd, self.state_0,
+                           mask=self._wp_fk_mask)
         self.torques[mask] = 0.0
         self._foot_force[mask] = 0.0
-
-    def _body_world_mask(self) -> wp.array:
-        # eval_fk's mask selects articulations; there is one articulation per world.
-        return self._wp_fk_mask
 
     # ------------------------------------------------------------------------------------------------------------
     # Randomization (host side, at construction or between episodes; never inside the step)
