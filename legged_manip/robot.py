@@ -104,7 +104,7 @@ EFFORT_LIMITS: dict[str, float] = {
     **{
         f"{leg}_{kind}_joint": eff
         for leg in LEGS
-        for kind, eff in zip(LEG_JOINT_KINDS, (23.7, 23.7, 35.55), strict=True)
+        for kind, eff in zip(LEG_JOINT_KINDS, (23.7, 23.7, 23.7), strict=True)
     },
     "widow_waist": 10.0,
     "widow_shoulder": 20.0,
@@ -115,7 +115,10 @@ EFFORT_LIMITS: dict[str, float] = {
     "widow_left_finger": 5.0,
     "widow_right_finger": 5.0,
 }
-"""URDF effort limits [N·m] or [N] (robot_facts A.1, B.1); the URDF is authored with the same values."""
+"""URDF effort limits [N·m] or [N]; the URDF is authored with the same values.
+
+Arm: robot_facts A.1. Legs: 23.7 N·m on all 12, the older unitree_ros Go1 of the authors' ``widowGo1.urdf``
+(robot_facts B.5; the newer Go1 gives the calf 35.55 N·m)."""
 
 INIT_BASE_HEIGHT = 0.42
 """Initial base height above the terrain origin at reset [m] (robot_facts C.3)."""

@@ -202,7 +202,8 @@ class MetricsWriter:
     """Per-iteration scalars to ``metrics.csv`` and a one-line summary on the console (an iteration callback)."""
 
     COLUMNS = ("iteration", "env_steps", "samples_per_s", "reward_manip", "reward_loco", "episode_vel_error",
-               "episode_ee_error", "ee_error_cm", "episode_steps", "beta", "lambda", "adaptation_phase",
+               "episode_ee_error", "ee_error_cm", "episode_steps", "vel_error_per_step", "term_height",
+               "term_tilt", "term_time_out", "term_nonfinite", "penalty_scale", "beta", "lambda", "adaptation_phase",
                "surrogate_loss", "value_loss", "adaptation_loss", "roa_regularizer", "std_leg", "std_arm")
 
     def __init__(self, path: Path, num_envs: int, steps_per_env: int, max_iterations: int) -> None:
@@ -235,6 +236,15 @@ class MetricsWriter:
             values = [float(e[key].float().mean()) for e in extras if key in e]
             if values:
                 row[col] = sum(values) / len(values)
+        for cause in ("height", "tilt", "time_out", "nonfinite"):
+            values = [float(e[f"Termination/{cause}"].float().mean()) for e in extras if f"Termination/{cause}" in e]
+            if values:
+                row[f"term_{cause}"] = sum(values) / len(values)
+        if row.get("episode_steps"):
+            row["vel_error_per_step"] = row.get("episode_vel_error", float("nan")) / row["episode_steps"]
+        env = getattr(runner, "env", None)
+        if env is not None and hasattr(env, "penalty_factor"):
+            row["penalty_scale"] = env.penalty_factor
         for src in (loss_dict, stats_dict):
             for k, v in src.items():
                 name = _metric_name(k)
@@ -244,9 +254,12 @@ class MetricsWriter:
         self._file.flush()
         done = it - self._it0 + 1
         eta = (now - self._t0) / done * (self.max_iterations - 1 - it) if done else 0.0
-        vel, ee = row.get("episode_vel_error", float("nan")), row.get("ee_error_cm", float("nan"))
+        nan = float("nan")
+        vel, ee = row.get("vel_error_per_step", nan), row.get("ee_error_cm", nan)
+        ends = " ".join(f"{c} {100.0 * row.get(f'term_{c}', nan):.0f}%" for c in ("height", "tilt", "time_out"))
         print(f"[it {it + 1}/{self.max_iterations}] {row['samples_per_s']:,.0f} samples/s | "
-              f"vel error/episode {vel:.2f} | EE error {ee:.1f} cm | ETA {eta:,.0f} s", flush=True)
+              f"episode {row.get('episode_steps', nan):.1f} steps | vel error/step {vel:.3f} | EE error {ee:.1f} cm | "
+              f"ends: {ends} | ETA {eta:,.0f} s", flush=True)
 
     def close(self) -> None:
         """Close the CSV file."""
@@ -298,6 +311,8 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None) -> Pa
     if resume_from is not None:
         runner.load(str(resume_from))
         start = runner.current_learning_iteration + 1 if runner.current_learning_iteration is not None else 0
+        # The env's step count drives the penalty ramp and the pushes: continue it where the run stopped
+        env.common_step_counter = start * args.agent.num_steps_per_env
     metrics = MetricsWriter(run_dir / "metrics.csv", env.num_envs * distributed_rank()[0], args.agent.num_steps_per_env,
                             args.agent.max_iterations) if is_main else None
     if metrics is not None:

@@ -1,7 +1,8 @@
 """Checks on the authored robot description ``resources/robots/widow_go1/widow_go1.urdf``.
 
-Expected numbers come from the robot facts: Go1 kinematics/masses (unitree_ros go1_description), WidowX 250s
-kinematics/masses (Interbotix wx250s description) and the arm mount pose (0.03, 0, 0.057) on the trunk.
+Expected numbers come from the robot facts: Go1 kinematics (unitree_ros go1_description, B.1), Go1 masses and limits
+of the older unitree_ros Go1 inside the authors' widowGo1.urdf (B.5), WidowX 250s kinematics/masses (Interbotix wx250s
+description) and the arm mount pose (0.03, 0, 0.057) on the trunk.
 """
 
 from __future__ import annotations
@@ -39,13 +40,16 @@ ARM_LINKS = (
     "ee_gripper_link",
 )
 
-# Go1: trunk 5.204 + imu 0.001 + 4 legs x (hip 0.591 + thigh 0.92 + calf 0.135862 + foot 0.06 + 3 rotors x 0.089)
-# = 13.100448 kg; the published total 13.1005 kg also counts 1e-6 kg base and 8 x 1e-5 kg sensor frames (dropped).
-GO1_MASS = 13.1005
+# Go1 as in the authors' widowGo1.urdf (robot_facts B.5, no rotor links): trunk 5.204 + imu 0.001
+# + 4 legs x (hip 0.591 + thigh 0.92 + calf 0.131 + foot 0.06 = 1.702) = 5.205 + 6.808 = 12.013 kg, the published total.
+GO1_MASS = 12.013
 # WidowX 250s: the 11 real links of the Interbotix description sum to 2.134879 kg; the three frame-only links
 # (ee_arm_link, fingers_link, ee_gripper_link) carry 1e-6 kg each here instead of the published 1 g.
 ARM_MASS = 2.134879
-TOTAL_MASS = GO1_MASS + ARM_MASS
+TOTAL_MASS = GO1_MASS + ARM_MASS  # 14.147879 kg; the authors' file, with 1 g frame links, totals 14.150879 kg
+# Leg joint limits of that Go1 (robot_facts B.5): (lower, upper) [rad], the same on all four legs.
+LEG_LIMITS = {"hip": (-1.0471976, 1.0471976), "thigh": (-0.6632251, 2.9670597), "calf": (-2.7227136, -0.8377580)}
+LEG_VELOCITY = 30.1  # [rad/s] on all 12 leg joints
 
 # ee_gripper_link at zero arm pose in the trunk frame: mount (0.03, 0, 0.057) + waist 0.072 + shoulder 0.03865
 # + elbow (0.04975, 0, 0.25) + 0.175 + 0.075 + 0.065 + 0.093575 along x.
@@ -99,6 +103,21 @@ def test_effort_limits(urdf: yourdfpy.URDF) -> None:
     efforts = {name: urdf.joint_map[name].limit.effort for name in urdf.actuated_joint_names}
     assert efforts == pytest.approx(EFFORT_LIMITS, abs=1e-12)
     assert set(efforts) == set(EFFORT_LIMITS)
+
+
+def test_leg_joint_limits(urdf: yourdfpy.URDF) -> None:
+    for name in LEG_JOINTS:
+        limit = urdf.joint_map[name].limit
+        lower, upper = LEG_LIMITS[name.split("_")[1]]
+        assert (limit.lower, limit.upper) == pytest.approx((lower, upper), abs=1e-7), name
+        assert limit.velocity == pytest.approx(LEG_VELOCITY), name
+    lower, upper = np.array([LEG_LIMITS[name.split("_")[1]] for name in LEG_JOINTS]).T
+    assert np.all((lower < DEFAULT_LEG_POS) & (np.asarray(DEFAULT_LEG_POS) < upper))
+
+
+def test_no_rotor_links(urdf: yourdfpy.URDF) -> None:
+    assert not any("rotor" in link.name for link in urdf.robot.links)
+    assert not any("rotor" in joint.name for joint in urdf.robot.joints)
 
 
 def test_no_joint_dynamics(urdf: yourdfpy.URDF) -> None:

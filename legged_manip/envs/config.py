@@ -17,7 +17,14 @@ from typing import Any
 
 from legged_manip import robot
 from legged_manip.sim.config import SimCfg
-from legged_manip.validation import ConfigError, check_field_types, check_number, check_range, check_vector
+from legged_manip.validation import (
+    ConfigError,
+    check_choice,
+    check_field_types,
+    check_number,
+    check_range,
+    check_vector,
+)
 
 
 def _freeze_sequences(cfg: Any) -> None:
@@ -201,6 +208,15 @@ class RewardsCfg:
     sphere_error_weights: tuple[float, float, float] = (2.0, 1.0 / (3.0 * math.pi / 5.0), 1.0 / (6.0 * math.pi / 5.0))
     """Weights of the (l [1/m], p [1/rad], y [1/rad]) errors in the EE tracking exponent
     (reference code: 1 / (0.7 - 0.2), 1 / (3 pi/5), 1 / (6 pi/5))."""
+    positive_streams: tuple[str, ...] = ("loco",)
+    """Streams clipped at 0 per step, after the sum (ours, as legged_gym's ``only_positive_rewards``; reference
+    code: none). With the reference weights, an untrained policy's foot-force and energy penalties make the
+    per-step loco reward negative, so ending an episode early pays; clipped, surviving never costs. Pass ``()``
+    for the literal reference streams (``docs/fidelity.md``)."""
+    penalty_ramp_steps: int = 0
+    """Policy steps of the env over which every negative-weight term ramps in linearly from 0 to its weight
+    (0: full weight from the start, as the reference code). One training iteration is ``num_steps_per_env``
+    steps (40 in the paper preset); ``train --resume`` restores the count from the iteration."""
 
     def __post_init__(self) -> None:
         """Validate every field."""
@@ -211,6 +227,10 @@ class RewardsCfg:
         check_number("rewards.divisor", self.divisor, low=0.0, low_inclusive=False)
         check_number("rewards.yaw_tracking_sigma", self.yaw_tracking_sigma, low=0.0, low_inclusive=False)
         check_vector("rewards.sphere_error_weights", self.sphere_error_weights, 3, low=0.0, high=1e6)
+        for i, stream in enumerate(self.positive_streams):
+            if stream not in ("manip", "loco"):
+                raise ConfigError(f"rewards.positive_streams[{i}]: {stream!r} is not one of ['manip', 'loco']")
+        check_number("rewards.penalty_ramp_steps", self.penalty_ramp_steps, low=0, high=10**9, integer=True)
 
 
 @dataclass(kw_only=True, frozen=True)
@@ -226,6 +246,10 @@ class TerminationCfg:
     """Pitch beyond this [rad], away from the EE goal's elevation, terminates (paper supplementary section 3)."""
     episode_length_s: float = 20.0
     """Episode time limit [s] (paper supplementary section 3: 1000 steps at 50 Hz)."""
+    tilt_reference: str = "ground"
+    """What roll and pitch are measured against for the tilt rule: ``"ground"``, the plane of the ground under the
+    four feet (ours: on the paper's rough ground a robot standing still is tilted past 0.2 rad by the slope alone,
+    measured 2026-12-16), or ``"world"``, the horizontal (paper; identical on flat ground)."""
 
     def __post_init__(self) -> None:
         """Validate every field."""
@@ -234,6 +258,7 @@ class TerminationCfg:
         check_number("termination.roll_limit", self.roll_limit, low=0.0, low_inclusive=False, high=math.pi)
         check_number("termination.pitch_limit", self.pitch_limit, low=0.0, low_inclusive=False, high=math.pi)
         check_number("termination.episode_length_s", self.episode_length_s, low=0.0, low_inclusive=False)
+        check_choice("termination.tilt_reference", self.tilt_reference, ("ground", "world"))
 
 
 @dataclass(kw_only=True, frozen=True)
@@ -293,6 +318,12 @@ class ResetCfg:
     """Each of the 6 root velocity components starts at U[min, max] [m/s, rad/s] (reference code)."""
     xy_perturb_range: tuple[float, float] = (-0.5, 0.5)
     """The base starts at the env origin plus U[min, max] in x and in y [m] (reference code)."""
+    max_footprint_spread: float = 0.05
+    """Spawn spots are redrawn (up to ``spawn_tries`` times) while the ground under the base and the four feet
+    spans more than this [m] (ours: dropped onto a steeper spot, a robot lands on one or two feet and can tip
+    over before the policy acts). Walking, it still meets all of the terrain."""
+    spawn_tries: int = 10
+    """Draws of a spawn spot per reset (the last one is kept)."""
     base_height: float = 0.33
     """Initial base height [m] above the highest ground under the base and the four feet. Ours: the reference code
     drops the robot from 0.42 m, whose landing dips below the paper's 0.28 m height termination on this model;
@@ -306,6 +337,8 @@ class ResetCfg:
         check_range("reset.root_vel_range", self.root_vel_range, low=-10.0, high=10.0)
         check_range("reset.xy_perturb_range", self.xy_perturb_range, low=-100.0, high=100.0)
         check_number("reset.base_height", self.base_height, low=0.0, low_inclusive=False, high=10.0)
+        check_number("reset.max_footprint_spread", self.max_footprint_spread, low=0.0, low_inclusive=False)
+        check_number("reset.spawn_tries", self.spawn_tries, low=1, high=1000, integer=True)
 
 
 @dataclass(kw_only=True, frozen=True)

@@ -174,27 +174,41 @@ def build_reward_terms(cfg: RewardsCfg) -> tuple[RewardTerm, ...]:
     return tuple(terms)
 
 
+def penalty_scale(step: int, ramp_steps: int) -> float:
+    """Factor on the negative-weight terms after ``step`` policy steps: min(step / ramp_steps, 1); 1 without a ramp."""
+    if ramp_steps <= 0:
+        return 1.0
+    return min(max(step, 0) / ramp_steps, 1.0)
+
+
 def compute_rewards(state: RewardState, terms: Sequence[RewardTerm], divisor: float,
-                    cfg: RewardsCfg) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+                    cfg: RewardsCfg, penalty_factor: float = 1.0) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
     """Evaluate every term and sum them into the two streams.
 
     Args:
         state: The tensors the terms read.
         terms: Terms from :func:`build_reward_terms`.
         divisor: Each stream is divided by this (``cfg.divisor``).
-        cfg: Reward settings, passed to every term (term parameters such as sigma and the sphere error weights).
+        cfg: Reward settings, passed to every term (term parameters such as sigma and the sphere error weights);
+            the streams named in ``cfg.positive_streams`` are clipped at 0 after the sum.
+        penalty_factor: Multiplies the terms with a negative weight (see :func:`penalty_scale`).
 
     Returns:
         ``(streams, contributions)``: streams (N, 2) in :data:`STREAMS` order, each sum(weight x term) / divisor;
-        contributions maps each term name to its (N,) share of its stream, weight x term / divisor.
+        contributions maps each term name to its (N,) share of its stream, weight x term / divisor (before the
+        clipping of a stream, so the terms show what the policy did).
     """
     n = state.base_lin_vel_b.shape[0]
     streams = torch.zeros(n, len(STREAMS), dtype=state.base_lin_vel_b.dtype, device=state.base_lin_vel_b.device)
     contributions: dict[str, torch.Tensor] = {}
     for term in terms:
-        value = term.func(state, cfg) * (term.weight / divisor)
+        weight = term.weight * penalty_factor if term.weight < 0.0 else term.weight
+        value = term.func(state, cfg) * (weight / divisor)
         contributions[term.name] = value
         streams[:, STREAMS.index(term.stream)] += value
+    for stream in cfg.positive_streams:
+        column = STREAMS.index(stream)
+        streams[:, column] = streams[:, column].clamp(min=0.0)
     return streams, contributions
 
 

@@ -29,11 +29,38 @@ def tilt_terminated(roll: torch.Tensor, pitch: torch.Tensor, goal_sphere: torch.
     Returns:
         (N,) bool.
     """
+    roll_bad, pitch_bad = tilt_components(roll, pitch, goal_sphere, cfg)
+    return roll_bad | pitch_bad
+
+
+def tilt_components(roll: torch.Tensor, pitch: torch.Tensor, goal_sphere: torch.Tensor,
+                    cfg: TerminationCfg) -> tuple[torch.Tensor, torch.Tensor]:
+    """The two halves of :func:`tilt_terminated`: ``(roll_bad, pitch_bad)``, each (N,) bool (for diagnostics)."""
     goal_pitch = goal_sphere[:, SPHERE_P]
     goal_yaw = goal_sphere[:, SPHERE_Y]
     roll_bad = ((roll > cfg.roll_limit) & (goal_yaw >= 0.0)) | ((roll < -cfg.roll_limit) & (goal_yaw <= 0.0))
     pitch_bad = ((pitch > cfg.pitch_limit) & (goal_pitch >= 0.0)) | ((pitch < -cfg.pitch_limit) & (goal_pitch <= 0.0))
-    return roll_bad | pitch_bad
+    return roll_bad, pitch_bad
+
+
+def ground_slope(foot_ground: torch.Tensor, feet_x: torch.Tensor, feet_y: torch.Tensor) -> tuple[torch.Tensor,
+                                                                                                   torch.Tensor]:
+    """Roll and pitch [rad] of the ground under the four feet, in the base's heading frame, signed like the base's.
+
+    The ground is higher on the left for a positive roll and higher at the rear for a positive pitch (nose down),
+    so a body standing level on it has the tilt returned here.
+
+    Args:
+        foot_ground: Ground height under each foot (N, 4) [m], legs FR, FL, RR, RL.
+        feet_x: Foot x in the heading (yaw-only) frame of the base (N, 4) [m].
+        feet_y: Foot y in the same frame (N, 4) [m].
+    """
+    fr, fl, rr, rl = foot_ground.unbind(-1)
+    dx = 0.5 * (feet_x[:, 0] + feet_x[:, 1] - feet_x[:, 2] - feet_x[:, 3])
+    dy = 0.5 * (feet_y[:, 1] + feet_y[:, 3] - feet_y[:, 0] - feet_y[:, 2])
+    pitch = torch.atan2(0.5 * (rr + rl - fr - fl), dx.clamp(min=1e-3))
+    roll = torch.atan2(0.5 * (fl + rl - fr - rr), dy.clamp(min=1e-3))
+    return roll, pitch
 
 
 def height_terminated(base_height: torch.Tensor, cfg: TerminationCfg) -> torch.Tensor:

@@ -25,7 +25,14 @@ from legged_manip.envs import terminations as term
 from legged_manip.envs.config import EnvCfg
 from legged_manip.envs.observations import POLICY_LAYOUT, PRIVILEGED_LAYOUT, HistoryBuffer, compute_policy_obs
 from legged_manip.envs.randomization import privileged_obs, push_velocities, sample_randomization
-from legged_manip.envs.rewards import STREAMS, RewardLogger, RewardState, build_reward_terms, compute_rewards
+from legged_manip.envs.rewards import (
+    STREAMS,
+    RewardLogger,
+    RewardState,
+    build_reward_terms,
+    compute_rewards,
+    penalty_scale,
+)
 from legged_manip.sim.simulator import WidowGo1Sim
 
 try:  # rsl-rl's abstract interface; the env works without it (e.g. for scripted evaluation)
@@ -55,7 +62,9 @@ class WidowGo1Env(VecEnv):
         self.generator = torch.Generator(device=dev).manual_seed(cfg.sim.seed)
         self._episode_length = torch.zeros(n, dtype=torch.long, device=dev)
         self.common_step_counter = 0
-        """Policy steps since construction (drives the periodic pushes, as in the reference)."""
+        """Policy steps since construction (drives the periodic pushes, as in the reference, and the penalty ramp)."""
+        self.penalty_factor = penalty_scale(0, cfg.rewards.penalty_ramp_steps)
+        """Factor on the negative-weight reward terms at the last step (``rewards.penalty_ramp_steps``)."""
 
         # Randomization: sampled once per env, fixed for the run (reference code); e_t reports it.
         self.randomization = sample_randomization(cfg.randomization, n, self.generator, dev,
@@ -107,6 +116,10 @@ class WidowGo1Env(VecEnv):
         """(N,) sums over each env's episode up to this step, taken before finished envs are zeroed: the velocity
         error, the Cartesian EE error [m] and the step count (for scripted evaluation, e.g. ``play``)."""
         self._log_count = torch.zeros((), device=dev)
+        self.step_info: dict = {}
+        """This step's per-env details (for diagnostics): ``contributions`` (term -> (N,) share of its stream),
+        ``streams`` (N, 2), ``causes`` (cause -> (N,) bool, one cause per finished env: nonfinite, height, tilt,
+        time_out), ``roll_tilt`` / ``pitch_tilt`` (N,) bool and ``base_height`` (N,) [m]."""
         self.reset_counts = {"height": torch.zeros((), dtype=torch.long, device=dev),
                              "tilt": torch.zeros((), dtype=torch.long, device=dev),
                              "time_out": torch.zeros((), dtype=torch.long, device=dev)}
@@ -172,7 +185,9 @@ class WidowGo1Env(VecEnv):
         nonfinite = term.nonfinite_mask(self.sim.root_pos, self.sim.root_quat, self.sim.joint_pos,
                                         self.sim.joint_vel, self.sim.root_lin_vel_w)
         height = term.height_terminated(state["base_height"], cfg.termination)
-        tilt = term.tilt_terminated(state["roll"], state["pitch"], self.ee_goal.current_sphere, cfg.termination)
+        roll_bad, pitch_bad = term.tilt_components(state["tilt_roll"], state["tilt_pitch"],
+                                                   self.ee_goal.current_sphere, cfg.termination)
+        tilt = roll_bad | pitch_bad
         out_of_bounds = ~self.sim.terrain.in_bounds(self.sim.root_pos[:, :2], margin=1.0) \
             if cfg.sim.terrain.kind == "rough" else torch.zeros_like(height)
         time_outs = term.time_out(self._episode_length, self.max_episode_length) | out_of_bounds
@@ -181,7 +196,9 @@ class WidowGo1Env(VecEnv):
 
         # Rewards (zero for non-finite envs, which are reset without a learning signal from garbage).
         reward_state = self._reward_state(state)
-        streams, contributions = compute_rewards(reward_state, self.reward_terms, cfg.rewards.divisor, cfg.rewards)
+        self.penalty_factor = penalty_scale(self.common_step_counter, cfg.rewards.penalty_ramp_steps)
+        streams, contributions = compute_rewards(reward_state, self.reward_terms, cfg.rewards.divisor, cfg.rewards,
+                                                 penalty_factor=self.penalty_factor)
         streams = torch.where(nonfinite.unsqueeze(-1), torch.zeros_like(streams), torch.nan_to_num(streams))
         self.reward_logger.add(reward_state, streams, contributions)
 
@@ -191,6 +208,12 @@ class WidowGo1Env(VecEnv):
         self.reset_counts["tilt"] += tilt.sum()
         self.reset_counts["time_out"] += time_outs.sum()
         self.nonfinite_resets += nonfinite.sum()
+        # Why each finished episode ended, one cause per episode (precedence: non-finite, height, tilt, time-out)
+        causes = {"nonfinite": nonfinite, "height": height & ~nonfinite, "tilt": tilt & ~height & ~nonfinite}
+        causes["time_out"] = dones & ~(causes["nonfinite"] | causes["height"] | causes["tilt"])
+        self.step_info = {"contributions": contributions, "streams": streams, "causes": causes,
+                          "roll_tilt": roll_bad & ~nonfinite, "pitch_tilt": pitch_bad & ~nonfinite,
+                          "base_height": state["base_height"]}
         extras["log"] = self._episode_log(dones)
         self._reset(dones, resample_commands=time_outs | nonfinite)
         self._obs = self._observations()
@@ -205,13 +228,21 @@ class WidowGo1Env(VecEnv):
         quat = sim.root_quat
         roll, pitch, yaw = mu.euler_xyz_from_quat(quat)
         feet_xy = sim.foot_pos()[..., :2]
-        ground = sim.terrain_height(feet_xy).mean(-1)
-        return {
+        foot_ground = sim.terrain_height(feet_xy)
+        out = {
             "quat": quat, "roll": roll, "pitch": pitch, "yaw": yaw,
             "lin_vel_b": mu.quat_rotate_inverse(quat, sim.root_lin_vel_w),
             "ang_vel_b": mu.quat_rotate_inverse(quat, sim.root_ang_vel_w),
-            "base_height": sim.root_pos[:, 2] - ground,
+            "base_height": sim.root_pos[:, 2] - foot_ground.mean(-1),
+            "tilt_roll": roll, "tilt_pitch": pitch,
         }
+        if self.cfg.termination.tilt_reference == "ground" and self.cfg.sim.terrain.kind == "rough":
+            rel = feet_xy - sim.root_pos[:, None, :2]
+            c, s = torch.cos(yaw).unsqueeze(-1), torch.sin(yaw).unsqueeze(-1)
+            ground_roll, ground_pitch = term.ground_slope(foot_ground, c * rel[..., 0] + s * rel[..., 1],
+                                                          c * rel[..., 1] - s * rel[..., 0])
+            out["tilt_roll"], out["tilt_pitch"] = roll - ground_roll, pitch - ground_pitch
+        return out
 
     def ee_sphere(self, yaw: torch.Tensor) -> torch.Tensor:
         """EE position in the goal frame (base xy, fixed world height, base yaw only), spherical (N, 3)."""
@@ -250,6 +281,8 @@ class WidowGo1Env(VecEnv):
         values["Metrics/episode_ee_error"] = lg.ee_error_sum
         values["Metrics/ee_error_cm"] = 100.0 * lg.ee_error_sum / lg.steps.clamp(min=1.0)
         values["Metrics/episode_steps"] = lg.steps
+        for cause, mask in self.step_info.get("causes", {}).items():
+            values[f"Termination/{cause}"] = mask.to(lg.steps.dtype)
         if not self._log_sums:
             self._log_sums = {k: torch.zeros((), device=self.device) for k in values}
         for key, v in values.items():
@@ -282,12 +315,19 @@ class WidowGo1Env(VecEnv):
         # Root: a random spot on the terrain, ``reset.base_height`` above the ground there, identity orientation
         # (reference: yaw 0), small velocity.
         sx, sy = self._spawn_half_span
-        xy = mu.sample_uniform((-sx, -sy), (sx, sy), (n, 2), g, dev)
-        xy = xy + mu.sample_uniform(*rc.xy_perturb_range, (n, 2), g, dev)
+        xy = torch.zeros(n, 2, device=dev)
+        ground = torch.zeros(n, self._nominal_feet_xy.shape[0], device=dev)
+        redraw = torch.ones(n, dtype=torch.bool, device=dev)
+        for _ in range(rc.spawn_tries if sx > 0.0 else 1):  # a fixed number of draws: no host sync
+            cand = mu.sample_uniform((-sx, -sy), (sx, sy), (n, 2), g, dev)
+            cand = cand + mu.sample_uniform(*rc.xy_perturb_range, (n, 2), g, dev)
+            cand_ground = self.sim.terrain_height(cand.unsqueeze(1) + self._nominal_feet_xy)  # base, feet at yaw 0
+            xy = torch.where(redraw.unsqueeze(-1), cand, xy)
+            ground = torch.where(redraw.unsqueeze(-1), cand_ground, ground)
+            redraw = redraw & (ground.amax(-1) - ground.amin(-1) > rc.max_footprint_spread)
         pose = torch.zeros(n, 7, device=dev)
         pose[:, :2] = xy
-        footprint = xy.unsqueeze(1) + self._nominal_feet_xy  # (N, 5, 2): base and feet at yaw 0
-        pose[:, 2] = self.sim.terrain_height(footprint).amax(-1) + rc.base_height
+        pose[:, 2] = ground.amax(-1) + rc.base_height
         pose[:, 6] = 1.0
         root_vel = mu.sample_uniform(*rc.root_vel_range, (n, 6), g, dev)
         q = self.default_joint_pos.repeat(n, 1)

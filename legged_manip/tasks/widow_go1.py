@@ -20,10 +20,21 @@ RELEASE_LEG_DELTA_PER_LEG: tuple[float, float, float] = (0.4, 0.45, 0.45)
 """Leg action scales [rad] of the reference code: hip, thigh, calf, the same on every leg."""
 RELEASE_ARM_DELTA: tuple[float, ...] = (2.1, 0.6, 0.6, 0.0, 0.0, 0.0)
 """Arm action scales [rad] of the reference code: the three wrist joints are locked at their default."""
+SETTLED_STAND_HEIGHT = 0.297
+"""Base height [m] of this model standing with zero actions on flat ground, settled (measured: 4 envs, no
+randomization, 0.2978 m after 150 policy steps, 0.2972 m after 300)."""
+REFERENCE_HEIGHT_MARGIN = 0.07
+"""How far below the settled stand the authors' height termination sat [m]: their robots started on a terrain patch
+about 0.094 m high, so the absolute 0.325 m threshold was about 0.07 m under a stand of about 0.30 m there."""
+BASE_HEIGHT_TERMINATION = round(SETTLED_STAND_HEIGHT - REFERENCE_HEIGHT_MARGIN, 2)
+"""Height termination of both tasks [m] above the ground under the robot: the authors' margin below this model's
+settled stand (0.23 m). The paper's literal 0.28 m ends standing robots (``--env.termination.base-height 0.28``)."""
 
 
 def widow_go1_env_cfg(num_envs: int = 8, device: str = "cpu") -> EnvCfg:
-    """The paper's task: 0.45 leg deltas, all six arm joints driven, 0.28 m base height, 20 s episodes.
+    """The paper's task: 0.45 leg deltas, all six arm joints driven, 20 s episodes.
+
+    The height termination keeps the authors' margin below the stand (:data:`BASE_HEIGHT_TERMINATION`).
 
     Args:
         num_envs: Number of parallel envs.
@@ -35,7 +46,7 @@ def widow_go1_env_cfg(num_envs: int = 8, device: str = "cpu") -> EnvCfg:
             leg_delta_range=(PAPER_LEG_DELTA,) * robot.NUM_LEG_JOINTS,
             arm_delta_range=PAPER_ARM_DELTA,
         ),
-        termination=TerminationCfg(base_height=0.28, episode_length_s=20.0),
+        termination=TerminationCfg(base_height=BASE_HEIGHT_TERMINATION, episode_length_s=20.0),
     )
 
 
@@ -56,8 +67,7 @@ def widow_go1_release_env_cfg(num_envs: int = 8, device: str = "cpu") -> EnvCfg:
     )
     termination = dataclasses.replace(
         cfg.termination,
-        # The code terminates below 0.325 m instead of the paper's 0.28 m
-        base_height=0.325,
+        # The code's absolute 0.325 m sat about 7 cm under its robots' stand: the same margin as the paper task
         # The code's episodes are 500 steps (10 s) instead of the paper's 1000 (20 s)
         episode_length_s=10.0,
     )

@@ -66,8 +66,8 @@ def test_forward_kinematics_matches_published_numbers(flat_sim: WidowGo1Sim) -> 
 
 
 def test_total_mass_equals_published_sum(flat_sim: WidowGo1Sim) -> None:
-    # robot_facts: Go1 13.1005 kg (with 8.1e-5 kg of dropped sensor frames) + arm 2.134879 kg (dummies negligible).
-    assert flat_sim.total_mass == pytest.approx(13.1005 + 2.134879, abs=1e-3)
+    # robot_facts B.5: Go1 of the authors' widowGo1.urdf 12.013 kg + arm 2.134879 kg (dummies negligible).
+    assert flat_sim.total_mass == pytest.approx(12.013 + 2.134879, abs=1e-3)
 
 
 @pytest.mark.parametrize("terrain", [FLAT, ROUGH], ids=["flat", "rough"])

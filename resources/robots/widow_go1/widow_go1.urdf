@@ -2,6 +2,7 @@
 <!--
   widow_go1: Unitree Go1 quadruped with an Interbotix WidowX 250s arm on its back.
   Primitive-only model (no mesh files). Provenance and changes: see README.md next to this file.
+  Go1 masses, inertias and joint limits: the older unitree_ros Go1 used in the DWBC widowGo1.urdf (no rotor links).
   Floating base: trunk. Joint order in this file: FR, FL, RR, RL legs (hip, thigh, calf),
   then the 6 arm joints, then the 2 finger slides. No damping/friction tags: the controller models them.
 -->
@@ -16,7 +17,7 @@
     <inertial>
       <origin xyz="0.0223 0.002 -0.0005" rpy="0 0 0"/>
       <mass value="5.204"/>
-      <inertia ixx="0.0168128557" ixy="-0.0002296769" ixz="-0.0002945293" iyy="0.063009565" iyz="-4.18731e-05" izz="0.0716547275"/>
+      <inertia ixx="0.0168352" ixy="0.0004636" ixz="0.0002368" iyy="0.0656071" iyz="3.667e-05" izz="0.0742721"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -48,9 +49,9 @@
   <!-- FR leg -->
   <link name="FR_hip">
     <inertial>
-      <origin xyz="-0.005657 0.008752 -0.000102" rpy="0 0 0"/>
+      <origin xyz="-0.00541 0.00074 6e-06" rpy="0 0 0"/>
       <mass value="0.591"/>
-      <inertia ixx="0.000334008405" ixy="1.0826066e-05" ixz="1.290732e-06" iyy="0.000619101213" iyz="-1.643194e-06" izz="0.00040057614"/>
+      <inertia ixx="0.00037427" ixy="0" ixz="0" iyy="0.00063592" iyz="0" izz="0.00045765"/>
     </inertial>
     <visual>
       <origin xyz="0 -0.08 0" rpy="1.5707963267948966 0 0"/>
@@ -71,13 +72,13 @@
     <parent link="trunk"/>
     <child link="FR_hip"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.863" upper="0.863" effort="23.7" velocity="30.1"/>
+    <limit lower="-1.0471976" upper="1.0471976" effort="23.7" velocity="30.1"/>
   </joint>
   <link name="FR_thigh">
     <inertial>
-      <origin xyz="-0.003342 0.018054 -0.033451" rpy="0 0 0"/>
+      <origin xyz="-0.003468 0.018947 -0.032736" rpy="0 0 0"/>
       <mass value="0.92"/>
-      <inertia ixx="0.004431760472" ixy="-5.7496807e-05" ixz="-0.000218457134" iyy="0.004485671726" iyz="-0.000572001265" izz="0.000740309489"/>
+      <inertia ixx="0.0058516" ixy="0" ixz="0" iyy="0.0055962" iyz="0" izz="0.0010716"/>
     </inertial>
     <visual>
       <origin xyz="0 0 -0.1065" rpy="0 0 0"/>
@@ -98,13 +99,13 @@
     <parent link="FR_hip"/>
     <child link="FR_thigh"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.686" upper="4.501" effort="23.7" velocity="30.1"/>
+    <limit lower="-0.6632251" upper="2.9670597" effort="23.7" velocity="30.1"/>
   </joint>
   <link name="FR_calf">
     <inertial>
-      <origin xyz="0.006197 0.001408 -0.116695" rpy="0 0 0"/>
-      <mass value="0.135862"/>
-      <inertia ixx="0.001088793059" ixy="-2.55679e-07" ixz="7.117814e-06" iyy="0.001100428748" iyz="2.077264e-06" izz="2.4787446e-05"/>
+      <origin xyz="0.006286 0.001307 -0.122269" rpy="0 0 0"/>
+      <mass value="0.131"/>
+      <inertia ixx="0.0029392" ixy="0" ixz="0" iyy="0.0029558" iyz="0" izz="3.0273e-05"/>
     </inertial>
     <visual>
       <origin xyz="0 0 -0.1065" rpy="0 0 0"/>
@@ -125,7 +126,7 @@
     <parent link="FR_thigh"/>
     <child link="FR_calf"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-2.818" upper="-0.888" effort="35.55" velocity="20.06"/>
+    <limit lower="-2.7227136" upper="-0.837758" effort="23.7" velocity="30.1"/>
   </joint>
   <link name="FR_foot">
     <inertial>
@@ -152,49 +153,13 @@
     <parent link="FR_calf"/>
     <child link="FR_foot"/>
   </joint>
-  <link name="FR_hip_rotor">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="0.089"/>
-      <inertia ixx="0.000111842" ixy="0" ixz="0" iyy="5.9647e-05" iyz="0" izz="5.9647e-05"/>
-    </inertial>
-  </link>
-  <joint name="FR_hip_rotor_joint" type="fixed">
-    <origin xyz="0.11215 -0.04675 0" rpy="0 0 0"/>
-    <parent link="trunk"/>
-    <child link="FR_hip_rotor"/>
-  </joint>
-  <link name="FR_thigh_rotor">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="0.089"/>
-      <inertia ixx="5.9647e-05" ixy="0" ixz="0" iyy="0.000111842" iyz="0" izz="5.9647e-05"/>
-    </inertial>
-  </link>
-  <joint name="FR_thigh_rotor_joint" type="fixed">
-    <origin xyz="0 0.00015 0" rpy="0 0 0"/>
-    <parent link="FR_hip"/>
-    <child link="FR_thigh_rotor"/>
-  </joint>
-  <link name="FR_calf_rotor">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="0.089"/>
-      <inertia ixx="5.9647e-05" ixy="0" ixz="0" iyy="0.000111842" iyz="0" izz="5.9647e-05"/>
-    </inertial>
-  </link>
-  <joint name="FR_calf_rotor_joint" type="fixed">
-    <origin xyz="0 0.03235 0" rpy="0 0 0"/>
-    <parent link="FR_thigh"/>
-    <child link="FR_calf_rotor"/>
-  </joint>
 
   <!-- FL leg -->
   <link name="FL_hip">
     <inertial>
-      <origin xyz="-0.005657 -0.008752 -0.000102" rpy="0 0 0"/>
+      <origin xyz="-0.00541 -0.00074 6e-06" rpy="0 0 0"/>
       <mass value="0.591"/>
-      <inertia ixx="0.000334008405" ixy="-1.0826066e-05" ixz="1.290732e-06" iyy="0.000619101213" iyz="1.643194e-06" izz="0.00040057614"/>
+      <inertia ixx="0.00037427" ixy="0" ixz="0" iyy="0.00063592" iyz="0" izz="0.00045765"/>
     </inertial>
     <visual>
       <origin xyz="0 0.08 0" rpy="1.5707963267948966 0 0"/>
@@ -215,13 +180,13 @@
     <parent link="trunk"/>
     <child link="FL_hip"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.863" upper="0.863" effort="23.7" velocity="30.1"/>
+    <limit lower="-1.0471976" upper="1.0471976" effort="23.7" velocity="30.1"/>
   </joint>
   <link name="FL_thigh">
     <inertial>
-      <origin xyz="-0.003342 -0.018054 -0.033451" rpy="0 0 0"/>
+      <origin xyz="-0.003468 -0.018947 -0.032736" rpy="0 0 0"/>
       <mass value="0.92"/>
-      <inertia ixx="0.004431760472" ixy="5.7496807e-05" ixz="-0.000218457134" iyy="0.004485671726" iyz="0.000572001265" izz="0.000740309489"/>
+      <inertia ixx="0.0058516" ixy="0" ixz="0" iyy="0.0055962" iyz="0" izz="0.0010716"/>
     </inertial>
     <visual>
       <origin xyz="0 0 -0.1065" rpy="0 0 0"/>
@@ -242,13 +207,13 @@
     <parent link="FL_hip"/>
     <child link="FL_thigh"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.686" upper="4.501" effort="23.7" velocity="30.1"/>
+    <limit lower="-0.6632251" upper="2.9670597" effort="23.7" velocity="30.1"/>
   </joint>
   <link name="FL_calf">
     <inertial>
-      <origin xyz="0.006197 0.001408 -0.116695" rpy="0 0 0"/>
-      <mass value="0.135862"/>
-      <inertia ixx="0.001088793059" ixy="-2.55679e-07" ixz="7.117814e-06" iyy="0.001100428748" iyz="2.077264e-06" izz="2.4787446e-05"/>
+      <origin xyz="0.006286 0.001307 -0.122269" rpy="0 0 0"/>
+      <mass value="0.131"/>
+      <inertia ixx="0.0029392" ixy="0" ixz="0" iyy="0.0029558" iyz="0" izz="3.0273e-05"/>
     </inertial>
     <visual>
       <origin xyz="0 0 -0.1065" rpy="0 0 0"/>
@@ -269,7 +234,7 @@
     <parent link="FL_thigh"/>
     <child link="FL_calf"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-2.818" upper="-0.888" effort="35.55" velocity="20.06"/>
+    <limit lower="-2.7227136" upper="-0.837758" effort="23.7" velocity="30.1"/>
   </joint>
   <link name="FL_foot">
     <inertial>
@@ -296,49 +261,13 @@
     <parent link="FL_calf"/>
     <child link="FL_foot"/>
   </joint>
-  <link name="FL_hip_rotor">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="0.089"/>
-      <inertia ixx="0.000111842" ixy="0" ixz="0" iyy="5.9647e-05" iyz="0" izz="5.9647e-05"/>
-    </inertial>
-  </link>
-  <joint name="FL_hip_rotor_joint" type="fixed">
-    <origin xyz="0.11215 0.04675 0" rpy="0 0 0"/>
-    <parent link="trunk"/>
-    <child link="FL_hip_rotor"/>
-  </joint>
-  <link name="FL_thigh_rotor">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="0.089"/>
-      <inertia ixx="5.9647e-05" ixy="0" ixz="0" iyy="0.000111842" iyz="0" izz="5.9647e-05"/>
-    </inertial>
-  </link>
-  <joint name="FL_thigh_rotor_joint" type="fixed">
-    <origin xyz="0 -0.00015 0" rpy="0 0 0"/>
-    <parent link="FL_hip"/>
-    <child link="FL_thigh_rotor"/>
-  </joint>
-  <link name="FL_calf_rotor">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="0.089"/>
-      <inertia ixx="5.9647e-05" ixy="0" ixz="0" iyy="0.000111842" iyz="0" izz="5.9647e-05"/>
-    </inertial>
-  </link>
-  <joint name="FL_calf_rotor_joint" type="fixed">
-    <origin xyz="0 -0.03235 0" rpy="0 0 0"/>
-    <parent link="FL_thigh"/>
-    <child link="FL_calf_rotor"/>
-  </joint>
 
   <!-- RR leg -->
   <link name="RR_hip">
     <inertial>
-      <origin xyz="0.005657 0.008752 -0.000102" rpy="0 0 0"/>
+      <origin xyz="0.00541 0.00074 6e-06" rpy="0 0 0"/>
       <mass value="0.591"/>
-      <inertia ixx="0.000334008405" ixy="-1.0826066e-05" ixz="-1.290732e-06" iyy="0.000619101213" iyz="-1.643194e-06" izz="0.00040057614"/>
+      <inertia ixx="0.00037427" ixy="0" ixz="0" iyy="0.00063592" iyz="0" izz="0.00045765"/>
     </inertial>
     <visual>
       <origin xyz="0 -0.08 0" rpy="1.5707963267948966 0 0"/>
@@ -359,13 +288,13 @@
     <parent link="trunk"/>
     <child link="RR_hip"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.863" upper="0.863" effort="23.7" velocity="30.1"/>
+    <limit lower="-1.0471976" upper="1.0471976" effort="23.7" velocity="30.1"/>
   </joint>
   <link name="RR_thigh">
     <inertial>
-      <origin xyz="-0.003342 0.018054 -0.033451" rpy="0 0 0"/>
+      <origin xyz="-0.003468 0.018947 -0.032736" rpy="0 0 0"/>
       <mass value="0.92"/>
-      <inertia ixx="0.004431760472" ixy="-5.7496807e-05" ixz="-0.000218457134" iyy="0.004485671726" iyz="-0.000572001265" izz="0.000740309489"/>
+      <inertia ixx="0.0058516" ixy="0" ixz="0" iyy="0.0055962" iyz="0" izz="0.0010716"/>
     </inertial>
     <visual>
       <origin xyz="0 0 -0.1065" rpy="0 0 0"/>
@@ -386,13 +315,13 @@
     <parent link="RR_hip"/>
     <child link="RR_thigh"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.686" upper="4.501" effort="23.7" velocity="30.1"/>
+    <limit lower="-0.6632251" upper="2.9670597" effort="23.7" velocity="30.1"/>
   </joint>
   <link name="RR_calf">
     <inertial>
-      <origin xyz="0.006197 0.001408 -0.116695" rpy="0 0 0"/>
-      <mass value="0.135862"/>
-      <inertia ixx="0.001088793059" ixy="-2.55679e-07" ixz="7.117814e-06" iyy="0.001100428748" iyz="2.077264e-06" izz="2.4787446e-05"/>
+      <origin xyz="0.006286 0.001307 -0.122269" rpy="0 0 0"/>
+      <mass value="0.131"/>
+      <inertia ixx="0.0029392" ixy="0" ixz="0" iyy="0.0029558" iyz="0" izz="3.0273e-05"/>
     </inertial>
     <visual>
       <origin xyz="0 0 -0.1065" rpy="0 0 0"/>
@@ -413,7 +342,7 @@
     <parent link="RR_thigh"/>
     <child link="RR_calf"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-2.818" upper="-0.888" effort="35.55" velocity="20.06"/>
+    <limit lower="-2.7227136" upper="-0.837758" effort="23.7" velocity="30.1"/>
   </joint>
   <link name="RR_foot">
     <inertial>
@@ -440,49 +369,13 @@
     <parent link="RR_calf"/>
     <child link="RR_foot"/>
   </joint>
-  <link name="RR_hip_rotor">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="0.089"/>
-      <inertia ixx="0.000111842" ixy="0" ixz="0" iyy="5.9647e-05" iyz="0" izz="5.9647e-05"/>
-    </inertial>
-  </link>
-  <joint name="RR_hip_rotor_joint" type="fixed">
-    <origin xyz="-0.11215 -0.04675 0" rpy="0 0 0"/>
-    <parent link="trunk"/>
-    <child link="RR_hip_rotor"/>
-  </joint>
-  <link name="RR_thigh_rotor">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="0.089"/>
-      <inertia ixx="5.9647e-05" ixy="0" ixz="0" iyy="0.000111842" iyz="0" izz="5.9647e-05"/>
-    </inertial>
-  </link>
-  <joint name="RR_thigh_rotor_joint" type="fixed">
-    <origin xyz="0 0.00015 0" rpy="0 0 0"/>
-    <parent link="RR_hip"/>
-    <child link="RR_thigh_rotor"/>
-  </joint>
-  <link name="RR_calf_rotor">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="0.089"/>
-      <inertia ixx="5.9647e-05" ixy="0" ixz="0" iyy="0.000111842" iyz="0" izz="5.9647e-05"/>
-    </inertial>
-  </link>
-  <joint name="RR_calf_rotor_joint" type="fixed">
-    <origin xyz="0 0.03235 0" rpy="0 0 0"/>
-    <parent link="RR_thigh"/>
-    <child link="RR_calf_rotor"/>
-  </joint>
 
   <!-- RL leg -->
   <link name="RL_hip">
     <inertial>
-      <origin xyz="0.005657 -0.008752 -0.000102" rpy="0 0 0"/>
+      <origin xyz="0.00541 -0.00074 6e-06" rpy="0 0 0"/>
       <mass value="0.591"/>
-      <inertia ixx="0.000334008405" ixy="1.0826066e-05" ixz="-1.290732e-06" iyy="0.000619101213" iyz="1.643194e-06" izz="0.00040057614"/>
+      <inertia ixx="0.00037427" ixy="0" ixz="0" iyy="0.00063592" iyz="0" izz="0.00045765"/>
     </inertial>
     <visual>
       <origin xyz="0 0.08 0" rpy="1.5707963267948966 0 0"/>
@@ -503,13 +396,13 @@
     <parent link="trunk"/>
     <child link="RL_hip"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.863" upper="0.863" effort="23.7" velocity="30.1"/>
+    <limit lower="-1.0471976" upper="1.0471976" effort="23.7" velocity="30.1"/>
   </joint>
   <link name="RL_thigh">
     <inertial>
-      <origin xyz="-0.003342 -0.018054 -0.033451" rpy="0 0 0"/>
+      <origin xyz="-0.003468 -0.018947 -0.032736" rpy="0 0 0"/>
       <mass value="0.92"/>
-      <inertia ixx="0.004431760472" ixy="5.7496807e-05" ixz="-0.000218457134" iyy="0.004485671726" iyz="0.000572001265" izz="0.000740309489"/>
+      <inertia ixx="0.0058516" ixy="0" ixz="0" iyy="0.0055962" iyz="0" izz="0.0010716"/>
     </inertial>
     <visual>
       <origin xyz="0 0 -0.1065" rpy="0 0 0"/>
@@ -530,13 +423,13 @@
     <parent link="RL_hip"/>
     <child link="RL_thigh"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.686" upper="4.501" effort="23.7" velocity="30.1"/>
+    <limit lower="-0.6632251" upper="2.9670597" effort="23.7" velocity="30.1"/>
   </joint>
   <link name="RL_calf">
     <inertial>
-      <origin xyz="0.006197 0.001408 -0.116695" rpy="0 0 0"/>
-      <mass value="0.135862"/>
-      <inertia ixx="0.001088793059" ixy="-2.55679e-07" ixz="7.117814e-06" iyy="0.001100428748" iyz="2.077264e-06" izz="2.4787446e-05"/>
+      <origin xyz="0.006286 0.001307 -0.122269" rpy="0 0 0"/>
+      <mass value="0.131"/>
+      <inertia ixx="0.0029392" ixy="0" ixz="0" iyy="0.0029558" iyz="0" izz="3.0273e-05"/>
     </inertial>
     <visual>
       <origin xyz="0 0 -0.1065" rpy="0 0 0"/>
@@ -557,7 +450,7 @@
     <parent link="RL_thigh"/>
     <child link="RL_calf"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-2.818" upper="-0.888" effort="35.55" velocity="20.06"/>
+    <limit lower="-2.7227136" upper="-0.837758" effort="23.7" velocity="30.1"/>
   </joint>
   <link name="RL_foot">
     <inertial>
@@ -583,42 +476,6 @@
     <origin xyz="0 0 -0.213" rpy="0 0 0"/>
     <parent link="RL_calf"/>
     <child link="RL_foot"/>
-  </joint>
-  <link name="RL_hip_rotor">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="0.089"/>
-      <inertia ixx="0.000111842" ixy="0" ixz="0" iyy="5.9647e-05" iyz="0" izz="5.9647e-05"/>
-    </inertial>
-  </link>
-  <joint name="RL_hip_rotor_joint" type="fixed">
-    <origin xyz="-0.11215 0.04675 0" rpy="0 0 0"/>
-    <parent link="trunk"/>
-    <child link="RL_hip_rotor"/>
-  </joint>
-  <link name="RL_thigh_rotor">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="0.089"/>
-      <inertia ixx="5.9647e-05" ixy="0" ixz="0" iyy="0.000111842" iyz="0" izz="5.9647e-05"/>
-    </inertial>
-  </link>
-  <joint name="RL_thigh_rotor_joint" type="fixed">
-    <origin xyz="0 -0.00015 0" rpy="0 0 0"/>
-    <parent link="RL_hip"/>
-    <child link="RL_thigh_rotor"/>
-  </joint>
-  <link name="RL_calf_rotor">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="0.089"/>
-      <inertia ixx="5.9647e-05" ixy="0" ixz="0" iyy="0.000111842" iyz="0" izz="5.9647e-05"/>
-    </inertial>
-  </link>
-  <joint name="RL_calf_rotor_joint" type="fixed">
-    <origin xyz="0 -0.03235 0" rpy="0 0 0"/>
-    <parent link="RL_thigh"/>
-    <child link="RL_calf_rotor"/>
   </joint>
 
   <!-- ======================= Interbotix WidowX 250s ======================= -->
