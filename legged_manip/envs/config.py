@@ -213,10 +213,12 @@ class RewardsCfg:
     code: none). With the reference weights, an untrained policy's foot-force and energy penalties make the
     per-step loco reward negative, so ending an episode early pays; clipped, surviving never costs. Pass ``()``
     for the literal reference streams (``docs/fidelity.md``)."""
-    penalty_ramp_steps: int = 0
-    """Policy steps of the env over which every negative-weight term ramps in linearly from 0 to its weight
-    (0: full weight from the start, as the reference code). One training iteration is ``num_steps_per_env``
-    steps (40 in the paper preset); ``train --resume`` restores the count from the iteration."""
+    penalty_ramp_steps: int = 8000
+    """Policy steps of the env over which every negative-weight term ramps in linearly from 0 to its weight (ours:
+    200 iterations of the paper preset's 40 steps; 0 gives the reference code's full weights from the start). Under
+    the initial exploration noise the foot-force and energy terms cost about 1.7 per step against a 0.002 survival
+    bonus (``python -m legged_manip.diagnose``), which hides what surviving is worth. ``train --resume`` restores
+    the count from the iteration."""
 
     def __post_init__(self) -> None:
         """Validate every field."""

@@ -18,12 +18,16 @@ class TerrainCfg:
     """``"flat"`` (a plane) or ``"rough"`` (fractal noise; supplementary section 3)."""
     size: tuple[float, float] = (40.0, 40.0)
     """Extent of the rough patch [m] in x and y, centred on the world origin (20 s at 0.9 m/s is 18 m)."""
-    horizontal_scale: float = 0.025
-    """Grid spacing of the heightfield [m] (reference code: 0.025). It must resolve the finest octave: octave 2 has
-    0.05 m noise cells at frequency 10, and Perlin noise is 0 on its lattice points, so a 0.05 m grid would sample
-    only zeros of it; 0.025 m puts every other sample inside a cell, as the authors' terrain does."""
-    octaves: int = 2
-    """Fractal-noise octaves (supplementary section 3: 2)."""
+    horizontal_scale: float = 0.05
+    """Grid spacing of the heightfield [m] (reference code: 0.025). It must resolve the finest octave: Perlin noise is
+    0 on its lattice points, so a grid as coarse as the finest noise cell samples only zeros of that octave (the
+    check below refuses it). ``octaves 2`` needs 0.025 m (0.05 m cells at frequency 20)."""
+    octaves: int = 1
+    """Fractal-noise octaves. Paper (supplementary section 3): 2, i.e. a second layer of 0.0375 m amplitude and
+    0.05 m cells. Ours: 1 by default, because that layer needs the 0.025 m grid, with which two paper-preset runs
+    sharing an H200 ran at 56 k samples/s each and MuJoCo-Warp reported heightfield overflows, against 180 k samples/s
+    for one run on the 0.05 m grid (2026-12-16). ``--env.sim.terrain.octaves 2
+    --env.sim.terrain.horizontal-scale 0.025`` gives the paper's terrain."""
     lacunarity: float = 2.0
     """Frequency multiplier per octave (supplementary section 3: 2.0)."""
     gain: float = 0.25
@@ -46,9 +50,10 @@ class TerrainCfg:
         check_number("terrain.horizontal_scale", self.horizontal_scale, low=0.005, high=1.0)
         finest_cell = 1.0 / (self.frequency * self.lacunarity ** (self.octaves - 1))
         if self.horizontal_scale > 0.5 * finest_cell + 1e-9:
-            raise ConfigError(f"terrain.horizontal_scale: {self.horizontal_scale!r} must be <= {0.5 * finest_cell:g} m, "
-                              f"half the {finest_cell:g} m noise cell of octave {self.octaves} (a coarser grid lands "
-                              f"on the lattice points, where Perlin noise is 0, and drops that octave)")
+            raise ConfigError(f"terrain.horizontal_scale: {self.horizontal_scale!r} must be <= "
+                              f"{0.5 * finest_cell:g} m, half the {finest_cell:g} m noise cell of octave "
+                              f"{self.octaves} (a coarser grid lands on the lattice points, where Perlin noise is 0, "
+                              f"and drops that octave)")
         check_number("terrain.octaves", self.octaves, low=1, high=8, integer=True)
         check_number("terrain.lacunarity", self.lacunarity, low=1.0, high=8.0)
         check_number("terrain.gain", self.gain, low=0.0, high=1.0)

@@ -128,18 +128,19 @@ def test_factories(sim_urdf: str) -> None:
     assert paper.sim.num_envs == 16 and paper.sim.device == "cpu"
     assert paper.control.leg_delta_range == (0.45,) * 12
     assert paper.control.arm_delta_range == (2.1, 1.0, 1.0, 2.1, 1.7, 2.1)
-    assert paper.termination.base_height == 0.28
+    # 7 cm (the authors' margin) under this model's settled 0.297 m stand, above the ground under the robot
+    assert paper.termination.base_height == 0.23
+    assert paper.termination.tilt_reference == "ground"
     assert paper.max_episode_length == 1000
 
     assert diff_fields(paper, release) == {
         "control.leg_delta_range",
         "control.arm_delta_range",
-        "termination.base_height",
         "termination.episode_length_s",
     }
     assert release.control.leg_delta_range == (0.4, 0.45, 0.45) * 4
     assert release.control.arm_delta_range == (2.1, 0.6, 0.6, 0.0, 0.0, 0.0)
-    assert release.termination.base_height == 0.325
+    assert release.termination.base_height == 0.23
     assert release.max_episode_length == 500
     # Fresh objects each call, equal in value
     assert widow_go1_env_cfg(num_envs=16) == paper

@@ -9,6 +9,7 @@ import torch
 
 from legged_manip.envs import rewards as rw
 from legged_manip.envs.config import RewardsCfg
+from legged_manip.validation import ConfigError
 
 
 def fabricated_state() -> rw.RewardState:
@@ -172,3 +173,42 @@ def test_logger_sums_means_and_zeroing() -> None:
     log = logger.pop(torch.tensor([False, False]))
     assert log["Metrics/num_finished"].item() == 0.0
     assert log["Metrics/episode_vel_error"].item() == 0.0
+
+
+def test_positive_streams_clip_after_the_sum() -> None:
+    """A stream named in ``positive_streams`` is clipped at 0 after the sum; its terms are reported unclipped."""
+    state = fabricated_state()
+    state.foot_force_z[1] = torch.tensor([100.0, 0.0, 0.0, 0.0])  # env 1: foot_contacts_z = 10000
+    # loco, env 1: (0.5 x -0.2 + 0.15 exp(-0.4) + 0.2 - 0.01 x 0.04 - 1e-4 x 10000) / 100 = -0.0089945
+    raw_1 = (-0.1 + 0.15 * math.exp(-0.4) + 0.2 - 4e-4 - 1.0) / 100.0
+    literal = RewardsCfg(positive_streams=())
+    streams, _ = rw.compute_rewards(state, rw.build_reward_terms(literal), literal.divisor, literal)
+    assert float(streams[1, rw.LOCO]) == pytest.approx(raw_1)
+    clipped_cfg = RewardsCfg(positive_streams=("loco",))
+    clipped, contributions = rw.compute_rewards(state, rw.build_reward_terms(clipped_cfg), 100.0, clipped_cfg)
+    assert float(clipped[1, rw.LOCO]) == 0.0
+    torch.testing.assert_close(clipped[0], streams[0])  # env 0's positive loco and both manip values untouched
+    torch.testing.assert_close(clipped[:, rw.MANIP], streams[:, rw.MANIP])
+    loco_sum = sum(v for name, v in contributions.items() if STREAM_OF[name] == "loco")
+    assert float(loco_sum[1]) == pytest.approx(raw_1)
+    with pytest.raises(ConfigError, match=r"rewards\.positive_streams"):
+        RewardsCfg(positive_streams=("arm",))
+
+
+def test_penalty_ramp() -> None:
+    """Negative-weight terms are scaled by min(step / ramp, 1); the others are not."""
+    assert rw.penalty_scale(0, 8000) == 0.0
+    assert rw.penalty_scale(2000, 8000) == 0.25
+    assert rw.penalty_scale(9000, 8000) == 1.0
+    assert rw.penalty_scale(0, 0) == 1.0
+    cfg = RewardsCfg()
+    terms = rw.build_reward_terms(cfg)
+    _, full = rw.compute_rewards(fabricated_state(), terms, 100.0, cfg)
+    _, half = rw.compute_rewards(fabricated_state(), terms, 100.0, cfg, penalty_factor=0.5)
+    # env 0: energy_square -6e-5 x 12 / 100 at full weight, half of it at 0.5
+    assert float(full["energy_square"][0]) == pytest.approx(-7.2e-6)
+    assert float(half["energy_square"][0]) == pytest.approx(-3.6e-6)
+    for name in ("tracking_lin_vel_x_l1", "survive", "tracking_ee_sphere"):
+        torch.testing.assert_close(half[name], full[name])
+    for name in ("hip_action_l2", "foot_contacts_z", "arm_energy_abs_sum"):
+        torch.testing.assert_close(half[name], 0.5 * full[name])

@@ -15,7 +15,7 @@ from legged_manip.validation import ConfigError
 def test_finest_octave_is_present() -> None:
     # Octave 2 has amplitude 0.15 * 0.25 = 0.0375 m, its [0, 1] remapped value has a std of about 0.15, so its
     # layer should vary by a few millimetres; sampled on its own lattice points it would be exactly 0.
-    cfg = TerrainCfg(size=(6.0, 6.0))
+    cfg = TerrainCfg(size=(6.0, 6.0), octaves=2, horizontal_scale=0.025)  # the paper's two octaves
     two = fractal_heights(cfg)
     one = fractal_heights(dataclasses.replace(cfg, octaves=1))  # same gradients for octave 1 (drawn first)
     layer = two - one
@@ -24,6 +24,7 @@ def test_finest_octave_is_present() -> None:
 
 
 def test_grid_must_resolve_the_finest_octave() -> None:
-    with pytest.raises(ConfigError, match="terrain.horizontal_scale"):
-        TerrainCfg(horizontal_scale=0.05)
+    with pytest.raises(ConfigError, match=r"terrain\.horizontal_scale"):
+        TerrainCfg(horizontal_scale=0.05, octaves=2)
     TerrainCfg(horizontal_scale=0.05, octaves=1)  # 0.1 m cells: two samples per cell
+    TerrainCfg(horizontal_scale=0.025, octaves=2)

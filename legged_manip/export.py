@@ -1,0 +1,74 @@
+"""Export a run's checkpoint as a deployable policy (adaptation module phi + actor) with its metadata.
+
+    python -m legged_manip.export <run-dir> [--checkpoint N] [--format onnx torchscript] [--out DIR]
+
+Writes ``<out>/policy.onnx`` and/or ``<out>/policy.pt`` (default ``<run-dir>/exported``). The env is built on the
+CPU with one world only to size the networks; nothing is simulated.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import sys
+from pathlib import Path
+
+from legged_manip.validation import ConfigError
+
+
+def export_run(run_dir: Path, checkpoint: int | None = None, formats: tuple[str, ...] = ("onnx",),
+               out: Path | None = None) -> list[Path]:
+    """Export ``run_dir``'s newest checkpoint (or ``model_<checkpoint>.pt``); returns the written files."""
+    from legged_manip import robot
+    from legged_manip.envs.observations import POLICY_LAYOUT
+    from legged_manip.tasks.registry import make_env
+    from legged_manip.train import latest_checkpoint, load_run_args
+    from rsl_rl_ext.export import PolicyMetadata, export_onnx, export_torchscript
+    from rsl_rl_ext.runner import ROAOnPolicyRunner
+
+    args = load_run_args(run_dir)
+    ckpt = latest_checkpoint(run_dir) if checkpoint is None else run_dir / f"model_{checkpoint}.pt"
+    if not ckpt.is_file():
+        raise FileNotFoundError(f"no checkpoint {ckpt}")
+    sim = dataclasses.replace(args.env.sim, num_envs=1, device="cpu")
+    env = make_env(dataclasses.replace(args.env, sim=sim))
+    runner = ROAOnPolicyRunner(env, args.agent.to_rsl_rl_dict(), log_dir=None, device="cpu")
+    runner.load(str(ckpt), map_location="cpu")
+    meta = PolicyMetadata(
+        joint_names=robot.ACTUATED_JOINTS, default_joint_pos=robot.DEFAULT_ACTUATED_POS,
+        action_delta_range=env.cfg.control.action_scale, dt=env.dt,
+        observation_layout=tuple((n, POLICY_LAYOUT.width(n)) for n in POLICY_LAYOUT.names),
+        extra={"task": args.task, "checkpoint": ckpt.name, "history_length": env.cfg.history_length},
+    )
+    out = run_dir / "exported" if out is None else out
+    written = []
+    for fmt in formats:
+        if fmt == "onnx":
+            written.append(Path(export_onnx(runner.alg.get_policy(), out / "policy.onnx", meta)))
+        elif fmt == "torchscript":
+            written.append(Path(export_torchscript(runner.alg.get_policy(), out / "policy.pt", meta)))
+        else:
+            raise ConfigError(f"format: {fmt!r} is not one of ['onnx', 'torchscript']")
+    return written
+
+
+def main(argv: list[str] | None = None) -> list[Path]:
+    """Command-line entry point."""
+    parser = argparse.ArgumentParser(prog="python -m legged_manip.export", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("run_dir", type=Path)
+    parser.add_argument("--checkpoint", type=int, default=None, help="iteration; default: the newest")
+    parser.add_argument("--format", nargs="+", default=["onnx"], choices=("onnx", "torchscript"))
+    parser.add_argument("--out", type=Path, default=None)
+    args = parser.parse_args(argv)
+    try:
+        written = export_run(args.run_dir, args.checkpoint, tuple(args.format), args.out)
+    except (ConfigError, FileNotFoundError) as err:
+        raise SystemExit(f"error: {err}") from None
+    for path in written:
+        print(f"wrote {path}")
+    return written
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

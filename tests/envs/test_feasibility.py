@@ -1,0 +1,94 @@
+"""Feasibility of the task before any learning: a standing robot survives, and standing is worth more than dying.
+
+If a robot holding its default pose is terminated, or if the per-step loco reward of standing is negative, a
+policy learns to end its episodes (what an early version of this project measured). These tests guard both.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import pytest
+import torch
+
+from legged_manip import robot
+from legged_manip.diagnose import rollout
+from legged_manip.envs import rewards as rw
+from legged_manip.envs.config import RewardsCfg
+from legged_manip.tasks.registry import get_task
+
+STAND_STEPS = 250
+"""5 s at 50 Hz."""
+GRAVITY = 9.81
+TOTAL_MASS = 12.013 + 2.134879
+"""The robot file's mass [kg] (tests/test_urdf.py)."""
+CALF_PITCH = 0.8 - 1.5
+"""Pitch of the calf (and of the foot frame) at the default pose [rad]: thigh + calf angle."""
+
+
+def _standing_cfg(task: str, kind: str | None = None, randomize_base: bool = False):
+    """The task's env config, 16 envs on the CPU. The base mass and COM randomization are off unless asked: with
+    up to 2.5 kg added 0.15 m off-centre, a robot that holds its default targets leans past the tilt limit on a
+    slope (measured: 2 of 16 envs within 5 s); a policy compensates, zero actions cannot."""
+    cfg = get_task(task).env_cfg_factory(num_envs=16, device="cpu")
+    rnd = dataclasses.replace(cfg.randomization, randomize_added_mass=randomize_base,
+                              randomize_com_offset=randomize_base)
+    sim = cfg.sim if kind is None else dataclasses.replace(cfg.sim, terrain=dataclasses.replace(cfg.sim.terrain,
+                                                                                                kind=kind))
+    return dataclasses.replace(cfg, randomization=rnd, sim=sim)
+
+
+@pytest.mark.parametrize("task", ["widow_go1", "widow_go1_release"])
+def test_zero_actions_survive_on_the_default_terrain(task: str) -> None:
+    """16 envs, 5 s of zero actions on the task's own terrain, with pushes, friction and motor randomization."""
+    report = rollout(_standing_cfg(task), "zero", STAND_STEPS, std=(1.0,) * robot.NUM_ACTUATED)
+    assert report.finished["height"] == 0, report.format()
+    assert report.finished["tilt"] == 0, report.format()
+    assert report.finished["nonfinite"] == 0
+    # The stand stays clear of the height rule by about the authors' margin
+    cfg = get_task(task).env_cfg_factory()
+    assert report.base_height_mean - cfg.termination.base_height > 0.05
+
+
+def test_standing_loco_reward_is_positive_by_hand() -> None:
+    """The loco stream of a robot standing still on a zero command, from the terms, by hand.
+
+    Weight m g = 14.148 x 9.81 = 138.79 N, 34.70 N per foot, vertical; in the foot frame (pitched with the calf by
+    -0.7 rad) its z component is 34.70 cos 0.7 = 26.54 N, so foot_contacts_z = 4 x 26.54^2 = 2817.2 N^2.
+    Loco = (0.5 x 0 + 0.15 x exp(0) + 0.2 x 1 - 6e-5 x 0 - 0.01 x 0 - 1e-4 x 2817.2) / 100
+         = (0.15 + 0.2 - 0.28172) / 100 = +0.000683.
+    """
+    fz = TOTAL_MASS * GRAVITY / 4.0 * math.cos(CALF_PITCH)
+    assert fz == pytest.approx(26.54, abs=0.01)
+    state = rw.RewardState(
+        base_lin_vel_b=torch.zeros(1, 3), base_ang_vel_b=torch.zeros(1, 3), vel_commands=torch.zeros(1, 2),
+        torques=torch.full((1, 18), 3.0), joint_vel=torch.zeros(1, 18), actions=torch.zeros(1, 18),
+        foot_force_z=torch.full((1, 4), fz), ee_sphere=torch.tensor([[0.5, 0.0, 0.0]]),
+        ee_goal_sphere=torch.tensor([[0.5, 0.0, 0.0]]),
+    )
+    cfg = RewardsCfg(positive_streams=())  # the sum of the terms, unclipped
+    streams, _ = rw.compute_rewards(state, rw.build_reward_terms(cfg), cfg.divisor, cfg)
+    assert float(streams[0, rw.LOCO]) == pytest.approx(0.000683, abs=2e-6)
+    assert float(streams[0, rw.LOCO]) > 0.0
+
+
+def test_standing_foot_forces_match_the_hand_computation() -> None:
+    """The simulator's standing robot (flat, zero command, no randomization) carries the load of the hand computation.
+
+    Its mean per-step foot_contacts_z stays within 25 % of 2817 N^2 (unequal loads raise a sum of squares), so its
+    loco stream is positive as computed above.
+    """
+    cfg = _standing_cfg("widow_go1", kind="flat")
+    cfg = dataclasses.replace(
+        cfg,
+        randomization=dataclasses.replace(cfg.randomization, randomize_friction=False, randomize_motor_strength=False,
+                                          randomize_payload=False, push_robots=False),
+        commands=dataclasses.replace(cfg.commands, velocity=dataclasses.replace(
+            cfg.commands.velocity, lin_vel_x_range=(0.0, 0.0), ang_vel_yaw_range=(0.0, 0.0))),
+    )
+    report = rollout(cfg, "zero", 100, std=(1.0,) * robot.NUM_ACTUATED)
+    assert sum(report.finished.values()) == 0, report.format()
+    foot = -report.term_means["foot_contacts_z"] * cfg.rewards.divisor / abs(cfg.rewards.foot_contacts_z)
+    assert 2817.2 * 0.9 < foot < 2817.2 * 1.25, report.format()
+    assert report.raw_stream_means["loco"] > 0.0, report.format()
