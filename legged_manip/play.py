@@ -30,7 +30,7 @@ import torch
 
 from legged_manip.envs.config import EnvCfg
 from legged_manip.tasks.registry import get_task, make_env
-from legged_manip.train import TrainArgs, latest_checkpoint, load_run_args
+from legged_manip.train import TrainArgs, check_device, latest_checkpoint, load_run_args, readable_checkpoint
 from legged_manip.validation import ConfigError
 
 APP_ID = "legged_manip_play"
@@ -114,6 +114,7 @@ def check_args(args: PlayArgs) -> None:
         raise ConfigError(f"--episode-length-s: {args.episode_length_s} must be a positive number of seconds")
     if not args.run_dir and not args.policy:
         raise ConfigError("give a run directory, or an exported policy with --policy FILE")
+    check_device(args.device)
     if args.policy:
         if args.checkpoint is not None:
             raise ConfigError("--checkpoint and --policy exclude each other (an exported policy needs no checkpoint)")
@@ -152,12 +153,12 @@ def env_config(args: PlayArgs) -> tuple[EnvCfg, TrainArgs | None]:
 def checkpoint_path(run_dir: Path, iteration: int | None) -> Path:
     """``model_<iteration>.pt`` of ``run_dir`` (the newest when ``None``); the error lists the ones there."""
     if iteration is None:
-        return latest_checkpoint(run_dir)
+        return readable_checkpoint(latest_checkpoint(run_dir))
     path = run_dir / f"model_{iteration}.pt"
     if not path.is_file():
         have = sorted(int(p.stem.split("_")[1]) for p in run_dir.glob("model_*.pt"))
         raise FileNotFoundError(f"--checkpoint: no model_{iteration}.pt in {run_dir}; checkpoints there: {have}")
-    return path
+    return readable_checkpoint(path)
 
 
 class ExportedPolicy:

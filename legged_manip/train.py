@@ -31,6 +31,8 @@ from legged_manip.validation import ConfigError
 from rsl_rl_ext.config import RunnerCfg
 
 PRESETS = ("cpu", "paper")
+RESUME_OVERRIDES = ("agent.max_iterations", "agent.save_interval", "device", "plot")
+"""Fields that ``--resume RUN`` accepts as flags (the rest of a run's config is fixed by its checkpoint)."""
 ARGS_FILE = "params/train_args.pkl"
 """The resolved configs of a run (exact, for ``--resume``); ``params/*.yaml`` are the readable copies."""
 
@@ -79,15 +81,19 @@ def preset_cfgs(task: str, preset: str) -> tuple[EnvCfg, RunnerCfg]:
     return env, agent
 
 
-def parse_args(argv: list[str]) -> TrainArgs | tuple[str, Path]:
-    """Parse the command line; returns the run's args, or ``("resume", run_dir)``."""
+def parse_args(argv: list[str]) -> TrainArgs | tuple[str, Path] | tuple[str, Path, TrainArgs]:
+    """Parse the command line; returns the run's args, ``("resume", run_dir)``, or, when flags follow the run
+    directory, ``("resume", run_dir, args)`` with the run's args and those flags applied."""
     import tyro
 
     if "--resume" in argv:
         i = argv.index("--resume")
         if i + 1 >= len(argv):
             raise SystemExit("--resume needs a run directory")
-        return ("resume", Path(argv[i + 1]))
+        run_dir, rest = Path(argv[i + 1]), argv[:i] + argv[i + 2:]
+        if not rest:
+            return ("resume", run_dir)
+        return ("resume", run_dir, resume_args(run_dir, rest))
     if not argv or argv[0].startswith("-"):
         if argv[:1] in (["--help"], ["-h"]):
             print(__doc__)
@@ -112,8 +118,99 @@ def parse_args(argv: list[str]) -> TrainArgs | tuple[str, Path]:
     return resolve(args)
 
 
+def _leaves(obj: Any, prefix: str = "") -> dict[str, Any]:
+    """Dotted field paths of a (nested) dataclass -> values."""
+    out: dict[str, Any] = {}
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        if dataclasses.is_dataclass(value):
+            out.update(_leaves(value, f"{prefix}{f.name}."))
+        else:
+            out[f"{prefix}{f.name}"] = value
+    return out
+
+
+def _flag(path: str) -> str:
+    """The command-line flag of a dotted field path."""
+    return "--" + path.replace("_", "-")
+
+
+def resume_args(run_dir: Path, flags: list[str]) -> TrainArgs:
+    """The run's args with ``flags`` applied; only :data:`RESUME_OVERRIDES` may change (a ConfigError names the
+    others)."""
+    import tyro
+
+    stored = load_run_args(run_dir)
+    changed = tyro.cli(TrainArgs, default=stored, args=flags, description=__doc__)
+    before, after = _leaves(stored), _leaves(changed)
+    refused = [p for p in after if after[p] != before[p] and p not in RESUME_OVERRIDES and p != "env.sim.device"]
+    if refused:
+        allowed = ", ".join(_flag(p) for p in RESUME_OVERRIDES)
+        raise ConfigError(f"--resume keeps the run's config; {', '.join(_flag(p) for p in refused)} cannot change "
+                          f"(allowed: {allowed}); start a new run to change it")
+    sim = dataclasses.replace(changed.env.sim, device=changed.device)
+    return dataclasses.replace(changed, env=dataclasses.replace(changed.env, sim=sim))
+
+
+def record_resume(run_dir: Path, args: TrainArgs, checkpoint: Path) -> dict[str, list[Any]]:
+    """Store the resumed run's args and append what changed to ``params/resumes.yaml``; returns the changes."""
+    before, after = _leaves(load_run_args(run_dir)), _leaves(args)
+    changes = {p: [_plain(before[p]), _plain(after[p])] for p in after if after[p] != before[p]}
+    log = run_dir / "params" / "resumes.yaml"
+    entries = yaml.safe_load(log.read_text()) if log.exists() else []
+    entries.append({"time": datetime.datetime.now().isoformat(timespec="seconds"), "checkpoint": checkpoint.name,
+                    "changes": changes})
+    log.write_text(yaml.safe_dump(entries, sort_keys=False))
+    with open(run_dir / ARGS_FILE, "wb") as f:
+        pickle.dump(args, f)
+    with open(run_dir / "params" / "agent.yaml", "w") as f:
+        yaml.safe_dump(_plain(args.agent.to_rsl_rl_dict()), f, sort_keys=False)
+    with open(run_dir / "params" / "train.yaml", "w") as f:
+        top = {k: v for k, v in dataclasses.asdict(args).items() if k not in ("env", "agent")}
+        yaml.safe_dump(_plain(top), f, sort_keys=False)
+    return changes
+
+
+def check_device(device: str, flag: str = "--device") -> None:
+    """Refuse a CUDA device this machine does not have, before anything is built or written."""
+    if not device.startswith("cuda"):
+        return
+    import torch
+
+    if not torch.cuda.is_available():
+        raise ConfigError(f"{flag}: {device!r} but CUDA is not available here (torch {torch.__version__}, "
+                          f"torch.cuda.is_available() is False); use {flag} cpu")
+    index = int(device.split(":")[1]) if ":" in device else 0
+    if index >= torch.cuda.device_count():
+        raise ConfigError(f"{flag}: {device!r} but this machine has {torch.cuda.device_count()} CUDA device(s): "
+                          f"use cuda:0 to cuda:{torch.cuda.device_count() - 1}")
+
+
+def readable_checkpoint(path: Path) -> Path:
+    """``path`` if it loads as a checkpoint; else a ConfigError that names it and the newest readable one."""
+    import torch
+
+    def loads(p: Path) -> str:
+        try:
+            ckpt = torch.load(p, map_location="cpu", weights_only=False)
+        except Exception as err:
+            return f"{type(err).__name__}: {err}".splitlines()[0]
+        return "" if isinstance(ckpt, dict) and "model_state_dict" in ckpt else "not an rsl-rl checkpoint"
+
+    problem = loads(path)
+    if not problem:
+        return path
+    others = sorted((p for p in path.parent.glob("model_*.pt") if p != path),
+                    key=lambda p: int(p.stem.split("_")[1]), reverse=True)
+    good = next((p for p in others if not loads(p)), None)
+    hint = (f"the newest readable one is {good.name} (play: --checkpoint {good.stem.split('_')[1]}; resume: move "
+            f"{path.name} away)" if good else "no other checkpoint there is readable")
+    raise ConfigError(f"checkpoint {path} cannot be read ({problem}); {hint}")
+
+
 def resolve(args: TrainArgs) -> TrainArgs:
     """Apply ``--device`` to the env config and validate the combination (before anything is built)."""
+    check_device(args.device)
     sim = dataclasses.replace(args.env.sim, device=args.device)
     env = dataclasses.replace(args.env, sim=sim)
     if args.run_dir and (Path(args.run_dir) / ARGS_FILE).exists() and int(os.getenv("RANK", "0")) == 0:
@@ -344,9 +441,12 @@ def main(argv: list[str] | None = None) -> Path:
         parsed = parse_args(argv)
         if isinstance(parsed, tuple):
             run_dir = parsed[1]
-            args = load_run_args(run_dir)
-            ckpt = latest_checkpoint(run_dir)
-            print(f"resuming {run_dir} from {ckpt.name}")
+            args = parsed[2] if len(parsed) == 3 else load_run_args(run_dir)
+            check_device(args.device)
+            ckpt = readable_checkpoint(latest_checkpoint(run_dir))
+            changes = record_resume(run_dir, args, ckpt) if len(parsed) == 3 else {}
+            print(f"resuming {run_dir} from {ckpt.name}"
+                  + "".join(f"; {_flag(p)}: {a} -> {b}" for p, (a, b) in changes.items()))
             return train(args, run_dir, resume_from=ckpt)
     except (ConfigError, FileNotFoundError) as err:
         raise SystemExit(f"error: {err}") from None

@@ -318,3 +318,41 @@ def test_aggregate_statistics(tmp_path: Path) -> None:
     table = (sweep_dir / "summary.md").read_text()
     assert "| a | 2 | 1 | 20 | 3.00 ± 1.41 |" in table and "| b | 1 | 1 | 20 | 6.00 |" in table
     assert result["png"].is_file() and result["svg"].is_file()
+
+
+def test_train_resume_takes_allowed_overrides_and_refuses_the_rest(trained_run: Path, tmp_path: Path) -> None:
+    """``--resume RUN --agent.max-iterations N`` extends the run and records it; other fields are refused by name."""
+    run = tmp_path / trained_run.name
+    shutil.copytree(trained_run, run)
+    with pytest.raises(SystemExit) as err:
+        train.main(["--resume", str(run), "--env.rewards.survive", "0.5"])
+    assert "--env.rewards.survive" in str(err.value.code) and "--agent.max-iterations" in str(err.value.code)
+    assert not (run / "params" / "resumes.yaml").exists()  # nothing was written
+
+    assert train.main(["--resume", str(run), "--agent.max-iterations", "3"]) == run
+    assert [int(r["iteration"]) for r in _rows(run / "metrics.csv")] == [0, 1, 2]
+    assert train.load_run_args(run).agent.max_iterations == 3  # a later resume keeps it
+    entries = yaml.safe_load((run / "params" / "resumes.yaml").read_text())
+    assert entries[-1]["changes"] == {"agent.max_iterations": [2, 3]}
+
+
+def test_unavailable_device_fails_before_a_run_directory(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """``--device cuda:0`` without CUDA is a one-line error, and no run directory is left behind."""
+    import torch
+
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
+    with pytest.raises(SystemExit) as err:
+        train.main(["widow_go1", "--device", "cuda:0", "--logs-dir", str(tmp_path)])
+    assert "--device" in str(err.value.code) and "CUDA is not available" in str(err.value.code)
+    assert not any(tmp_path.rglob("*"))
+
+
+def test_truncated_checkpoint_is_named_with_the_newest_readable(trained_run: Path, tmp_path: Path) -> None:
+    """A broken newest checkpoint gives an error naming it and the newest readable one, before any env is built."""
+    run = tmp_path / trained_run.name
+    shutil.copytree(trained_run, run)
+    newest = train.latest_checkpoint(run)
+    newest.write_bytes(newest.read_bytes()[:1000])
+    with pytest.raises(SystemExit) as err:
+        train.main(["--resume", str(run)])
+    assert newest.name in str(err.value.code) and "model_0.pt" in str(err.value.code)

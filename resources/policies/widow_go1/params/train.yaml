@@ -1,0 +1,7 @@
+task: widow_go1
+preset: paper
+device: cuda:0
+run_name: ''
+run_dir: logs/gpu/C
+logs_dir: /work/main/logs
+plot: true

@@ -1,0 +1,34 @@
+"""The direction of learning: on flat ground, a short CPU run makes episodes longer (fixed seeds).
+
+The policy at the start ends its episodes after about 10 steps (tilt under the exploration noise); surviving is
+what the clipped loco stream and the ramped penalties pay for first, so a few dozen PPO updates lengthen them. A
+regression that makes ending episodes pay again (the failure this project once had) turns this test red.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+from pathlib import Path
+
+from legged_manip import train
+
+ITERATIONS = 60
+
+
+def test_episode_length_rises_on_flat_ground(tmp_path: Path) -> None:
+    env, agent = train.preset_cfgs("widow_go1", "cpu")
+    env = dataclasses.replace(env, sim=dataclasses.replace(env.sim, terrain=dataclasses.replace(env.sim.terrain,
+                                                                                                kind="flat")))
+    agent = dataclasses.replace(agent, max_iterations=ITERATIONS, save_interval=ITERATIONS)
+    args = train.resolve(train.TrainArgs(task="widow_go1", env=env, agent=agent, run_dir=str(tmp_path / "run"),
+                                         plot=False))
+    run_dir = train.new_run_dir(args)
+    train.write_run_files(run_dir, args)
+    train.train(args, run_dir)
+    with open(run_dir / "metrics.csv", newline="") as f:
+        lengths = [float(r["episode_steps"]) for r in csv.DictReader(f) if r["episode_steps"]]
+    assert len(lengths) == ITERATIONS
+    first, last = sum(lengths[:5]) / 5, sum(lengths[-10:]) / 10
+    # Measured (2 CPU cores): about 15 steps in the first 5 iterations, about 20 in the last 10
+    assert last > 1.2 * first, f"episode length {first:.1f} -> {last:.1f} steps (first 5, last 10 iterations)"
