@@ -11,7 +11,9 @@ For each action source it rolls the task's env out for ``--seconds`` and prints:
 
 the number of finished episodes by cause (height, tilt split into roll and pitch, time-out, non-finite), their
 mean length, the base height above the ground, and the mean per step of every reward term's contribution
-(weight x term / divisor) and of both streams. Nothing is trained or written.
+(weight x term / divisor) and of both streams. The penalties count at their full weights (``rewards.penalty_ramp_steps``
+is set to 0; ``--set rewards.penalty_ramp_steps=8000`` shows the start of the ramp instead). Nothing is trained
+or written.
 """
 
 from __future__ import annotations
@@ -183,6 +185,7 @@ def main(argv: list[str] | None = None) -> list[RolloutReport]:
     spec = get_task(args.task)
     try:
         env_cfg = spec.env_cfg_factory(num_envs=args.envs, device=args.device)
+        env_cfg = dataclasses.replace(env_cfg, rewards=dataclasses.replace(env_cfg.rewards, penalty_ramp_steps=0))
         if args.terrain is not None:
             terrain = dataclasses.replace(env_cfg.sim.terrain, kind=args.terrain)
             env_cfg = dataclasses.replace(env_cfg, sim=dataclasses.replace(env_cfg.sim, terrain=terrain))

@@ -10,9 +10,11 @@ preset ``cpu`` is a small run that finishes in a few minutes on 2 cores; ``--pre
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import dataclasses
 import datetime
+import io
 import os
 import pickle
 import subprocess
@@ -31,7 +33,7 @@ from legged_manip.validation import ConfigError
 from rsl_rl_ext.config import RunnerCfg
 
 PRESETS = ("cpu", "paper")
-RESUME_OVERRIDES = ("agent.max_iterations", "agent.save_interval", "device", "plot")
+RESUME_OVERRIDES = ("agent.max_iterations", "agent.save_interval", "device", "plot", "rsl_rl_console")
 """Fields that ``--resume RUN`` accepts as flags (the rest of a run's config is fixed by its checkpoint)."""
 ARGS_FILE = "params/train_args.pkl"
 """The resolved configs of a run (exact, for ``--resume``); ``params/*.yaml`` are the readable copies."""
@@ -55,6 +57,9 @@ class TrainArgs:
     """Root of the run directories."""
     plot: bool = True
     """Draw ``curves.png`` from ``metrics.csv`` at the end."""
+    rsl_rl_console: bool = False
+    """Also print rsl-rl's per-iteration block (about 46 lines) and the model printout; by default the console gets
+    one line per iteration and the model goes to ``model.txt`` in the run directory."""
     env: EnvCfg = field(default_factory=EnvCfg)
     """Environment config."""
     agent: RunnerCfg = field(default_factory=RunnerCfg)
@@ -195,7 +200,7 @@ def readable_checkpoint(path: Path) -> Path:
             ckpt = torch.load(p, map_location="cpu", weights_only=False)
         except Exception as err:
             return f"{type(err).__name__}: {err}".splitlines()[0]
-        return "" if isinstance(ckpt, dict) and "model_state_dict" in ckpt else "not an rsl-rl checkpoint"
+        return "" if isinstance(ckpt, dict) and "iter" in ckpt else "not a training checkpoint (no 'iter' entry)"
 
     problem = loads(path)
     if not problem:
@@ -282,7 +287,21 @@ def load_run_args(run_dir: Path) -> TrainArgs:
     if not path.is_file():
         raise FileNotFoundError(f"{run_dir} is not a run directory (no {ARGS_FILE})")
     with open(path, "rb") as f:
-        return _RunArgsUnpickler(f).load()
+        args = _RunArgsUnpickler(f).load()
+    return _relocate_robot(args)
+
+
+def _relocate_robot(args: TrainArgs) -> TrainArgs:
+    """A run made in another checkout names that checkout's robot file: use this checkout's copy of it."""
+    urdf = Path(args.env.sim.urdf_path)
+    marker = "resources/robots/"
+    if urdf.is_file() or marker not in urdf.as_posix():
+        return args
+    local = REPO_ROOT / (marker + urdf.as_posix().split(marker, 1)[1])
+    if not local.is_file():
+        return args
+    sim = dataclasses.replace(args.env.sim, urdf_path=str(local))
+    return dataclasses.replace(args, env=dataclasses.replace(args.env, sim=sim))
 
 
 class _RunArgsUnpickler(pickle.Unpickler):
@@ -316,6 +335,8 @@ class MetricsWriter:
         self._t = time.perf_counter()
         self._t0 = self._t
         self._it0: int | None = None
+        self.last_row: dict[str, float] = {}
+        """The newest row written (for the end-of-run summary)."""
 
     def __call__(self, runner: Any, it: int, loss_dict: dict, stats_dict: dict) -> None:
         """Write the row of iteration ``it``."""
@@ -354,7 +375,8 @@ class MetricsWriter:
         nan = float("nan")
         vel, ee = row.get("vel_error_per_step", nan), row.get("ee_error_cm", nan)
         ends = " ".join(f"{c} {100.0 * row.get(f'term_{c}', nan):.0f}%" for c in ("height", "tilt", "time_out"))
-        print(f"[it {it + 1}/{self.max_iterations}] {row['samples_per_s']:,.0f} samples/s | "
+        self.last_row = row
+        print(f"[it {it}/{self.max_iterations - 1}] {row['samples_per_s']:,.0f} samples/s | "
               f"episode {row.get('episode_steps', nan):.1f} steps | vel error/step {vel:.3f} | EE error {ee:.1f} cm | "
               f"ends: {ends} | ETA {eta:,.0f} s", flush=True)
 
@@ -402,8 +424,14 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None) -> Pa
     torch.manual_seed(args.agent.seed)
     env = make_env(args.env)
     env.episode_log_interval = args.agent.num_steps_per_env  # one exact episode-statistics entry per iteration
-    runner = ROAOnPolicyRunner(env, args.agent.to_rsl_rl_dict(), log_dir=str(run_dir) if is_main else None,
-                               device=args.device)
+    printout = io.StringIO()
+    with contextlib.nullcontext() if args.rsl_rl_console else contextlib.redirect_stdout(printout):
+        runner = ROAOnPolicyRunner(env, args.agent.to_rsl_rl_dict(), log_dir=str(run_dir) if is_main else None,
+                                   device=args.device)
+    if not args.rsl_rl_console:
+        if is_main:
+            (run_dir / "model.txt").write_text(printout.getvalue())
+        runner.logger.log = _without_console(runner.logger.log)
     start = 0
     if resume_from is not None:
         runner.load(str(resume_from))
@@ -431,7 +459,35 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None) -> Pa
         from legged_manip.plots import plot_run
 
         plot_run(run_dir)
+    if is_main and metrics is not None:
+        print(run_summary(run_dir, metrics.last_row))
     return run_dir
+
+
+def _without_console(log: Any) -> Any:
+    """rsl-rl's ``Logger.log`` with its console block swallowed (tensorboard still gets every scalar)."""
+
+    def quiet(*a: Any, **kw: Any) -> Any:
+        with contextlib.redirect_stdout(io.StringIO()):
+            return log(*a, **kw)
+
+    return quiet
+
+
+def run_summary(run_dir: Path, row: dict[str, float]) -> str:
+    """Where a finished (or interrupted) run's files are, its last numbers, and how to play and resume it."""
+    nan = float("nan")
+    lines = [f"run directory: {run_dir}"]
+    if row:
+        lines.append(f"last iteration {int(row['iteration'])}: episode {row.get('episode_steps', nan):.1f} steps, "
+                     f"velocity error {row.get('vel_error_per_step', nan):.3f} per step, "
+                     f"EE error {row.get('ee_error_cm', nan):.1f} cm")
+    ckpts = sorted(run_dir.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
+    if ckpts:
+        lines.append(f"newest checkpoint: {ckpts[-1].name}; metrics.csv, curves.png and params/ beside it")
+    lines.append(f"play:   python -m legged_manip.play {run_dir} --episodes 2")
+    lines.append(f"resume: python -m legged_manip.train --resume {run_dir} --agent.max-iterations <more>")
+    return "\n".join(lines)
 
 
 def main(argv: list[str] | None = None) -> Path:

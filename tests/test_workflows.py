@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import csv
 import dataclasses
 import pickle
@@ -40,8 +41,12 @@ def _rows(path: Path) -> list[dict[str, str]]:
 # ------------------------------------------------------------------------------------------------------------------
 # train: parsing and errors (nothing is built)
 # ------------------------------------------------------------------------------------------------------------------
-def test_train_overrides_and_presets() -> None:
+def test_train_overrides_and_presets(monkeypatch: pytest.MonkeyPatch) -> None:
     """Presets set their sizes; flags override them; --device reaches the env config."""
+    import torch
+
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: True)  # as on a machine with two GPUs
+    monkeypatch.setattr(torch.cuda, "device_count", lambda: 2)
     args = train.parse_args(["widow_go1", "--agent.seed", "5", "--env.sim.num-envs", "7",
                              "--agent.algorithm.no-mixing"])
     assert not isinstance(args, tuple)
@@ -356,3 +361,28 @@ def test_truncated_checkpoint_is_named_with_the_newest_readable(trained_run: Pat
     with pytest.raises(SystemExit) as err:
         train.main(["--resume", str(run)])
     assert newest.name in str(err.value.code) and "model_0.pt" in str(err.value.code)
+
+
+def test_run_from_another_checkout_uses_this_robot_file(trained_run: Path, tmp_path: Path) -> None:
+    """A run directory copied from another checkout (e.g. a shipped policy) finds this checkout's robot file."""
+    run = tmp_path / trained_run.name
+    shutil.copytree(trained_run, run)
+    args = train.load_run_args(run)
+    moved = copy.copy(args.env.sim)  # a frozen config naming a file that is not on this machine
+    object.__setattr__(moved, "urdf_path", "/elsewhere/repo/resources/robots/widow_go1/widow_go1.urdf")
+    with open(run / train.ARGS_FILE, "wb") as f:
+        pickle.dump(dataclasses.replace(args, env=dataclasses.replace(args.env, sim=moved)), f)
+    assert train.load_run_args(run).env.sim.urdf_path == args.env.sim.urdf_path
+
+
+def test_train_console_is_one_line_per_iteration(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """By default: no rsl-rl block and no model printout (it goes to model.txt), one line per iteration counted
+    like metrics.csv and the checkpoints, and a closing summary with the play and resume commands."""
+    run = train.main(["widow_go1", *TINY, "--agent.max-iterations", "2", "--logs-dir", str(tmp_path), "--no-plot"])
+    out = capsys.readouterr().out
+    lines = [line for line in out.splitlines() if line.startswith("[it ")]
+    assert [line.split("]")[0] for line in lines] == ["[it 0/1", "[it 1/1"]
+    assert "Learning iteration" not in out and "Actor Model" not in out
+    assert "Actor Model" in (run / "model.txt").read_text()
+    assert f"play:   python -m legged_manip.play {run}" in out and f"--resume {run}" in out
+    assert len(out.splitlines()) < 20

@@ -320,7 +320,7 @@ class ResetCfg:
     """Each of the 6 root velocity components starts at U[min, max] [m/s, rad/s] (reference code)."""
     xy_perturb_range: tuple[float, float] = (-0.5, 0.5)
     """The base starts at the env origin plus U[min, max] in x and in y [m] (reference code)."""
-    max_footprint_spread: float = 0.05
+    max_footprint_spread: float = 0.03
     """Spawn spots are redrawn (up to ``spawn_tries`` times) while the ground under the base and the four feet
     spans more than this [m] (ours: dropped onto a steeper spot, a robot lands on one or two feet and can tip
     over before the policy acts). Walking, it still meets all of the terrain."""

@@ -29,8 +29,8 @@ CALF_PITCH = 0.8 - 1.5
 
 def _standing_cfg(task: str, kind: str | None = None, randomize_base: bool = False):
     """The task's env config, 16 envs on the CPU. The base mass and COM randomization are off unless asked: with
-    up to 2.5 kg added 0.15 m off-centre, a robot that holds its default targets leans past the tilt limit on a
-    slope (measured: 2 of 16 envs within 5 s); a policy compensates, zero actions cannot."""
+    up to 2.5 kg added 0.15 m off-centre, a robot that holds its default targets leans and sags (measured with them
+    on: 1 of 16 envs under the height limit within 5 s); a policy compensates, zero actions cannot."""
     cfg = get_task(task).env_cfg_factory(num_envs=16, device="cpu")
     rnd = dataclasses.replace(cfg.randomization, randomize_added_mass=randomize_base,
                               randomize_com_offset=randomize_base)
@@ -82,6 +82,7 @@ def test_standing_foot_forces_match_the_hand_computation() -> None:
     cfg = _standing_cfg("widow_go1", kind="flat")
     cfg = dataclasses.replace(
         cfg,
+        rewards=dataclasses.replace(cfg.rewards, penalty_ramp_steps=0),  # the penalties at their full weights
         randomization=dataclasses.replace(cfg.randomization, randomize_friction=False, randomize_motor_strength=False,
                                           randomize_payload=False, push_robots=False),
         commands=dataclasses.replace(cfg.commands, velocity=dataclasses.replace(
