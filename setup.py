@@ -35,5 +35,8 @@ setup(
         "onnx",
         "onnxruntime",
     ],
-    extras_require={"dev": ["pytest", "ruff"]},
+    extras_require={
+        "video": ["imageio-ffmpeg"],  # an ffmpeg binary for `play --video FILE.mp4` (.gif needs nothing more)
+        "dev": ["pytest", "ruff", "imageio-ffmpeg"],
+    },
 )

@@ -73,6 +73,10 @@ class PlayArgs:
     """Points of the EE and EE-goal trajectories drawn (the most recent ones)."""
     seed: int | None = None
     """Override ``env.sim.seed`` (randomization, commands, goals)."""
+    video: str = ""
+    """Also render world 0 offscreen to this ``.mp4`` or ``.gif`` (robot, EE goal, velocity command)."""
+    video_every: int = 2
+    """Policy steps per video frame (2: 25 frames per second of simulated time)."""
 
 
 def parse_args(argv: list[str]) -> PlayArgs:
@@ -96,6 +100,9 @@ def parse_args(argv: list[str]) -> PlayArgs:
     parser.add_argument("--record-envs", type=int, default=d.record_envs, help="worlds drawn in the recording")
     parser.add_argument("--trail", type=int, default=d.trail, help="points of the drawn EE trajectories")
     parser.add_argument("--seed", type=int, default=d.seed, help="override env.sim.seed")
+    parser.add_argument("--video", default=d.video, metavar="FILE", help="render world 0 to FILE.mp4 or FILE.gif")
+    parser.add_argument("--video-every", type=int, default=d.video_every, metavar="N",
+                        help="policy steps per video frame")
     ns = parser.parse_args(argv)
     args = PlayArgs(**vars(ns))
     check_args(args)
@@ -115,6 +122,15 @@ def check_args(args: PlayArgs) -> None:
     if not args.run_dir and not args.policy:
         raise ConfigError("give a run directory, or an exported policy with --policy FILE")
     check_device(args.device)
+    if args.video:
+        from legged_manip.video import check_video_path
+
+        try:
+            check_video_path(args.video)
+        except ValueError as err:
+            raise ConfigError(str(err)) from None
+        if args.video_every < 1:
+            raise ConfigError(f"--video-every: {args.video_every} must be >= 1")
     if args.policy:
         if args.checkpoint is not None:
             raise ConfigError("--checkpoint and --policy exclude each other (an exported policy needs no checkpoint)")
@@ -257,14 +273,9 @@ class Recorder:
 
     def _skeleton(self) -> list[tuple[int, int]]:
         """Parent-child body pairs of one world (empty when the model does not expose its joints)."""
-        sim = self.env.sim
-        nb = len(sim.body_names)
-        try:
-            parents = sim.model.joint_parent.numpy()
-            children = sim.model.joint_child.numpy()
-        except AttributeError:
-            return []
-        return [(int(p), int(c)) for p, c in zip(parents, children, strict=True) if 0 <= p < nb and 0 <= c < nb]
+        from legged_manip.video import skeleton_links
+
+        return skeleton_links(self.env.sim)
 
     def _log_terrain(self) -> None:
         """A coarse mesh of the ground around the recorded worlds (static)."""
@@ -391,6 +402,11 @@ def play(args: PlayArgs) -> dict[str, Any]:
     policy, source = load_policy(args, env, train_args)
     print(f"policy: {source}\nenv: {env.num_envs} worlds on {env.device}, episodes of {env.max_episode_length} steps")
     recorder = Recorder(env, args.record_envs, args.trail, out, args.spawn)
+    video = None
+    if args.video:
+        from legged_manip.video import VideoRecorder
+
+        video = VideoRecorder(env, Path(args.video), every=args.video_every)
 
     n, dev = env.num_envs, env.device
     prev_vel = torch.zeros(n, device=dev)
@@ -399,6 +415,8 @@ def play(args: PlayArgs) -> dict[str, Any]:
     step = 0
     obs = env.get_observations()
     recorder.log_step(step, {"vel_error": prev_vel, "ee_error_cm": prev_ee})
+    if video is not None:
+        video.log_step(step)
     with torch.inference_mode():
         while len(results) < args.episodes and (args.max_steps == 0 or step < args.max_steps):
             actions = policy(obs)
@@ -410,6 +428,8 @@ def play(args: PlayArgs) -> dict[str, Any]:
             prev_vel = vel_sum.masked_fill(dones, 0.0)
             prev_ee = ee_sum.masked_fill(dones, 0.0)
             recorder.log_step(step, errors)
+            if video is not None:
+                video.log_step(step)
             time_outs = extras["time_outs"]
             for env_id in dones.nonzero().flatten().tolist():
                 if len(results) >= args.episodes:
@@ -425,16 +445,21 @@ def play(args: PlayArgs) -> dict[str, Any]:
                 }
                 results.append(result)
                 recorder.episode_end(env_id, result)
+                if video is not None:
+                    video.episode_end(env_id, step)
                 print(format_result(result), flush=True)
     recorder.close()
+    video_path = video.close() if video is not None else None
     if len(results) < args.episodes:
         print(f"stopped after --max-steps {args.max_steps}: {len(results)} of {args.episodes} episodes finished")
     print()
     print(summary_table(results))
     if out is not None:
         print(f"\nrecording: {out} (open with `rerun {out}`)")
+    if video_path is not None:
+        print(f"video: {video_path}")
     return {"episodes": results, "summary": summarize(results), "recording": None if out is None else str(out),
-            "steps": step, "policy": source}
+            "steps": step, "policy": source, "video": None if video_path is None else str(video_path)}
 
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:

@@ -386,3 +386,21 @@ def test_train_console_is_one_line_per_iteration(tmp_path: Path, capsys: pytest.
     assert "Actor Model" in (run / "model.txt").read_text()
     assert f"play:   python -m legged_manip.play {run}" in out and f"--resume {run}" in out
     assert len(out.splitlines()) < 20
+
+
+@pytest.mark.parametrize("suffix", [".gif", ".mp4"])
+def test_play_renders_a_video_offscreen(trained_run: Path, tmp_path: Path, suffix: str) -> None:
+    """``--video`` renders world 0 without a display: a GIF always, an MP4 with the ffmpeg of imageio-ffmpeg."""
+    video = tmp_path / f"replay{suffix}"
+    result = play.main([str(trained_run), "--episodes", "1", "--episode-length-s", "0.2", "--max-steps", "12",
+                        "--out", str(tmp_path / "replay.rrd"), "--video", str(video), "--video-every", "2"])
+    assert result["video"] == str(video)
+    head = video.read_bytes()[:12]
+    assert head.startswith(b"GIF8") if suffix == ".gif" else head[4:8] == b"ftyp"
+
+
+def test_play_video_errors_before_the_sim(no_sim: None, trained_run: Path, tmp_path: Path) -> None:
+    """A video file type that cannot be written is refused by name before anything is built."""
+    with pytest.raises(SystemExit) as err:
+        play.main([str(trained_run), "--video", str(tmp_path / "replay.avi")])
+    assert "--video" in str(err.value.code) and ".mp4" in str(err.value.code)
