@@ -204,15 +204,19 @@ def load_sweep(path: Path, logs_dir: str | None = None) -> SweepCfg:
                     logs_dir=str(root))
 
 
-def check_runs(cfg: SweepCfg) -> dict[str, int]:
-    """Parse every run's train command line (nothing is built); returns each run's ``max_iterations``."""
-    from legged_manip.train import parse_args
+def check_runs(cfg: SweepCfg, dry_run: bool = False) -> dict[str, int]:
+    """Parse every run's train command line (nothing is built); returns each run's ``max_iterations``.
+
+    A device this machine lacks is an error, or a printed warning with ``dry_run`` (a GPU sweep planned elsewhere).
+    """
+    from legged_manip.train import check_device, parse_args
 
     iterations = {}
+    devices: set[str] = set(cfg.devices)
     for run in cfg.runs():
         argv = run.train_argv(cfg.devices[0] if cfg.devices else None)
         try:
-            args = parse_args(argv)
+            args = parse_args(argv, devices=False)
         except SystemExit as err:
             detail = f": {err.code}" if isinstance(err.code, str) else " (see the message above)"
             raise SweepError(f"run {run.name}: the train overrides {argv[1:]} do not parse{detail}") from None
@@ -220,6 +224,14 @@ def check_runs(cfg: SweepCfg) -> dict[str, int]:
             raise SweepError(f"run {run.name}: {err}") from None
         assert not isinstance(args, tuple)
         iterations[run.name] = args.agent.max_iterations
+        devices.add(args.device)
+    for device in sorted(devices):
+        try:
+            check_device(device)
+        except ConfigError as err:
+            if not dry_run:
+                raise SweepError(str(err)) from None
+            print(f"[sweep] warning: {err}", flush=True)
     return iterations
 
 
@@ -296,7 +308,7 @@ def _run_subprocess(run: Run, argv: list[str]) -> None:
 
 def run_sweep(cfg: SweepCfg, dry_run: bool = False) -> dict[str, str]:
     """Train every unfinished run of ``cfg``; returns each run's outcome (``done``, ``skipped``, ``failed: ...``)."""
-    max_its = check_runs(cfg)
+    max_its = check_runs(cfg, dry_run)
     if not dry_run:
         cfg.sweep_dir.mkdir(parents=True, exist_ok=True)
         copy = {"name": cfg.name, "task": cfg.task, "base": cfg.base, "variants": cfg.variants, "seeds": cfg.seeds,

@@ -86,9 +86,10 @@ def preset_cfgs(task: str, preset: str) -> tuple[EnvCfg, RunnerCfg]:
     return env, agent
 
 
-def parse_args(argv: list[str]) -> TrainArgs | tuple[str, Path] | tuple[str, Path, TrainArgs]:
+def parse_args(argv: list[str], devices: bool = True) -> TrainArgs | tuple[str, Path] | tuple[str, Path, TrainArgs]:
     """Parse the command line; returns the run's args, ``("resume", run_dir)``, or, when flags follow the run
-    directory, ``("resume", run_dir, args)`` with the run's args and those flags applied."""
+    directory, ``("resume", run_dir, args)`` with the run's args and those flags applied. ``devices=False`` skips
+    the check that ``--device`` exists on this machine."""
     import tyro
 
     if "--resume" in argv:
@@ -120,7 +121,7 @@ def parse_args(argv: list[str]) -> TrainArgs | tuple[str, Path] | tuple[str, Pat
     args = tyro.cli(TrainArgs, default=default, args=rest, description=__doc__)
     if args.task != task:
         raise SystemExit("the task is the first positional argument; do not pass --task")
-    return resolve(args)
+    return resolve(args, devices=devices)
 
 
 def _leaves(obj: Any, prefix: str = "") -> dict[str, Any]:
@@ -213,9 +214,11 @@ def readable_checkpoint(path: Path) -> Path:
     raise ConfigError(f"checkpoint {path} cannot be read ({problem}); {hint}")
 
 
-def resolve(args: TrainArgs) -> TrainArgs:
-    """Apply ``--device`` to the env config and validate the combination (before anything is built)."""
-    check_device(args.device)
+def resolve(args: TrainArgs, devices: bool = True) -> TrainArgs:
+    """Apply ``--device`` to the env config and validate the combination (before anything is built); ``devices``:
+    also check that the device exists here."""
+    if devices:
+        check_device(args.device)
     sim = dataclasses.replace(args.env.sim, device=args.device)
     env = dataclasses.replace(args.env, sim=sim)
     if args.run_dir and (Path(args.run_dir) / ARGS_FILE).exists() and int(os.getenv("RANK", "0")) == 0:

@@ -404,3 +404,20 @@ def test_play_video_errors_before_the_sim(no_sim: None, trained_run: Path, tmp_p
     with pytest.raises(SystemExit) as err:
         play.main([str(trained_run), "--video", str(tmp_path / "replay.avi")])
     assert "--video" in str(err.value.code) and ".mp4" in str(err.value.code)
+
+
+def test_sweep_on_missing_devices(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                  monkeypatch: pytest.MonkeyPatch) -> None:
+    """A GPU sweep on a machine without CUDA: --dry-run warns and prints the plan; a real run stops at once."""
+    import torch
+
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
+    path = _sweep_file(tmp_path, devices=["cuda:0", "cuda:1"])
+    result = sweep.main([str(path), "--dry-run"])
+    assert set(result["runs"].values()) == {"dry run"}
+    out = capsys.readouterr().out
+    assert "warning: --device: 'cuda:0'" in out and "warning: --device: 'cuda:1'" in out
+    with pytest.raises(SystemExit) as err:
+        sweep.main([str(path)])
+    assert "CUDA is not available" in str(err.value.code)
+    assert not (tmp_path / "logs").exists()
