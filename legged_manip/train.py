@@ -167,14 +167,21 @@ def record_resume(run_dir: Path, args: TrainArgs, checkpoint: Path) -> dict[str,
     entries.append({"time": datetime.datetime.now().isoformat(timespec="seconds"), "checkpoint": checkpoint.name,
                     "changes": changes})
     log.write_text(yaml.safe_dump(entries, sort_keys=False))
-    with open(run_dir / ARGS_FILE, "wb") as f:
-        pickle.dump(args, f)
+    write_configs(run_dir, args)
+    return changes
+
+
+def write_configs(run_dir: Path, args: TrainArgs) -> None:
+    """The resolved configs as YAML (``params/env.yaml``, ``agent.yaml``, ``train.yaml``) and, exactly, pickled."""
+    with open(run_dir / "params" / "env.yaml", "w") as f:
+        yaml.safe_dump(_plain(dataclasses.asdict(args.env)), f, sort_keys=False)
     with open(run_dir / "params" / "agent.yaml", "w") as f:
         yaml.safe_dump(_plain(args.agent.to_rsl_rl_dict()), f, sort_keys=False)
     with open(run_dir / "params" / "train.yaml", "w") as f:
         top = {k: v for k, v in dataclasses.asdict(args).items() if k not in ("env", "agent")}
         yaml.safe_dump(_plain(top), f, sort_keys=False)
-    return changes
+    with open(run_dir / ARGS_FILE, "wb") as f:
+        pickle.dump(args, f)
 
 
 def check_device(device: str, flag: str = "--device") -> None:
@@ -254,15 +261,7 @@ def new_run_dir(args: TrainArgs) -> Path:
 
 def write_run_files(run_dir: Path, args: TrainArgs) -> None:
     """Resolved configs as YAML (and exactly, for resume), and the git commit and diff."""
-    with open(run_dir / "params" / "env.yaml", "w") as f:
-        yaml.safe_dump(_plain(dataclasses.asdict(args.env)), f, sort_keys=False)
-    with open(run_dir / "params" / "agent.yaml", "w") as f:
-        yaml.safe_dump(_plain(args.agent.to_rsl_rl_dict()), f, sort_keys=False)
-    with open(run_dir / "params" / "train.yaml", "w") as f:
-        top = {k: v for k, v in dataclasses.asdict(args).items() if k not in ("env", "agent")}
-        yaml.safe_dump(_plain(top), f, sort_keys=False)
-    with open(run_dir / ARGS_FILE, "wb") as f:
-        pickle.dump(args, f)
+    write_configs(run_dir, args)
     (run_dir / "git" / "commit.txt").write_text(_git(["rev-parse", "HEAD"]) + _git(["status", "--short"]))
     (run_dir / "git" / "diff.patch").write_text(_git(["diff", "HEAD"]))
 
