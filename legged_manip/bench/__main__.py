@@ -14,13 +14,15 @@ import sys
 import torch
 
 from legged_manip.bench.env_step import bench_env, bench_training
-from legged_manip.bench.physics import graph_and_eager_trajectories, measure
+from legged_manip.bench.physics import graph_and_eager_trajectories, graph_eager_differences, measure
 
 
-def graph_gap(device: str) -> float:
-    """Largest difference between the CUDA-graph and the eager physics paths over 25 random-target steps."""
-    graph, eager = graph_and_eager_trajectories(device)
-    return float((graph - eager).abs().max())
+def graph_gap(device: str) -> str:
+    """The CUDA-graph vs eager differences the graph test bounds (64 envs, 25 random-target steps), as text."""
+    d = graph_eager_differences(*graph_and_eager_trajectories(device))
+    return (f"first step max |dq| {d['first_q']:.2e}, |dtau| {d['first_tau']:.2e} N m; over the rollout: mean "
+            f"base height {d['mean_height'] * 1e3:.2f} mm, mean joint {d['mean_joint']:.3f} rad, "
+            f"foot load {100 * d['foot_load']:.2f} %")
 
 
 def main() -> None:
@@ -46,7 +48,7 @@ def main() -> None:
 
     name = torch.cuda.get_device_name() if args.device.startswith("cuda") else "cpu"
     if args.check_graph and args.device.startswith("cuda"):
-        emit(f"graph vs eager physics, 64 envs x 25 steps: max |difference| = {graph_gap(args.device):.3e}")
+        emit(f"graph vs eager physics, 64 envs x 25 steps: {graph_gap(args.device)}")
     emit(f"device: `{args.device}` ({name}); command: `python -m legged_manip.bench {' '.join(sys.argv[1:])}`")
     emit()
     emit("| terrain | envs | physics env-steps/s | full env-steps/s | full / physics time | MiB per env (torch) |")

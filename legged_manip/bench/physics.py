@@ -15,7 +15,7 @@ import time
 import torch
 
 from legged_manip.sim.config import SimCfg, TerrainCfg
-from legged_manip.sim.simulator import WidowGo1Sim
+from legged_manip.sim.simulator import ROOT_COORDS, ROOT_POS, WidowGo1Sim
 
 
 def sync(device: str) -> None:
@@ -49,24 +49,53 @@ def measure(num_envs: int, device: str, terrain: str, graph: bool, steps: int, w
             "torch_mem_mib": mem, "overflows": float(sim.overflow_count)}
 
 
-def graph_and_eager_trajectories(device: str, num_envs: int = 64, steps: int = 25) -> tuple[torch.Tensor, torch.Tensor]:
-    """The same random-target run with the CUDA-graph and the eager physics path: (steps, N, D) states each
-    (root and joint coordinates, PD torques, foot contact forces)."""
+def graph_and_eager_trajectories(device: str, num_envs: int = 64, steps: int = 25) -> tuple[dict, dict]:
+    """The same random-target run with the CUDA-graph and the eager physics path.
 
-    def run(graph: bool) -> torch.Tensor:
+    Returns one dict per path with (steps, N, ...) tensors: ``q`` (root and joint coordinates), ``tau`` (PD
+    torques) and ``foot`` (foot contact forces, N x 4 x 3 per step)."""
+
+    def run(graph: bool) -> dict:
         sim = WidowGo1Sim(SimCfg(num_envs=num_envs, device=device, terrain=TerrainCfg(kind="rough"),
                                  use_cuda_graph=graph))
         if (sim._graph is not None) != graph:
             raise RuntimeError(f"expected the {'graph' if graph else 'eager'} path on {device}")
         g = torch.Generator(device=sim.device).manual_seed(0)
-        states = []
+        out: dict[str, list[torch.Tensor]] = {"q": [], "tau": [], "foot": []}
         for _ in range(steps):
             sim.q_target.copy_(sim.default_q + 0.2 * torch.randn(sim.q_target.shape, generator=g, device=sim.device))
             sim.step()
-            states.append(torch.cat((sim._joint_q, sim.torques, sim.foot_forces.flatten(1)), dim=-1).clone())
-        return torch.stack(states)
+            out["q"].append(sim._joint_q.clone())
+            out["tau"].append(sim.torques.clone())
+            out["foot"].append(sim.foot_forces.clone())
+        return {k: torch.stack(v) for k, v in out.items()}
 
     return run(True), run(False)
+
+
+def graph_eager_differences(graph: dict, eager: dict) -> dict[str, float]:
+    """What the CUDA-graph test bounds: the first step element by element, then statistics over the rollout.
+
+    Contact dynamics are chaotic, so after a few steps single elements of two float-reordered runs drift apart
+    while the ensemble stays the same. Returned (all maxima of absolute differences):
+    ``first_q`` / ``first_tau`` (first step, every element), ``mean_height`` (per-step mean base height over
+    the worlds, m), ``mean_joint`` (per-step mean of each joint over the worlds, rad), ``foot_load`` (relative
+    difference of the mean vertical foot load over the whole rollout)."""
+    def height(run: dict) -> torch.Tensor:
+        return run["q"][..., ROOT_POS][..., 2]
+
+    def joints(run: dict) -> torch.Tensor:
+        return run["q"][..., ROOT_COORDS:]
+
+    d = {
+        "first_q": (graph["q"][0] - eager["q"][0]).abs().max().item(),
+        "first_tau": (graph["tau"][0] - eager["tau"][0]).abs().max().item(),
+        "mean_height": (height(graph).mean(1) - height(eager).mean(1)).abs().max().item(),
+        "mean_joint": (joints(graph).mean(1) - joints(eager).mean(1)).abs().max().item(),
+    }
+    load_g, load_e = graph["foot"][..., 2].abs().mean().item(), eager["foot"][..., 2].abs().mean().item()
+    d["foot_load"] = abs(load_g - load_e) / max(load_e, 1e-9)
+    return d
 
 
 def main() -> None:
