@@ -436,7 +436,7 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None) -> Pa
         runner.logger.log = _without_console(runner.logger.log)
     start = 0
     if resume_from is not None:
-        runner.load(str(resume_from))
+        runner.load(str(resume_from), map_location=args.device)  # a GPU run may resume on another device
         start = runner.current_learning_iteration + 1 if runner.current_learning_iteration is not None else 0
         # The env's step count drives the penalty ramp and the pushes: continue it where the run stopped
         env.common_step_counter = start * args.agent.num_steps_per_env

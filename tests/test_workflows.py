@@ -127,9 +127,19 @@ def test_train_run_dir_refuses_an_existing_run(no_sim: None, trained_run: Path) 
     assert "already holds a run" in str(err.value.code) and "--resume" in str(err.value.code)
 
 
-def test_train_resume_continues(trained_run: Path, tmp_path: Path) -> None:
-    """Resuming with a raised max_iterations trains iteration 2 and continues the ROA update counter."""
+def test_train_resume_continues(trained_run: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Resuming with a raised max_iterations trains iteration 2 and continues the ROA update counter; the
+    checkpoint is mapped onto the run's device (a GPU run resumes on a CPU-only machine)."""
     import torch
+
+    loads: list[object] = []
+    real_load = torch.load
+
+    def recording_load(*a, **kw):
+        loads.append(kw.get("map_location"))
+        return real_load(*a, **kw)
+
+    monkeypatch.setattr(torch, "load", recording_load)
 
     run = tmp_path / trained_run.name
     shutil.copytree(trained_run, run)
@@ -138,6 +148,7 @@ def test_train_resume_continues(trained_run: Path, tmp_path: Path) -> None:
     with open(run / train.ARGS_FILE, "wb") as f:
         pickle.dump(args, f)
     assert train.main(["--resume", str(run)]) == run
+    assert "cpu" in loads and None not in loads
     assert [int(r["iteration"]) for r in _rows(run / "metrics.csv")] == [0, 1, 2]
     newest = train.latest_checkpoint(run)
     assert newest.name == "model_2.pt"
