@@ -12,6 +12,10 @@ them at a commanded opening. Every state the task reads is a zero-copy torch vie
 
 from __future__ import annotations
 
+import os
+import sys
+import tempfile
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,6 +24,31 @@ import warp as wp
 
 wp.config.quiet = True
 wp.config.log_level = wp.LOG_WARNING  # no per-module load messages
+NO_CUDA_DRIVER_LINE = "Could not find or load the NVIDIA CUDA driver"
+
+
+def init_warp() -> None:
+    """Initialize Warp. On a machine without a CUDA driver Warp's native library prints a warning line at every
+    start; that line is dropped (the device check names a missing GPU where one was asked for), any other output
+    of the initialization is passed on to stderr."""
+    if torch.cuda.is_available():
+        wp.init()
+        return
+    sys.stderr.flush()
+    with tempfile.TemporaryFile() as tmp:
+        saved = os.dup(2)
+        os.dup2(tmp.fileno(), 2)
+        try:
+            wp.init()
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+        tmp.seek(0)
+        text = tmp.read().decode(errors="replace")
+    sys.stderr.write("".join(line for line in text.splitlines(keepends=True) if NO_CUDA_DRIVER_LINE not in line))
+
+
+init_warp()
 
 import newton  # noqa: E402
 from newton.sensors import SensorContact  # noqa: E402
@@ -520,6 +549,34 @@ class WidowGo1Sim:
     def contact_count(self) -> torch.Tensor:
         """Number of active contacts in the last step over all worlds (a 0-dim tensor)."""
         return wp.to_torch(self.solver.mjw_data.nacon)[0].clone()
+
+    def bodies_touching(self, bodies_a: Sequence[int], bodies_b: Sequence[int], min_force: float = 0.0) -> torch.Tensor:
+        """(N,) bool: in the last substep, a body of ``bodies_a`` touched a body of ``bodies_b`` in that world.
+
+        Reads the solver's contacts (MuJoCo-Warp's, exported into :attr:`contacts` on the last substep) and counts a
+        pair when the norm of its contact force exceeds ``min_force`` [N]; pairs merely within the detection gap
+        carry no force and do not count. Body indices are per world (positions in :attr:`body_names`).
+        """
+        nb = self._bodies_per_world
+        if self.observables.contact_f is None:
+            raise RuntimeError("the solver observables hold no contact forces (CONTACT_F was not requested)")
+        shape0 = wp.to_torch(self.contacts.rigid_contact_shape0).long()  # (C,) global shape ids, -1: unused
+        shape1 = wp.to_torch(self.contacts.rigid_contact_shape1).long()
+        count = wp.to_torch(self.contacts.rigid_contact_count)  # (1,)
+        force = wp.to_torch(self.observables.contact_f)[:, 0:3].norm(dim=-1)  # (C,) linear part
+        shape_body = wp.to_torch(self.model.shape_body).long()  # global body id per shape, -1: the ground
+        body0 = shape_body[shape0.clamp(min=0)]
+        body1 = shape_body[shape1.clamp(min=0)]
+        in_a = torch.zeros(nb, dtype=torch.bool, device=self.device)
+        in_b = torch.zeros(nb, dtype=torch.bool, device=self.device)
+        in_a[list(bodies_a)] = True
+        in_b[list(bodies_b)] = True
+        local0, local1 = body0.remainder(nb), body1.remainder(nb)
+        pair = (in_a[local0] & in_b[local1]) | (in_b[local0] & in_a[local1])
+        active = torch.arange(shape0.shape[0], device=self.device) < count
+        hit = active & (shape0 >= 0) & (shape1 >= 0) & (body0 >= 0) & (body1 >= 0) & pair & (force > min_force)
+        hits = torch.zeros(self.num_envs, device=self.device).index_add_(0, body0.clamp(min=0) // nb, hit.float())
+        return hits > 0
 
     def terrain_height(self, xy: torch.Tensor) -> torch.Tensor:
         """Ground height [m] under world positions ``xy`` (..., 2)."""

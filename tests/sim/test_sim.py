@@ -191,3 +191,17 @@ def test_bad_input_raises_clear_errors(tmp_path) -> None:
         with pytest.raises(ValueError, match=r"sim\.device"):
             WidowGo1Sim(SimCfg(num_envs=1, device="cuda:7", terrain=FLAT))
     assert math.isfinite(stand_height_range()[0])
+
+
+def test_no_cuda_driver_line_on_import() -> None:
+    """Importing the simulator on a machine without a CUDA driver prints nothing to stderr (Warp's native
+    'no CUDA driver' line is dropped), yet Warp is initialized and runs on the CPU."""
+    import subprocess
+    import sys
+
+    from legged_manip.sim.simulator import NO_CUDA_DRIVER_LINE
+
+    code = "import legged_manip.sim.simulator, warp as wp; print(wp.get_device('cpu'))"
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True)
+    assert r.stdout.strip() == "cpu"
+    assert NO_CUDA_DRIVER_LINE not in r.stderr
