@@ -37,6 +37,8 @@ setup(
     ],
     extras_require={
         "video": ["imageio-ffmpeg"],  # an ffmpeg binary for `play --video FILE.mp4` (.gif needs nothing more)
+        # The policy runtime alone (legged_manip/deploy/requirements.txt); TorchScript policies also need torch
+        "deploy": ["numpy", "onnxruntime"],
         "dev": ["pytest", "ruff", "imageio-ffmpeg"],
     },
 )

@@ -1,0 +1,38 @@
+"""Deployment runtime: the exported policy at 50 Hz on a small CPU, and the UDP bridge to the robot.
+
+Standalone on purpose: this package imports numpy, the standard library, ``legged_manip.robot`` (plain constants)
+and, when a policy is loaded, onnxruntime (``.onnx``) or torch (TorchScript ``.pt``). It never imports the
+simulator (``legged_manip.sim``, warp, newton, mujoco) or the training code (``legged_manip.envs``, ``train``,
+``rsl_rl_ext``, rsl_rl); ``tests/deploy/test_imports.py`` checks it. Install its dependencies alone with
+``pip install -r legged_manip/deploy/requirements.txt`` or ``pip install legged-manip[deploy]``.
+
+- :mod:`~legged_manip.deploy.runtime`: :class:`PolicyRuntime` (history, last action, joint targets);
+- :mod:`~legged_manip.deploy.protocol`: the versioned, checksummed binary messages;
+- :mod:`~legged_manip.deploy.bridge`: robot and policy sides of the bridge, the safe stop, a fault injector;
+- :mod:`~legged_manip.deploy.policy_node`: the policy process;
+- :mod:`~legged_manip.deploy.sim2sim`: the simulator as the robot process (imports the simulator; not a runtime
+  module);
+- :mod:`~legged_manip.deploy.bench`: inference latency on one CPU core.
+
+See ``docs/deploy.md``.
+"""
+
+from legged_manip.deploy.bridge import BridgeCfg, FaultySocket, PolicyServer, RobotBridge
+from legged_manip.deploy.protocol import PROTOCOL_VERSION, Flag, Message, MsgType, decode, encode
+from legged_manip.deploy.runtime import DeployCfg, PolicyRuntime, RobotObservation
+
+__all__ = [
+    "PROTOCOL_VERSION",
+    "BridgeCfg",
+    "DeployCfg",
+    "FaultySocket",
+    "Flag",
+    "Message",
+    "MsgType",
+    "PolicyRuntime",
+    "PolicyServer",
+    "RobotBridge",
+    "RobotObservation",
+    "decode",
+    "encode",
+]

@@ -1,0 +1,160 @@
+"""Inference latency of the deployed policy (adaptation module phi + actor) per 50 Hz step, on one CPU core.
+
+    python -m legged_manip.deploy.bench resources/policies/widow_go1 [--iterations 5000] [--torchscript FILE]
+
+For each backend (onnxruntime with one intra-op thread, TorchScript with ``torch.set_num_threads(1)``) it times
+``PolicyRuntime.step`` (s_t assembly, history update, inference, joint targets) and the bare inference call on a
+batch of one, after a warm-up, with the process pinned to one core where the OS allows it, and prints a Markdown
+table of mean, p50, p99 and max against the 20 ms budget. Without ``--torchscript`` the run's
+``exported/policy.pt`` is used, and when that is missing the checkpoint is exported to a temporary folder first
+(``legged_manip.export``, which needs the training code; the timed runtime does not).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from legged_manip.deploy.layout import POLICY_LAYOUT, ROBOT_OBS_LAYOUT
+from legged_manip.deploy.runtime import DeployCfg, PolicyRuntime, RobotObservation
+
+BUDGET_MS = 20.0
+"""One policy period at 50 Hz [ms]."""
+
+
+def cpu_name() -> str:
+    """The CPU model (from ``/proc/cpuinfo`` on Linux), else the machine type."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def pin_to_one_core() -> str:
+    """Restrict this process to one CPU core where the OS supports it; returns a description."""
+    if hasattr(os, "sched_setaffinity"):
+        core = min(os.sched_getaffinity(0))
+        os.sched_setaffinity(0, {core})
+        return f"pinned to core {core}"
+    return "not pinned (no sched_setaffinity on this OS)"
+
+
+def sample_observation(rng: np.random.Generator) -> RobotObservation:
+    """A plausible robot observation near the default pose (the values do not change the cost)."""
+    values = rng.normal(0.0, 0.1, ROBOT_OBS_LAYOUT.dim).astype(np.float32)
+    obs = RobotObservation.from_array(values)
+    obs.foot_contacts = np.ones_like(obs.foot_contacts)
+    return obs
+
+
+def time_calls(fn: Any, iterations: int, warmup: int) -> np.ndarray:
+    """Wall time of each of ``iterations`` calls of ``fn()`` after ``warmup`` untimed ones [ms]."""
+    for _ in range(warmup):
+        fn()
+    out = np.empty(iterations)
+    for i in range(iterations):
+        start = time.perf_counter()
+        fn()
+        out[i] = time.perf_counter() - start
+    return out * 1000.0
+
+
+def bench_backend(path: Path, iterations: int, warmup: int, seed: int = 0) -> list[dict[str, Any]]:
+    """Rows (runtime step, bare inference) of one exported file."""
+    runtime = PolicyRuntime.from_file(path, DeployCfg(num_threads=1))
+    rng = np.random.default_rng(seed)
+    observations = [sample_observation(rng) for _ in range(64)]
+    counter = iter(range(10**12))
+
+    def step() -> None:
+        runtime.step(observations[next(counter) % len(observations)])
+
+    obs = runtime.policy_state(observations[0])[None, :]
+    history = rng.normal(0.0, 0.1, (1, runtime.spec.history_length, POLICY_LAYOUT.dim)).astype(np.float32)
+
+    def infer() -> None:
+        runtime.backend(obs, history)
+
+    rows = []
+    for what, fn in (("runtime step", step), ("inference only", infer)):
+        ms = time_calls(fn, iterations, warmup)
+        rows.append({"backend": runtime.backend.kind, "what": what, "mean": float(ms.mean()),
+                     "p50": float(np.percentile(ms, 50)), "p99": float(np.percentile(ms, 99)),
+                     "max": float(ms.max())})
+    return rows
+
+
+def markdown_table(rows: list[dict[str, Any]]) -> str:
+    """The rows as a Markdown table, with the share of the 20 ms budget used at p99."""
+    lines = ["| backend | timed | mean [ms] | p50 [ms] | p99 [ms] | max [ms] | p99 / 20 ms budget |",
+             "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['backend']} | {r['what']} | {r['mean']:.3f} | {r['p50']:.3f} | {r['p99']:.3f} | "
+                     f"{r['max']:.3f} | {100 * r['p99'] / BUDGET_MS:.1f} % |")
+    return "\n".join(lines)
+
+
+def torchscript_file(run_dir: Path, given: Path | None, tmp: Path) -> Path:
+    """The TorchScript export to time: ``given``, the run's ``exported/policy.pt``, or one exported into ``tmp``."""
+    if given is not None:
+        return given
+    shipped = run_dir / "exported" / "policy.pt"
+    if shipped.is_file():
+        return shipped
+    from legged_manip.export import export_run
+
+    print(f"no {shipped}: exporting the checkpoint to TorchScript first", file=sys.stderr, flush=True)
+    (path,) = export_run(run_dir, formats=("torchscript",), out=tmp)
+    return path
+
+
+def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
+    """Command-line entry point; returns the table rows."""
+    parser = argparse.ArgumentParser(prog="python -m legged_manip.deploy.bench", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("run_dir", type=Path, help="run directory with exported/policy.onnx")
+    parser.add_argument("--onnx", type=Path, default=None, help="ONNX file (default: <run-dir>/exported/policy.onnx)")
+    parser.add_argument("--torchscript", type=Path, default=None, help="TorchScript file (default: see above)")
+    parser.add_argument("--iterations", type=int, default=5000, help="timed calls per row")
+    parser.add_argument("--warmup", type=int, default=200, help="untimed calls before each row")
+    parser.add_argument("--no-torchscript", action="store_true", help="time onnxruntime only")
+    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+    if args.iterations < 10:
+        parser.error(f"--iterations: {args.iterations} must be >= 10")
+    if args.warmup < 0:
+        parser.error(f"--warmup: {args.warmup} must be >= 0")
+    onnx_path = args.onnx or args.run_dir / "exported" / "policy.onnx"
+    if not onnx_path.is_file():
+        parser.error(f"--onnx: {onnx_path} does not exist")
+
+    with tempfile.TemporaryDirectory() as tmp:
+        paths = [onnx_path]
+        if not args.no_torchscript:
+            paths.append(torchscript_file(args.run_dir, args.torchscript, Path(tmp)))
+        pinned = pin_to_one_core()
+        if not args.no_torchscript:
+            import torch
+
+            torch.set_num_threads(1)
+        rows = []
+        for path in paths:
+            rows.extend(bench_backend(path, args.iterations, args.warmup))
+    print(f"CPU: {cpu_name()}, {os.cpu_count()} logical cores, {pinned}; "
+          f"{args.iterations} timed calls after {args.warmup} warm-up calls, batch 1\n")
+    print(markdown_table(rows))
+    return rows
+
+
+if __name__ == "__main__":
+    main()
