@@ -463,7 +463,7 @@ def plot_sweep(sweep_dir: Path, runs: dict[str, dict[int, Path]], spread: str = 
                     [m + st[1] for m, st in zip(mean, stats, strict=True)]
             else:
                 lo, hi = [st[2] for st in stats], [st[3] for st in stats]
-            ax.plot(x, mean, color=color, label=f"{variant} ({len(series)} seeds)")
+            ax.plot(x, mean, color=color, label=f"{variant} ({len(series)} seed{'' if len(series) == 1 else 's'})")
             if len(series) > 1:
                 ax.fill_between(x, lo, hi, color=color, alpha=0.2, linewidth=0)
     for ax, (_, title) in zip(axes, CURVES, strict=True):

@@ -172,9 +172,14 @@ def record_resume(run_dir: Path, args: TrainArgs, checkpoint: Path) -> dict[str,
 
 
 def write_configs(run_dir: Path, args: TrainArgs) -> None:
-    """The resolved configs as YAML (``params/env.yaml``, ``agent.yaml``, ``train.yaml``) and, exactly, pickled."""
+    """The resolved configs as YAML (``params/env.yaml``, ``agent.yaml``, ``train.yaml``) and, exactly, pickled.
+
+    The YAML shows what the run does: ``sim.use_cuda_graph`` reads false off CUDA (the pickle keeps the request,
+    so a CPU run resumed with ``--device cuda:0`` still captures the graph)."""
+    env = dataclasses.asdict(args.env)
+    env["sim"]["use_cuda_graph"] = bool(env["sim"]["use_cuda_graph"]) and str(env["sim"]["device"]).startswith("cuda")
     with open(run_dir / "params" / "env.yaml", "w") as f:
-        yaml.safe_dump(_plain(dataclasses.asdict(args.env)), f, sort_keys=False)
+        yaml.safe_dump(_plain(env), f, sort_keys=False)
     with open(run_dir / "params" / "agent.yaml", "w") as f:
         yaml.safe_dump(_plain(args.agent.to_rsl_rl_dict()), f, sort_keys=False)
     with open(run_dir / "params" / "train.yaml", "w") as f:

@@ -111,6 +111,8 @@ def test_train_run_directory(trained_run: Path) -> None:
     assert list(trained_run.glob("events.out.tfevents.*"))
     env_yaml = yaml.safe_load((trained_run / "params/env.yaml").read_text())
     assert env_yaml["sim"]["num_envs"] == 4
+    assert env_yaml["sim"]["device"] == "cpu" and env_yaml["sim"]["use_cuda_graph"] is False  # what the run did
+    assert train.load_run_args(trained_run).env.sim.use_cuda_graph  # the request survives for a CUDA resume
     assert yaml.safe_load((trained_run / "params/agent.yaml").read_text())["num_steps_per_env"] == 8
     rows = _rows(trained_run / "metrics.csv")
     assert [int(r["iteration"]) for r in rows] == [0, 1]
