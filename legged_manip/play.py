@@ -77,6 +77,15 @@ class PlayArgs:
     """Also render world 0 offscreen to this ``.mp4`` or ``.gif`` (robot, EE goal, velocity command)."""
     video_every: int = 2
     """Policy steps per video frame (2: 25 frames per second of simulated time)."""
+    mode: str = "replay"
+    """``replay`` (the task's commands), ``teleop`` (keyboard) or ``tags`` (simulated tag tracking); see
+    ``legged_manip.evaluate.interactive``."""
+    tag_noise: float = 0.0
+    """``tags`` mode: detection noise per tag and camera axis [m]."""
+    tag_latency: float = 0.0
+    """``tags`` mode: detection latency [s]."""
+    two_tags: bool = False
+    """``tags`` mode: average two tags on the target."""
 
 
 def parse_args(argv: list[str]) -> PlayArgs:
@@ -103,6 +112,11 @@ def parse_args(argv: list[str]) -> PlayArgs:
     parser.add_argument("--video", default=d.video, metavar="FILE", help="render world 0 to FILE.mp4 or FILE.gif")
     parser.add_argument("--video-every", type=int, default=d.video_every, metavar="N",
                         help="policy steps per video frame")
+    parser.add_argument("--mode", default=d.mode, help="replay, teleop (keyboard) or tags (simulated tag tracking)")
+    parser.add_argument("--tag-noise", type=float, default=d.tag_noise, metavar="METRES", help="tags: detection noise")
+    parser.add_argument("--tag-latency", type=float, default=d.tag_latency, metavar="SECONDS",
+                        help="tags: detection latency")
+    parser.add_argument("--two-tags", action="store_true", help="tags: average two tags on the target")
     ns = parser.parse_args(argv)
     args = PlayArgs(**vars(ns))
     check_args(args)
@@ -139,6 +153,12 @@ def check_args(args: PlayArgs) -> None:
             raise ConfigError(f"--policy: {args.policy} must end in one of {sorted(POLICY_SUFFIXES)}")
         if not Path(args.policy).is_file():
             raise ConfigError(f"--policy: {args.policy} does not exist")
+    from legged_manip.evaluate.interactive import MODES
+    from legged_manip.evaluate.tags import TagCfg
+
+    if args.mode not in MODES:
+        raise ConfigError(f"--mode: {args.mode!r} must be one of {list(MODES)}")
+    TagCfg(noise_std=args.tag_noise, latency_s=args.tag_latency, two_tags=args.two_tags)  # --tag-* in range
     if args.out and not args.spawn and Path(args.out).suffix != ".rrd":
         raise ConfigError(f"--out: {args.out} must end in .rrd")
 
@@ -163,7 +183,14 @@ def env_config(args: PlayArgs) -> tuple[EnvCfg, TrainArgs | None]:
     changes: dict[str, Any] = {"sim": sim}
     if args.episode_length_s is not None:
         changes["termination"] = dataclasses.replace(env_cfg.termination, episode_length_s=args.episode_length_s)
-    return dataclasses.replace(env_cfg, **changes), train_args
+    env_cfg = dataclasses.replace(env_cfg, **changes)
+    if args.mode != "replay":  # commands come from the mode: no resampling, no pushes, long episodes for teleop
+        from legged_manip.evaluate.drive import evaluation_env_cfg
+
+        length = args.episode_length_s or (3600.0 if args.mode == "teleop" else env_cfg.termination.episode_length_s)
+        env_cfg = evaluation_env_cfg(env_cfg, num_envs=args.num_envs, device=args.device, seed=env_cfg.sim.seed,
+                                     terrain=env_cfg.sim.terrain.kind, episode_length_s=length)
+    return env_cfg, train_args
 
 
 def checkpoint_path(run_dir: Path, iteration: int | None) -> Path:
@@ -408,6 +435,11 @@ def play(args: PlayArgs) -> dict[str, Any]:
 
         video = VideoRecorder(env, Path(args.video), every=args.video_every)
 
+    from legged_manip.evaluate.interactive import make_mode
+    from legged_manip.evaluate.tags import TagCfg
+
+    mode = make_mode(args.mode, env, TagCfg(noise_std=args.tag_noise, latency_s=args.tag_latency,
+                                            two_tags=args.two_tags))
     n, dev = env.num_envs, env.device
     prev_vel = torch.zeros(n, device=dev)
     prev_ee = torch.zeros(n, device=dev)
@@ -419,6 +451,8 @@ def play(args: PlayArgs) -> dict[str, Any]:
         video.log_step(step)
     with torch.inference_mode():
         while len(results) < args.episodes and (args.max_steps == 0 or step < args.max_steps):
+            if mode is not None:
+                mode.before_step(step)
             actions = policy(obs)
             obs, _, dones, extras = env.step(actions)
             step += 1
@@ -430,6 +464,8 @@ def play(args: PlayArgs) -> dict[str, Any]:
             recorder.log_step(step, errors)
             if video is not None:
                 video.log_step(step)
+            if mode is not None and mode.after_step(step, recorder):
+                break
             time_outs = extras["time_outs"]
             for env_id in dones.nonzero().flatten().tolist():
                 if len(results) >= args.episodes:
@@ -448,6 +484,8 @@ def play(args: PlayArgs) -> dict[str, Any]:
                 if video is not None:
                     video.episode_end(env_id, step)
                 print(format_result(result), flush=True)
+    if mode is not None:
+        mode.close()
     recorder.close()
     video_path = video.close() if video is not None else None
     if len(results) < args.episodes:

@@ -1,0 +1,132 @@
+"""Evaluations of a trained policy.
+
+    python -m legged_manip.evaluate pickup <run-dir> [--baseline ik|none] [--points FILE] [--trials K] [--seed S]
+    python -m legged_manip.evaluate pickup --baseline ik            # the legs + IK baseline alone
+
+``pickup`` runs the pick-up experiment of the supplementary's Table 3 in simulation (see
+``legged_manip.evaluate.pickup``): the policy of the run directory (its newest checkpoint, or ``--checkpoint``) and,
+unless ``--baseline none``, the legs + IK baseline, on the same goal points, start states and randomization. It
+writes ``trials.jsonl`` (one JSON line per trial), ``table.md`` (the table) and ``config.json`` into ``--out``
+(default: ``<run-dir>/pickup``, or ``logs/pickup/<time>`` without a run) and prints the table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import os
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from legged_manip import LOGS_DIR
+from legged_manip.evaluate.baseline import IKBaselineCfg
+from legged_manip.evaluate.drive import TERRAINS
+from legged_manip.evaluate.kinematics import IKCfg
+from legged_manip.evaluate.pickup import DEFAULT_POINTS, PickupCfg, evaluate_system, write_results
+from legged_manip.evaluate.points import read_points
+from legged_manip.evaluate.report import pickup_table
+from legged_manip.evaluate.trials import GripperCfg
+from legged_manip.validation import ConfigError
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m legged_manip.evaluate", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("pickup", help="the pick-up table (supplementary Table 3) for the policy and the baseline")
+    d, g, ik = PickupCfg(), GripperCfg(), IKCfg()
+    p.add_argument("run_dir", nargs="?", default="", help="run directory or shipped policy folder")
+    p.add_argument("--checkpoint", type=int, default=None, metavar="N", help="load model_<N>.pt (default: newest)")
+    p.add_argument("--baseline", choices=("ik", "none"), default="ik", help="also run the legs + IK baseline")
+    p.add_argument("--task", default="widow_go1", help="task of the env when no run directory is given")
+    p.add_argument("--points", default="", metavar="FILE", help="CSV of goal points (default: Table 3's 8)")
+    p.add_argument("--trials", type=int, default=d.trials, help="trials per point")
+    p.add_argument("--seed", type=int, default=d.seed, help="seed of start states and randomization")
+    p.add_argument("--device", default=d.device, help="cpu or cuda:<k>")
+    p.add_argument("--out", default="", metavar="DIR", help="output folder")
+    p.add_argument("--terrain", choices=TERRAINS, default=d.terrain, help="ground of the trials")
+    p.add_argument("--no-randomization", action="store_true", help="switch off the dynamics randomization")
+    p.add_argument("--time-limit", type=float, default=g.time_limit_s, metavar="SECONDS", help="trial time limit")
+    p.add_argument("--tolerance", type=float, default=g.tolerance, metavar="METRES", help="EE-on-goal distance")
+    p.add_argument("--dwell", type=float, default=g.dwell_s, metavar="SECONDS", help="time on goal before closing")
+    p.add_argument("--ik-tolerance", type=float, default=ik.tolerance, metavar="METRES",
+                   help="IK convergence tolerance (the IK-failure rule)")
+    return parser
+
+
+def parse_args(argv: list[str]) -> tuple[argparse.Namespace, PickupCfg]:
+    """Parse and check the command line; returns the namespace and the evaluation config."""
+    from legged_manip.train import check_device
+
+    ns = _parser().parse_args(argv)
+    if not ns.run_dir and ns.baseline == "none":
+        raise ConfigError("nothing to evaluate: give a run directory, or --baseline ik")
+    if ns.run_dir and not Path(ns.run_dir).is_dir():
+        raise ConfigError(f"run_dir: {ns.run_dir} is not a directory")
+    check_device(ns.device)
+    cfg = PickupCfg(
+        trials=ns.trials, seed=ns.seed, device=ns.device, terrain=ns.terrain,
+        randomize_dynamics=not ns.no_randomization,
+        gripper=GripperCfg(tolerance=ns.tolerance, dwell_s=ns.dwell, time_limit_s=ns.time_limit),
+        baseline=IKBaselineCfg(ik=IKCfg(tolerance=ns.ik_tolerance)),
+    )
+    return ns, cfg
+
+
+def pickup(ns: argparse.Namespace, cfg: PickupCfg) -> dict[str, Any]:
+    """Run the pick-up evaluation; returns ``{"records": [...], "table": str, "out": folder}``."""
+    from legged_manip.play import PlayArgs, load_policy
+    from legged_manip.tasks.registry import get_task
+    from legged_manip.train import load_run_args
+
+    points = read_points(ns.points) if ns.points else DEFAULT_POINTS
+    train_args = None
+    if ns.run_dir:
+        train_args = load_run_args(Path(ns.run_dir))
+        env_cfg = train_args.env
+        source = f"{ns.run_dir}" + (f" checkpoint {ns.checkpoint}" if ns.checkpoint is not None else "")
+    else:
+        try:
+            env_cfg = get_task(ns.task).env_cfg_factory(num_envs=1, device=cfg.device)
+        except KeyError as err:
+            raise ConfigError(f"--task: {err.args[0]}") from None
+        source = f"task {ns.task}"
+    out = Path(ns.out) if ns.out else (Path(ns.run_dir) / "pickup" if ns.run_dir else
+                                      LOGS_DIR / "pickup" / time.strftime("%Y-%m-%d_%H-%M-%S"))
+    systems = (["policy"] if ns.run_dir else []) + (["ik"] if ns.baseline == "ik" else [])
+    policy_description: list[str] = []
+
+    def make_policy(env: Any) -> Any:
+        play_args = PlayArgs(run_dir=ns.run_dir, checkpoint=ns.checkpoint, device=cfg.device, num_envs=env.num_envs)
+        policy, description = load_policy(play_args, env, train_args)
+        policy_description.append(description)
+        return policy
+
+    records: list[dict[str, Any]] = []
+    for system in systems:
+        records += evaluate_system(system, env_cfg, points, cfg, load_policy=make_policy)
+    header = (f"Pick-up evaluation (simulation): {source}; {len(points)} points x {cfg.trials} trials, seed "
+              f"{cfg.seed}, {cfg.terrain} ground, tolerance {cfg.gripper.tolerance} m, dwell {cfg.gripper.dwell_s} s, "
+              f"time limit {cfg.gripper.time_limit_s} s, device {cfg.device}"
+              + (f"; policy: {policy_description[0]}" if policy_description else ""))
+    trials_path, table_path = write_results(records, out, cfg, header)
+    table = pickup_table(records)
+    print(f"\n{header}\n\n{table}\n\ntrials: {trials_path}\ntable: {table_path}")
+    return {"records": records, "table": table, "out": str(out), "config": dataclasses.asdict(cfg)}
+
+
+def main(argv: list[str] | None = None) -> dict[str, Any]:
+    """Command-line entry point."""
+    argv = sys.argv[1:] if argv is None else argv
+    try:
+        ns, cfg = parse_args(argv)
+        return pickup(ns, cfg)
+    except (ConfigError, FileNotFoundError) as err:
+        raise SystemExit(f"error: {err}") from None
+
+
+if __name__ == "__main__":
+    os.environ.setdefault("PYTHONUNBUFFERED", "1")
+    main()

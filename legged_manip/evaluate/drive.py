@@ -1,0 +1,100 @@
+"""Drive a task env from outside: pinned EE goals and velocity commands, and the env config of an evaluation.
+
+The task's own command generators are left in place but neutralised: velocity commands are never resampled
+(their ranges are zero and their period longer than any episode) and EE goal paths are held forever, so the values
+written here before each step are the ones the env uses in that step and shows in its observations.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import torch
+
+from legged_manip.envs import math_utils as mu
+from legged_manip.envs.config import EnvCfg
+from legged_manip.validation import ConfigError
+
+NEVER_S = 1.0e6
+"""A resampling period longer than any episode [s]."""
+HOLD_FOREVER_STEPS = 1.0e9
+"""Hold time of a pinned EE goal path [policy steps]."""
+TERRAINS = ("flat", "rough")
+"""Ground of an evaluation: flat (a lab floor) or the task's fractal terrain."""
+
+
+def evaluation_env_cfg(env_cfg: EnvCfg, *, num_envs: int, device: str, seed: int, terrain: str = "flat",
+                       randomize_dynamics: bool = True, episode_length_s: float = 30.0,
+                       fall_tilt: float = 1.0) -> EnvCfg:
+    """The task's env config turned into an evaluation's: ``num_envs`` worlds, no pushes, commands from outside.
+
+    Args:
+        env_cfg: The task's (or the run's) env config.
+        num_envs: Worlds.
+        device: ``cpu`` or a CUDA device.
+        seed: ``sim.seed`` (reset states and randomization).
+        terrain: ``flat`` or ``rough`` (the task's terrain settings).
+        randomize_dynamics: Keep the task's friction, mass, payload and motor-strength randomization.
+        episode_length_s: Episode limit [s]; longer than a trial, so time-outs never cut one short.
+        fall_tilt: Roll or pitch [rad] at which the robot counts as fallen (the task's tilt rule, which ends
+            training episodes at 0.2 rad on the side away from the goal, is relaxed to this).
+    """
+    if terrain not in TERRAINS:
+        raise ConfigError(f"--terrain: {terrain!r} must be one of {list(TERRAINS)}")
+    sim = dataclasses.replace(env_cfg.sim, num_envs=num_envs, device=device, seed=seed,
+                              terrain=dataclasses.replace(env_cfg.sim.terrain, kind=terrain))
+    velocity = dataclasses.replace(env_cfg.commands.velocity, lin_vel_x_range=(0.0, 0.0),
+                                   ang_vel_yaw_range=(0.0, 0.0), resampling_time=NEVER_S)
+    commands = dataclasses.replace(env_cfg.commands, velocity=velocity)
+    randomization = dataclasses.replace(env_cfg.randomization, push_robots=False)
+    if not randomize_dynamics:
+        randomization = dataclasses.replace(
+            randomization, randomize_friction=False, randomize_added_mass=False, randomize_com_offset=False,
+            randomize_payload=False, randomize_motor_strength=False)
+    termination = dataclasses.replace(env_cfg.termination, episode_length_s=episode_length_s,
+                                      roll_limit=fall_tilt, pitch_limit=fall_tilt)
+    return dataclasses.replace(env_cfg, sim=sim, commands=commands, randomization=randomization,
+                               termination=termination)
+
+
+class CommandDriver:
+    """Writes the EE goal and the velocity command of every world of a ``WidowGo1Env`` before its next step."""
+
+    def __init__(self, env: Any) -> None:
+        """Bind to ``env``; its goal frame height comes from its config."""
+        self.env = env
+        self.frame_height = env.cfg.commands.ee.frame_height
+
+    def base_yaw(self) -> torch.Tensor:
+        """(N,) measured base yaw [rad]."""
+        return mu.euler_xyz_from_quat(self.env.sim.root_quat)[2]
+
+    def world_to_sphere(self, p_world: torch.Tensor) -> torch.Tensor:
+        """World points (N, 3) [m] as (l, p, y) in the goal frame of the current base pose (N, 3)."""
+        sim = self.env.sim
+        return mu.cart_to_sphere(mu.world_to_goal_frame(p_world, sim.root_pos, self.base_yaw(), self.frame_height))
+
+    def sphere_to_world(self, sphere: torch.Tensor) -> torch.Tensor:
+        """Goal-frame (l, p, y) (N, 3) of the current base pose as world points (N, 3) [m]."""
+        sim = self.env.sim
+        return mu.goal_frame_to_world(mu.sphere_to_cart(sphere), sim.root_pos, self.base_yaw(), self.frame_height)
+
+    def set_goal_sphere(self, sphere: torch.Tensor) -> None:
+        """Pin the EE goal of every world to ``sphere`` (N, 3) as (l, p, y) for the next step."""
+        goal = self.env.ee_goal
+        sphere = sphere.to(goal.current_sphere)
+        for state in (goal.start_sphere, goal.end_sphere, goal.current_sphere):
+            state.copy_(sphere)
+        goal.timer.zero_()
+        goal.hold_steps.fill_(HOLD_FOREVER_STEPS)
+
+    def set_goal_world(self, p_world: torch.Tensor) -> torch.Tensor:
+        """Pin the EE goal to world points ``p_world`` (N, 3) [m]; returns the goal as (l, p, y) (N, 3)."""
+        sphere = self.world_to_sphere(p_world)
+        self.set_goal_sphere(sphere)
+        return sphere
+
+    def set_velocity(self, command: torch.Tensor) -> None:
+        """Set the velocity command (N, 2) or (2,) as (v_x [m/s], yaw rate [rad/s]) of every world."""
+        self.env.vel_commands.copy_(command.to(self.env.vel_commands).expand_as(self.env.vel_commands))

@@ -1,0 +1,241 @@
+"""Forward kinematics, Jacobian and damped-least-squares IK of the WidowX 250s chain, in torch.
+
+The chain is read from the robot description (``resources/robots/widow_go1/widow_go1.urdf``): every joint from the
+trunk to ``ee_gripper_link``, fixed ones folded into their neighbours' origins. Positions are in the trunk frame,
+batched over any number of configurations (N, 6) in policy order (``robot.ARM_JOINTS``).
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import torch
+
+from legged_manip import robot
+
+CHAIN_ROOT = robot.BASE_BODY
+"""First link of the chain (the frame of every position here)."""
+CHAIN_TIP = robot.EE_BODY
+"""Last link of the chain (the EE frame)."""
+
+
+@dataclass(frozen=True)
+class ChainJoint:
+    """One joint of the chain as the URDF gives it."""
+
+    name: str
+    kind: str
+    """``revolute`` or ``fixed`` (the only kinds on the arm)."""
+    xyz: tuple[float, float, float]
+    """Origin of the child frame in the parent frame [m]."""
+    rpy: tuple[float, float, float]
+    """Fixed-axis roll, pitch, yaw of the child frame in the parent frame [rad]."""
+    axis: tuple[float, float, float]
+    """Rotation axis in the child frame (unit; zeros for fixed joints)."""
+    lower: float
+    """Lower limit [rad] (0 for fixed joints)."""
+    upper: float
+    """Upper limit [rad] (0 for fixed joints)."""
+
+
+def _floats(text: str | None, default: str) -> tuple[float, float, float]:
+    values = tuple(float(v) for v in (text or default).split())
+    if len(values) != 3:
+        raise ValueError(f"expected 3 numbers, got {text!r}")
+    return values  # type: ignore[return-value]
+
+
+def read_chain(urdf_path: Path | str = robot.URDF_PATH, root: str = CHAIN_ROOT, tip: str = CHAIN_TIP,
+               ) -> list[ChainJoint]:
+    """The joints from ``root`` to ``tip`` in order, parsed from the URDF.
+
+    Raises:
+        ValueError: when ``tip`` is not below ``root`` or a joint on the way is neither revolute nor fixed.
+    """
+    tree = ET.parse(urdf_path).getroot()
+    by_child = {j.find("child").attrib["link"]: j for j in tree.iter("joint")}  # type: ignore[union-attr]
+    chain: list[ChainJoint] = []
+    link = tip
+    while link != root:
+        if link not in by_child:
+            raise ValueError(f"{tip} is not below {root} in {urdf_path}")
+        j = by_child[link]
+        kind = j.attrib["type"]
+        if kind not in ("revolute", "fixed"):
+            raise ValueError(f"joint {j.attrib['name']}: type {kind!r} is not supported on the arm chain")
+        origin = j.find("origin")
+        axis = j.find("axis")
+        limit = j.find("limit")
+        chain.append(ChainJoint(
+            name=j.attrib["name"], kind=kind,
+            xyz=_floats(None if origin is None else origin.attrib.get("xyz"), "0 0 0"),
+            rpy=_floats(None if origin is None else origin.attrib.get("rpy"), "0 0 0"),
+            axis=_floats(None if axis is None else axis.attrib.get("xyz"), "1 0 0") if kind == "revolute"
+            else (0.0, 0.0, 0.0),
+            lower=float(limit.attrib["lower"]) if kind == "revolute" and limit is not None else 0.0,
+            upper=float(limit.attrib["upper"]) if kind == "revolute" and limit is not None else 0.0,
+        ))
+        link = j.find("parent").attrib["link"]  # type: ignore[union-attr]
+    chain.reverse()
+    return chain
+
+
+def _rpy_matrix(rpy: tuple[float, float, float]) -> torch.Tensor:
+    """R = Rz(yaw) Ry(pitch) Rx(roll) (URDF convention), float64 (3, 3)."""
+    r, p, y = rpy
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    return torch.tensor([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                         [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                         [-sp, cp * sr, cp * cr]], dtype=torch.float64)
+
+
+def _axis_angle(axis: torch.Tensor, angle: torch.Tensor) -> torch.Tensor:
+    """Rotation matrices (N, 3, 3) about a unit ``axis`` (3,) by ``angle`` (N,) (Rodrigues)."""
+    x, y, z = axis.unbind()
+    zero = torch.zeros((), dtype=axis.dtype, device=axis.device)
+    k = torch.stack((torch.stack((zero, -z, y)), torch.stack((z, zero, -x)), torch.stack((-y, x, zero))))
+    s, c = torch.sin(angle).view(-1, 1, 1), torch.cos(angle).view(-1, 1, 1)
+    eye = torch.eye(3, dtype=axis.dtype, device=axis.device)
+    return eye + s * k + (1.0 - c) * (k @ k)
+
+
+class ArmKinematics:
+    """The arm's 6 revolute joints between the trunk and the EE frame: FK, geometric Jacobian, joint limits."""
+
+    def __init__(self, urdf_path: Path | str = robot.URDF_PATH, device: torch.device | str = "cpu",
+                 dtype: torch.dtype = torch.float32) -> None:
+        """Read the chain and keep its constant transforms on ``device``.
+
+        Raises:
+            ValueError: when the chain's revolute joints are not ``robot.ARM_JOINTS`` in that order.
+        """
+        chain = read_chain(urdf_path)
+        names = tuple(j.name for j in chain if j.kind == "revolute")
+        if names != robot.ARM_JOINTS:
+            raise ValueError(f"arm chain joints {names} differ from robot.ARM_JOINTS {robot.ARM_JOINTS}")
+        self.device = torch.device(device)
+        self.dtype = dtype
+        # Fold the fixed joints: each revolute joint gets one constant transform from the previous joint's frame
+        # (or the trunk) to its own frame; the fixed joints after the last one give the tool offset.
+        self._origins: list[torch.Tensor] = []  # (4, 4) each, one per revolute joint
+        self._axes: list[torch.Tensor] = []  # (3,) each
+        pending = torch.eye(4, dtype=torch.float64)
+        for j in chain:
+            t = torch.eye(4, dtype=torch.float64)
+            t[:3, :3] = _rpy_matrix(j.rpy)
+            t[:3, 3] = torch.tensor(j.xyz, dtype=torch.float64)
+            pending = pending @ t
+            if j.kind == "revolute":
+                self._origins.append(pending.to(device=self.device, dtype=dtype))
+                axis = torch.tensor(j.axis, dtype=torch.float64)
+                self._axes.append((axis / axis.norm()).to(device=self.device, dtype=dtype))
+                pending = torch.eye(4, dtype=torch.float64)
+        self._tool = pending.to(device=self.device, dtype=dtype)
+        revolute = [j for j in chain if j.kind == "revolute"]
+        self.lower = torch.tensor([j.lower for j in revolute], device=self.device, dtype=dtype)
+        """(6,) lower joint limits [rad], policy order."""
+        self.upper = torch.tensor([j.upper for j in revolute], device=self.device, dtype=dtype)
+        """(6,) upper joint limits [rad], policy order."""
+
+    def frames(self, q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """Joint origins, joint axes and the EE position of configurations ``q`` (N, 6), trunk frame.
+
+        Returns:
+            ``(origins (N, 6, 3), axes (N, 6, 3), ee (N, 3))`` [m], axes unit vectors.
+        """
+        q = q.to(device=self.device, dtype=self.dtype)
+        n = q.shape[0]
+        pose = torch.eye(4, device=self.device, dtype=self.dtype).expand(n, 4, 4)
+        origins, axes = [], []
+        for k, (origin, axis) in enumerate(zip(self._origins, self._axes, strict=True)):
+            pose = pose @ origin
+            origins.append(pose[:, :3, 3])
+            axes.append(pose[:, :3, :3] @ axis)
+            rot = torch.eye(4, device=self.device, dtype=self.dtype).repeat(n, 1, 1)
+            rot[:, :3, :3] = _axis_angle(axis, q[:, k])
+            pose = pose @ rot
+        ee = (pose @ self._tool)[:, :3, 3]
+        return torch.stack(origins, dim=1), torch.stack(axes, dim=1), ee
+
+    def ee_position(self, q: torch.Tensor) -> torch.Tensor:
+        """EE (``ee_gripper_link``) position (N, 3) [m] in the trunk frame for joint angles ``q`` (N, 6)."""
+        return self.frames(q)[2]
+
+    def jacobian(self, q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Position Jacobian of the EE, d p_ee / d q (N, 3, 6), and the EE position (N, 3), trunk frame.
+
+        Column k of a revolute joint is axis_k x (p_ee - origin_k).
+        """
+        origins, axes, ee = self.frames(q)
+        columns = torch.cross(axes, ee.unsqueeze(1) - origins, dim=-1)  # (N, 6, 3)
+        return columns.transpose(1, 2), ee
+
+
+@dataclass(kw_only=True, frozen=True)
+class IKCfg:
+    """Damped-least-squares position IK on the arm chain."""
+
+    damping: float = 0.05
+    """Damping lambda [m] of dq = J^T (J J^T + lambda^2 I)^-1 e."""
+    max_step: float = 0.2
+    """Largest change of any joint per iteration [rad]."""
+    tolerance: float = 0.01
+    """The solver has converged when the EE is this close to the goal [m]."""
+    max_iters: int = 200
+    """Iterations of a full solve (the IK-failure check)."""
+    iters_per_step: int = 10
+    """Iterations per 50 Hz control step (warm-started from the previous solution)."""
+
+    def __post_init__(self) -> None:
+        """Validate every field."""
+        from legged_manip.validation import check_number
+
+        check_number("ik.damping", self.damping, low=0.0, low_inclusive=False, high=10.0)
+        check_number("ik.max_step", self.max_step, low=0.0, low_inclusive=False, high=math.pi)
+        check_number("ik.tolerance", self.tolerance, low=0.0, low_inclusive=False, high=1.0)
+        check_number("ik.max_iters", self.max_iters, low=1, high=100000, integer=True)
+        check_number("ik.iters_per_step", self.iters_per_step, low=1, high=100000, integer=True)
+
+
+def solve_ik(kin: ArmKinematics, goal: torch.Tensor, q0: torch.Tensor, cfg: IKCfg, iters: int | None = None,
+             ) -> tuple[torch.Tensor, torch.Tensor]:
+    """Damped least squares from ``q0`` towards EE position ``goal``, joint limits enforced after every step.
+
+    Args:
+        kin: The chain.
+        goal: EE goals (N, 3) [m], trunk frame.
+        q0: Start configurations (N, 6) [rad], policy order.
+        cfg: Solver settings.
+        iters: Iterations (``cfg.max_iters`` when ``None``).
+
+    Returns:
+        ``(q (N, 6), residual (N,))``: the last iterate and its EE distance to the goal [m].
+    """
+    q = q0.to(device=kin.device, dtype=kin.dtype).clamp(kin.lower, kin.upper)
+    goal = goal.to(device=kin.device, dtype=kin.dtype)
+    eye = torch.eye(3, device=kin.device, dtype=kin.dtype)
+    for _ in range(cfg.max_iters if iters is None else iters):
+        jac, ee = kin.jacobian(q)
+        err = goal - ee  # (N, 3)
+        jjt = jac @ jac.transpose(1, 2) + (cfg.damping ** 2) * eye
+        dq = (jac.transpose(1, 2) @ torch.linalg.solve(jjt, err.unsqueeze(-1))).squeeze(-1)
+        # Scale the whole step down so no joint moves more than max_step (keeps the direction)
+        scale = (cfg.max_step / dq.abs().amax(dim=-1).clamp(min=1e-12)).clamp(max=1.0)
+        q = (q + scale.unsqueeze(-1) * dq).clamp(kin.lower, kin.upper)
+    residual = (goal - kin.ee_position(q)).norm(dim=-1)
+    return q, residual
+
+
+def ik_failure(kin: ArmKinematics, goal: torch.Tensor, q0: torch.Tensor, cfg: IKCfg,
+               iters: int | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+    """The IK-failure rule: the solver, run from ``q0`` for ``iters`` (``cfg.max_iters``) iterations, ends farther
+    than ``cfg.tolerance`` from ``goal`` (N, 3) [m], trunk frame.
+
+    Returns:
+        ``(failed (N,) bool, residual (N,) [m])``.
+    """
+    _, residual = solve_ik(kin, goal, q0, cfg, iters=iters)
+    return residual > cfg.tolerance, residual

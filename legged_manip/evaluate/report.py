@@ -1,0 +1,82 @@
+"""The pick-up table in the layout of the supplementary's Table 3, from per-trial records."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+SYSTEM_LABELS: dict[str, str] = {"policy": "Unified policy (ours)", "ik": "Legs + IK (baseline)"}
+"""Row labels of the two systems."""
+SYSTEM_ORDER: tuple[str, ...] = ("policy", "ik")
+"""Order of the systems inside a row group."""
+
+
+def summarize(records: Sequence[dict[str, Any]]) -> dict[str, float | int | None]:
+    """Rates and mean TTC of a group of trial records.
+
+    Returns:
+        ``trials``, ``success_rate``, ``ttc_s`` (mean over the successful trials; None without any),
+        ``ik_failure_rate`` (None when no record carries an IK verdict), ``self_collision_rate``.
+    """
+    n = len(records)
+    if n == 0:
+        return {"trials": 0, "success_rate": None, "ttc_s": None, "ik_failure_rate": None,
+                "self_collision_rate": None}
+    ttcs = [float(r["ttc_s"]) for r in records if r["success"]]
+    ik = [bool(r["ik_failure"]) for r in records if r.get("ik_failure") is not None]
+    return {
+        "trials": n,
+        "success_rate": sum(bool(r["success"]) for r in records) / n,
+        "ttc_s": sum(ttcs) / len(ttcs) if ttcs else None,
+        "ik_failure_rate": sum(ik) / len(ik) if ik else None,
+        "self_collision_rate": sum(bool(r["self_collision"]) for r in records) / n,
+    }
+
+
+def _rate(value: float | int | None) -> str:
+    return "-" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{value:.2f}"
+
+
+def _seconds(value: float | int | None) -> str:
+    return "-" if value is None else f"{value:.1f} s"
+
+
+def _plural(count: int, noun: str) -> str:
+    return f"{count} {noun}" + ("" if count == 1 else "s")
+
+
+def pickup_table(records: Sequence[dict[str, Any]]) -> str:
+    """A Markdown table: one row group per difficulty (in order of appearance), one row per system.
+
+    Each record needs ``system``, ``difficulty``, ``point`` (l, p, y), ``success``, ``ttc_s``, ``self_collision``
+    and optionally ``ik_failure``.
+    """
+    difficulties: list[str] = []
+    for r in records:
+        if r["difficulty"] not in difficulties:
+            difficulties.append(r["difficulty"])
+    systems = [s for s in SYSTEM_ORDER if any(r["system"] == s for r in records)]
+    systems += sorted({r["system"] for r in records} - set(systems))
+    lines = ["| | Ground points (l, p, y) | Success rate ↑ | TTC ↓ | IK failure rate ↓ | Self-collision rate ↓ |",
+             "|---|---|---|---|---|---|"]
+    for difficulty in difficulties:
+        group = [r for r in records if r["difficulty"] == difficulty]
+        points: list[tuple[float, float, float]] = []
+        for r in group:
+            p = tuple(r["point"])
+            if p not in points:
+                points.append(p)  # type: ignore[arg-type]
+        trials = {s: sum(1 for r in group if r["system"] == s) for s in systems}
+        per_point = sorted({v // max(len(points), 1) for v in trials.values() if v})
+        count = f", {_plural(per_point[0], 'trial')} each" if len(per_point) == 1 else ""
+        lines.append(f"| *{difficulty.capitalize()} tasks ({_plural(len(points), 'point')}{count})* | | | | | |")
+        cell = "<br>".join(f"({p[0]:.2f}, {p[1]:.2f}, {p[2]:.2f})" for p in points)
+        for k, system in enumerate(systems):
+            s = summarize([r for r in group if r["system"] == system])
+            if not s["trials"]:
+                continue
+            lines.append(f"| {SYSTEM_LABELS.get(system, system)} | {cell if k == 0 else ''} | "
+                         f"{_rate(s['success_rate'])} | {_seconds(s['ttc_s'])} | {_rate(s['ik_failure_rate'])} | "
+                         f"{_rate(s['self_collision_rate'])} |")
+    return "\n".join(lines)

@@ -1,0 +1,171 @@
+"""The scripted gripper and the bookkeeping of pick-up trials, batched over N trials (pure torch, no simulator).
+
+The gripper follows the paper's script (supplementary, vision-guided tracking): while the EE has stayed within
+``tolerance`` of the goal for ``dwell_s``, the fingers are commanded closed; otherwise they are commanded open. A
+trial succeeds when the fingers are measured closed while the close command stands (so the EE is on the goal), no
+later than ``time_limit_s`` after the trial began; its time to completion (TTC) is that moment. A trial fails when
+the limit passes first or when the robot falls (the env ends its episode). A trial counts a self-collision when any
+arm link touched the trunk or a leg at any step of it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import torch
+
+from legged_manip import robot
+from legged_manip.validation import check_number
+
+END_RUNNING, END_SUCCESS, END_TIME_LIMIT, END_FELL = 0, 1, 2, 3
+"""Values of :attr:`TrialTracker.end`: still running, succeeded, ran out of time, fell (the env reset it)."""
+END_NAMES: dict[int, str] = {END_RUNNING: "running", END_SUCCESS: "success", END_TIME_LIMIT: "time_limit",
+                             END_FELL: "fell"}
+"""Names of the end codes in the trial records."""
+
+
+@dataclass(kw_only=True, frozen=True)
+class GripperCfg:
+    """The scripted gripper and the success rule of a pick-up trial."""
+
+    tolerance: float = 0.05
+    """The EE counts as on the goal within this distance [m]."""
+    dwell_s: float = 1.0
+    """Time the EE must stay on the goal before the fingers close [s] (paper supplementary: 1 s)."""
+    time_limit_s: float = 20.0
+    """A trial fails when the fingers have not closed on the goal this long after it began [s]."""
+    closed_margin: float = 0.002
+    """The fingers count as closed within this of their closed slide position [m]."""
+
+    def __post_init__(self) -> None:
+        """Validate every field."""
+        check_number("gripper.tolerance", self.tolerance, low=0.0, low_inclusive=False, high=1.0)
+        check_number("gripper.dwell_s", self.dwell_s, low=0.0, high=3600.0)
+        check_number("gripper.time_limit_s", self.time_limit_s, low=0.0, low_inclusive=False, high=3600.0)
+        check_number("gripper.closed_margin", self.closed_margin, low=0.0, high=robot.FINGER_OPEN - robot.FINGER_CLOSED)
+
+
+class ScriptedGripper:
+    """The paper's gripper script for N worlds: close after ``dwell_steps`` consecutive steps within ``tolerance``
+    of the goal, open as soon as the EE leaves it."""
+
+    def __init__(self, tolerance: float, dwell_steps: int, num_envs: int, device: torch.device | str = "cpu") -> None:
+        """Fingers open, no time on the goal yet."""
+        self.tolerance = tolerance
+        self.dwell_steps = dwell_steps
+        self.on_goal_steps = torch.zeros(num_envs, dtype=torch.long, device=device)
+        """(N,) consecutive steps the EE has been within the tolerance."""
+
+    def update(self, ee_error: torch.Tensor) -> torch.Tensor:
+        """Count this step's EE error (N,) [m]; returns the finger command (N,) bool, True: close."""
+        on_goal = ee_error <= self.tolerance
+        self.on_goal_steps = torch.where(on_goal, self.on_goal_steps + 1, torch.zeros_like(self.on_goal_steps))
+        return self.on_goal_steps >= self.dwell_steps
+
+    def reset(self, mask: torch.Tensor) -> None:
+        """Open the fingers of the worlds in ``mask`` (N,) bool and restart their count."""
+        self.on_goal_steps = self.on_goal_steps.masked_fill(mask, 0)
+
+
+class TrialTracker:
+    """State machine of N simultaneous trials, advanced once per control step of ``dt`` seconds.
+
+    Call :meth:`update` after every step with the EE distance to the goal, the measured finger slide, whether an
+    arm link touched the trunk or a leg, and whether the env ended the episode; it returns the finger command.
+    Per-trial results: :attr:`end` (``END_*``), :attr:`ttc_s` (NaN unless successful), :attr:`self_collision`,
+    :attr:`min_error` and :attr:`final_error` [m], :attr:`close_commands` (how often the fingers were told to close).
+    """
+
+    def __init__(self, cfg: GripperCfg, num_trials: int, dt: float, device: torch.device | str = "cpu") -> None:
+        """All trials start now, running, fingers open."""
+        self.cfg = cfg
+        self.dt = dt
+        self.num_trials = num_trials
+        self.dwell_steps = math.ceil(cfg.dwell_s / dt - 1e-6)
+        """Consecutive steps on the goal before the close command (50 for 1 s at 50 Hz)."""
+        self.limit_steps = math.ceil(cfg.time_limit_s / dt - 1e-6)
+        """Steps a trial may last."""
+        n, dev = num_trials, torch.device(device)
+        self.steps = 0
+        self.script = ScriptedGripper(cfg.tolerance, self.dwell_steps, n, dev)
+        self.close_cmd = torch.zeros(n, dtype=torch.bool, device=dev)
+        self.end = torch.full((n,), END_RUNNING, dtype=torch.long, device=dev)
+        self.ttc_s = torch.full((n,), math.nan, device=dev)
+        self.self_collision = torch.zeros(n, dtype=torch.bool, device=dev)
+        self.first_collision_s = torch.full((n,), math.nan, device=dev)
+        self.min_error = torch.full((n,), math.inf, device=dev)
+        self.final_error = torch.full((n,), math.nan, device=dev)
+        self.close_commands = torch.zeros(n, dtype=torch.long, device=dev)
+
+    @property
+    def running(self) -> torch.Tensor:
+        """(N,) bool: trials not yet ended."""
+        return self.end == END_RUNNING
+
+    @property
+    def done(self) -> bool:
+        """Every trial has ended."""
+        return not bool(self.running.any())
+
+    def update(self, ee_error: torch.Tensor, finger_pos: torch.Tensor, collided: torch.Tensor,
+               fell: torch.Tensor) -> torch.Tensor:
+        """Account for the step just simulated and return the finger command for the next one.
+
+        Args:
+            ee_error: (N,) EE distance to the goal after the step [m].
+            finger_pos: (N,) measured left-finger slide [m] (``robot.FINGER_CLOSED`` closed, ``FINGER_OPEN`` open).
+            collided: (N,) bool, an arm link touched the trunk or a leg during the step.
+            fell: (N,) bool, the env ended the episode in this step (its state is already reset: other inputs of
+                these trials are ignored).
+
+        Returns:
+            (N,) bool: close the fingers (True) or open them, for the running trials; ended trials keep theirs.
+        """
+        cfg = self.cfg
+        self.steps += 1
+        t = self.steps * self.dt
+        run = self.running
+        # A fall ends the trial before anything else of this step counts (the state is the reset one).
+        fell_now = run & fell
+        self.end[fell_now] = END_FELL
+        run = run & ~fell_now
+        # Self-collisions and errors of the running trials.
+        new_collision = run & collided & ~self.self_collision
+        self.first_collision_s[new_collision] = t
+        self.self_collision |= run & collided
+        self.min_error = torch.where(run, torch.minimum(self.min_error, ee_error), self.min_error)
+        self.final_error = torch.where(run, ee_error, self.final_error)
+        # Success: the fingers closed while the close command stood (issued after the dwell on the goal).
+        closed = finger_pos <= robot.FINGER_CLOSED + cfg.closed_margin
+        on_goal = ee_error <= cfg.tolerance
+        success = run & self.close_cmd & closed & on_goal
+        self.end[success] = END_SUCCESS
+        self.ttc_s[success] = t
+        run = run & ~success
+        # The time limit.
+        timed_out = run & (self.steps >= self.limit_steps)
+        self.end[timed_out] = END_TIME_LIMIT
+        run = run & ~timed_out
+        # The gripper script: close after the dwell on the goal, open when off it.
+        command = self.script.update(ee_error)
+        self.close_commands += (run & command & ~self.close_cmd).long()
+        self.close_cmd = torch.where(run, command, self.close_cmd)
+        return self.close_cmd.clone()
+
+    def records(self) -> list[dict[str, object]]:
+        """One dict per trial: ``end``, ``success``, ``ttc_s`` (None unless successful), ``self_collision``,
+        ``first_collision_s``, ``min_error_m``, ``final_error_m``, ``close_commands``."""
+        out: list[dict[str, object]] = []
+        for i in range(self.num_trials):
+            ttc, first, final = float(self.ttc_s[i]), float(self.first_collision_s[i]), float(self.final_error[i])
+            out.append({
+                "end": END_NAMES[int(self.end[i])], "success": int(self.end[i]) == END_SUCCESS,
+                "ttc_s": None if math.isnan(ttc) else round(ttc, 4),
+                "self_collision": bool(self.self_collision[i]),
+                "first_collision_s": None if math.isnan(first) else round(first, 4),
+                "min_error_m": round(float(self.min_error[i]), 5),
+                "final_error_m": None if math.isnan(final) else round(final, 5),
+                "close_commands": int(self.close_commands[i]),
+            })
+        return out

@@ -1,0 +1,46 @@
+"""Command-line checks of ``evaluate pickup`` and of ``play --mode`` that fail before anything is simulated."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from legged_manip import RESOURCES_DIR, play
+from legged_manip.evaluate.__main__ import main, parse_args
+from legged_manip.validation import ConfigError
+
+SHIPPED = str(RESOURCES_DIR / "policies" / "widow_go1")
+
+
+def test_pickup_defaults() -> None:
+    ns, cfg = parse_args(["pickup", SHIPPED])
+    assert ns.baseline == "ik" and cfg.trials == 10 and cfg.gripper.tolerance == 0.05 and cfg.gripper.dwell_s == 1.0
+    _, cfg = parse_args(["pickup", "--baseline", "ik", "--trials", "3", "--seed", "7", "--time-limit", "30"])
+    assert (cfg.trials, cfg.seed, cfg.gripper.time_limit_s) == (3, 7, 30.0)
+
+
+@pytest.mark.parametrize(("argv", "message"), [
+    (["pickup", "--baseline", "none"], "nothing to evaluate"),
+    (["pickup", SHIPPED, "--trials", "0"], "--trials: 0"),
+    (["pickup", "no/such/run"], "is not a directory"),
+    (["pickup", "--baseline", "ik", "--tolerance", "-1"], "gripper.tolerance"),
+])
+def test_pickup_bad_options(argv: list[str], message: str) -> None:
+    with pytest.raises(SystemExit, match=message):
+        main(argv)
+
+
+def test_pickup_bad_points_row_fails_before_the_sim(tmp_path: Path) -> None:
+    points = tmp_path / "points.csv"
+    points.write_text("name,l,p,y\nbox,0.5,0.1,4.0\n")
+    with pytest.raises(SystemExit, match=r"line 2: field 'y' = 4.0 is outside the allowed range \[-3.142, 3.142\] rad"):
+        main(["pickup", "--baseline", "ik", "--points", str(points)])
+
+
+def test_play_mode_is_checked() -> None:
+    assert play.parse_args([SHIPPED, "--mode", "tags", "--two-tags", "--tag-latency", "0.1"]).mode == "tags"
+    with pytest.raises(ConfigError, match="--mode: 'dance' must be one of"):
+        play.parse_args([SHIPPED, "--mode", "dance"])
+    with pytest.raises(ConfigError, match=r"tags\.noise_std"):
+        play.parse_args([SHIPPED, "--mode", "tags", "--tag-noise", "-0.1"])

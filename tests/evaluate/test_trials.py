@@ -1,0 +1,106 @@
+"""The scripted gripper, success, TTC and self-collision bookkeeping on scripted trajectories (no simulator)."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+import torch
+
+from legged_manip import robot
+from legged_manip.evaluate.trials import END_FELL, END_RUNNING, END_SUCCESS, END_TIME_LIMIT, GripperCfg, TrialTracker
+
+DT = 0.02  # 50 Hz
+OPEN, CLOSED = robot.FINGER_OPEN, robot.FINGER_CLOSED
+
+
+def _fingers(command: torch.Tensor, finger: torch.Tensor, close_steps: int) -> torch.Tensor:
+    """A scripted finger: moves a fixed fraction of the stroke per step towards the command."""
+    stroke = (OPEN - CLOSED) / close_steps
+    target = torch.where(command, torch.full_like(finger, CLOSED), torch.full_like(finger, OPEN))
+    return finger + (target - finger).clamp(-stroke, stroke)
+
+
+def _run(errors: list[list[float]], cfg: GripperCfg, close_steps: int = 5,
+         collided: list[list[bool]] | None = None, fell: list[list[bool]] | None = None) -> TrialTracker:
+    """Feed per-step EE errors (steps x trials) through the tracker with scripted fingers."""
+    n = len(errors[0])
+    tracker = TrialTracker(cfg, n, DT)
+    finger = torch.full((n,), OPEN)
+    command = torch.zeros(n, dtype=torch.bool)
+    for k, row in enumerate(errors):
+        finger = _fingers(command, finger, close_steps)
+        hit = torch.tensor(collided[k]) if collided else torch.zeros(n, dtype=torch.bool)
+        down = torch.tensor(fell[k]) if fell else torch.zeros(n, dtype=torch.bool)
+        command = tracker.update(torch.tensor(row), finger, hit, down)
+    return tracker
+
+
+def test_dwell_then_close_gives_success_and_ttc() -> None:
+    # Trial 0 is 10 cm off for 20 steps, then 1 cm off. Dwell 0.1 s = 5 steps on the goal: steps 21-25, the close
+    # command follows update 25; the scripted fingers need 5 steps (steps 26-30) and are measured closed after
+    # step 30, so TTC = 30 x 0.02 = 0.60 s. Trial 1 stays 10 cm off: never closes, runs into the 1 s limit (50 steps).
+    cfg = GripperCfg(tolerance=0.05, dwell_s=0.1, time_limit_s=1.0, closed_margin=0.0005)
+    errors = [[0.10, 0.10]] * 20 + [[0.01, 0.10]] * 40
+    tracker = _run(errors, cfg)
+    assert tracker.end.tolist() == [END_SUCCESS, END_TIME_LIMIT]
+    assert tracker.ttc_s[0].item() == pytest.approx(0.60)
+    assert math.isnan(tracker.ttc_s[1].item())
+    assert tracker.close_commands.tolist() == [1, 0]
+    assert tracker.min_error.tolist() == pytest.approx([0.01, 0.10])
+
+
+def test_leaving_the_goal_reopens_and_restarts_the_dwell() -> None:
+    # On the goal for 4 steps (dwell 5), off for 1, then on again: the count restarts, so the close command comes
+    # after step 4 + 1 + 5 = 10 and the fingers close after step 15: TTC 0.30 s.
+    cfg = GripperCfg(tolerance=0.05, dwell_s=0.1, time_limit_s=1.0, closed_margin=0.0005)
+    errors = [[0.01]] * 4 + [[0.2]] + [[0.01]] * 20
+    tracker = _run(errors, cfg)
+    assert tracker.end.tolist() == [END_SUCCESS]
+    assert tracker.ttc_s[0].item() == pytest.approx(0.30)
+
+
+def test_fingers_closing_off_the_goal_do_not_count() -> None:
+    # The close command comes after step 5; the EE drifts off at step 7, which opens the gripper again before the
+    # fingers are closed (they need 5 steps): no success within the 0.5 s limit.
+    cfg = GripperCfg(tolerance=0.05, dwell_s=0.1, time_limit_s=0.5, closed_margin=0.0005)
+    errors = [[0.01]] * 6 + [[0.2]] * 30
+    tracker = _run(errors, cfg)
+    assert tracker.end.tolist() == [END_TIME_LIMIT]
+    assert tracker.close_commands.tolist() == [1]
+
+
+def test_time_limit_cuts_a_late_success() -> None:
+    # The same trajectory as the first test succeeds at 0.60 s; with a 0.5 s limit it is a failure at step 25.
+    cfg = GripperCfg(tolerance=0.05, dwell_s=0.1, time_limit_s=0.5, closed_margin=0.0005)
+    tracker = _run([[0.10]] * 20 + [[0.01]] * 40, cfg)
+    assert tracker.end.tolist() == [END_TIME_LIMIT]
+    assert tracker.steps == 60 and tracker.done
+
+
+def test_self_collision_is_sticky_and_timed() -> None:
+    # Trial 0 touches at steps 3 and 4 only; trial 1 never. First contact at 3 x 0.02 = 0.06 s.
+    cfg = GripperCfg(time_limit_s=0.2)
+    hits = [[k in (3, 4), False] for k in range(1, 11)]
+    tracker = _run([[0.3, 0.3]] * 10, cfg, collided=hits)
+    assert tracker.self_collision.tolist() == [True, False]
+    assert tracker.first_collision_s[0].item() == pytest.approx(0.06)
+
+
+def test_a_fall_ends_the_trial_and_later_contacts_are_ignored() -> None:
+    # Trial 0 falls at step 2; its contacts at step 3 (the world was reset) do not count. Trial 1 keeps running.
+    cfg = GripperCfg(time_limit_s=1.0)
+    fell = [[k == 2, False] for k in range(1, 6)]
+    hits = [[k == 3, False] for k in range(1, 6)]
+    tracker = _run([[0.3, 0.3]] * 5, cfg, collided=hits, fell=fell)
+    assert tracker.end.tolist() == [END_FELL, END_RUNNING]
+    assert tracker.self_collision.tolist() == [False, False]
+    records = tracker.records()
+    assert records[0]["end"] == "fell" and records[0]["success"] is False and records[0]["ttc_s"] is None
+
+
+def test_bad_gripper_config_names_the_field() -> None:
+    from legged_manip.validation import ConfigError
+
+    with pytest.raises(ConfigError, match=r"gripper\.tolerance"):
+        GripperCfg(tolerance=-0.01)
