@@ -403,9 +403,10 @@ def summary_table(results: list[dict[str, Any]]) -> str:
                      f"{'time-out' if r['timed_out'] else 'terminated':>10}")
     if results:
         m = summarize(results)
+        time_outs = f"{100 * m['timed_out']:.0f}% t-out"  # the share of episodes that ran to the time limit
         lines.append("-" * len(head))
         lines.append(f"{'mean':>7} {'':>4} {m['vel_error']:>10.2f} {m['ee_error_cm']:>11.1f} {m['steps']:>11.0f} "
-                     f"{100 * m['survival']:>7.0f}% {100 * m['timed_out']:>8.0f} %")
+                     f"{100 * m['survival']:>7.0f}% {time_outs:>10}")
     return "\n".join(lines)
 
 

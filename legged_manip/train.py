@@ -267,8 +267,11 @@ def new_run_dir(args: TrainArgs) -> Path:
 def write_run_files(run_dir: Path, args: TrainArgs) -> None:
     """Resolved configs as YAML (and exactly, for resume), and the git commit and diff."""
     write_configs(run_dir, args)
-    (run_dir / "git" / "commit.txt").write_text(_git(["rev-parse", "HEAD"]) + _git(["status", "--short"]))
-    (run_dir / "git" / "diff.patch").write_text(_git(["diff", "HEAD"]))
+    status, diff = _git(["status", "--short"]), _git(["diff", "HEAD"])
+    note = "changes to tracked files: diff.patch\n" if diff else "no changes to tracked files\n"
+    (run_dir / "git" / "commit.txt").write_text(_git(["rev-parse", "HEAD"]) + note + status)
+    if diff:  # only where there is something to apply
+        (run_dir / "git" / "diff.patch").write_text(diff)
 
 
 def _plain(obj: Any) -> Any:
@@ -435,6 +438,7 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None) -> Pa
     with contextlib.nullcontext() if args.rsl_rl_console else contextlib.redirect_stdout(printout):
         runner = ROAOnPolicyRunner(env, args.agent.to_rsl_rl_dict(), log_dir=str(run_dir) if is_main else None,
                                    device=args.device)
+    runner.logger.git_status_repos = []  # git/commit.txt and git/diff.patch record the code; no second copy
     if not args.rsl_rl_console:
         if is_main:
             (run_dir / "model.txt").write_text(printout.getvalue())

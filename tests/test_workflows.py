@@ -106,8 +106,14 @@ def test_train_run_directory(trained_run: Path) -> None:
     """The run directory holds the configs, git state, tensorboard events, metrics, checkpoints and curves."""
     assert trained_run.parent.name == "widow_go1" and trained_run.name.endswith("_tiny")
     for rel in ("params/env.yaml", "params/agent.yaml", "params/train.yaml", train.ARGS_FILE, "git/commit.txt",
-                "git/diff.patch", "curves.png", "model_0.pt", "model_1.pt"):
+                "curves.png", "model_0.pt", "model_1.pt"):
         assert (trained_run / rel).is_file(), rel
+    # One record of the code: the commit, and a patch only where tracked files differ from it (no empty file,
+    # no second diff by rsl-rl's logger).
+    dirty = bool(train._git(["diff", "HEAD"]))
+    assert (trained_run / "git/diff.patch").is_file() == dirty
+    assert ("changes to tracked files: diff.patch" in (trained_run / "git/commit.txt").read_text()) == dirty
+    assert sorted(p.name for p in (trained_run / "git").iterdir()) == ["commit.txt", "diff.patch"][: 1 + dirty]
     assert list(trained_run.glob("events.out.tfevents.*"))
     env_yaml = yaml.safe_load((trained_run / "params/env.yaml").read_text())
     assert env_yaml["sim"]["num_envs"] == 4
@@ -434,3 +440,17 @@ def test_sweep_on_missing_devices(tmp_path: Path, capsys: pytest.CaptureFixture[
         sweep.main([str(path)])
     assert "CUDA is not available" in str(err.value.code)
     assert not (tmp_path / "logs").exists()
+
+
+def test_play_summary_table_names_the_time_out_share() -> None:
+    """The mean row's last column is the share of episodes that timed out, named, not a bare percentage."""
+    from legged_manip.play import summary_table
+
+    def result(episode: int, timed_out: bool) -> dict:
+        return {"episode": episode, "env": 0, "vel_error": 1.0, "ee_error_cm": 10.0, "ee_error_sum": 5.0,
+                "steps": 1000 if timed_out else 500, "max_steps": 1000, "survival": 1.0 if timed_out else 0.5,
+                "timed_out": timed_out}
+
+    lines = summary_table([result(0, True), result(1, False)]).splitlines()
+    assert lines[2].rstrip().endswith("time-out") and lines[3].rstrip().endswith("terminated")
+    assert lines[-1].rstrip().endswith("50% t-out") and " 750 " in lines[-1] and "75%" in lines[-1]
