@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import Any
+from typing import Annotated, Any
 
-from legged_manip.validation import ConfigError, check_field_types, check_number
+from rsl_rl_ext.validation import ConfigError, Range, validate
+
+_STEP = Range(0, None, integer=True)
+"""An update count >= 0."""
 
 
 @dataclass(kw_only=True, frozen=True)
@@ -15,24 +18,18 @@ class LinearSchedule:
 
     This is the reference code's ``[v0, v1, begin, duration]`` curriculum. ``duration = 0`` gives a step from ``start``
     to ``end`` at ``begin_step``.
+
+    A schedule is validated where it is used: by the config that holds it, or by :meth:`coerce`.
     """
 
-    start: float = 0.0
+    start: Annotated[float, Range()] = 0.0
     """Value up to ``begin_step``."""
-    end: float = 1.0
+    end: Annotated[float, Range()] = 1.0
     """Value from ``begin_step + duration`` on."""
-    begin_step: int = 0
+    begin_step: Annotated[int, _STEP] = 0
     """Update count at which the ramp starts."""
-    duration: int = 1
+    duration: Annotated[int, _STEP] = 1
     """Number of updates the ramp takes (0: an immediate step)."""
-
-    def __post_init__(self) -> None:
-        """Validate every field."""
-        check_field_types(self, "schedule.")
-        check_number("schedule.start", self.start)
-        check_number("schedule.end", self.end)
-        check_number("schedule.begin_step", self.begin_step, low=0, integer=True)
-        check_number("schedule.duration", self.duration, low=0, integer=True)
 
     def __call__(self, step: int) -> float:
         """The value at update count ``step``."""
@@ -48,15 +45,16 @@ class LinearSchedule:
 
     @classmethod
     def coerce(cls, value: LinearSchedule | dict[str, Any], name: str = "schedule") -> LinearSchedule:
-        """Accept a schedule or the dict :meth:`to_dict` produced."""
-        if isinstance(value, cls):
-            return value
+        """Accept a schedule or the dict :meth:`to_dict` produced, validated (messages name ``name``'s fields)."""
         if isinstance(value, dict):
             unknown = set(value) - {f.name for f in dataclasses.fields(cls)}
             if unknown:
                 raise ConfigError(f"{name}: unknown keys {sorted(unknown)}; expected start, end, begin_step, duration")
-            return cls(**value)
-        raise ConfigError(f"{name}: expected a LinearSchedule or a dict, got {type(value).__name__} {value!r}")
+            value = cls(**value)
+        if not isinstance(value, cls):
+            raise ConfigError(f"{name}: expected a LinearSchedule or a dict, got {type(value).__name__} {value!r}")
+        validate(value, name)
+        return value
 
 
 def beta_ramp() -> LinearSchedule:

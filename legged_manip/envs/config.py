@@ -1,8 +1,9 @@
 """Configuration of the whole-body task: control, commands, rewards, termination, randomization and resets.
 
-Every config is a frozen, keyword-only dataclass validated at construction: a bad value raises ``ConfigError``
-naming the field by its dotted path inside :class:`EnvCfg` (for example ``commands.ee.l_range``). Variants are
-built with ``dataclasses.replace`` in the task factories (``legged_manip/tasks``), never by mutation.
+Every config is a frozen, keyword-only dataclass whose fields declare their bounds (``Annotated[float, Range(...)]``,
+markers of :mod:`legged_manip.validation`). :class:`EnvCfg` walks the whole tree at construction: a bad value raises
+``ConfigError`` naming the flag a user types (for example ``--env.commands.ee.l-range``). Variants are built with
+``dataclasses.replace`` in the task factories (``legged_manip/tasks``), never by mutation.
 
 Sources of defaults: "paper" is the supplementary material of Fu, Cheng, Pathak (CoRL 2022); "reference code" is
 the authors' public implementation (``MarkFzp/Deep-Whole-Body-Control``); "ours" marks a choice of this project.
@@ -11,20 +12,35 @@ the authors' public implementation (``MarkFzp/Deep-Whole-Body-Control``); "ours"
 from __future__ import annotations
 
 import dataclasses
+import importlib
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Annotated, Any
+
+import tyro
 
 from legged_manip import robot
 from legged_manip.sim.config import SimCfg
 from legged_manip.validation import (
+    Check,
+    Choice,
     ConfigError,
-    check_choice,
-    check_field_types,
-    check_number,
-    check_range,
-    check_vector,
+    Length,
+    Pair,
+    Range,
+    flag,
+    join,
+    validate,
+    validate_params,
 )
+from rsl_rl_ext.layout import STREAMS
+
+ENV_PATH = "env"
+"""Flag prefix of :class:`EnvCfg` on the training command line (``--env.*``)."""
+
+STREAM_NAMES: tuple[str, ...] = STREAMS
+"""The reward streams a term can add to: the learner's (``rsl_rl_ext.layout.STREAMS``, the one definition)."""
 
 
 def _freeze_sequences(cfg: Any) -> None:
@@ -35,36 +51,34 @@ def _freeze_sequences(cfg: Any) -> None:
             object.__setattr__(cfg, f.name, tuple(value))
 
 
-def _check_time_range(name: str, value: Any, *, positive: bool) -> None:
-    """Check a (min, max) duration pair [s]: non-negative (strictly positive when ``positive``), min <= max."""
-    check_range(name, value, low=0.0, high=3600.0)
-    if positive and value[0] <= 0.0:
-        raise ConfigError(f"{name}: {value[0]!r} must be > 0 (it divides a timer)")
+_DURATION = Pair(0.0, 3600.0)
+"""Bounds of a (min, max) duration pair [s]."""
+_POSITIVE = Range(0.0, None, low_open=True)
+"""A number > 0."""
+_NON_NEGATIVE = Range(0.0, None)
+"""A number >= 0."""
+_DELTA = Range(0.0, 10.0)
+"""Bounds of an action scale [rad per unit action]."""
 
 
 @dataclass(kw_only=True, frozen=True)
 class ControlCfg:
     """Action interface: joint target = default + action x delta range (x motor strength), delayed and clipped."""
 
-    leg_delta_range: tuple[float, ...] = (0.45,) * robot.NUM_LEG_JOINTS
+    leg_delta_range: Annotated[tuple[float, ...], Length(robot.NUM_LEG_JOINTS), _DELTA] = (0.45,) * robot.NUM_LEG_JOINTS
     """Leg action scale [rad per unit action], 12 values in policy order FR, FL, RR, RL x (hip, thigh, calf)
     (paper supplementary section 3: 0.45 on every leg joint)."""
-    arm_delta_range: tuple[float, ...] = (2.1, 1.0, 1.0, 2.1, 1.7, 2.1)
+    arm_delta_range: Annotated[tuple[float, ...], Length(robot.NUM_ARM_JOINTS), _DELTA] = (2.1, 1.0, 1.0, 2.1, 1.7, 2.1)
     """Arm action scale [rad per unit action]: waist, shoulder, elbow, forearm_roll, wrist_angle, wrist_rotate
     (paper supplementary section 3)."""
-    action_delay: int = 2
+    action_delay: Annotated[int, Range(0, 100, integer=True)] = 2
     """Policy steps between a policy output and the step it is applied in (reference code: 2, i.e. 40 ms)."""
-    action_clip: float = 100.0
+    action_clip: Annotated[float, _POSITIVE] = 100.0
     """Actions are clipped to [-clip, clip] before use (reference code: 100, effectively unclipped)."""
 
     def __post_init__(self) -> None:
-        """Validate every field."""
+        """Store sequences as tuples (validated by :class:`EnvCfg`)."""
         _freeze_sequences(self)
-        check_field_types(self, "control.")
-        check_vector("control.leg_delta_range", self.leg_delta_range, robot.NUM_LEG_JOINTS, low=0.0, high=10.0)
-        check_vector("control.arm_delta_range", self.arm_delta_range, robot.NUM_ARM_JOINTS, low=0.0, high=10.0)
-        check_number("control.action_delay", self.action_delay, low=0, high=100, integer=True)
-        check_number("control.action_clip", self.action_clip, low=0.0, low_inclusive=False)
 
     @property
     def action_scale(self) -> tuple[float, ...]:
@@ -76,79 +90,64 @@ class ControlCfg:
 class VelocityCommandCfg:
     """Base velocity command (v_x, yaw rate), resampled on a fixed period, with a dead band to standing."""
 
-    lin_vel_x_range: tuple[float, float] = (0.0, 0.9)
+    lin_vel_x_range: Annotated[tuple[float, float], Pair(-10.0, 10.0)] = (0.0, 0.9)
     """Forward velocity command range [m/s] (reference code: [0, 0.9]; forward walking only)."""
-    ang_vel_yaw_range: tuple[float, float] = (-1.0, 1.0)
+    ang_vel_yaw_range: Annotated[tuple[float, float], Pair(-10.0, 10.0)] = (-1.0, 1.0)
     """Yaw-rate command range [rad/s] (reference code: [-1, 1])."""
-    resampling_time: float = 3.0
+    resampling_time: Annotated[float, _POSITIVE] = 3.0
     """Commands are resampled every this many seconds of episode time (reference code: 3 s)."""
-    dead_band_lin_vel_x: float = 0.3
+    dead_band_lin_vel_x: Annotated[float, _NON_NEGATIVE] = 0.3
     """The whole command is zeroed unless v_x > this [m/s] or |yaw rate| > ``dead_band_ang_vel_yaw``
     (reference code: 0.3)."""
-    dead_band_ang_vel_yaw: float = 0.6
+    dead_band_ang_vel_yaw: Annotated[float, _NON_NEGATIVE] = 0.6
     """Yaw-rate half of the dead band [rad/s] (reference code: 0.6)."""
 
     def __post_init__(self) -> None:
-        """Validate every field."""
+        """Store sequences as tuples (validated by :class:`EnvCfg`)."""
         _freeze_sequences(self)
-        check_field_types(self, "commands.velocity.")
-        check_range("commands.velocity.lin_vel_x_range", self.lin_vel_x_range, low=-10.0, high=10.0)
-        check_range("commands.velocity.ang_vel_yaw_range", self.ang_vel_yaw_range, low=-10.0, high=10.0)
-        check_number("commands.velocity.resampling_time", self.resampling_time, low=0.0, low_inclusive=False)
-        check_number("commands.velocity.dead_band_lin_vel_x", self.dead_band_lin_vel_x, low=0.0)
-        check_number("commands.velocity.dead_band_ang_vel_yaw", self.dead_band_ang_vel_yaw, low=0.0)
 
 
 @dataclass(kw_only=True, frozen=True)
 class EEGoalCfg:
     """End-effector position goal: spherical (l, p, y) in the goal frame, lerped start to end, then held."""
 
-    l_range: tuple[float, float] = (0.2, 0.7)
+    l_range: Annotated[tuple[float, float], Pair(0.0, 5.0)] = (0.2, 0.7)
     """Goal radius range [m] (reference code: [0.2, 0.7])."""
-    p_range: tuple[float, float] = (-2.0 * math.pi / 5.0, math.pi / 5.0)
+    p_range: Annotated[tuple[float, float], Pair(-math.pi / 2.0, math.pi / 2.0)] = (-2.0 * math.pi / 5.0, math.pi / 5.0)
     """Goal pitch (elevation, positive up) range [rad] (reference code: [-2 pi/5, pi/5])."""
-    y_range: tuple[float, float] = (-3.0 * math.pi / 5.0, 3.0 * math.pi / 5.0)
+    y_range: Annotated[tuple[float, float], Pair(-math.pi, math.pi)] = (-3.0 * math.pi / 5.0, 3.0 * math.pi / 5.0)
     """Goal yaw range [rad], positive to the left (reference code: [-3 pi/5, 3 pi/5])."""
-    traj_time_range: tuple[float, float] = (1.0, 3.0)
-    """Per-env duration of the start-to-end interpolation [s], sampled once (reference code: [1, 3])."""
-    hold_time_range: tuple[float, float] = (0.5, 2.0)
+    traj_time_range: Annotated[tuple[float, float], _DURATION, Range(0.0, 3600.0, low_open=True)] = (1.0, 3.0)
+    """Per-env duration of the start-to-end interpolation [s], sampled once (reference code: [1, 3]); > 0, it
+    divides a timer."""
+    hold_time_range: Annotated[tuple[float, float], _DURATION] = (0.5, 2.0)
     """Per-env time the end goal is held before the next one [s], sampled once (reference code: [0.5, 2])."""
-    frame_height: float = 0.53
+    frame_height: Annotated[float, Range(0.0, 10.0)] = 0.53
     """World height of the goal-frame origin [m] (paper supplementary section 3: 0.53)."""
-    collision_lower: tuple[float, float, float] = (-0.2, -0.15, -0.515)
+    collision_lower: Annotated[tuple[float, float, float], Range(-10.0, 10.0)] = (-0.2, -0.15, -0.515)
     """Lower corner of the robot-body box in the goal frame [m]; goal paths through the box are rejected
     (reference code: [-0.2, -0.15, -0.35 - 0.165])."""
-    collision_upper: tuple[float, float, float] = (0.3, 0.15, -0.115)
+    collision_upper: Annotated[tuple[float, float, float], Range(-10.0, 10.0)] = (0.3, 0.15, -0.115)
     """Upper corner of the robot-body box in the goal frame [m] (reference code: [0.3, 0.15, 0.05 - 0.165])."""
-    underground_limit: float = -0.57
+    underground_limit: Annotated[float, Range(-10.0, 10.0)] = -0.57
     """Goal paths with a point below this goal-frame height [m] are rejected (reference code: -0.57)."""
-    rejection_tries: int = 10
+    rejection_tries: Annotated[int, Range(1, 1000, integer=True)] = 10
     """Samples drawn per goal before keeping the last one even if its path collides (reference code: 10)."""
-    rejection_points: int = 10
+    rejection_points: Annotated[int, Range(2, 1000, integer=True)] = 10
     """Points checked along each start-to-end path, endpoints included (reference code: 10)."""
-    init_start_sphere: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    init_start_sphere: Annotated[tuple[float, float, float], Range(-10.0, 10.0)] = (0.0, 0.0, 0.0)
     """Start (l, p, y) of the very first goal path, before any goal exists (reference code: zeros)."""
 
     def __post_init__(self) -> None:
-        """Validate every field."""
+        """Store sequences as tuples (validated by :class:`EnvCfg`)."""
         _freeze_sequences(self)
-        check_field_types(self, "commands.ee.")
-        check_range("commands.ee.l_range", self.l_range, low=0.0, high=5.0)
-        check_range("commands.ee.p_range", self.p_range, low=-math.pi / 2.0, high=math.pi / 2.0)
-        check_range("commands.ee.y_range", self.y_range, low=-math.pi, high=math.pi)
-        _check_time_range("commands.ee.traj_time_range", self.traj_time_range, positive=True)
-        _check_time_range("commands.ee.hold_time_range", self.hold_time_range, positive=False)
-        check_number("commands.ee.frame_height", self.frame_height, low=0.0, high=10.0)
-        check_vector("commands.ee.collision_lower", self.collision_lower, 3, low=-10.0, high=10.0)
-        check_vector("commands.ee.collision_upper", self.collision_upper, 3, low=-10.0, high=10.0)
+
+    def cross_checks(self, path: str) -> None:
+        """The collision box is non-empty: lower < upper on every axis."""
         for axis, (lo, hi) in enumerate(zip(self.collision_lower, self.collision_upper, strict=True)):
             if lo >= hi:
-                raise ConfigError(f"commands.ee.collision_upper[{axis}]: {hi!r} must be > collision_lower[{axis}] "
-                                  f"{lo!r} (the box must be non-empty)")
-        check_number("commands.ee.underground_limit", self.underground_limit, low=-10.0, high=10.0)
-        check_number("commands.ee.rejection_tries", self.rejection_tries, low=1, high=1000, integer=True)
-        check_number("commands.ee.rejection_points", self.rejection_points, low=2, high=1000, integer=True)
-        check_vector("commands.ee.init_start_sphere", self.init_start_sphere, 3, low=-10.0, high=10.0)
+                raise ConfigError(f"{flag(join(join(path, 'collision_upper'), axis))}: {hi!r} must be > "
+                                  f"collision_lower[{axis}] {lo!r} (the box must be non-empty)")
 
 
 @dataclass(kw_only=True, frozen=True)
@@ -160,60 +159,122 @@ class CommandsCfg:
     ee: EEGoalCfg = field(default_factory=EEGoalCfg)
     """End-effector position goal (manipulation)."""
 
-    def __post_init__(self) -> None:
-        """Validate every field."""
-        check_field_types(self, "commands.")
+
+TermFunc = str | Callable[..., Any]
+"""A reward term's function: a ``"package.module:function"`` reference (serialisable, as rsl_rl's class names) or
+the function itself."""
 
 
-REWARD_WEIGHT_FIELDS: tuple[str, ...] = (
-    "tracking_lin_vel_x_l1",
-    "tracking_ang_vel_yaw_exp",
-    "survive",
-    "energy_square",
-    "hip_action_l2",
-    "foot_contacts_z",
-    "tracking_ee_sphere",
-    "arm_energy_abs_sum",
+def func_ref(func: Callable[..., Any]) -> str:
+    """The ``"package.module:function"`` reference of a module-level function."""
+    return f"{func.__module__}:{func.__qualname__}"
+
+
+def resolve_func(func: TermFunc) -> Callable[..., Any]:
+    """The function a :data:`TermFunc` names (a callable is returned as it is); raises ConfigError if none."""
+    if callable(func):
+        return func
+    module_name, sep, name = str(func).partition(":")
+    if not sep or not module_name or not name:
+        raise ConfigError(f"{func!r} is not a 'package.module:function' reference")
+    try:
+        target: Any = importlib.import_module(module_name)
+    except ImportError as err:
+        raise ConfigError(f"{func!r}: cannot import {module_name!r} ({err})") from None
+    for part in name.split("."):
+        target = getattr(target, part, None)
+    if not callable(target):
+        raise ConfigError(f"{func!r}: {module_name} has no function {name!r}")
+    return target
+
+
+def _resolvable(value: Any) -> str | None:
+    """Why ``value`` names no function, or None."""
+    try:
+        resolve_func(value)
+    except ConfigError as err:
+        return str(err)
+    return None
+
+
+@dataclass(kw_only=True, frozen=True)
+class RewardTermCfg:
+    """One reward term: weight x func(state, **params), added to one stream (a zero weight drops it)."""
+
+    func: Annotated[tyro.conf.Suppress[TermFunc], Check(_resolvable)]
+    """The term: a ``"package.module:function"`` reference (or the function), ``f(state, **params) -> (N,)``. Not a
+    command-line flag; the other fields are (``--env.rewards.terms.<name>.weight 0.5``)."""
+    weight: Annotated[float, Range(-1e6, 1e6)] = 0.0
+    """Multiplier of the term (0: the term is not evaluated)."""
+    stream: Annotated[str, Choice(*STREAM_NAMES)] = "loco"
+    """The stream the term adds to: ``"manip"`` or ``"loco"``."""
+    params: dict[str, Any] = field(default_factory=dict)
+    """Keyword arguments of ``func`` (e.g. ``{"sigma": 1.0}``), checked against the bounds its keyword parameters
+    declare (``sigma: Annotated[float, Range(...)]``)."""
+
+    def cross_checks(self, path: str) -> None:
+        """``params`` are exactly the keyword parameters of ``func``, each inside its declared bounds."""
+        validate_params(resolve_func(self.func), self.params, join(path, "params"))
+
+
+def reward_terms() -> dict[str, RewardTermCfg]:
+    """The reward terms of both streams with the reference code's weights (the paper's reward table is unavailable).
+
+    The manipulation terms come first; the order is the order of evaluation and of the logged terms.
+    """
+    from legged_manip.envs import rewards as rw  # the term functions import this module's configs
+
+    return {
+        # exp(-sum_k w_k |ee_k - goal_k|) in spherical coordinates (reference code: 0.55); the weights of the
+        # (l [1/m], p [1/rad], y [1/rad]) errors: reference code 1 / (0.7 - 0.2), 1 / (3 pi/5), 1 / (6 pi/5)
+        "tracking_ee_sphere": RewardTermCfg(
+            func=func_ref(rw.tracking_ee_sphere), weight=0.55, stream="manip",
+            params={"weights": (2.0, 1.0 / (3.0 * math.pi / 5.0), 1.0 / (6.0 * math.pi / 5.0))},
+        ),
+        # sum over the 6 arm joints of |tau q_dot| [W] (reference code: -0.004)
+        "arm_energy_abs_sum": RewardTermCfg(func=func_ref(rw.arm_energy_abs_sum), weight=-0.004, stream="manip"),
+        # |v_x^cmd| - |v_x^cmd - v_x| (reference code: 0.5)
+        "tracking_lin_vel_x_l1": RewardTermCfg(func=func_ref(rw.tracking_lin_vel_x_l1), weight=0.5, stream="loco"),
+        # exp(-|w^cmd - w_z| / sigma) (reference code: 0.15, ``tracking_sigma`` 1 [rad/s])
+        "tracking_ang_vel_yaw_exp": RewardTermCfg(
+            func=func_ref(rw.tracking_ang_vel_yaw_exp), weight=0.15, stream="loco", params={"sigma": 1.0},
+        ),
+        # 1 per step (reference code: 0.2)
+        "survive": RewardTermCfg(func=func_ref(rw.survive), weight=0.2, stream="loco"),
+        # sum over the 12 leg joints of (tau q_dot)^2 [W^2] (reference code: -6e-5)
+        "energy_square": RewardTermCfg(func=func_ref(rw.energy_square), weight=-6e-5, stream="loco"),
+        # sum of the squared applied actions of the 4 hip joints (reference code: -0.01)
+        "hip_action_l2": RewardTermCfg(func=func_ref(rw.hip_action_l2), weight=-0.01, stream="loco"),
+        # sum over the 4 feet of the squared foot-frame contact force z [N^2] (reference code: -1e-4)
+        "foot_contacts_z": RewardTermCfg(func=func_ref(rw.foot_contacts_z), weight=-1e-4, stream="loco"),
+    }
+
+
+_OLD_WEIGHT_FIELDS: tuple[str, ...] = (
+    "tracking_ee_sphere", "arm_energy_abs_sum", "tracking_lin_vel_x_l1", "tracking_ang_vel_yaw_exp", "survive",
+    "energy_square", "hip_action_l2", "foot_contacts_z",
 )
-"""The fields of :class:`RewardsCfg` that are term weights (one per reward term, named as the term)."""
+"""Weight fields of the :class:`RewardsCfg` of older runs (one per term, named as the term)."""
 
 
 @dataclass(kw_only=True, frozen=True)
 class RewardsCfg:
-    """Weights of the reward terms of the two streams (reference code; the paper's reward table is unavailable).
+    """The reward terms of the two streams and how the streams are formed.
 
-    Each stream is sum(weight x term) / ``divisor``, not multiplied by dt. A zero weight drops the term.
+    Each stream is sum(weight x term) / ``divisor``, not multiplied by dt. A term is one entry of ``terms``
+    (function, weight, stream, parameters); a zero weight drops it.
     """
 
-    tracking_lin_vel_x_l1: float = 0.5
-    """Loco: |v_x^cmd| - |v_x^cmd - v_x| (reference code: 0.5)."""
-    tracking_ang_vel_yaw_exp: float = 0.15
-    """Loco: exp(-|w^cmd - w_z| / sigma) (reference code: 0.15)."""
-    survive: float = 0.2
-    """Loco: 1 per step (reference code: 0.2)."""
-    energy_square: float = -6e-5
-    """Loco: sum over the 12 leg joints of (tau q_dot)^2 [W^2] (reference code: -6e-5)."""
-    hip_action_l2: float = -0.01
-    """Loco: sum of the squared applied actions of the 4 hip joints (reference code: -0.01)."""
-    foot_contacts_z: float = -1e-4
-    """Loco: sum over the 4 feet of the squared foot-frame contact force z [N^2] (reference code: -1e-4)."""
-    tracking_ee_sphere: float = 0.55
-    """Manip: exp(-sum_k w_k |ee_k - goal_k|) in spherical coordinates (reference code: 0.55)."""
-    arm_energy_abs_sum: float = -0.004
-    """Manip: sum over the 6 arm joints of |tau q_dot| [W] (reference code: -0.004)."""
-    divisor: float = 100.0
+    terms: dict[str, RewardTermCfg] = field(default_factory=reward_terms)
+    """Term name (the logging key) -> term; see :func:`reward_terms` for the defaults and their sources."""
+    divisor: Annotated[float, _POSITIVE] = 100.0
     """Each stream is divided by this (reference code: 100)."""
-    yaw_tracking_sigma: float = 1.0
-    """Scale of the yaw-rate tracking exponent [rad/s] (reference code: ``tracking_sigma`` 1)."""
-    sphere_error_weights: tuple[float, float, float] = (2.0, 1.0 / (3.0 * math.pi / 5.0), 1.0 / (6.0 * math.pi / 5.0))
-    """Weights of the (l [1/m], p [1/rad], y [1/rad]) errors in the EE tracking exponent
-    (reference code: 1 / (0.7 - 0.2), 1 / (3 pi/5), 1 / (6 pi/5))."""
-    positive_streams: tuple[str, ...] = ("loco",)
+    positive_streams: Annotated[tuple[str, ...], Choice(*STREAM_NAMES)] = ("loco",)
     """Streams clipped at 0 per step, after the sum (ours, as legged_gym's ``only_positive_rewards``; reference
     code: none). With the reference weights, an untrained policy's foot-force and energy penalties make the
     per-step loco reward negative, so ending an episode early pays; clipped, surviving never costs. Pass ``()``
     for the literal reference streams (``docs/fidelity.md``)."""
-    penalty_ramp_steps: int = 8000
+    penalty_ramp_steps: Annotated[int, Range(0, 10**9, integer=True)] = 8000
     """Policy steps of the env over which every negative-weight term ramps in linearly from 0 to its weight (ours:
     200 iterations of the paper preset's 40 steps; 0 gives the reference code's full weights from the start). Under
     the initial exploration noise the foot-force and energy terms cost about 1.7 per step against a 0.002 survival
@@ -221,46 +282,55 @@ class RewardsCfg:
     the count from the iteration."""
 
     def __post_init__(self) -> None:
-        """Validate every field."""
+        """Store sequences as tuples (validated by :class:`EnvCfg`)."""
         _freeze_sequences(self)
-        check_field_types(self, "rewards.")
-        for name in REWARD_WEIGHT_FIELDS:
-            check_number(f"rewards.{name}", getattr(self, name), low=-1e6, high=1e6)
-        check_number("rewards.divisor", self.divisor, low=0.0, low_inclusive=False)
-        check_number("rewards.yaw_tracking_sigma", self.yaw_tracking_sigma, low=0.0, low_inclusive=False)
-        check_vector("rewards.sphere_error_weights", self.sphere_error_weights, 3, low=0.0, high=1e6)
-        for i, stream in enumerate(self.positive_streams):
-            if stream not in ("manip", "loco"):
-                raise ConfigError(f"rewards.positive_streams[{i}]: {stream!r} is not one of ['manip', 'loco']")
-        check_number("rewards.penalty_ramp_steps", self.penalty_ramp_steps, low=0, high=10**9, integer=True)
+
+    def replace_term(self, name: str, **changes: Any) -> RewardsCfg:
+        """A copy with the fields of term ``name`` changed (e.g. ``weight=0.0``)."""
+        if name not in self.terms:
+            raise ConfigError(f"rewards: no term {name!r}; terms: {list(self.terms)}")
+        terms = {**self.terms, name: dataclasses.replace(self.terms[name], **changes)}
+        return dataclasses.replace(self, terms=terms)
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Unpickle, also the configs of older runs: one weight field per term, ``yaw_tracking_sigma`` and
+        ``sphere_error_weights``, become the entries of ``terms``."""
+        state = dict(state)
+        if "terms" not in state:
+            terms = reward_terms()
+            for name in _OLD_WEIGHT_FIELDS:
+                if name in state:
+                    terms[name] = dataclasses.replace(terms[name], weight=state.pop(name))
+            if "yaw_tracking_sigma" in state:
+                yaw = terms["tracking_ang_vel_yaw_exp"]
+                terms["tracking_ang_vel_yaw_exp"] = dataclasses.replace(
+                    yaw, params={**yaw.params, "sigma": state.pop("yaw_tracking_sigma")})
+            if "sphere_error_weights" in state:
+                ee = terms["tracking_ee_sphere"]
+                terms["tracking_ee_sphere"] = dataclasses.replace(
+                    ee, params={**ee.params, "weights": tuple(state.pop("sphere_error_weights"))})
+            state["terms"] = terms
+        for key, value in state.items():
+            object.__setattr__(self, key, value)
 
 
 @dataclass(kw_only=True, frozen=True)
 class TerminationCfg:
     """Early termination: the base too low, a counter-productive tilt, or the episode's time limit."""
 
-    base_height: float = 0.28
+    base_height: Annotated[float, Range(0.0, 10.0)] = 0.28
     """Terminate when the base is lower than this above the terrain under it [m] (paper supplementary
     section 3: 0.28)."""
-    roll_limit: float = 0.2
+    roll_limit: Annotated[float, Range(0.0, math.pi, low_open=True)] = 0.2
     """Roll beyond this [rad], away from the EE goal's side, terminates (paper supplementary section 3: 0.2)."""
-    pitch_limit: float = 0.2
+    pitch_limit: Annotated[float, Range(0.0, math.pi, low_open=True)] = 0.2
     """Pitch beyond this [rad], away from the EE goal's elevation, terminates (paper supplementary section 3)."""
-    episode_length_s: float = 20.0
+    episode_length_s: Annotated[float, _POSITIVE] = 20.0
     """Episode time limit [s] (paper supplementary section 3: 1000 steps at 50 Hz)."""
-    tilt_reference: str = "ground"
+    tilt_reference: Annotated[str, Choice("ground", "world")] = "ground"
     """What roll and pitch are measured against for the tilt rule: ``"ground"``, the plane of the ground under the
     four feet (ours: on the paper's rough ground a robot standing still is tilted past 0.2 rad by the slope alone,
     measured 2026-12-16), or ``"world"``, the horizontal (paper; identical on flat ground)."""
-
-    def __post_init__(self) -> None:
-        """Validate every field."""
-        check_field_types(self, "termination.")
-        check_number("termination.base_height", self.base_height, low=0.0, high=10.0)
-        check_number("termination.roll_limit", self.roll_limit, low=0.0, low_inclusive=False, high=math.pi)
-        check_number("termination.pitch_limit", self.pitch_limit, low=0.0, low_inclusive=False, high=math.pi)
-        check_number("termination.episode_length_s", self.episode_length_s, low=0.0, low_inclusive=False)
-        check_choice("termination.tilt_reference", self.tilt_reference, ("ground", "world"))
 
 
 @dataclass(kw_only=True, frozen=True)
@@ -269,78 +339,62 @@ class RandomizationCfg:
 
     randomize_friction: bool = True
     """Randomize the friction coefficient of the robot's contacts; off: the ground's nominal value."""
-    friction_range: tuple[float, float] = (0.25, 2.0)
+    friction_range: Annotated[tuple[float, float], Pair(0.0, 10.0)] = (0.25, 2.0)
     """Effective friction coefficient range (reference code's U[-0.5, 3] averaged with the ground's 1.0)."""
     randomize_added_mass: bool = True
     """Add a random mass to the base; off: 0."""
-    added_mass_range: tuple[float, float] = (-0.5, 2.5)
+    added_mass_range: Annotated[tuple[float, float], Pair(-10.0, 100.0)] = (-0.5, 2.5)
     """Mass added to the base [kg] (reference code: [-0.5, 2.5])."""
     randomize_com_offset: bool = True
     """Shift the base's centre of mass; off: no shift."""
-    com_offset_range: tuple[float, float] = (-0.15, 0.15)
+    com_offset_range: Annotated[tuple[float, float], Pair(-1.0, 1.0)] = (-0.15, 0.15)
     """Base centre-of-mass offset per axis x, y, z [m] (reference code: [-0.15, 0.15])."""
     randomize_payload: bool = True
     """Add a random payload at the end effector; off: 0."""
-    payload_range: tuple[float, float] = (0.0, 0.1)
+    payload_range: Annotated[tuple[float, float], Pair(0.0, 100.0)] = (0.0, 0.1)
     """Mass added to the end effector [kg] (reference code: [0, 0.1])."""
     randomize_motor_strength: bool = True
     """Scale each joint's action offset by a random motor strength; off: 1."""
-    motor_strength_range: tuple[float, float] = (0.7, 1.3)
+    motor_strength_range: Annotated[tuple[float, float], Pair(0.0, 10.0)] = (0.7, 1.3)
     """Motor-strength factor of each of the 18 driven joints (reference code: [0.7, 1.3], legs and arm)."""
     push_robots: bool = True
     """Periodically set the base's horizontal velocity to a random value."""
-    push_interval_s: float = 3.0
+    push_interval_s: Annotated[float, _POSITIVE] = 3.0
     """Time between pushes [s] (reference code: 3)."""
-    push_vel_range: tuple[float, float] = (-0.5, 0.5)
+    push_vel_range: Annotated[tuple[float, float], Pair(-10.0, 10.0)] = (-0.5, 0.5)
     """Base v_x and v_y set by a push [m/s], each axis (reference code: [-0.5, 0.5])."""
-    push_standing_scale: float = 2.5
+    push_standing_scale: Annotated[float, Range(0.0, 100.0)] = 2.5
     """Push velocity factor for envs whose velocity command is zero (reference code: 2.5)."""
 
     def __post_init__(self) -> None:
-        """Validate every field."""
+        """Store sequences as tuples (validated by :class:`EnvCfg`)."""
         _freeze_sequences(self)
-        check_field_types(self, "randomization.")
-        check_range("randomization.friction_range", self.friction_range, low=0.0, high=10.0)
-        check_range("randomization.added_mass_range", self.added_mass_range, low=-10.0, high=100.0)
-        check_range("randomization.com_offset_range", self.com_offset_range, low=-1.0, high=1.0)
-        check_range("randomization.payload_range", self.payload_range, low=0.0, high=100.0)
-        check_range("randomization.motor_strength_range", self.motor_strength_range, low=0.0, high=10.0)
-        check_number("randomization.push_interval_s", self.push_interval_s, low=0.0, low_inclusive=False)
-        check_range("randomization.push_vel_range", self.push_vel_range, low=-10.0, high=10.0)
-        check_number("randomization.push_standing_scale", self.push_standing_scale, low=0.0, high=100.0)
 
 
 @dataclass(kw_only=True, frozen=True)
 class ResetCfg:
     """Initial state of an env at reset (reference code)."""
 
-    joint_pos_scale_range: tuple[float, float] = (0.8, 1.2)
+    joint_pos_scale_range: Annotated[tuple[float, float], Pair(0.0, 10.0)] = (0.8, 1.2)
     """Each joint starts at default x U[min, max] (reference code: [0.8, 1.2]; zero-default joints stay 0)."""
-    root_vel_range: tuple[float, float] = (-0.1, 0.1)
+    root_vel_range: Annotated[tuple[float, float], Pair(-10.0, 10.0)] = (-0.1, 0.1)
     """Each of the 6 root velocity components starts at U[min, max] [m/s, rad/s] (reference code)."""
-    xy_perturb_range: tuple[float, float] = (-0.5, 0.5)
+    xy_perturb_range: Annotated[tuple[float, float], Pair(-100.0, 100.0)] = (-0.5, 0.5)
     """The base starts at the env origin plus U[min, max] in x and in y [m] (reference code)."""
-    max_footprint_spread: float = 0.03
+    max_footprint_spread: Annotated[float, _POSITIVE] = 0.03
     """Spawn spots are redrawn (up to ``spawn_tries`` times) while the ground under the base and the four feet
     spans more than this [m] (ours: dropped onto a steeper spot, a robot lands on one or two feet and can tip
     over before the policy acts). Walking, it still meets all of the terrain."""
-    spawn_tries: int = 10
+    spawn_tries: Annotated[int, Range(1, 1000, integer=True)] = 10
     """Draws of a spawn spot per reset (the last one is kept)."""
-    base_height: float = 0.33
+    base_height: Annotated[float, Range(0.0, 10.0, low_open=True)] = 0.33
     """Initial base height [m] above the highest ground under the base and the four feet. Ours: the reference code
     drops the robot from 0.42 m, whose landing dips below the paper's 0.28 m height termination on this model;
     0.33 m is 1 cm above the nominal standing height (robot_facts B.1: 0.32 m)."""
 
     def __post_init__(self) -> None:
-        """Validate every field."""
+        """Store sequences as tuples (validated by :class:`EnvCfg`)."""
         _freeze_sequences(self)
-        check_field_types(self, "reset.")
-        check_range("reset.joint_pos_scale_range", self.joint_pos_scale_range, low=0.0, high=10.0)
-        check_range("reset.root_vel_range", self.root_vel_range, low=-10.0, high=10.0)
-        check_range("reset.xy_perturb_range", self.xy_perturb_range, low=-100.0, high=100.0)
-        check_number("reset.base_height", self.base_height, low=0.0, low_inclusive=False, high=10.0)
-        check_number("reset.max_footprint_spread", self.max_footprint_spread, low=0.0, low_inclusive=False)
-        check_number("reset.spawn_tries", self.spawn_tries, low=1, high=1000, integer=True)
 
 
 @dataclass(kw_only=True, frozen=True)
@@ -354,20 +408,19 @@ class EnvCfg:
     commands: CommandsCfg = field(default_factory=CommandsCfg)
     """Velocity and EE commands."""
     rewards: RewardsCfg = field(default_factory=RewardsCfg)
-    """Reward weights of both streams."""
+    """Reward terms of both streams."""
     termination: TerminationCfg = field(default_factory=TerminationCfg)
     """Early termination and the time limit."""
     randomization: RandomizationCfg = field(default_factory=RandomizationCfg)
     """Domain randomization and pushes."""
     reset: ResetCfg = field(default_factory=ResetCfg)
     """Reset state distribution."""
-    history_length: int = 10
+    history_length: Annotated[int, Range(1, 1000, integer=True)] = 10
     """Frames of s_t kept for the adaptation module (paper Algorithm 1: s_{t-10:t-1})."""
 
     def __post_init__(self) -> None:
-        """Validate every field."""
-        check_field_types(self, "")
-        check_number("history_length", self.history_length, low=1, high=1000, integer=True)
+        """Validate the whole tree (flags ``--env.*``)."""
+        validate(self, ENV_PATH)
 
     @property
     def policy_dt(self) -> float:
@@ -383,16 +436,6 @@ class EnvCfg:
         """Episode time limit in policy steps: ceil(episode_length_s / policy_dt) (1000 for 20 s at 50 Hz)."""
         # The small tolerance keeps 20 / 0.02 at 1000 despite floating-point error
         return max(1, math.ceil(self.termination.episode_length_s / self.sim.policy_dt - 1e-6))
-
-    @property
-    def velocity_resampling_steps(self) -> int:
-        """Velocity-command resampling period in policy steps (150 for 3 s at 50 Hz)."""
-        return self.seconds_to_steps(self.commands.velocity.resampling_time)
-
-    @property
-    def push_interval_steps(self) -> int:
-        """Push period in policy steps (150 for 3 s at 50 Hz)."""
-        return self.seconds_to_steps(self.randomization.push_interval_s)
 
     def replace(self, **changes: object) -> EnvCfg:
         """Return a copy with ``changes`` applied (validated again)."""

@@ -1,23 +1,29 @@
 """Reward terms of the two streams (manipulation, locomotion), their sum, and per-episode logging.
 
-Each term is a pure function of a :class:`RewardState` and the :class:`RewardsCfg`, returning (N,). Terms are
-registered as data (:class:`RewardTerm`: name, function, weight, stream), so a term can be tested alone and
-grep finds its definition. Each stream is sum(weight x term) / divisor, with no dt factor (reference code).
+Each term is a pure function ``f(state, **params) -> (N,)`` of a :class:`RewardState` and its own keyword
+parameters, whose bounds it declares (``sigma: Annotated[float, Range(...)]``). A term is used through one config
+entry, ``RewardsCfg.terms[name] = RewardTermCfg(func, weight, stream, params)`` (defaults in
+:func:`legged_manip.envs.config.reward_terms`), so a term can be tested alone and grep finds its definition. Each
+stream is sum(weight x term) / divisor, with no dt factor (reference code).
+
+Adding a term: write its function here, add its entry to ``reward_terms`` (or to a task factory).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Annotated, Any
 
 import torch
 
 from legged_manip import robot
 from legged_manip.envs.commands import SPHERE_L, SPHERE_P, SPHERE_Y, VEL_CMD_LIN_X, VEL_CMD_YAW
-from legged_manip.envs.config import REWARD_WEIGHT_FIELDS, RewardsCfg
+from legged_manip.envs.config import STREAM_NAMES, RewardsCfg, resolve_func
 from legged_manip.envs.math_utils import sphere_to_cart
+from legged_manip.validation import Range
 
-STREAMS: tuple[str, ...] = ("manip", "loco")
+STREAMS: tuple[str, ...] = STREAM_NAMES  # rsl_rl_ext.layout.STREAMS
 """Reward streams, in the order of the columns of the stream tensor (and of ``extras["reward_streams"]``)."""
 MANIP = STREAMS.index("manip")
 """Column of the manipulation stream."""
@@ -65,8 +71,8 @@ class RewardState:
     """Current (interpolated) EE goal in the same coordinates (N, 3)."""
 
 
-RewardFunc = Callable[[RewardState, RewardsCfg], torch.Tensor]
-"""A reward term: ``f(state, cfg) -> (N,)``."""
+RewardFunc = Callable[..., torch.Tensor]
+"""A reward term: ``f(state, **params) -> (N,)``."""
 
 
 # ---------------------------------------------------------------------------------------------------------------------
@@ -74,35 +80,36 @@ RewardFunc = Callable[[RewardState, RewardsCfg], torch.Tensor]
 # ---------------------------------------------------------------------------------------------------------------------
 
 
-def tracking_lin_vel_x_l1(state: RewardState, cfg: RewardsCfg) -> torch.Tensor:
+def tracking_lin_vel_x_l1(state: RewardState) -> torch.Tensor:
     """|v_x^cmd| - |v_x^cmd - v_x|: at most |v_x^cmd|, reached on perfect tracking; 0 when standing still."""
     cmd = state.vel_commands[:, VEL_CMD_LIN_X]
     return cmd.abs() - (cmd - state.base_lin_vel_b[:, _AXIS_X]).abs()
 
 
-def tracking_ang_vel_yaw_exp(state: RewardState, cfg: RewardsCfg) -> torch.Tensor:
-    """exp(-|w^cmd - w_z| / sigma), in (0, 1]."""
+def tracking_ang_vel_yaw_exp(state: RewardState, *,
+                             sigma: Annotated[float, Range(0.0, None, low_open=True)]) -> torch.Tensor:
+    """exp(-|w^cmd - w_z| / sigma), in (0, 1]; ``sigma`` [rad/s] scales the exponent."""
     error = (state.vel_commands[:, VEL_CMD_YAW] - state.base_ang_vel_b[:, _AXIS_Z]).abs()
-    return torch.exp(-error / cfg.yaw_tracking_sigma)
+    return torch.exp(-error / sigma)
 
 
-def survive(state: RewardState, cfg: RewardsCfg) -> torch.Tensor:
+def survive(state: RewardState) -> torch.Tensor:
     """1 per step."""
     return torch.ones_like(state.base_lin_vel_b[:, _AXIS_X])
 
 
-def energy_square(state: RewardState, cfg: RewardsCfg) -> torch.Tensor:
+def energy_square(state: RewardState) -> torch.Tensor:
     """Sum over the 12 leg joints of the squared mechanical power (tau q_dot)^2 [W^2]."""
     power = state.torques[:, robot.LEG_SLICE] * state.joint_vel[:, robot.LEG_SLICE]
     return power.square().sum(dim=-1)
 
 
-def hip_action_l2(state: RewardState, cfg: RewardsCfg) -> torch.Tensor:
+def hip_action_l2(state: RewardState) -> torch.Tensor:
     """Sum of the squared applied actions of the four hip (abduction) joints."""
     return state.actions[:, HIP_SLICE].square().sum(dim=-1)
 
 
-def foot_contacts_z(state: RewardState, cfg: RewardsCfg) -> torch.Tensor:
+def foot_contacts_z(state: RewardState) -> torch.Tensor:
     """Sum over the four feet of the squared foot-frame contact force z [N^2]."""
     return state.foot_force_z.square().sum(dim=-1)
 
@@ -112,19 +119,23 @@ def foot_contacts_z(state: RewardState, cfg: RewardsCfg) -> torch.Tensor:
 # ---------------------------------------------------------------------------------------------------------------------
 
 
-def ee_sphere_error(state: RewardState, cfg: RewardsCfg) -> torch.Tensor:
+SphereWeights = Annotated[tuple[float, float, float], Range(0.0, 1e6)]
+"""Weights of the (l [1/m], p [1/rad], y [1/rad]) errors of the EE tracking exponent."""
+
+
+def ee_sphere_error(state: RewardState, weights: tuple[float, float, float]) -> torch.Tensor:
     """Weighted spherical L1 error sum_k w_k |ee_k - goal_k| (N,); the yaw difference is not wrapped."""
     error = (state.ee_sphere - state.ee_goal_sphere).abs()
-    w_l, w_p, w_y = cfg.sphere_error_weights
+    w_l, w_p, w_y = weights
     return w_l * error[:, SPHERE_L] + w_p * error[:, SPHERE_P] + w_y * error[:, SPHERE_Y]
 
 
-def tracking_ee_sphere(state: RewardState, cfg: RewardsCfg) -> torch.Tensor:
-    """exp(-weighted spherical L1 EE error), in (0, 1]."""
-    return torch.exp(-ee_sphere_error(state, cfg))
+def tracking_ee_sphere(state: RewardState, *, weights: SphereWeights) -> torch.Tensor:
+    """exp(-weighted spherical L1 EE error), in (0, 1]; ``weights`` of the (l, p, y) errors."""
+    return torch.exp(-ee_sphere_error(state, weights))
 
 
-def arm_energy_abs_sum(state: RewardState, cfg: RewardsCfg) -> torch.Tensor:
+def arm_energy_abs_sum(state: RewardState) -> torch.Tensor:
     """Sum over the 6 arm joints of the absolute mechanical power |tau q_dot| [W]."""
     return (state.torques[:, robot.ARM_SLICE] * state.joint_vel[:, robot.ARM_SLICE]).abs().sum(dim=-1)
 
@@ -136,42 +147,32 @@ def arm_energy_abs_sum(state: RewardState, cfg: RewardsCfg) -> torch.Tensor:
 
 @dataclass(frozen=True, kw_only=True)
 class RewardTerm:
-    """One weighted reward term of one stream."""
+    """One weighted reward term of one stream, as evaluated (built from a config entry)."""
 
     name: str
-    """Term name (also the weight's field in :class:`RewardsCfg` and the logging key)."""
+    """Term name (its key in ``RewardsCfg.terms`` and the logging key)."""
     func: RewardFunc
-    """The term, ``f(state, cfg) -> (N,)``."""
+    """The term, ``f(state, **params) -> (N,)``."""
     weight: float
     """Multiplier of the term."""
     stream: str
     """``"manip"`` or ``"loco"``."""
+    params: Mapping[str, Any] = field(default_factory=dict)
+    """Keyword arguments of ``func``."""
 
-
-TERM_REGISTRY: Mapping[str, tuple[RewardFunc, str]] = {
-    "tracking_ee_sphere": (tracking_ee_sphere, "manip"),
-    "arm_energy_abs_sum": (arm_energy_abs_sum, "manip"),
-    "tracking_lin_vel_x_l1": (tracking_lin_vel_x_l1, "loco"),
-    "tracking_ang_vel_yaw_exp": (tracking_ang_vel_yaw_exp, "loco"),
-    "survive": (survive, "loco"),
-    "energy_square": (energy_square, "loco"),
-    "hip_action_l2": (hip_action_l2, "loco"),
-    "foot_contacts_z": (foot_contacts_z, "loco"),
-}
-"""Every available term: name -> (function, stream). Each name is a weight field of :class:`RewardsCfg`."""
-
-if set(TERM_REGISTRY) != set(REWARD_WEIGHT_FIELDS):  # pragma: no cover - a programming error caught at import
-    raise RuntimeError(f"reward terms {sorted(TERM_REGISTRY)} do not match RewardsCfg {sorted(REWARD_WEIGHT_FIELDS)}")
+    def __call__(self, state: RewardState) -> torch.Tensor:
+        """The unweighted term (N,)."""
+        return self.func(state, **self.params)
 
 
 def build_reward_terms(cfg: RewardsCfg) -> tuple[RewardTerm, ...]:
-    """The terms with a non-zero weight in ``cfg``, in registry order (manip terms first)."""
-    terms = []
-    for name, (func, stream) in TERM_REGISTRY.items():
-        weight = getattr(cfg, name)
-        if weight != 0.0:
-            terms.append(RewardTerm(name=name, func=func, weight=float(weight), stream=stream))
-    return tuple(terms)
+    """The terms of ``cfg`` with a non-zero weight, in config order."""
+    return tuple(
+        RewardTerm(name=name, func=resolve_func(term.func), weight=float(term.weight), stream=term.stream,
+                   params=dict(term.params))
+        for name, term in cfg.terms.items()
+        if term.weight != 0.0
+    )
 
 
 def penalty_scale(step: int, ramp_steps: int) -> float:
@@ -182,15 +183,15 @@ def penalty_scale(step: int, ramp_steps: int) -> float:
 
 
 def compute_rewards(state: RewardState, terms: Sequence[RewardTerm], divisor: float,
-                    cfg: RewardsCfg, penalty_factor: float = 1.0) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+                    positive_streams: Sequence[str] = (),
+                    penalty_factor: float = 1.0) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
     """Evaluate every term and sum them into the two streams.
 
     Args:
         state: The tensors the terms read.
         terms: Terms from :func:`build_reward_terms`.
         divisor: Each stream is divided by this (``cfg.divisor``).
-        cfg: Reward settings, passed to every term (term parameters such as sigma and the sphere error weights);
-            the streams named in ``cfg.positive_streams`` are clipped at 0 after the sum.
+        positive_streams: Streams clipped at 0 after the sum (``cfg.positive_streams``).
         penalty_factor: Multiplies the terms with a negative weight (see :func:`penalty_scale`).
 
     Returns:
@@ -203,10 +204,10 @@ def compute_rewards(state: RewardState, terms: Sequence[RewardTerm], divisor: fl
     contributions: dict[str, torch.Tensor] = {}
     for term in terms:
         weight = term.weight * penalty_factor if term.weight < 0.0 else term.weight
-        value = term.func(state, cfg) * (weight / divisor)
+        value = term(state) * (weight / divisor)
         contributions[term.name] = value
         streams[:, STREAMS.index(term.stream)] += value
-    for stream in cfg.positive_streams:
+    for stream in positive_streams:
         column = STREAMS.index(stream)
         streams[:, column] = streams[:, column].clamp(min=0.0)
     return streams, contributions
@@ -230,9 +231,11 @@ def ee_position_error(state: RewardState) -> torch.Tensor:
 
 
 class RewardLogger:
-    """Per-env episode sums of every term and of the paper's Figure 2 metrics, reported when episodes end.
+    """Per-env episode sums of every term and of the paper's Figure 2 metrics, and their means over the episodes
+    that finished since the last :meth:`summary`.
 
-    Keys returned by :meth:`pop` (each a 0-dim tensor, the mean over the envs that finished):
+    Keys of :meth:`episode_values` and :meth:`summary` (each summary value a 0-dim tensor, the mean over the
+    episodes that finished; 0 when none did):
 
     - ``Episode_Reward/<stream>/<term>``: episode sum of the term's contribution (weight x term / divisor);
     - ``Episode_Reward/<stream>/total``: episode sum of the stream;
@@ -240,7 +243,10 @@ class RewardLogger:
     - ``Metrics/episode_ee_error``: episode sum of the Cartesian EE error [m];
     - ``Metrics/ee_error_cm``: the EE error averaged over the episode's steps [cm];
     - ``Metrics/episode_steps``: episode length [policy steps];
-    - ``Metrics/num_finished``: how many envs finished (the means are 0 when none did).
+    - any per-env values passed to :meth:`end_episodes` (e.g. ``Termination/<cause>``);
+    - ``Metrics/num_episodes`` (summary only): how many episodes finished.
+
+    Nothing syncs with the host: sums and counts stay on the device.
     """
 
     def __init__(self, terms: Sequence[RewardTerm], num_envs: int, device: torch.device | str) -> None:
@@ -248,6 +254,7 @@ class RewardLogger:
         self.term_names: tuple[str, ...] = tuple(t.name for t in terms)
         self.term_streams: tuple[str, ...] = tuple(t.stream for t in terms)
         self.num_envs = num_envs
+        self.device = device
         self.term_sums = torch.zeros(num_envs, len(terms), device=device)
         """(N, K) episode sums of each term's contribution."""
         self.stream_sums = torch.zeros(num_envs, len(STREAMS), device=device)
@@ -258,6 +265,12 @@ class RewardLogger:
         """(N,) episode sums of the Cartesian EE error [m]."""
         self.steps = torch.zeros(num_envs, device=device)
         """(N,) steps accumulated this episode."""
+        self.episode_sums: dict[str, torch.Tensor] = {
+            k: torch.zeros(num_envs, device=device) for k in ("vel_error", "ee_error", "steps")}
+        """(N,) sums over each env's episode up to the last :meth:`end_episodes`, taken before the finished envs
+        were zeroed: the velocity error, the Cartesian EE error [m] and the step count (for scripted evaluation)."""
+        self._totals: dict[str, torch.Tensor] = {}
+        self._count = torch.zeros((), device=device)
 
     def add(self, state: RewardState, streams: torch.Tensor, contributions: Mapping[str, torch.Tensor]) -> None:
         """Accumulate one step of every env (call after :func:`compute_rewards`, before resets)."""
@@ -268,34 +281,49 @@ class RewardLogger:
         self.ee_error_sum += ee_position_error(state)
         self.steps += 1.0
 
-    def pop(self, done_mask: torch.Tensor) -> dict[str, torch.Tensor]:
-        """Means over the envs in ``done_mask`` (N,) bool of their episode values; then zero those envs.
+    def episode_values(self) -> dict[str, torch.Tensor]:
+        """Each env's episode values so far: logging key (see the class docstring) -> (N,)."""
+        values = {f"Episode_Reward/{stream}/{name}": self.term_sums[:, k]
+                  for k, (name, stream) in enumerate(zip(self.term_names, self.term_streams, strict=True))}
+        values.update({f"Episode_Reward/{stream}/total": self.stream_sums[:, s] for s, stream in enumerate(STREAMS)})
+        values["Metrics/episode_vel_error"] = self.vel_error_sum
+        values["Metrics/episode_ee_error"] = self.ee_error_sum
+        values["Metrics/ee_error_cm"] = 100.0 * self.ee_error_sum / self.steps.clamp(min=1.0)
+        values["Metrics/episode_steps"] = self.steps
+        return values
 
-        Returns:
-            Logging keys (see the class docstring) -> 0-dim tensors on the logger's device (no host sync).
+    def end_episodes(self, done_mask: torch.Tensor, extra: Mapping[str, torch.Tensor] | None = None) -> None:
+        """Add the episodes of the envs in ``done_mask`` (N,) bool to the summary, then zero those envs.
+
+        Args:
+            done_mask: The envs whose episode ended this step.
+            extra: More per-env values (N,) to average over the finished episodes, e.g. ``Termination/<cause>``.
         """
         done = done_mask.to(self.steps.dtype)  # (N,)
-        count = done.sum()
-        denom = count.clamp(min=1.0)
-
-        def mean(values: torch.Tensor) -> torch.Tensor:
-            """Mean over the finished envs of (N,) values."""
-            return (values * done).sum() / denom
-
-        out: dict[str, torch.Tensor] = {}
-        for k, (name, stream) in enumerate(zip(self.term_names, self.term_streams, strict=True)):
-            out[f"Episode_Reward/{stream}/{name}"] = mean(self.term_sums[:, k])
-        for s, stream in enumerate(STREAMS):
-            out[f"Episode_Reward/{stream}/total"] = mean(self.stream_sums[:, s])
-        out["Metrics/episode_vel_error"] = mean(self.vel_error_sum)
-        out["Metrics/episode_ee_error"] = mean(self.ee_error_sum)
-        out["Metrics/ee_error_cm"] = mean(100.0 * self.ee_error_sum / self.steps.clamp(min=1.0))
-        out["Metrics/episode_steps"] = mean(self.steps)
-        out["Metrics/num_finished"] = count
+        values = self.episode_values()
+        for key, value in (extra or {}).items():
+            values[key] = value.to(self.steps.dtype)
+        if not self._totals:
+            self._totals = {k: torch.zeros((), device=self.device) for k in values}
+        for key, value in values.items():
+            self._totals[key] += (value * done).sum()
+        self._count += done.sum()
+        self.episode_sums = {"vel_error": self.vel_error_sum.clone(), "ee_error": self.ee_error_sum.clone(),
+                             "steps": self.steps.clone()}
 
         # Zero the finished envs
         self.term_sums.masked_fill_(done_mask.unsqueeze(-1), 0.0)
         self.stream_sums.masked_fill_(done_mask.unsqueeze(-1), 0.0)
         for buf in (self.vel_error_sum, self.ee_error_sum, self.steps):
             buf.masked_fill_(done_mask, 0.0)
+
+    def summary(self) -> dict[str, torch.Tensor]:
+        """Means over the episodes finished since the last summary (keys: the class docstring), and their count
+        ``Metrics/num_episodes``; starts the next summary from zero."""
+        count = self._count.clamp(min=1.0)
+        out = {key: total / count for key, total in self._totals.items()}
+        out["Metrics/num_episodes"] = self._count.clone()
+        for total in self._totals.values():
+            total.zero_()
+        self._count.zero_()
         return out

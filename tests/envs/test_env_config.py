@@ -18,56 +18,124 @@ from legged_manip.envs.config import (
     RewardsCfg,
     TerminationCfg,
     VelocityCommandCfg,
+    reward_terms,
 )
 from legged_manip.tasks.widow_go1 import widow_go1_env_cfg, widow_go1_release_env_cfg
 from legged_manip.validation import ConfigError
 
-# (config class, bad field values, the dotted name the error must contain)
+
+def _term(name: str, **changes: Any) -> dict[str, Any]:
+    """The default reward terms with the fields of term ``name`` changed."""
+    terms = reward_terms()
+    return {"terms": {**terms, name: dataclasses.replace(terms[name], **changes)}}
+
+
+# (config class, bad field values, the flag the error must name)
 BAD_VALUES: list[tuple[type, dict[str, Any], str]] = [
-    (ControlCfg, {"leg_delta_range": (0.45,) * 11}, "control.leg_delta_range"),
-    (ControlCfg, {"arm_delta_range": (2.1, -1.0, 1.0, 2.1, 1.7, 2.1)}, "control.arm_delta_range[1]"),
-    (ControlCfg, {"action_delay": -1}, "control.action_delay"),
-    (ControlCfg, {"action_delay": 2.0}, "control.action_delay"),
-    (ControlCfg, {"action_clip": 0.0}, "control.action_clip"),
-    (VelocityCommandCfg, {"lin_vel_x_range": (0.9, 0.0)}, "commands.velocity.lin_vel_x_range"),
-    (VelocityCommandCfg, {"resampling_time": -3.0}, "commands.velocity.resampling_time"),
-    (VelocityCommandCfg, {"dead_band_lin_vel_x": "0.3"}, "commands.velocity.dead_band_lin_vel_x"),
-    (EEGoalCfg, {"l_range": (0.7, 0.2)}, "commands.ee.l_range"),
-    (EEGoalCfg, {"l_range": (0.2,)}, "commands.ee.l_range"),
-    (EEGoalCfg, {"p_range": (-2.0, 0.5)}, "commands.ee.p_range"),
-    (EEGoalCfg, {"traj_time_range": (0.0, 3.0)}, "commands.ee.traj_time_range"),
-    (EEGoalCfg, {"hold_time_range": (-0.5, 2.0)}, "commands.ee.hold_time_range"),
-    (EEGoalCfg, {"collision_upper": (0.3, -0.15, -0.115)}, "commands.ee.collision_upper[1]"),
-    (EEGoalCfg, {"rejection_tries": 0}, "commands.ee.rejection_tries"),
-    (EEGoalCfg, {"rejection_points": -1}, "commands.ee.rejection_points"),
-    (RewardsCfg, {"survive": math.nan}, "rewards.survive"),
-    (RewardsCfg, {"divisor": 0.0}, "rewards.divisor"),
-    (RewardsCfg, {"yaw_tracking_sigma": -1.0}, "rewards.yaw_tracking_sigma"),
-    (RewardsCfg, {"sphere_error_weights": (2.0, 0.5)}, "rewards.sphere_error_weights"),
-    (TerminationCfg, {"episode_length_s": 0.0}, "termination.episode_length_s"),
-    (TerminationCfg, {"roll_limit": -0.2}, "termination.roll_limit"),
-    (TerminationCfg, {"base_height": True}, "termination.base_height"),
-    (RandomizationCfg, {"friction_range": (2.0, 0.25)}, "randomization.friction_range"),
-    (RandomizationCfg, {"randomize_friction": 1}, "randomization.randomize_friction"),
-    (RandomizationCfg, {"push_interval_s": -3.0}, "randomization.push_interval_s"),
-    (RandomizationCfg, {"payload_range": (-0.1, 0.1)}, "randomization.payload_range"),
-    (ResetCfg, {"joint_pos_scale_range": (1.2, 0.8)}, "reset.joint_pos_scale_range"),
-    (ResetCfg, {"base_height": 0.0}, "reset.base_height"),
-    (CommandsCfg, {"ee": VelocityCommandCfg()}, "commands.ee"),
+    (ControlCfg, {"leg_delta_range": (0.45,) * 11}, "--env.control.leg-delta-range"),
+    (ControlCfg, {"arm_delta_range": (2.1, -1.0, 1.0, 2.1, 1.7, 2.1)}, "--env.control.arm-delta-range[1]"),
+    (ControlCfg, {"action_delay": -1}, "--env.control.action-delay"),
+    (ControlCfg, {"action_delay": 2.0}, "--env.control.action-delay"),
+    (ControlCfg, {"action_clip": 0.0}, "--env.control.action-clip"),
+    (VelocityCommandCfg, {"lin_vel_x_range": (0.9, 0.0)}, "--env.commands.velocity.lin-vel-x-range"),
+    (VelocityCommandCfg, {"resampling_time": -3.0}, "--env.commands.velocity.resampling-time"),
+    (VelocityCommandCfg, {"dead_band_lin_vel_x": "0.3"}, "--env.commands.velocity.dead-band-lin-vel-x"),
+    (EEGoalCfg, {"l_range": (0.7, 0.2)}, "--env.commands.ee.l-range"),
+    (EEGoalCfg, {"l_range": (0.2,)}, "--env.commands.ee.l-range"),
+    (EEGoalCfg, {"p_range": (-2.0, 0.5)}, "--env.commands.ee.p-range"),
+    (EEGoalCfg, {"traj_time_range": (0.0, 3.0)}, "--env.commands.ee.traj-time-range"),
+    (EEGoalCfg, {"hold_time_range": (-0.5, 2.0)}, "--env.commands.ee.hold-time-range"),
+    (EEGoalCfg, {"collision_upper": (0.3, -0.15, -0.115)}, "--env.commands.ee.collision-upper[1]"),
+    (EEGoalCfg, {"rejection_tries": 0}, "--env.commands.ee.rejection-tries"),
+    (EEGoalCfg, {"rejection_points": -1}, "--env.commands.ee.rejection-points"),
+    (RewardsCfg, _term("survive", weight=math.nan), "--env.rewards.terms.survive.weight"),
+    (RewardsCfg, {"divisor": 0.0}, "--env.rewards.divisor"),
+    (RewardsCfg, _term("tracking_ang_vel_yaw_exp", params={"sigma": -1.0}),
+     "--env.rewards.terms.tracking-ang-vel-yaw-exp.params.sigma"),
+    (RewardsCfg, _term("tracking_ee_sphere", params={"weights": (2.0, 0.5)}),
+     "--env.rewards.terms.tracking-ee-sphere.params.weights"),
+    (RewardsCfg, {"penalty_ramp_steps": -1}, "--env.rewards.penalty-ramp-steps"),
+    (TerminationCfg, {"episode_length_s": 0.0}, "--env.termination.episode-length-s"),
+    (TerminationCfg, {"roll_limit": -0.2}, "--env.termination.roll-limit"),
+    (TerminationCfg, {"base_height": True}, "--env.termination.base-height"),
+    (RandomizationCfg, {"friction_range": (2.0, 0.25)}, "--env.randomization.friction-range"),
+    (RandomizationCfg, {"randomize_friction": 1}, "--env.randomization.randomize-friction"),
+    (RandomizationCfg, {"push_interval_s": -3.0}, "--env.randomization.push-interval-s"),
+    (RandomizationCfg, {"payload_range": (-0.1, 0.1)}, "--env.randomization.payload-range"),
+    (ResetCfg, {"joint_pos_scale_range": (1.2, 0.8)}, "--env.reset.joint-pos-scale-range"),
+    (ResetCfg, {"base_height": 0.0}, "--env.reset.base-height"),
+    (CommandsCfg, {"ee": VelocityCommandCfg()}, "--env.commands.ee"),
 ]
 
 
-@pytest.mark.parametrize(("cls", "changes", "field_name"), BAD_VALUES,
-                         ids=[f"{c.__name__}-{n}" for c, _, n in BAD_VALUES])
-def test_bad_values_name_the_field(cls: type, changes: dict[str, Any], field_name: str) -> None:
-    """A wrong type, an inverted or empty range, or a negative count or time raises naming the dotted field."""
-    with pytest.raises(ConfigError, match=field_name.replace("[", r"\[").replace("]", r"\]")):
-        cls(**changes)
+def _in_env(section: Any) -> EnvCfg:
+    """An EnvCfg holding ``section`` in its place (a section is validated by the EnvCfg that holds it)."""
+    if isinstance(section, VelocityCommandCfg):
+        return EnvCfg(commands=CommandsCfg(velocity=section))
+    if isinstance(section, EEGoalCfg):
+        return EnvCfg(commands=CommandsCfg(ee=section))
+    name = {ControlCfg: "control", CommandsCfg: "commands", RewardsCfg: "rewards", TerminationCfg: "termination",
+            RandomizationCfg: "randomization", ResetCfg: "reset"}[type(section)]
+    return EnvCfg(**{name: section})
+
+
+@pytest.mark.parametrize(("cls", "changes", "flag"), BAD_VALUES, ids=[f"{c.__name__}-{n}" for c, _, n in BAD_VALUES])
+def test_bad_values_name_the_flag(cls: type, changes: dict[str, Any], flag: str) -> None:
+    """A wrong type, an inverted or empty range, or a negative count or time raises naming the flag a user types."""
+    with pytest.raises(ConfigError) as err:
+        _in_env(cls(**changes))
+    assert str(err.value).startswith(flag), str(err.value)
+
+
+def test_reward_terms_are_set_from_the_command_line(sim_urdf: str) -> None:
+    """A term's weight and parameters are flags under its name; its function is not a flag."""
+    import tyro
+
+    from legged_manip.train import TrainArgs
+
+    args = tyro.cli(TrainArgs, default=TrainArgs(), args=[
+        "--env.rewards.terms.survive.weight", "0.5",
+        "--env.rewards.terms.tracking-ang-vel-yaw-exp.params.sigma", "0.25",
+        "--env.rewards.terms.tracking-ee-sphere.params.weights", "1", "2", "3",
+    ])
+    terms = args.env.rewards.terms
+    assert terms["survive"].weight == 0.5 and terms["tracking_ang_vel_yaw_exp"].params == {"sigma": 0.25}
+    assert terms["tracking_ee_sphere"].params["weights"] == (1.0, 2.0, 3.0)
+    assert terms["energy_square"] == EnvCfg().rewards.terms["energy_square"]
+    with pytest.raises(SystemExit):
+        tyro.cli(TrainArgs, default=TrainArgs(), args=["--env.rewards.terms.survive.func", "x:y"])
+
+
+CLI_FLAGS: list[tuple[str, str]] = [
+    ("--env.sim.terrain.horizontal-scale", "0.3"),
+    ("--env.sim.pd.leg-kp", "-1"),
+    ("--env.commands.ee.rejection-points", "1"),
+    ("--env.rewards.terms.survive.weight", "nan"),
+    ("--env.rewards.terms.tracking-ang-vel-yaw-exp.params.sigma", "0"),
+    ("--env.rewards.divisor", "0"),
+    ("--env.history-length", "0"),
+    ("--agent.algorithm.gamma", "2"),
+    ("--agent.algorithm.beta-schedule.end", "2"),
+    ("--agent.actor.latent-dim", "0"),
+]
+
+
+@pytest.mark.parametrize(("flag", "value"), CLI_FLAGS, ids=[f for f, _ in CLI_FLAGS])
+def test_messages_name_the_flag_the_user_typed(flag: str, value: str, capsys: pytest.CaptureFixture[str]) -> None:
+    """A bad value given on the training command line fails naming exactly the flag that was typed."""
+    import tyro
+
+    from legged_manip.train import TrainArgs
+
+    with pytest.raises(SystemExit):  # tyro prints the config's ValueError in a box and exits
+        tyro.cli(TrainArgs, default=TrainArgs(), args=[flag, value])
+    text = "".join(capsys.readouterr().err.split()).replace("\u2502", "")
+    assert f"{flag}:" in text, text
 
 
 def test_env_cfg_fields(sim_urdf: str) -> None:
     """EnvCfg checks its own fields and the types of its sections."""
-    with pytest.raises(ConfigError, match="history_length"):
+    with pytest.raises(ConfigError, match=r"--env\.history-length"):
         EnvCfg(history_length=-1)
     with pytest.raises(ConfigError, match="control"):
         EnvCfg(control=TerminationCfg())
@@ -81,7 +149,9 @@ def test_configs_are_frozen(sim_urdf: str) -> None:
     with pytest.raises(dataclasses.FrozenInstanceError):
         cfg.commands.ee.l_range = (0.1, 0.2)  # type: ignore[misc]
     with pytest.raises(dataclasses.FrozenInstanceError):
-        cfg.rewards.survive = 0.0  # type: ignore[misc]
+        cfg.rewards.terms["survive"].weight = 0.0  # type: ignore[misc]
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        cfg.rewards.divisor = 1.0  # type: ignore[misc]
     control = ControlCfg(arm_delta_range=[2.1, 1.0, 1.0, 2.1, 1.7, 2.1])  # type: ignore[arg-type]
     assert isinstance(control.arm_delta_range, tuple)
 
@@ -92,8 +162,8 @@ def test_episode_length_in_steps(sim_urdf: str) -> None:
     assert cfg.policy_dt == pytest.approx(0.02)
     assert cfg.max_episode_length == 1000
     assert cfg.replace(termination=TerminationCfg(episode_length_s=10.0)).max_episode_length == 500
-    assert cfg.velocity_resampling_steps == 150
-    assert cfg.push_interval_steps == 150
+    assert cfg.seconds_to_steps(cfg.commands.velocity.resampling_time) == 150
+    assert cfg.seconds_to_steps(cfg.randomization.push_interval_s) == 150
 
 
 def test_defaults_follow_the_documented_values(sim_urdf: str) -> None:
@@ -103,7 +173,7 @@ def test_defaults_follow_the_documented_values(sim_urdf: str) -> None:
     assert cfg.control.action_delay == 2
     assert cfg.commands.ee.frame_height == 0.53
     assert cfg.commands.ee.p_range == pytest.approx((-2 * math.pi / 5, math.pi / 5))
-    assert cfg.rewards.sphere_error_weights == pytest.approx((2.0, 0.5305, 0.2653), abs=1e-4)
+    assert cfg.rewards.terms["tracking_ee_sphere"].params["weights"] == pytest.approx((2.0, 0.5305, 0.2653), abs=1e-4)
     assert cfg.termination.base_height == 0.28
     assert cfg.reset.base_height > cfg.termination.base_height  # a fresh episode does not start terminated
     assert cfg.history_length == 10

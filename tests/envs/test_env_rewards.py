@@ -8,7 +8,7 @@ import pytest
 import torch
 
 from legged_manip.envs import rewards as rw
-from legged_manip.envs.config import RewardsCfg
+from legged_manip.envs.config import EnvCfg, RewardsCfg, RewardTermCfg, resolve_func, reward_terms
 from legged_manip.validation import ConfigError
 
 
@@ -71,16 +71,19 @@ STREAM_OF = {
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))
 def test_term_hand_computed(name: str) -> None:
-    """Each term equals its hand-computed value on both envs."""
-    func, _ = rw.TERM_REGISTRY[name]
-    torch.testing.assert_close(func(fabricated_state(), RewardsCfg()), torch.tensor(EXPECTED[name]))
+    """Each term, called with its config entry's parameters, equals its hand-computed value on both envs."""
+    term = reward_terms()[name]
+    func = resolve_func(term.func)
+    assert func is getattr(rw, name)  # each default entry names the function of its name
+    torch.testing.assert_close(func(fabricated_state(), **term.params), torch.tensor(EXPECTED[name]))
 
 
 def test_streams_order_and_assignment() -> None:
-    """STREAMS is (manip, loco); every term sits in the stream of the reference code."""
+    """STREAMS is (manip, loco); every term sits in the stream of the reference code, manip terms first."""
     assert rw.STREAMS == ("manip", "loco")
     assert (rw.MANIP, rw.LOCO) == (0, 1)
-    assert {name: stream for name, (_, stream) in rw.TERM_REGISTRY.items()} == STREAM_OF
+    assert {name: term.stream for name, term in reward_terms().items()} == STREAM_OF
+    assert list(reward_terms())[:2] == ["tracking_ee_sphere", "arm_energy_abs_sum"]
     terms = rw.build_reward_terms(RewardsCfg())
     assert {t.name: t.stream for t in terms} == STREAM_OF
     assert {t.name: t.weight for t in terms} == {
@@ -97,17 +100,57 @@ def test_streams_order_and_assignment() -> None:
 
 def test_zero_weights_are_dropped() -> None:
     """A zero weight removes its term from the list."""
-    terms = rw.build_reward_terms(RewardsCfg(survive=0.0, arm_energy_abs_sum=0.0))
+    cfg = RewardsCfg().replace_term("survive", weight=0.0).replace_term("arm_energy_abs_sum", weight=0.0)
+    terms = rw.build_reward_terms(cfg)
     names = {t.name for t in terms}
     assert "survive" not in names and "arm_energy_abs_sum" not in names
     assert len(terms) == 6
+
+
+def test_a_term_is_one_function_plus_one_entry() -> None:
+    """A new term needs only its function and a config entry; its params reach it as keyword arguments."""
+
+    def scaled_survive(state: rw.RewardState, *, scale: float) -> torch.Tensor:
+        """``scale`` per step."""
+        return scale * rw.survive(state)
+
+    entry = RewardTermCfg(func=scaled_survive, weight=1.0, stream="manip", params={"scale": 3.0})
+    cfg = RewardsCfg(terms={"scaled_survive": entry}, positive_streams=())
+    EnvCfg(rewards=cfg)  # validates: params match the function's keyword parameters
+    streams, contributions = rw.compute_rewards(fabricated_state(), rw.build_reward_terms(cfg), 100.0)
+    torch.testing.assert_close(streams[:, rw.MANIP], torch.tensor([0.03, 0.03]))
+    assert list(contributions) == ["scaled_survive"]
+    with pytest.raises(ConfigError, match=r"--env\.rewards\.terms\.scaled-survive\.params: \['scael'\]"):
+        EnvCfg(rewards=cfg.replace_term("scaled_survive", params={"scael": 3.0}))
+    with pytest.raises(ConfigError, match=r"--env\.rewards\.terms\.scaled-survive\.params.*needs.*scale"):
+        EnvCfg(rewards=cfg.replace_term("scaled_survive", params={}))
+    with pytest.raises(ConfigError, match=r"--env\.rewards\.terms\.scaled-survive\.stream"):
+        EnvCfg(rewards=cfg.replace_term("scaled_survive", stream="arm"))
+    # A reference names the function by module and name (serialisable); a typo fails at construction
+    by_name = cfg.replace_term("scaled_survive", func="legged_manip.envs.rewards:survive", params={})
+    assert rw.build_reward_terms(by_name)[0].func is rw.survive
+    with pytest.raises(ConfigError, match=r"--env\.rewards\.terms\.scaled-survive\.func: .*survie"):
+        EnvCfg(rewards=cfg.replace_term("scaled_survive", func="legged_manip.envs.rewards:survie"))
+
+
+def test_term_parameters_are_checked_against_their_declared_bounds() -> None:
+    """The bounds a term function declares on its keyword parameters hold for the config's params."""
+    cfg = RewardsCfg()
+    with pytest.raises(ConfigError, match=r"--env\.rewards\.terms\.tracking-ang-vel-yaw-exp\.params\.sigma"):
+        EnvCfg(rewards=cfg.replace_term("tracking_ang_vel_yaw_exp", params={"sigma": -1.0}))
+    with pytest.raises(ConfigError, match=r"--env\.rewards\.terms\.tracking-ee-sphere\.params\.weights"):
+        EnvCfg(rewards=cfg.replace_term("tracking_ee_sphere", params={"weights": (2.0, 0.5)}))
+    with pytest.raises(ConfigError, match=r"--env\.rewards\.terms\.tracking-ee-sphere\.params\.weights\[1\]"):
+        EnvCfg(rewards=cfg.replace_term("tracking_ee_sphere", params={"weights": (2.0, -0.5, 1.0)}))
+    with pytest.raises(ConfigError, match=r"--env\.rewards\.terms\.survive\.weight"):
+        EnvCfg(rewards=cfg.replace_term("survive", weight=math.nan))
 
 
 def test_compute_rewards_two_streams_and_divisor() -> None:
     """Each stream is sum(weight x term) / 100, no dt; contributions add up to their stream."""
     cfg = RewardsCfg()
     terms = rw.build_reward_terms(cfg)
-    streams, contributions = rw.compute_rewards(fabricated_state(), terms, cfg.divisor, cfg)
+    streams, contributions = rw.compute_rewards(fabricated_state(), terms, cfg.divisor, cfg.positive_streams)
     # loco, env 0: (0.5 x 0.5 + 0.15 exp(-0.3) + 0.2 - 6e-5 x 12 - 0.01 x 6.25 - 1e-4 x 525) / 100
     loco_0 = (0.25 + 0.15 * math.exp(-0.3) + 0.2 - 7.2e-4 - 0.0625 - 0.0525) / 100.0
     # loco, env 1: (0.5 x -0.2 + 0.15 exp(-0.4) + 0.2 - 0 - 0.01 x 0.04 - 0) / 100
@@ -121,7 +164,7 @@ def test_compute_rewards_two_streams_and_divisor() -> None:
         torch.testing.assert_close(total, streams[:, s])
     torch.testing.assert_close(contributions["survive"], torch.tensor([0.2, 0.2]) / 100.0)
     # A different divisor scales both streams
-    streams_10, _ = rw.compute_rewards(fabricated_state(), terms, 10.0, cfg)
+    streams_10, _ = rw.compute_rewards(fabricated_state(), terms, 10.0, cfg.positive_streams)
     torch.testing.assert_close(streams_10, streams * 10.0)
 
 
@@ -143,11 +186,13 @@ def test_logger_sums_means_and_zeroing() -> None:
     state = fabricated_state()
     state.ee_sphere = torch.tensor([[1.0, 0.0, 0.0], [0.5, 0.0, 0.0]])
     state.ee_goal_sphere = torch.tensor([[1.0, 0.0, math.pi / 2], [0.5, 0.0, 0.0]])
-    streams, contributions = rw.compute_rewards(state, terms, cfg.divisor, cfg)
+    streams, contributions = rw.compute_rewards(state, terms, cfg.divisor, cfg.positive_streams)
     for _ in range(3):
         logger.add(state, streams, contributions)
 
-    log = logger.pop(torch.tensor([True, False]))
+    logger.end_episodes(torch.tensor([True, False]), {"Termination/height": torch.tensor([True, False])})
+    torch.testing.assert_close(logger.episode_sums["steps"], torch.tensor([3.0, 3.0]))  # before zeroing
+    log = logger.summary()
     assert all(v.dim() == 0 for v in log.values())
     # Only env 0 finished: 3 steps x its per-step values
     torch.testing.assert_close(log["Episode_Reward/loco/survive"], torch.tensor(3 * 0.2 / 100.0))
@@ -158,20 +203,32 @@ def test_logger_sums_means_and_zeroing() -> None:
     torch.testing.assert_close(log["Metrics/episode_ee_error"], torch.tensor(3 * math.sqrt(2.0)))
     torch.testing.assert_close(log["Metrics/ee_error_cm"], torch.tensor(100.0 * math.sqrt(2.0)))
     torch.testing.assert_close(log["Metrics/episode_steps"], torch.tensor(3.0))
-    torch.testing.assert_close(log["Metrics/num_finished"], torch.tensor(1.0))
+    torch.testing.assert_close(log["Termination/height"], torch.tensor(1.0))
+    torch.testing.assert_close(log["Metrics/num_episodes"], torch.tensor(1.0))
 
     # Env 0 restarts from zero; env 1 keeps accumulating: after one more step, both finish
     logger.add(state, streams, contributions)
-    log = logger.pop(torch.tensor([True, True]))
+    logger.end_episodes(torch.tensor([True, True]))
+    log = logger.summary()
     # vel error: env 0 1 x 0.6, env 1 4 x 0.6 -> mean 1.5; ee error: env 0 sqrt2, env 1 0 -> mean sqrt2 / 2
     torch.testing.assert_close(log["Metrics/episode_vel_error"], torch.tensor(1.5))
     torch.testing.assert_close(log["Metrics/episode_ee_error"], torch.tensor(math.sqrt(2.0) / 2.0))
     torch.testing.assert_close(log["Metrics/episode_steps"], torch.tensor(2.5))
     assert (logger.term_sums == 0.0).all() and (logger.steps == 0.0).all()
 
+    # A summary covers every episode since the last one: env 0 alone, then env 1, give the mean of both
+    logger.add(state, streams, contributions)
+    logger.end_episodes(torch.tensor([True, False]))
+    logger.add(state, streams, contributions)
+    logger.end_episodes(torch.tensor([False, True]))
+    log = logger.summary()
+    torch.testing.assert_close(log["Metrics/episode_steps"], torch.tensor(1.5))  # (1 + 2) / 2
+    torch.testing.assert_close(log["Metrics/num_episodes"], torch.tensor(2.0))
+
     # Nothing finished: zeros and a count of 0, without error
-    log = logger.pop(torch.tensor([False, False]))
-    assert log["Metrics/num_finished"].item() == 0.0
+    logger.end_episodes(torch.tensor([False, False]))
+    log = logger.summary()
+    assert log["Metrics/num_episodes"].item() == 0.0
     assert log["Metrics/episode_vel_error"].item() == 0.0
 
 
@@ -182,17 +239,18 @@ def test_positive_streams_clip_after_the_sum() -> None:
     # loco, env 1: (0.5 x -0.2 + 0.15 exp(-0.4) + 0.2 - 0.01 x 0.04 - 1e-4 x 10000) / 100 = -0.0089945
     raw_1 = (-0.1 + 0.15 * math.exp(-0.4) + 0.2 - 4e-4 - 1.0) / 100.0
     literal = RewardsCfg(positive_streams=())
-    streams, _ = rw.compute_rewards(state, rw.build_reward_terms(literal), literal.divisor, literal)
+    streams, _ = rw.compute_rewards(state, rw.build_reward_terms(literal), literal.divisor, literal.positive_streams)
     assert float(streams[1, rw.LOCO]) == pytest.approx(raw_1)
     clipped_cfg = RewardsCfg(positive_streams=("loco",))
-    clipped, contributions = rw.compute_rewards(state, rw.build_reward_terms(clipped_cfg), 100.0, clipped_cfg)
+    clipped, contributions = rw.compute_rewards(state, rw.build_reward_terms(clipped_cfg), 100.0,
+                                                clipped_cfg.positive_streams)
     assert float(clipped[1, rw.LOCO]) == 0.0
     torch.testing.assert_close(clipped[0], streams[0])  # env 0's positive loco and both manip values untouched
     torch.testing.assert_close(clipped[:, rw.MANIP], streams[:, rw.MANIP])
     loco_sum = sum(v for name, v in contributions.items() if STREAM_OF[name] == "loco")
     assert float(loco_sum[1]) == pytest.approx(raw_1)
-    with pytest.raises(ConfigError, match=r"rewards\.positive_streams"):
-        RewardsCfg(positive_streams=("arm",))
+    with pytest.raises(ConfigError, match=r"--env\.rewards\.positive-streams\[0\]"):
+        EnvCfg(rewards=RewardsCfg(positive_streams=("arm",)))
 
 
 def test_penalty_ramp() -> None:
@@ -203,8 +261,8 @@ def test_penalty_ramp() -> None:
     assert rw.penalty_scale(0, 0) == 1.0
     cfg = RewardsCfg()
     terms = rw.build_reward_terms(cfg)
-    _, full = rw.compute_rewards(fabricated_state(), terms, 100.0, cfg)
-    _, half = rw.compute_rewards(fabricated_state(), terms, 100.0, cfg, penalty_factor=0.5)
+    _, full = rw.compute_rewards(fabricated_state(), terms, 100.0, cfg.positive_streams)
+    _, half = rw.compute_rewards(fabricated_state(), terms, 100.0, cfg.positive_streams, penalty_factor=0.5)
     # env 0: energy_square -6e-5 x 12 / 100 at full weight, half of it at 0.5
     assert float(full["energy_square"][0]) == pytest.approx(-7.2e-6)
     assert float(half["energy_square"][0]) == pytest.approx(-3.6e-6)

@@ -68,7 +68,7 @@ def test_standing_loco_reward_is_positive_by_hand() -> None:
         ee_goal_sphere=torch.tensor([[0.5, 0.0, 0.0]]),
     )
     cfg = RewardsCfg(positive_streams=())  # the sum of the terms, unclipped
-    streams, _ = rw.compute_rewards(state, rw.build_reward_terms(cfg), cfg.divisor, cfg)
+    streams, _ = rw.compute_rewards(state, rw.build_reward_terms(cfg), cfg.divisor, cfg.positive_streams)
     assert float(streams[0, rw.LOCO]) == pytest.approx(0.000683, abs=2e-6)
     assert float(streams[0, rw.LOCO]) > 0.0
 
@@ -90,6 +90,7 @@ def test_standing_foot_forces_match_the_hand_computation() -> None:
     )
     report = rollout(cfg, "zero", 100, std=(1.0,) * robot.NUM_ACTUATED)
     assert sum(report.finished.values()) == 0, report.format()
-    foot = -report.term_means["foot_contacts_z"] * cfg.rewards.divisor / abs(cfg.rewards.foot_contacts_z)
+    weight = cfg.rewards.terms["foot_contacts_z"].weight
+    foot = -report.term_means["foot_contacts_z"] * cfg.rewards.divisor / abs(weight)
     assert 2817.2 * 0.9 < foot < 2817.2 * 1.25, report.format()
     assert report.raw_stream_means["loco"] > 0.0, report.format()

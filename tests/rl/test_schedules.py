@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from legged_manip.validation import ConfigError
 from rsl_rl_ext.schedules import LinearSchedule, beta_ramp, paper_roa_lambda, release_roa_lambda
+from rsl_rl_ext.validation import ConfigError
 
 
 @pytest.mark.parametrize(
@@ -44,8 +44,8 @@ def test_zero_duration_is_a_step_and_dict_round_trip() -> None:
     assert (step(9), step(10), step(11)) == (1.0, 3.0, 3.0)
     assert LinearSchedule.coerce(step.to_dict()) == step
     with pytest.raises(ConfigError, match=r"schedule\.duration"):
-        LinearSchedule(duration=-1)
-    with pytest.raises(ConfigError, match=r"schedule\.begin_step"):
-        LinearSchedule(begin_step=1.5)  # type: ignore[arg-type]
+        LinearSchedule.coerce(LinearSchedule(duration=-1))
+    with pytest.raises(ConfigError, match=r"beta\.begin-step"):
+        LinearSchedule.coerce({"begin_step": 1.5}, "beta")
     with pytest.raises(ConfigError, match="unknown keys"):
         LinearSchedule.coerce({"start": 0.0, "stop": 1.0})

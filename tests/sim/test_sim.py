@@ -8,7 +8,7 @@ import pytest
 import torch
 
 from legged_manip import robot
-from legged_manip.sim.config import SimCfg, TerrainCfg
+from legged_manip.sim.config import ContactCfg, PDCfg, SimCfg, TerrainCfg
 from legged_manip.sim.simulator import SIM_JOINT_ORDER, WidowGo1Sim, stand_height_range
 from legged_manip.validation import ConfigError
 
@@ -179,14 +179,18 @@ def test_friction_and_mass_randomization_reach_the_solver(flat_sim: WidowGo1Sim)
 
 
 def test_bad_input_raises_clear_errors(tmp_path) -> None:
-    with pytest.raises(ConfigError, match=r"sim\.urdf_path"):
+    with pytest.raises(ConfigError, match=r"^--env\.sim\.urdf-path"):
         SimCfg(urdf_path=str(tmp_path / "missing.urdf"))
-    with pytest.raises(ConfigError, match=r"sim.num_envs.*\[1"):
+    with pytest.raises(ConfigError, match=r"^--env\.sim\.num-envs.*\[1"):
         SimCfg(num_envs=0)
-    with pytest.raises(ConfigError, match=r"sim\.device"):
+    with pytest.raises(ConfigError, match=r"^--env\.sim\.device"):
         SimCfg(device="tpu")
-    with pytest.raises(ConfigError, match=r"sim\.physics_dt"):
+    with pytest.raises(ConfigError, match=r"^--env\.sim\.physics-dt"):
         SimCfg(physics_dt=-0.01)
+    with pytest.raises(ConfigError, match=r"^--env\.sim\.pd\.finger-opening"):
+        SimCfg(pd=PDCfg(finger_opening=1.0))
+    with pytest.raises(ConfigError, match=r"^--env\.sim\.contact\.nconmax-per-world"):
+        SimCfg(contact=ContactCfg(nconmax_per_world=0))
     if not torch.cuda.is_available():
         with pytest.raises(ValueError, match=r"sim\.device"):
             WidowGo1Sim(SimCfg(num_envs=1, device="cuda:7", terrain=FLAT))

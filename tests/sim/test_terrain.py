@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from legged_manip.sim.config import TerrainCfg
+from legged_manip.sim.config import SimCfg, TerrainCfg
 from legged_manip.sim.terrain import fractal_heights
 from legged_manip.validation import ConfigError
 
@@ -24,7 +24,9 @@ def test_finest_octave_is_present() -> None:
 
 
 def test_grid_must_resolve_the_finest_octave() -> None:
-    with pytest.raises(ConfigError, match=r"terrain\.horizontal_scale"):
-        TerrainCfg(horizontal_scale=0.05, octaves=2)
-    TerrainCfg(horizontal_scale=0.05, octaves=1)  # 0.1 m cells: two samples per cell
-    TerrainCfg(horizontal_scale=0.025, octaves=2)
+    with pytest.raises(ConfigError, match=r"^--env\.sim\.terrain\.horizontal-scale: 0\.05 must be <= 0\.025"):
+        SimCfg(terrain=TerrainCfg(horizontal_scale=0.05, octaves=2))
+    SimCfg(terrain=TerrainCfg(horizontal_scale=0.05, octaves=1))  # 0.1 m cells: two samples per cell
+    SimCfg(terrain=TerrainCfg(horizontal_scale=0.025, octaves=2))
+    with pytest.raises(ConfigError, match=r"^--env\.sim\.terrain\.kind: 'hilly' is not one of"):
+        SimCfg(terrain=TerrainCfg(kind="hilly"))
