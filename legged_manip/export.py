@@ -21,17 +21,15 @@ def export_run(run_dir: Path, checkpoint: int | None = None, formats: tuple[str,
     """Export ``run_dir``'s newest checkpoint (or ``model_<checkpoint>.pt``); returns the written files."""
     from legged_manip import robot
     from legged_manip.envs.observations import POLICY_LAYOUT
+    from legged_manip.runs import checkpoint_path, load_run_args
     from legged_manip.tasks.registry import make_env
-    from legged_manip.train import latest_checkpoint, load_run_args
     from rsl_rl_ext.export import PolicyMetadata, export_onnx, export_torchscript
     from rsl_rl_ext.runner import ROAOnPolicyRunner
 
     args = load_run_args(run_dir)
-    ckpt = latest_checkpoint(run_dir) if checkpoint is None else run_dir / f"model_{checkpoint}.pt"
-    if not ckpt.is_file():
-        raise FileNotFoundError(f"no checkpoint {ckpt}")
+    ckpt = checkpoint_path(run_dir, checkpoint)
     sim = dataclasses.replace(args.env.sim, num_envs=1, device="cpu")
-    env = make_env(dataclasses.replace(args.env, sim=sim))
+    env = make_env(dataclasses.replace(args.env, sim=sim), task=args.task)
     runner = ROAOnPolicyRunner(env, args.agent.to_rsl_rl_dict(), log_dir=None, device="cpu")
     runner.load(str(ckpt), map_location="cpu")
     meta = PolicyMetadata(

@@ -6,17 +6,17 @@
 Deployment mode: the actor's latent comes from the adaptation module phi (history of proprio states), and the
 action is the distribution's mean. The env is the task as it was trained (randomization and pushes included), with
 ``--num-envs`` worlds on ``--device``. With ``--policy`` an exported TorchScript or ONNX file is run instead of a
-checkpoint; it is fed the ``policy`` and ``history`` observation groups.
+checkpoint, through the deploy runtime's backends (``legged_manip.deploy.runtime``); it is fed the ``policy`` and
+``history`` observation groups.
 
 For every finished episode it prints the Vel Error (episode sum of |v_x^cmd - v_x| + |w^cmd - w_z|), the EE error
 (mean over the episode [cm]) and the survival (steps survived / the episode limit, and whether it timed out). The
-recording (``.rrd``, open with ``rerun FILE.rrd``) holds the bodies, the EE goal and trajectory, the commands and
-the error curves over time of the first ``--record-envs`` worlds.
+recording (``.rrd``, open with ``rerun FILE.rrd``; see ``legged_manip.recorder``) holds the bodies, the EE goal and
+trajectory, the commands and the error curves over time of the first ``--record-envs`` worlds.
 """
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import math
 import os
@@ -24,28 +24,25 @@ import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import torch
+import tyro
 
+from legged_manip.deploy.runtime import POLICY_SUFFIXES, load_backend
 from legged_manip.envs.config import EnvCfg
+from legged_manip.recorder import Recorder
+from legged_manip.runs import checkpoint_path, load_run_args
 from legged_manip.tasks.registry import get_task, make_env
-from legged_manip.train import TrainArgs, check_device, latest_checkpoint, load_run_args, readable_checkpoint
+from legged_manip.train import TrainArgs, check_device
 from legged_manip.validation import ConfigError
-
-APP_ID = "legged_manip_play"
-"""Application id of the recordings."""
-TRUNK_HALF_SIZE = (0.3762 / 2.0, 0.0935 / 2.0, 0.114 / 2.0)
-"""Half extents of the Go1 trunk collision box [m] (URDF)."""
-POLICY_SUFFIXES = {".onnx": "onnx", ".pt": "torchscript", ".jit": "torchscript", ".ts": "torchscript"}
-"""Exported-policy file suffixes and the runtime that loads them."""
 
 
 @dataclass(kw_only=True)
 class PlayArgs:
     """What a replay is made of."""
 
-    run_dir: str = ""
+    run_dir: Annotated[str, tyro.conf.Positional, tyro.conf.arg(metavar="RUN-DIR")] = ""
     """Run directory (``logs/<task>/<run>``): its env config and, without ``policy``, its checkpoint."""
     checkpoint: int | None = None
     """Iteration of the checkpoint ``model_<N>.pt`` to load; the newest when ``None``."""
@@ -58,7 +55,7 @@ class PlayArgs:
     spawn: bool = False
     """Stream to a rerun viewer started for the purpose instead of writing a file."""
     device: str = "cpu"
-    """Simulation and policy device."""
+    """Simulation and policy device (``cpu`` or ``cuda:<k>``)."""
     policy: str = ""
     """Exported policy (``.onnx`` or TorchScript ``.pt``) to run instead of a checkpoint."""
     task: str | None = None
@@ -89,36 +86,8 @@ class PlayArgs:
 
 
 def parse_args(argv: list[str]) -> PlayArgs:
-    """Parse and check the command line (nothing is built)."""
-    parser = argparse.ArgumentParser(prog="python -m legged_manip.play", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    d = PlayArgs()
-    parser.add_argument("run_dir", nargs="?", default=d.run_dir, help="run directory (logs/<task>/<run>)")
-    parser.add_argument("--checkpoint", type=int, default=d.checkpoint, metavar="N",
-                        help="load model_<N>.pt (default: the newest)")
-    parser.add_argument("--episodes", type=int, default=d.episodes, metavar="K", help="finished episodes to run")
-    parser.add_argument("--num-envs", type=int, default=d.num_envs, metavar="M", help="simulated worlds")
-    parser.add_argument("--out", default=d.out, metavar="FILE.rrd", help="recording file")
-    parser.add_argument("--spawn", action="store_true", help="open a rerun viewer instead of writing a file")
-    parser.add_argument("--device", default=d.device, help="cpu or cuda:<k>")
-    parser.add_argument("--policy", default=d.policy, metavar="FILE", help="exported policy (.onnx or .pt)")
-    parser.add_argument("--task", default=d.task, help="registered task, when no run directory is given")
-    parser.add_argument("--episode-length-s", type=float, default=d.episode_length_s, metavar="SECONDS",
-                        help="override termination.episode_length_s")
-    parser.add_argument("--max-steps", type=int, default=d.max_steps, help="stop after this many steps (0: no limit)")
-    parser.add_argument("--record-envs", type=int, default=d.record_envs, help="worlds drawn in the recording")
-    parser.add_argument("--trail", type=int, default=d.trail, help="points of the drawn EE trajectories")
-    parser.add_argument("--seed", type=int, default=d.seed, help="override env.sim.seed")
-    parser.add_argument("--video", default=d.video, metavar="FILE", help="render world 0 to FILE.mp4 or FILE.gif")
-    parser.add_argument("--video-every", type=int, default=d.video_every, metavar="N",
-                        help="policy steps per video frame")
-    parser.add_argument("--mode", default=d.mode, help="replay, teleop (keyboard) or tags (simulated tag tracking)")
-    parser.add_argument("--tag-noise", type=float, default=d.tag_noise, metavar="METRES", help="tags: detection noise")
-    parser.add_argument("--tag-latency", type=float, default=d.tag_latency, metavar="SECONDS",
-                        help="tags: detection latency")
-    parser.add_argument("--two-tags", action="store_true", help="tags: average two tags on the target")
-    ns = parser.parse_args(argv)
-    args = PlayArgs(**vars(ns))
+    """Parse and check the command line (nothing is built); an unknown flag exits with status 2, naming it."""
+    args = tyro.cli(PlayArgs, args=argv, prog="python -m legged_manip.play", description=__doc__)
     check_args(args)
     return args
 
@@ -193,41 +162,20 @@ def env_config(args: PlayArgs) -> tuple[EnvCfg, TrainArgs | None]:
     return env_cfg, train_args
 
 
-def checkpoint_path(run_dir: Path, iteration: int | None) -> Path:
-    """``model_<iteration>.pt`` of ``run_dir`` (the newest when ``None``); the error lists the ones there."""
-    if iteration is None:
-        return readable_checkpoint(latest_checkpoint(run_dir))
-    path = run_dir / f"model_{iteration}.pt"
-    if not path.is_file():
-        have = sorted(int(p.stem.split("_")[1]) for p in run_dir.glob("model_*.pt"))
-        raise FileNotFoundError(f"--checkpoint: no model_{iteration}.pt in {run_dir}; checkpoints there: {have}")
-    return readable_checkpoint(path)
-
-
 class ExportedPolicy:
-    """An exported deployable policy (TorchScript or ONNX) called on the env's observations."""
+    """An exported deployable policy (TorchScript or ONNX) called on the env's batched observations.
+
+    The file is loaded by the deploy runtime's backend (:func:`legged_manip.deploy.runtime.load_backend`); this
+    wrapper moves the ``policy`` and ``history`` groups to numpy on the CPU and the actions back to the env device.
+    """
 
     def __init__(self, path: Path, obs_dim: int, history_shape: tuple[int, int], device: torch.device) -> None:
         """Load ``path`` and check its input widths against the env's ``(obs_dim, (T, d))``."""
         self.path = path
         self.device = device
-        self.kind = POLICY_SUFFIXES[path.suffix.lower()]
-        if self.kind == "onnx":
-            import onnxruntime as ort
-
-            from rsl_rl_ext.export import read_onnx_metadata
-
-            self.meta = read_onnx_metadata(path)
-            self._session = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
-        else:
-            from rsl_rl_ext.export import read_torchscript_metadata
-
-            try:
-                self.meta = read_torchscript_metadata(path)
-            except ValueError:
-                self.meta = {}
-            self._module = torch.jit.load(str(path), map_location="cpu")
-            self._module.eval()
+        self._backend = load_backend(path, num_threads=torch.get_num_threads())
+        self.kind = self._backend.kind
+        self.meta = self._backend.metadata
         inputs = self.meta.get("inputs")
         if inputs:
             want = {"obs": [-1, obs_dim], "history": [-1, *history_shape]}
@@ -237,13 +185,9 @@ class ExportedPolicy:
 
     def __call__(self, obs: Any) -> torch.Tensor:
         """Actions ``(N, A)`` on the env device from the ``policy`` and ``history`` groups."""
-        state = obs["policy"].detach().float().cpu()
-        history = obs["history"].detach().float().cpu()
-        if self.kind == "onnx":
-            (actions,) = self._session.run(["actions"], {"obs": state.numpy(), "history": history.numpy()})
-            return torch.as_tensor(actions).to(self.device)
-        with torch.no_grad():
-            return self._module(state, history).to(self.device)
+        state = obs["policy"].detach().float().cpu().numpy()
+        history = obs["history"].detach().float().cpu().numpy()
+        return torch.as_tensor(self._backend(state, history)).to(self.device)
 
 
 def load_policy(args: PlayArgs, env: Any, train_args: TrainArgs | None) -> tuple[Callable[[Any], torch.Tensor], str]:
@@ -272,118 +216,6 @@ def default_out(args: PlayArgs) -> Path:
     run_dir = Path(args.run_dir)
     ckpt = checkpoint_path(run_dir, args.checkpoint)
     return run_dir / f"play_{ckpt.stem}.rrd"
-
-
-class Recorder:
-    """The rerun recording: 3-D scene of the first worlds and time series of commands and errors."""
-
-    def __init__(self, env: Any, num_recorded: int, trail: int, out: Path | None, spawn: bool) -> None:
-        """Open the stream (a viewer when ``spawn``, else the file ``out``) and log the static scene."""
-        import rerun as rr
-
-        self.rr = rr
-        self.env = env
-        self.n = min(num_recorded, env.num_envs)
-        self.trail = trail
-        self.rec = rr.RecordingStream(APP_ID)
-        if spawn:
-            self.rec.spawn()
-        else:
-            assert out is not None
-            out.parent.mkdir(parents=True, exist_ok=True)
-            self.rec.save(out)
-        self.ee_trail: list[list[list[float]]] = [[] for _ in range(self.n)]
-        self.goal_trail: list[list[list[float]]] = [[] for _ in range(self.n)]
-        self.links = self._skeleton()
-        self.rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-        self._log_terrain()
-
-    def _skeleton(self) -> list[tuple[int, int]]:
-        """Parent-child body pairs of one world (empty when the model does not expose its joints)."""
-        from legged_manip.video import skeleton_links
-
-        return skeleton_links(self.env.sim)
-
-    def _log_terrain(self) -> None:
-        """A coarse mesh of the ground around the recorded worlds (static)."""
-        rr, sim = self.rr, self.env.sim
-        if self.n == 0:
-            return
-        xy = sim.root_pos[: self.n, :2].detach().cpu()
-        lo, hi = xy.min(0).values - 4.0, xy.max(0).values + 4.0
-        res = 0.1
-        nx, ny = int((hi[0] - lo[0]) / res) + 1, int((hi[1] - lo[1]) / res) + 1
-        gx = torch.linspace(float(lo[0]), float(hi[0]), nx)
-        gy = torch.linspace(float(lo[1]), float(hi[1]), ny)
-        grid = torch.stack(torch.meshgrid(gx, gy, indexing="ij"), dim=-1).reshape(-1, 2)
-        z = sim.terrain_height(grid.to(sim.device)).detach().cpu().reshape(-1, 1)
-        vertices = torch.cat((grid, z), dim=-1).numpy()
-        idx = torch.arange(nx * ny).reshape(nx, ny)
-        a, b, c, d = idx[:-1, :-1], idx[1:, :-1], idx[1:, 1:], idx[:-1, 1:]
-        tris = torch.cat((torch.stack((a, b, c), -1).reshape(-1, 3), torch.stack((a, c, d), -1).reshape(-1, 3)))
-        self.rec.log("world/terrain", rr.Mesh3D(vertex_positions=vertices, triangle_indices=tris.numpy(),
-                                                albedo_factor=[120, 120, 110, 255]), static=True)
-
-    def log_step(self, step: int, errors: dict[str, torch.Tensor]) -> None:
-        """Log the current state of the recorded worlds at ``step`` (``errors``: per-step values per env)."""
-        if self.n == 0:
-            return
-        from legged_manip.envs import math_utils as mu
-
-        rr, env, sim, n = self.rr, self.env, self.env.sim, self.n
-        self.rec.set_time("step", sequence=step)
-        self.rec.set_time("sim_time", duration=step * float(env.dt))
-        body = sim.body_pos[:n].detach().cpu()
-        feet = sim.foot_pos()[:n].detach().cpu()
-        ee = sim.ee_pos()[:n].detach().cpu()
-        goal = env.ee_goal_world()[:n].detach().cpu()
-        root_pos, root_quat = sim.root_pos[:n].detach().cpu(), sim.root_quat[:n].detach().cpu()
-        lin_b = mu.quat_rotate_inverse(sim.root_quat, sim.root_lin_vel_w)[:n].detach().cpu()
-        ang_b = mu.quat_rotate_inverse(sim.root_quat, sim.root_ang_vel_w)[:n].detach().cpu()
-        cmds = env.vel_commands[:n].detach().cpu()
-        calves = list(sim.body_idx.calves)
-        gripper = sim.body_idx.gripper
-        err = {k: v[:n].detach().cpu() for k, v in errors.items()}
-        for i in range(n):
-            p = f"world/env_{i}"
-            segments = [[body[i, a].tolist(), body[i, b].tolist()] for a, b in self.links]
-            segments += [[body[i, c].tolist(), feet[i, k].tolist()] for k, c in enumerate(calves)]
-            segments.append([body[i, gripper].tolist(), ee[i].tolist()])
-            self.rec.log(f"{p}/bodies", rr.Points3D(body[i].numpy(), radii=0.015, colors=[230, 230, 230]))
-            self.rec.log(f"{p}/links", rr.LineStrips3D(segments, radii=0.008, colors=[90, 140, 230]))
-            self.rec.log(f"{p}/trunk", rr.Boxes3D(half_sizes=[TRUNK_HALF_SIZE], centers=[root_pos[i].numpy()],
-                                                  quaternions=[rr.Quaternion(xyzw=root_quat[i].numpy())],
-                                                  colors=[90, 140, 230]))
-            self.rec.log(f"{p}/feet", rr.Points3D(feet[i].numpy(), radii=0.02, colors=[60, 60, 60]))
-            self.rec.log(f"{p}/ee", rr.Points3D([ee[i].numpy()], radii=0.02, colors=[40, 120, 255]))
-            self.rec.log(f"{p}/ee_goal", rr.Points3D([goal[i].numpy()], radii=0.03, colors=[255, 60, 60]))
-            self.ee_trail[i] = (self.ee_trail[i] + [ee[i].tolist()])[-self.trail:] if self.trail else []
-            self.goal_trail[i] = (self.goal_trail[i] + [goal[i].tolist()])[-self.trail:] if self.trail else []
-            if len(self.ee_trail[i]) >= 2:
-                self.rec.log(f"{p}/ee_trajectory", rr.LineStrips3D([self.ee_trail[i]], radii=0.005,
-                                                                   colors=[40, 120, 255]))
-                self.rec.log(f"{p}/ee_goal_trajectory", rr.LineStrips3D([self.goal_trail[i]], radii=0.004,
-                                                                        colors=[255, 60, 60]))
-            s = f"plots/env_{i}"
-            self.rec.log(f"{s}/lin_vel_x/command", rr.Scalars(float(cmds[i, 0])))
-            self.rec.log(f"{s}/lin_vel_x/measured", rr.Scalars(float(lin_b[i, 0])))
-            self.rec.log(f"{s}/ang_vel_yaw/command", rr.Scalars(float(cmds[i, 1])))
-            self.rec.log(f"{s}/ang_vel_yaw/measured", rr.Scalars(float(ang_b[i, 2])))
-            for name, values in err.items():
-                self.rec.log(f"{s}/error/{name}", rr.Scalars(float(values[i])))
-
-    def episode_end(self, env_id: int, result: dict[str, Any]) -> None:
-        """Clear the trajectories of a recorded world whose episode ended, and log the result as text."""
-        if env_id >= self.n:
-            return
-        self.ee_trail[env_id] = []
-        self.goal_trail[env_id] = []
-        self.rec.log(f"plots/env_{env_id}/episodes", self.rr.TextLog(format_result(result)))
-
-    def close(self) -> None:
-        """Flush and close the stream."""
-        self.rec.flush()
-        self.rec.disconnect()
 
 
 def format_result(r: dict[str, Any]) -> str:
@@ -426,7 +258,8 @@ def play(args: PlayArgs) -> dict[str, Any]:
     check_args(args)
     env_cfg, train_args = env_config(args)
     out = None if args.spawn else (Path(args.out) if args.out else default_out(args))
-    env = make_env(env_cfg)
+    task = train_args.task if train_args is not None else args.task or "widow_go1"
+    env = make_env(env_cfg, task=task)
     policy, source = load_policy(args, env, train_args)
     print(f"policy: {source}\nenv: {env.num_envs} worlds on {env.device}, episodes of {env.max_episode_length} steps")
     recorder = Recorder(env, args.record_envs, args.trail, out, args.spawn)
@@ -481,7 +314,7 @@ def play(args: PlayArgs) -> dict[str, Any]:
                     "survival": steps / float(env.max_episode_length), "timed_out": bool(time_outs[env_id]),
                 }
                 results.append(result)
-                recorder.episode_end(env_id, result)
+                recorder.episode_end(env_id, format_result(result))
                 if video is not None:
                     video.episode_end(env_id, step)
                 print(format_result(result), flush=True)

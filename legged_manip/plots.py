@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
+
+from legged_manip.runs import METRICS_FILE, read_metrics
 
 PANELS: tuple[tuple[tuple[str, ...], str], ...] = (
     (("episode_steps",), "Episode length [policy steps]"),
@@ -16,15 +17,6 @@ PANELS: tuple[tuple[tuple[str, ...], str], ...] = (
 """Columns drawn in each panel, and its title. Errors are per step: episode sums also fall when episodes shorten."""
 
 
-def read_metrics(path: Path) -> dict[str, list[float]]:
-    """Columns of a ``metrics.csv`` as float lists (empty cells become NaN)."""
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    if not rows:
-        return {}
-    return {k: [float(r[k]) if r.get(k) not in (None, "") else float("nan") for r in rows] for k in rows[0]}
-
-
 def plot_run(run_dir: Path, filename: str = "curves.png") -> Path:
     """Draw the Figure-2 metrics and the stream rewards against environment steps; returns the PNG path."""
     import matplotlib
@@ -32,7 +24,7 @@ def plot_run(run_dir: Path, filename: str = "curves.png") -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    data = read_metrics(Path(run_dir) / "metrics.csv")
+    data = read_metrics(Path(run_dir) / METRICS_FILE)
     fig, axes = plt.subplots(2, 3, figsize=(13, 6.4))
     for ax, (keys, title) in zip(axes.flat, PANELS, strict=True):
         for key in keys:

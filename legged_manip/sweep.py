@@ -20,17 +20,15 @@ legged_manip.play`` works on it). Without ``devices`` or with one device the run
 process; with several devices each run is a ``python -m legged_manip.train`` subprocess, one per device at a time,
 its console output in ``<variant>_seed<S>.log``. A finished run gets a ``done`` marker and is skipped when the sweep
 is run again; an unfinished one with a checkpoint is resumed, one without a checkpoint is started again. The
-aggregate step runs at the end.
+aggregate step (curves and table, :mod:`legged_manip.sweep_report`) runs at the end.
 """
 
 from __future__ import annotations
 
 import argparse
-import csv
 import datetime
 import gc
 import json
-import math
 import os
 import queue
 import re
@@ -47,36 +45,16 @@ from typing import Any
 import yaml
 
 from legged_manip import LOGS_DIR
-from legged_manip.plots import read_metrics
+from legged_manip.runs import has_checkpoint, is_run_dir, last_iteration
+from legged_manip.sweep_report import DONE_FILE, RUN_DIR_RE, SWEEP_COPY, SweepError, aggregate, find_runs
 from legged_manip.validation import ConfigError
 
-DONE_FILE = "done"
-"""Marker written into a run directory once its training finished every iteration."""
-SWEEP_COPY = "sweep.yaml"
-"""The resolved sweep file, kept in the sweep directory (the variant order of the aggregate comes from it)."""
-RUN_DIR_RE = re.compile(r"^(?P<variant>.+)_seed(?P<seed>\d+)$")
-"""Name of a run directory inside a sweep directory."""
 NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 """Allowed sweep and variant names (they become directory names)."""
 SWEEP_KEYS = ("name", "task", "base", "variants", "seeds", "devices", "logs_dir")
 """Keys a sweep file may hold."""
 RESERVED_FLAGS = ("--agent.seed", "--run-dir", "--logs-dir", "--run-name", "--resume")
 """Train flags the sweep sets itself; they may not appear in ``base`` or a variant."""
-CURVES = (("episode_vel_error", "Episode Vel Error"), ("episode_ee_error", "Episode EE Error [m]"))
-"""The Figure 2 panels: metrics.csv column and title."""
-SUMMARY_COLUMNS = (
-    ("episode_vel_error", "Episode Vel Error", 2),
-    ("episode_ee_error", "Episode EE Error [m]", 2),
-    ("ee_error_cm", "EE error [cm]", 1),
-    ("episode_steps", "Episode steps", 0),
-    ("reward_loco", "Loco reward", 3),
-    ("reward_manip", "Manip reward", 3),
-)
-"""Columns of ``summary.md``: metrics.csv column, header, decimals."""
-
-
-class SweepError(ConfigError):
-    """A sweep file or sweep directory that cannot be used; the message names the bad entry."""
 
 
 @dataclass(kw_only=True)
@@ -235,22 +213,12 @@ def check_runs(cfg: SweepCfg, dry_run: bool = False) -> dict[str, int]:
     return iterations
 
 
-def last_iteration(run_dir: Path) -> int | None:
-    """The highest iteration in ``run_dir/metrics.csv`` (None when there is none)."""
-    path = run_dir / "metrics.csv"
-    if not path.is_file():
-        return None
-    with open(path, newline="") as f:
-        its = [int(float(r["iteration"])) for r in csv.DictReader(f) if r.get("iteration") not in (None, "")]
-    return max(its) if its else None
-
-
 def is_finished(run_dir: Path, max_iterations: int) -> bool:
     """Whether the run has a ``done`` marker, or a ``metrics.csv`` reaching ``max_iterations`` and a checkpoint."""
     if (run_dir / DONE_FILE).is_file():
         return True
     last = last_iteration(run_dir)
-    return last is not None and last >= max_iterations - 1 and any(run_dir.glob("model_*.pt"))
+    return last is not None and last >= max_iterations - 1 and has_checkpoint(run_dir)
 
 
 def write_done(run_dir: Path, argv: Sequence[str], max_iterations: int, seconds: float) -> None:
@@ -267,9 +235,7 @@ def _prepare(run: Run, max_iterations: int, dry_run: bool = False) -> list[str] 
         if not (run_dir / DONE_FILE).is_file() and not dry_run:
             write_done(run_dir, run.train_argv(), max_iterations, 0.0)
         return None
-    from legged_manip.train import ARGS_FILE
-
-    if (run_dir / ARGS_FILE).is_file() and any(run_dir.glob("model_*.pt")):
+    if is_run_dir(run_dir) and has_checkpoint(run_dir):
         return ["--resume", str(run_dir)]
     if run_dir.exists():
         print(f"[sweep] {run.name}: unfinished without a checkpoint; starting it again", flush=True)
@@ -369,188 +335,6 @@ def run_sweep(cfg: SweepCfg, dry_run: bool = False) -> dict[str, str]:
     else:
         work(cfg.devices[0] if cfg.devices else None)
     return outcome
-
-
-# ------------------------------------------------------------------------------------------------------------------
-# Aggregate
-# ------------------------------------------------------------------------------------------------------------------
-def find_runs(sweep_dir: Path) -> dict[str, dict[int, Path]]:
-    """Run directories with a ``metrics.csv`` by variant and seed (variants in the sweep file's order)."""
-    if not sweep_dir.is_dir():
-        raise SweepError(f"sweep directory {sweep_dir} does not exist")
-    found: dict[str, dict[int, Path]] = {}
-    for d in sorted(sweep_dir.iterdir()):
-        m = RUN_DIR_RE.match(d.name)
-        if d.is_dir() and m and (d / "metrics.csv").is_file():
-            found.setdefault(m["variant"], {})[int(m["seed"])] = d
-    order: list[str] = []
-    if (sweep_dir / SWEEP_COPY).is_file():
-        try:
-            order = list((yaml.safe_load((sweep_dir / SWEEP_COPY).read_text()) or {}).get("variants", {}))
-        except (yaml.YAMLError, AttributeError):
-            order = []
-    names = [v for v in order if v in found] + sorted(v for v in found if v not in order)
-    return {v: dict(sorted(found[v].items())) for v in names}
-
-
-def run_series(run_dir: Path, smooth: int = 1) -> dict[str, list[float]]:
-    """A run's metrics by iteration (repeated iterations after a resume: the last row wins), optionally smoothed."""
-    data = read_metrics(run_dir / "metrics.csv")
-    if not data:
-        return {}
-    rows: dict[int, int] = {}
-    for k, it in enumerate(data["iteration"]):
-        if math.isfinite(it):
-            rows[int(it)] = k
-    order = [rows[it] for it in sorted(rows)]
-    out = {col: [values[k] for k in order] for col, values in data.items()}
-    if smooth > 1:
-        for col, _ in CURVES:
-            if col in out:
-                out[col] = _moving_mean(out[col], smooth)
-    return out
-
-
-def _moving_mean(values: list[float], window: int) -> list[float]:
-    """Trailing mean over the finite values of the last ``window`` entries."""
-    out = []
-    for k in range(len(values)):
-        chunk = [v for v in values[max(0, k - window + 1): k + 1] if math.isfinite(v)]
-        out.append(sum(chunk) / len(chunk) if chunk else float("nan"))
-    return out
-
-
-def _stats(values: list[float]) -> tuple[float, float, float, float, int]:
-    """Mean, sample std (0 for one value), min, max and count of the finite ``values``."""
-    v = [x for x in values if math.isfinite(x)]
-    if not v:
-        return (float("nan"),) * 4 + (0,)  # type: ignore[return-value]
-    mean = sum(v) / len(v)
-    std = math.sqrt(sum((x - mean) ** 2 for x in v) / (len(v) - 1)) if len(v) > 1 else 0.0
-    return mean, std, min(v), max(v), len(v)
-
-
-def _last_finite(values: list[float]) -> tuple[float, bool]:
-    """The last finite value and whether it is the last entry (False: the last iteration had no value)."""
-    for k in range(len(values) - 1, -1, -1):
-        if math.isfinite(values[k]):
-            return values[k], k == len(values) - 1
-    return float("nan"), False
-
-
-def plot_sweep(sweep_dir: Path, runs: dict[str, dict[int, Path]], spread: str = "minmax",
-               smooth: int = 1) -> tuple[Path, Path]:
-    """Figure 2: mean over seeds and the spread (min-max or +-std) against environment steps; PNG and SVG."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, len(CURVES), figsize=(5.5 * len(CURVES), 3.8))
-    for color, (variant, seeds) in zip(plt.rcParams["axes.prop_cycle"].by_key()["color"] * 10, runs.items(),
-                                       strict=False):
-        series = [run_series(d, smooth) for d in seeds.values()]
-        series = [s for s in series if s.get("iteration")]
-        if not series:
-            continue
-        n = min(len(s["iteration"]) for s in series)  # the iterations every seed reached
-        x = series[0]["env_steps"][:n]
-        for ax, (col, _) in zip(axes, CURVES, strict=True):
-            stats = [_stats([s.get(col, [float("nan")] * n)[k] for s in series]) for k in range(n)]
-            mean = [st[0] for st in stats]
-            if spread == "std":
-                lo, hi = [m - st[1] for m, st in zip(mean, stats, strict=True)], \
-                    [m + st[1] for m, st in zip(mean, stats, strict=True)]
-            else:
-                lo, hi = [st[2] for st in stats], [st[3] for st in stats]
-            ax.plot(x, mean, color=color, label=f"{variant} ({len(series)} seed{'' if len(series) == 1 else 's'})")
-            if len(series) > 1:
-                ax.fill_between(x, lo, hi, color=color, alpha=0.2, linewidth=0)
-    for ax, (_, title) in zip(axes, CURVES, strict=True):
-        ax.set_title(title)
-        ax.set_xlabel("environment steps")
-        ax.grid(alpha=0.3)
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=8)
-    band = "min–max" if spread == "minmax" else "±1 std"
-    fig.suptitle(f"{sweep_dir.name}: mean over seeds (line), {band} over seeds (band)"
-                 + (f", {smooth}-iteration moving mean" if smooth > 1 else ""), fontsize=10)
-    fig.tight_layout()
-    png, svg = sweep_dir / "curves.png", sweep_dir / "curves.svg"
-    fig.savefig(png, dpi=120)
-    fig.savefig(svg)
-    plt.close(fig)
-    return png, svg
-
-
-def summary_markdown(sweep_dir: Path, runs: dict[str, dict[int, Path]]) -> tuple[str, dict[str, Any]]:
-    """The Markdown table of the final values (mean +- std over seeds per variant) and the numbers in it."""
-    head = ["variant", "seeds", "last iteration", "env steps", *[h for _, h, _ in SUMMARY_COLUMNS]]
-    lines = [f"# {sweep_dir.name}: final values", "",
-             "Mean ± sample std over seeds of each run's last iteration in `metrics.csv`.", "",
-             "| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
-    per_run = ["", "## Runs", "", "| run | done | last iteration | env steps | "
-               + " | ".join(h for _, h, _ in SUMMARY_COLUMNS) + " |",
-               "|" + "|".join("---" for _ in range(4 + len(SUMMARY_COLUMNS))) + "|"]
-    numbers: dict[str, Any] = {}
-    stale = False
-    for variant, seeds in runs.items():
-        finals: dict[str, list[float]] = {col: [] for col, _, _ in SUMMARY_COLUMNS}
-        its, steps = [], []
-        for seed, d in seeds.items():
-            s = run_series(d)
-            if not s.get("iteration"):
-                continue
-            its.append(int(s["iteration"][-1]))
-            steps.append(s["env_steps"][-1])
-            cells = []
-            for col, _, dec in SUMMARY_COLUMNS:
-                value, current = _last_finite(s.get(col, []))
-                stale |= not current and math.isfinite(value)
-                finals[col].append(value)
-                cells.append(_fmt(value, dec) + ("" if current or not math.isfinite(value) else "*"))
-            done = "yes" if (d / DONE_FILE).is_file() else "no"
-            per_run.append(f"| {variant} seed {seed} | {done} | {its[-1]} | {steps[-1]:,.0f} | "
-                           + " | ".join(cells) + " |")
-        if not its:
-            continue
-        row = [variant, str(len(its)), _span([float(i) for i in its], 0), _span(steps, 0)]
-        numbers[variant] = {"seeds": sorted(seeds), "iterations": its}
-        for col, _, dec in SUMMARY_COLUMNS:
-            mean, std, _, _, n = _stats(finals[col])
-            numbers[variant][col] = {"mean": mean, "std": std, "n": n}
-            row.append("n/a" if n == 0 else _fmt(mean, dec) if n == 1 else f"{_fmt(mean, dec)} ± {_fmt(std, dec)}")
-        lines.append("| " + " | ".join(row) + " |")
-    if stale:
-        per_run += ["", "\\* the last iteration had no finished episode; the last iteration that had one is shown."]
-    return "\n".join(lines + per_run) + "\n", numbers
-
-
-def _fmt(value: float, decimals: int) -> str:
-    return "n/a" if not math.isfinite(value) else f"{value:,.{decimals}f}"
-
-
-def _span(values: list[float], decimals: int) -> str:
-    lo, hi = min(values), max(values)
-    return _fmt(lo, decimals) if lo == hi else f"{_fmt(lo, decimals)}–{_fmt(hi, decimals)}"
-
-
-def aggregate(sweep_dir: Path, spread: str = "minmax", smooth: int = 1) -> dict[str, Any]:
-    """Draw ``curves.png``/``curves.svg`` and write ``summary.md`` in ``sweep_dir``; returns the paths and numbers."""
-    if spread not in ("minmax", "std"):
-        raise SweepError(f"--spread: {spread!r} is not one of ['minmax', 'std']")
-    if smooth < 1:
-        raise SweepError(f"--smooth: {smooth} must be >= 1")
-    runs = find_runs(sweep_dir)
-    if not runs:
-        raise SweepError(f"{sweep_dir} holds no run directories <variant>_seed<S>/ with a metrics.csv")
-    png, svg = plot_sweep(sweep_dir, runs, spread, smooth)
-    text, numbers = summary_markdown(sweep_dir, runs)
-    md = sweep_dir / "summary.md"
-    md.write_text(text)
-    print(text)
-    print(f"[sweep] wrote {png}, {svg}, {md}")
-    return {"png": png, "svg": svg, "summary": md, "variants": numbers}
 
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:

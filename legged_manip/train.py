@@ -16,8 +16,6 @@ import dataclasses
 import datetime
 import io
 import os
-import pickle
-import subprocess
 import sys
 import time
 from dataclasses import dataclass, field
@@ -26,17 +24,28 @@ from typing import Any, Literal
 
 import yaml
 
-from legged_manip import LOGS_DIR, REPO_ROOT
+from legged_manip import LOGS_DIR
 from legged_manip.envs.config import EnvCfg
+from legged_manip.runs import (
+    ARGS_FILE,
+    METRICS_FILE,
+    checkpoint_file,
+    checkpoints,
+    latest_checkpoint,
+    load_run_args,
+    new_run_dir,
+    plain,
+    readable_checkpoint,
+    write_configs,
+    write_git_state,
+)
+from legged_manip.tasks.presets import PRESET_DEVICES, preset_cfgs
 from legged_manip.tasks.registry import get_task, make_env, task_names
 from legged_manip.validation import ConfigError
 from rsl_rl_ext.config import RunnerCfg
 
-PRESETS = ("cpu", "paper")
 RESUME_OVERRIDES = ("agent.max_iterations", "agent.save_interval", "device", "plot", "rsl_rl_console")
 """Fields that ``--resume RUN`` accepts as flags (the rest of a run's config is fixed by its checkpoint)."""
-ARGS_FILE = "params/train_args.pkl"
-"""The resolved configs of a run (exact, for ``--resume``); ``params/*.yaml`` are the readable copies."""
 
 
 @dataclass(kw_only=True)
@@ -64,26 +73,6 @@ class TrainArgs:
     """Environment config."""
     agent: RunnerCfg = field(default_factory=RunnerCfg)
     """Learning config (rsl-rl runner)."""
-
-
-def preset_cfgs(task: str, preset: str) -> tuple[EnvCfg, RunnerCfg]:
-    """The env and agent configs of ``task`` with ``preset`` applied."""
-    if preset not in PRESETS:
-        raise ConfigError(f"preset: {preset!r} is not one of {list(PRESETS)}")
-    spec = get_task(task)
-    agent = spec.agent_cfg_factory()
-    if preset == "paper":
-        env = spec.env_cfg_factory(num_envs=5000, device="cuda:0")
-        agent = dataclasses.replace(agent, num_steps_per_env=40, max_iterations=10_000)
-    else:
-        env = spec.env_cfg_factory(num_envs=16, device="cpu")
-        # A short run: 80 iterations of 16 envs x 24 steps (about 2 minutes on 2 cores);
-        # the ROA alternation every 5 updates so both phases run.
-        agent = dataclasses.replace(
-            agent, num_steps_per_env=24, max_iterations=80, save_interval=20,
-            algorithm=dataclasses.replace(agent.algorithm, adaptation_interval=5, num_mini_batches=2),
-        )
-    return env, agent
 
 
 def parse_args(argv: list[str], devices: bool = True) -> TrainArgs | tuple[str, Path] | tuple[str, Path, TrainArgs]:
@@ -116,7 +105,7 @@ def parse_args(argv: list[str], devices: bool = True) -> TrainArgs | tuple[str, 
         i = rest.index("--preset")
         preset = rest[i + 1] if i + 1 < len(rest) else ""
     env, agent = preset_cfgs(task, preset)
-    device = "cuda:0" if preset == "paper" else "cpu"
+    device = PRESET_DEVICES.get(preset, "cpu")
     default = TrainArgs(task=task, preset=preset, device=device, env=env, agent=agent)  # type: ignore[arg-type]
     args = tyro.cli(TrainArgs, default=default, args=rest, description=__doc__)
     if args.task != task:
@@ -161,7 +150,7 @@ def resume_args(run_dir: Path, flags: list[str]) -> TrainArgs:
 def record_resume(run_dir: Path, args: TrainArgs, checkpoint: Path) -> dict[str, list[Any]]:
     """Store the resumed run's args and append what changed to ``params/resumes.yaml``; returns the changes."""
     before, after = _leaves(load_run_args(run_dir)), _leaves(args)
-    changes = {p: [_plain(before[p]), _plain(after[p])] for p in after if after[p] != before[p]}
+    changes = {p: [plain(before[p]), plain(after[p])] for p in after if after[p] != before[p]}
     log = run_dir / "params" / "resumes.yaml"
     entries = yaml.safe_load(log.read_text()) if log.exists() else []
     entries.append({"time": datetime.datetime.now().isoformat(timespec="seconds"), "checkpoint": checkpoint.name,
@@ -169,24 +158,6 @@ def record_resume(run_dir: Path, args: TrainArgs, checkpoint: Path) -> dict[str,
     log.write_text(yaml.safe_dump(entries, sort_keys=False))
     write_configs(run_dir, args)
     return changes
-
-
-def write_configs(run_dir: Path, args: TrainArgs) -> None:
-    """The resolved configs as YAML (``params/env.yaml``, ``agent.yaml``, ``train.yaml``) and, exactly, pickled.
-
-    The YAML shows what the run does: ``sim.use_cuda_graph`` reads false off CUDA (the pickle keeps the request,
-    so a CPU run resumed with ``--device cuda:0`` still captures the graph)."""
-    env = dataclasses.asdict(args.env)
-    env["sim"]["use_cuda_graph"] = bool(env["sim"]["use_cuda_graph"]) and str(env["sim"]["device"]).startswith("cuda")
-    with open(run_dir / "params" / "env.yaml", "w") as f:
-        yaml.safe_dump(_plain(env), f, sort_keys=False)
-    with open(run_dir / "params" / "agent.yaml", "w") as f:
-        yaml.safe_dump(_plain(args.agent.to_rsl_rl_dict()), f, sort_keys=False)
-    with open(run_dir / "params" / "train.yaml", "w") as f:
-        top = {k: v for k, v in dataclasses.asdict(args).items() if k not in ("env", "agent")}
-        yaml.safe_dump(_plain(top), f, sort_keys=False)
-    with open(run_dir / ARGS_FILE, "wb") as f:
-        pickle.dump(args, f)
 
 
 def check_device(device: str, flag: str = "--device") -> None:
@@ -204,28 +175,6 @@ def check_device(device: str, flag: str = "--device") -> None:
                           f"use cuda:0 to cuda:{torch.cuda.device_count() - 1}")
 
 
-def readable_checkpoint(path: Path) -> Path:
-    """``path`` if it loads as a checkpoint; else a ConfigError that names it and the newest readable one."""
-    import torch
-
-    def loads(p: Path) -> str:
-        try:
-            ckpt = torch.load(p, map_location="cpu", weights_only=False)
-        except Exception as err:
-            return f"{type(err).__name__}: {err}".splitlines()[0]
-        return "" if isinstance(ckpt, dict) and "iter" in ckpt else "not a training checkpoint (no 'iter' entry)"
-
-    problem = loads(path)
-    if not problem:
-        return path
-    others = sorted((p for p in path.parent.glob("model_*.pt") if p != path),
-                    key=lambda p: int(p.stem.split("_")[1]), reverse=True)
-    good = next((p for p in others if not loads(p)), None)
-    hint = (f"the newest readable one is {good.name} (play: --checkpoint {good.stem.split('_')[1]}; resume: move "
-            f"{path.name} away)" if good else "no other checkpoint there is readable")
-    raise ConfigError(f"checkpoint {path} cannot be read ({problem}); {hint}")
-
-
 def resolve(args: TrainArgs, devices: bool = True) -> TrainArgs:
     """Apply ``--device`` to the env config and validate the combination (before anything is built); ``devices``:
     also check that the device exists here."""
@@ -236,92 +185,6 @@ def resolve(args: TrainArgs, devices: bool = True) -> TrainArgs:
     if args.run_dir and (Path(args.run_dir) / ARGS_FILE).exists() and int(os.getenv("RANK", "0")) == 0:
         raise ConfigError(f"run_dir: {args.run_dir} already holds a run; continue it with --resume {args.run_dir}")
     return dataclasses.replace(args, env=env)
-
-
-def _git(args: list[str]) -> str:
-    try:
-        return subprocess.run(["git", *args], cwd=REPO_ROOT, capture_output=True, text=True, timeout=20).stdout
-    except (OSError, subprocess.SubprocessError):
-        return ""
-
-
-def new_run_dir(args: TrainArgs) -> Path:
-    """Create ``logs/<task>/<timestamp>_<run-name>/`` (or ``args.run_dir``); an existing run is never reused."""
-    if args.run_dir:
-        run_dir = Path(args.run_dir)
-        (run_dir / "params").mkdir(parents=True, exist_ok=True)
-        (run_dir / "git").mkdir(exist_ok=True)
-        return run_dir
-    stamp = datetime.datetime.now().strftime("%Y-%m-%d_%H-%M-%S")
-    name = f"{stamp}_{args.run_name}" if args.run_name else stamp
-    run_dir = Path(args.logs_dir) / args.task / name
-    suffix = 1
-    while run_dir.exists():
-        run_dir = Path(args.logs_dir) / args.task / f"{name}_{suffix}"
-        suffix += 1
-    (run_dir / "params").mkdir(parents=True)
-    (run_dir / "git").mkdir()
-    return run_dir
-
-
-def write_run_files(run_dir: Path, args: TrainArgs) -> None:
-    """Resolved configs as YAML (and exactly, for resume), and the git commit and diff."""
-    write_configs(run_dir, args)
-    status, diff = _git(["status", "--short"]), _git(["diff", "HEAD"])
-    note = "changes to tracked files: diff.patch\n" if diff else "no changes to tracked files\n"
-    (run_dir / "git" / "commit.txt").write_text(_git(["rev-parse", "HEAD"]) + note + status)
-    if diff:  # only where there is something to apply
-        (run_dir / "git" / "diff.patch").write_text(diff)
-
-
-def _plain(obj: Any) -> Any:
-    """Tuples to lists, recursively, for YAML."""
-    if isinstance(obj, dict):
-        return {str(k): _plain(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [_plain(v) for v in obj]
-    return obj
-
-
-def latest_checkpoint(run_dir: Path) -> Path:
-    """The checkpoint with the highest iteration in ``run_dir``; raises FileNotFoundError if there is none."""
-    ckpts = sorted(run_dir.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
-    if not ckpts:
-        raise FileNotFoundError(f"no checkpoint (model_<it>.pt) in {run_dir}")
-    return ckpts[-1]
-
-
-def load_run_args(run_dir: Path) -> TrainArgs:
-    """The resolved configs a run was started with."""
-    path = run_dir / ARGS_FILE
-    if not path.is_file():
-        raise FileNotFoundError(f"{run_dir} is not a run directory (no {ARGS_FILE})")
-    with open(path, "rb") as f:
-        args = _RunArgsUnpickler(f).load()
-    return _relocate_robot(args)
-
-
-def _relocate_robot(args: TrainArgs) -> TrainArgs:
-    """A run made in another checkout names that checkout's robot file: use this checkout's copy of it."""
-    urdf = Path(args.env.sim.urdf_path)
-    marker = "resources/robots/"
-    if urdf.is_file() or marker not in urdf.as_posix():
-        return args
-    local = REPO_ROOT / (marker + urdf.as_posix().split(marker, 1)[1])
-    if not local.is_file():
-        return args
-    sim = dataclasses.replace(args.env.sim, urdf_path=str(local))
-    return dataclasses.replace(args, env=dataclasses.replace(args.env, sim=sim))
-
-
-class _RunArgsUnpickler(pickle.Unpickler):
-    """Resolves ``__main__.TrainArgs`` (pickled by ``python -m legged_manip.train``) to this module's class."""
-
-    def find_class(self, module: str, name: str) -> Any:
-        """The class ``module.name``; names pickled from ``__main__`` are looked up here first."""
-        if module == "__main__" and name in globals():
-            return globals()[name]
-        return super().find_class(module, name)
 
 
 class MetricsWriter:
@@ -432,7 +295,7 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None) -> Pa
     args = for_rank(args)
     is_main = distributed_rank()[1] == 0
     torch.manual_seed(args.agent.seed)
-    env = make_env(args.env)
+    env = make_env(args.env, task=args.task)
     env.episode_log_interval = args.agent.num_steps_per_env  # one exact episode-statistics entry per iteration
     printout = io.StringIO()
     with contextlib.nullcontext() if args.rsl_rl_console else contextlib.redirect_stdout(printout):
@@ -449,7 +312,7 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None) -> Pa
         start = runner.current_learning_iteration + 1 if runner.current_learning_iteration is not None else 0
         # The env's step count drives the penalty ramp and the pushes: continue it where the run stopped
         env.common_step_counter = start * args.agent.num_steps_per_env
-    metrics = MetricsWriter(run_dir / "metrics.csv", env.num_envs * distributed_rank()[0], args.agent.num_steps_per_env,
+    metrics = MetricsWriter(run_dir / METRICS_FILE, env.num_envs * distributed_rank()[0], args.agent.num_steps_per_env,
                             args.agent.max_iterations) if is_main else None
     if metrics is not None:
         runner.iteration_callbacks.append(metrics)
@@ -460,7 +323,7 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None) -> Pa
     except KeyboardInterrupt:
         if is_main:
             it = runner.current_learning_iteration or 0
-            path = run_dir / f"model_{it}.pt"
+            path = checkpoint_file(run_dir, it)
             runner.save(str(path))
             print(f"\ninterrupted: saved {path}; continue with `python -m legged_manip.train --resume {run_dir}`")
     finally:
@@ -493,7 +356,7 @@ def run_summary(run_dir: Path, row: dict[str, float]) -> str:
         lines.append(f"last iteration {int(row['iteration'])}: episode {row.get('episode_steps', nan):.1f} steps, "
                      f"velocity error {row.get('vel_error_per_step', nan):.3f} per step, "
                      f"EE error {row.get('ee_error_cm', nan):.1f} cm")
-    ckpts = sorted(run_dir.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
+    ckpts = checkpoints(run_dir)
     if ckpts:
         lines.append(f"newest checkpoint: {ckpts[-1].name}; metrics.csv, curves.png and params/ beside it")
     lines.append(f"play:   python -m legged_manip.play {run_dir} --episodes 2")
@@ -519,9 +382,12 @@ def main(argv: list[str] | None = None) -> Path:
         raise SystemExit(f"error: {err}") from None
     if distributed_rank()[0] > 1 and not parsed.run_dir:
         raise SystemExit("error: under torchrun, pass --run-dir so that every rank agrees on the run directory")
-    run_dir = new_run_dir(parsed) if distributed_rank()[1] == 0 else Path(parsed.run_dir)
-    if distributed_rank()[1] == 0:
-        write_run_files(run_dir, parsed)
+    is_main = distributed_rank()[1] == 0
+    run_dir = new_run_dir(parsed.logs_dir, parsed.task, parsed.run_name, parsed.run_dir) if is_main \
+        else Path(parsed.run_dir)
+    if is_main:
+        write_configs(run_dir, parsed)
+        write_git_state(run_dir)
         print(f"run directory: {run_dir}")
     return train(parsed, run_dir)
 

@@ -2,7 +2,8 @@
 
 Two reward streams (manip, loco) with two value heads, advantage mixing over two policy heads (leg, arm), and
 Regularized Online Adaptation (supplementary Algorithm 1), plugged into the stock ``OnPolicyRunner`` through
-``class_name`` strings. See :func:`rsl_rl_ext.config.paper_agent_cfg` for the runner dict.
+``class_name`` strings. See :meth:`rsl_rl_ext.config.RunnerCfg.to_rsl_rl_dict` for the runner dict (the tasks' agent
+configs are in ``legged_manip.tasks.presets``).
 """
 
 from __future__ import annotations
@@ -13,8 +14,6 @@ from rsl_rl_ext.config import (
     AlgorithmCfg,
     CriticCfg,
     RunnerCfg,
-    paper_agent_cfg,
-    release_agent_cfg,
 )
 from rsl_rl_ext.distributions import HeadwiseGaussian
 from rsl_rl_ext.export import (
@@ -58,10 +57,8 @@ __all__ = [
     "beta_ramp",
     "export_onnx",
     "export_torchscript",
-    "paper_agent_cfg",
     "paper_roa_lambda",
     "read_onnx_metadata",
     "read_torchscript_metadata",
-    "release_agent_cfg",
     "release_roa_lambda",
 ]

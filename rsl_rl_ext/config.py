@@ -4,19 +4,26 @@ Defaults follow the paper's supplementary material (Table 1, sections 2 and 4) a
 code (``WidowGo1RoughCfgPPO``). ``to_rsl_rl_dict()`` produces the fresh nested dict rsl_rl's runner consumes, with
 ``"pkg.module:Class"`` strings as class names. Configs are frozen: factories build them with keyword arguments or
 ``dataclasses.replace``.
+
+Fields declare their bounds (``Annotated[int, Range(1, 1000, integer=True)]``, markers of
+:mod:`rsl_rl_ext.validation`); :class:`RunnerCfg` walks its whole tree at construction, so a bad value raises a
+``ConfigError`` naming the flag (``--agent.algorithm.gamma``).
 """
 
 from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Annotated, Any
 
-from legged_manip.validation import ConfigError, check_choice, check_field_types, check_number
 from rsl_rl_ext.algorithm import OBS_SETS, ROA_MODES
 from rsl_rl_ext.layout import HEAD_SIZES, HEADS, REFERENCE_INIT_STD, STREAMS
 from rsl_rl_ext.losses import ADVANTAGE_NORMALIZATIONS
-from rsl_rl_ext.schedules import LinearSchedule, beta_ramp, paper_roa_lambda, release_roa_lambda
+from rsl_rl_ext.schedules import LinearSchedule, beta_ramp, paper_roa_lambda
+from rsl_rl_ext.validation import Choice, ConfigError, Fields, Length, Range, check_number, flag, join, validate
+
+AGENT_PATH = "agent"
+"""Flag prefix of :class:`RunnerCfg` on a training command line (``--agent.*``): the root of its messages."""
 
 ALGORITHM_CLASS = "rsl_rl_ext.algorithm:MixedAdvantageROAPPO"
 ACTOR_CLASS = "rsl_rl_ext.models:ROAActorModel"
@@ -45,12 +52,16 @@ def default_obs_groups() -> dict[str, tuple[str, ...]]:
     return {"actor": ("policy",), "critic": ("critic",), "encoder": ("privileged",), "adaptation": ("history",)}
 
 
-def _check_dims(name: str, dims: tuple[int, ...], allow_empty: bool = False) -> None:
-    """Check a tuple of layer widths (each an integer >= 1)."""
-    if not dims and not allow_empty:
-        raise ConfigError(f"{name}: needs at least one entry, got ()")
-    for i, d in enumerate(dims):
-        check_number(f"{name}[{i}]", d, low=1, high=100_000, integer=True)
+_DIM = Range(1, 100_000, integer=True)
+"""Bounds of a layer width or count."""
+_NON_EMPTY = Length(min=1)
+"""At least one entry."""
+_EPOCHS = Range(1, 1000, integer=True)
+"""Bounds of a number of epochs."""
+_LR = Range(0.0, 1.0, low_open=True)
+"""Bounds of a learning rate."""
+_GRAD_NORM = Range(0.0, 1e6, low_open=True)
+"""Bounds of a gradient-norm clip."""
 
 
 @dataclass(kw_only=True, frozen=True)
@@ -59,93 +70,65 @@ class AlgorithmCfg:
 
     class_name: str = ALGORITHM_CLASS
     """The algorithm class, as a ``"module:Class"`` string."""
-    mode: str = "roa"
+    mode: Annotated[str, Choice(*ROA_MODES)] = "roa"
     """``roa`` (supplementary Algorithm 1), ``rma`` (the same alternation with lambda = 0, see ``ROA_MODES``) or
     ``expert`` (no phi)."""
-    num_learning_epochs: int = 5
+    num_learning_epochs: Annotated[int, _EPOCHS] = 5
     """PPO epochs per update (supplementary Table 1: 5)."""
-    num_mini_batches: int = 4
+    num_mini_batches: Annotated[int, _DIM] = 4
     """PPO mini-batches per epoch (supplementary Table 1: 4)."""
-    clip_param: float = 0.2
+    clip_param: Annotated[float, Range(0.0, 1.0, low_open=True)] = 0.2
     """PPO ratio clip, also the value clip (supplementary Table 1: 0.2; reference code clips the value too)."""
-    gamma: float = 0.99
+    gamma: Annotated[float, Range(0.0, 1.0)] = 0.99
     """Discount factor (supplementary Table 1: 0.99)."""
-    lam: float = 0.95
+    lam: Annotated[float, Range(0.0, 1.0)] = 0.95
     """GAE lambda (supplementary Table 1: 0.95)."""
-    value_loss_coef: float = 1.0
+    value_loss_coef: Annotated[float, Range(0.0, 1e3)] = 1.0
     """Weight of the value loss (reference code: 1.0)."""
-    entropy_coef: float = 0.0
+    entropy_coef: Annotated[float, Range(0.0, 1e3)] = 0.0
     """Weight of the entropy loss (reference code: 0.0)."""
-    learning_rate: float = 2e-4
+    learning_rate: Annotated[float, _LR] = 2e-4
     """Adam learning rate of the policy phase (supplementary Table 1: 2e-4)."""
-    max_grad_norm: float = 1.0
+    max_grad_norm: Annotated[float, _GRAD_NORM] = 1.0
     """Gradient-norm clip of the policy phase (reference code: 1.0)."""
-    optimizer: str = "adam"
+    optimizer: Annotated[str, Choice(*OPTIMIZERS)] = "adam"
     """Optimiser of the policy phase (reference code: Adam)."""
     use_clipped_value_loss: bool = True
     """Clip the value loss around the rollout values (reference code: True)."""
-    schedule: str = "fixed"
+    schedule: Annotated[str, Choice("fixed", "adaptive")] = "fixed"
     """Learning-rate schedule, ``fixed`` or ``adaptive`` on the KL (reference code: fixed)."""
-    desired_kl: float | None = None
+    desired_kl: Annotated[float | None, Range(0.0, 10.0, low_open=True)] = None
     """Target KL of the adaptive schedule (reference code: None, i.e. unused)."""
     normalize_advantage_per_mini_batch: bool = False
     """Normalise advantages per mini-batch instead of over the rollout (reference code: over the rollout)."""
     use_mixed_precision: bool = False
     """bf16 autocast in the policy phase (ours; off for reproduction)."""
-    adaptation_interval: int = 20
+    adaptation_interval: Annotated[int, Range(1, 1_000_000, integer=True)] = 20
     """H: every H-th update is an adaptation update (supplementary section 2: 20; reference ``dagger_update_freq``)."""
-    adaptation_learning_rate: float = 2e-4
+    adaptation_learning_rate: Annotated[float, _LR] = 2e-4
     """Adam learning rate of phi (reference code: the policy's 2e-4)."""
-    adaptation_num_learning_epochs: int = 5
+    adaptation_num_learning_epochs: Annotated[int, _EPOCHS] = 5
     """Epochs of an adaptation update (reference code: the PPO value, 5)."""
-    adaptation_num_mini_batches: int = 4
+    adaptation_num_mini_batches: Annotated[int, _DIM] = 4
     """Mini-batches per epoch of an adaptation update (reference code: the PPO value, 4)."""
-    adaptation_max_grad_norm: float = 1.0
+    adaptation_max_grad_norm: Annotated[float, _GRAD_NORM] = 1.0
     """Gradient-norm clip of phi (reference code: 1.0)."""
-    beta_schedule: LinearSchedule = field(default_factory=beta_ramp)
+    beta_schedule: Annotated[LinearSchedule, Fields(start=Range(0.0, 1.0), end=Range(0.0, 1.0))] = field(
+        default_factory=beta_ramp)
     """Advantage-mixing beta over updates (reference code: 0 to 1 over 3000 updates; the paper gives none)."""
-    roa_lambda_schedule: LinearSchedule = field(default_factory=paper_roa_lambda)
+    roa_lambda_schedule: Annotated[LinearSchedule, Fields(start=Range(0.0, 1e3), end=Range(0.0, 1e3))] = field(
+        default_factory=paper_roa_lambda)
     """ROA lambda over updates (supplementary section 2: min(max((itr - 5000) / 5000, 0), 1))."""
     mixing: bool = True
     """Advantage mixing on (supplementary section 5); ``False`` is the no-mixing ablation (supplementary Fig. 2)."""
-    advantage_normalization: str = "joint"
+    advantage_normalization: Annotated[str, Choice(*ADVANTAGE_NORMALIZATIONS)] = "joint"
     """``joint`` (reference code: one mean/std over both streams), ``per_stream`` or ``none``."""
 
-    def __post_init__(self) -> None:
-        """Validate every field."""
-        p = "algorithm."
-        check_field_types(self, p)
-        check_choice(f"{p}mode", self.mode, ROA_MODES)
-        check_number(f"{p}num_learning_epochs", self.num_learning_epochs, low=1, high=1000, integer=True)
-        check_number(f"{p}num_mini_batches", self.num_mini_batches, low=1, high=100_000, integer=True)
-        check_number(f"{p}clip_param", self.clip_param, low=0.0, low_inclusive=False, high=1.0)
-        check_number(f"{p}gamma", self.gamma, low=0.0, high=1.0)
-        check_number(f"{p}lam", self.lam, low=0.0, high=1.0)
-        check_number(f"{p}value_loss_coef", self.value_loss_coef, low=0.0, high=1e3)
-        check_number(f"{p}entropy_coef", self.entropy_coef, low=0.0, high=1e3)
-        check_number(f"{p}learning_rate", self.learning_rate, low=0.0, low_inclusive=False, high=1.0)
-        check_number(f"{p}max_grad_norm", self.max_grad_norm, low=0.0, low_inclusive=False, high=1e6)
-        check_choice(f"{p}optimizer", self.optimizer, OPTIMIZERS)
-        check_choice(f"{p}schedule", self.schedule, ("fixed", "adaptive"))
-        if self.desired_kl is not None:
-            check_number(f"{p}desired_kl", self.desired_kl, low=0.0, low_inclusive=False, high=10.0)
-        elif self.schedule == "adaptive":
-            raise ConfigError(f"{p}desired_kl: the 'adaptive' schedule needs a desired_kl > 0, got None")
-        check_number(f"{p}adaptation_interval", self.adaptation_interval, low=1, high=1_000_000, integer=True)
-        check_number(
-            f"{p}adaptation_learning_rate", self.adaptation_learning_rate, low=0.0, low_inclusive=False, high=1.0
-        )
-        check_number(f"{p}adaptation_num_learning_epochs", self.adaptation_num_learning_epochs, low=1, high=1000,
-                     integer=True)
-        check_number(f"{p}adaptation_num_mini_batches", self.adaptation_num_mini_batches, low=1, high=100_000,
-                     integer=True)
-        check_number(f"{p}adaptation_max_grad_norm", self.adaptation_max_grad_norm, low=0.0, low_inclusive=False,
-                     high=1e6)
-        check_number(f"{p}beta_schedule.start", self.beta_schedule.start, low=0.0, high=1.0)
-        check_number(f"{p}beta_schedule.end", self.beta_schedule.end, low=0.0, high=1.0)
-        check_number(f"{p}roa_lambda_schedule.start", self.roa_lambda_schedule.start, low=0.0, high=1e3)
-        check_number(f"{p}roa_lambda_schedule.end", self.roa_lambda_schedule.end, low=0.0, high=1e3)
-        check_choice(f"{p}advantage_normalization", self.advantage_normalization, ADVANTAGE_NORMALIZATIONS)
+    def cross_checks(self, path: str) -> None:
+        """The adaptive learning-rate schedule needs a target KL."""
+        if self.schedule == "adaptive" and self.desired_kl is None:
+            raise ConfigError(f"{flag(join(path, 'desired_kl'))}: the 'adaptive' schedule needs a desired_kl > 0, "
+                              f"got None")
 
     def to_dict(self) -> dict[str, Any]:
         """The ``algorithm`` node of the runner dict (schedules as plain dicts)."""
@@ -158,72 +141,55 @@ class ActorCfg:
 
     class_name: str = ACTOR_CLASS
     """The actor class, as a ``"module:Class"`` string."""
-    latent_dim: int = 20
+    latent_dim: Annotated[int, Range(1, 10_000, integer=True)] = 20
     """Width of the extrinsics latent z_t (supplementary section 4: 20)."""
-    trunk_dims: tuple[int, ...] = (128,)
+    trunk_dims: Annotated[tuple[int, ...], _NON_EMPTY, _DIM] = (128,)
     """Shared policy layers (supplementary section 4: one layer of 128)."""
-    head_dims: tuple[int, ...] = (128, 128)
+    head_dims: Annotated[tuple[int, ...], _DIM] = (128, 128)
     """Hidden layers of each policy head (supplementary section 4: two layers of 128)."""
-    head_sizes: tuple[int, ...] = tuple(HEAD_SIZES[h] for h in HEADS)
+    head_sizes: Annotated[tuple[int, ...], Length(len(HEADS)), _DIM] = tuple(HEAD_SIZES[h] for h in HEADS)
     """Actions per head in output order: 12 leg, 6 arm (supplementary section 4)."""
-    activation: str = "elu"
+    activation: Annotated[str, Choice(*ACTIVATIONS)] = "elu"
     """Hidden activation of every network (reference code: ELU)."""
-    output_activation: str | None = "tanh"
+    output_activation: Annotated[str | None, Choice(*ACTIVATIONS)] = "tanh"
     """Activation on each head's output (reference code: tanh)."""
     obs_normalization: bool = False
     """Running normalisation of s_t (reference code: none)."""
-    encoder_hidden_dims: tuple[int, ...] = (64,)
+    encoder_hidden_dims: Annotated[tuple[int, ...], _DIM] = (64,)
     """Hidden layers of mu (reference code: 24 -> 64 -> 20)."""
-    adaptation_frame_embed_dim: int = 30
+    adaptation_frame_embed_dim: Annotated[int, Range(1, 10_000, integer=True)] = 30
     """Per-frame embedding width of phi (reference code: 30)."""
-    adaptation_conv_channels: tuple[int, ...] = (20, 10)
+    adaptation_conv_channels: Annotated[tuple[int, ...], _NON_EMPTY, _DIM] = (20, 10)
     """Output channels of phi's temporal convolutions (reference code: 20, 10)."""
-    adaptation_kernel_sizes: tuple[int, ...] = (4, 2)
+    adaptation_kernel_sizes: Annotated[tuple[int, ...], _NON_EMPTY, _DIM] = (4, 2)
     """Kernel sizes of phi's convolutions (reference code: 4, 2)."""
-    adaptation_strides: tuple[int, ...] = (2, 1)
+    adaptation_strides: Annotated[tuple[int, ...], _NON_EMPTY, _DIM] = (2, 1)
     """Strides of phi's convolutions (reference code: 2, 1)."""
-    init_std: tuple[float, ...] = REFERENCE_INIT_STD
+    init_std: Annotated[tuple[float, ...], Range(0.0, 100.0, low_open=True)] = REFERENCE_INIT_STD
     """Initial action std per action (reference code: [0.8, 1, 1] x 4 legs + [1] x 6 arm)."""
     min_std: float | tuple[float, ...] = PAPER_MIN_STD
     """Std floor, a scalar or one per action (supplementary Table 1: 0.2; reference code: per joint)."""
-    std_type: str = "scalar"
+    std_type: Annotated[str, Choice("scalar", "log")] = "scalar"
     """Std parameterisation, ``scalar`` (reference code: a raw std) or ``log``."""
 
-    def __post_init__(self) -> None:
-        """Validate every field."""
-        p = "actor."
-        check_field_types(self, p)
-        check_number(f"{p}latent_dim", self.latent_dim, low=1, high=10_000, integer=True)
-        _check_dims(f"{p}trunk_dims", self.trunk_dims)
-        _check_dims(f"{p}head_dims", self.head_dims, allow_empty=True)
-        _check_dims(f"{p}head_sizes", self.head_sizes)
-        if len(self.head_sizes) != len(HEADS):
-            raise ConfigError(f"{p}head_sizes: expected one size per head {HEADS}, got {self.head_sizes}")
-        check_choice(f"{p}activation", self.activation, ACTIVATIONS)
-        if self.output_activation is not None:
-            check_choice(f"{p}output_activation", self.output_activation, ACTIVATIONS)
-        _check_dims(f"{p}encoder_hidden_dims", self.encoder_hidden_dims, allow_empty=True)
-        check_number(f"{p}adaptation_frame_embed_dim", self.adaptation_frame_embed_dim, low=1, high=10_000,
-                     integer=True)
-        _check_dims(f"{p}adaptation_conv_channels", self.adaptation_conv_channels)
-        _check_dims(f"{p}adaptation_kernel_sizes", self.adaptation_kernel_sizes)
-        _check_dims(f"{p}adaptation_strides", self.adaptation_strides)
+    def cross_checks(self, path: str) -> None:
+        """One entry per convolution in each of its tuples; one init std per action; the std floor a scalar or one
+        value per action, each in (0, init_std]."""
         if not len(self.adaptation_conv_channels) == len(self.adaptation_kernel_sizes) == len(self.adaptation_strides):
             raise ConfigError(
-                f"{p}adaptation_conv_channels/kernel_sizes/strides: need one entry per convolution, got"
-                f" {self.adaptation_conv_channels}, {self.adaptation_kernel_sizes}, {self.adaptation_strides}"
+                f"{flag(join(path, 'adaptation_conv_channels'))}/kernel-sizes/strides: need one entry per convolution,"
+                f" got {self.adaptation_conv_channels}, {self.adaptation_kernel_sizes}, {self.adaptation_strides}"
             )
         num_actions = sum(self.head_sizes)
         if len(self.init_std) != num_actions:
-            raise ConfigError(f"{p}init_std: expected {num_actions} values (one per action), got {len(self.init_std)}")
-        for i, s in enumerate(self.init_std):
-            check_number(f"{p}init_std[{i}]", s, low=0.0, low_inclusive=False, high=100.0)
+            raise ConfigError(f"{flag(join(path, 'init_std'))}: expected {num_actions} values (one per action), got "
+                              f"{len(self.init_std)}")
         min_std = (self.min_std,) * num_actions if isinstance(self.min_std, int | float) else tuple(self.min_std)
         if len(min_std) != num_actions:
-            raise ConfigError(f"{p}min_std: expected a scalar or {num_actions} values, got {len(min_std)}")
+            raise ConfigError(f"{flag(join(path, 'min_std'))}: expected a scalar or {num_actions} values, got "
+                              f"{len(min_std)}")
         for i, (s, floor) in enumerate(zip(self.init_std, min_std, strict=True)):
-            check_number(f"{p}min_std[{i}]", floor, low=0.0, low_inclusive=False, high=s)
-        check_choice(f"{p}std_type", self.std_type, ("scalar", "log"))
+            check_number(flag(join(join(path, "min_std"), i)), floor, low=0.0, low_inclusive=False, high=s)
 
     def to_dict(self) -> dict[str, Any]:
         """The ``actor`` node of the runner dict."""
@@ -267,22 +233,14 @@ class CriticCfg:
 
     class_name: str = CRITIC_CLASS
     """The critic class, as a ``"module:Class"`` string."""
-    trunk_dims: tuple[int, ...] = (128,)
+    trunk_dims: Annotated[tuple[int, ...], _NON_EMPTY, _DIM] = (128,)
     """Shared critic layers (reference code: one layer of 128)."""
-    head_dims: tuple[int, ...] = (128, 128)
+    head_dims: Annotated[tuple[int, ...], _DIM] = (128, 128)
     """Hidden layers of each value head (reference code: two layers of 128)."""
-    activation: str = "elu"
+    activation: Annotated[str, Choice(*ACTIVATIONS)] = "elu"
     """Hidden activation (reference code: ELU)."""
     obs_normalization: bool = False
     """Running normalisation of the critic input (reference code: none)."""
-
-    def __post_init__(self) -> None:
-        """Validate every field."""
-        p = "critic."
-        check_field_types(self, p)
-        _check_dims(f"{p}trunk_dims", self.trunk_dims)
-        _check_dims(f"{p}head_dims", self.head_dims, allow_empty=True)
-        check_choice(f"{p}activation", self.activation, ACTIVATIONS)
 
     def to_dict(self) -> dict[str, Any]:
         """The ``critic`` node of the runner dict."""
@@ -306,13 +264,13 @@ class CriticCfg:
 class RunnerCfg:
     """Everything rsl_rl's ``OnPolicyRunner`` reads, plus the keys our training script reads."""
 
-    num_steps_per_env: int = 40
+    num_steps_per_env: Annotated[int, _DIM] = 40
     """Rollout length per env and update (supplementary Table 1: 40)."""
-    max_iterations: int = 10_000
+    max_iterations: Annotated[int, Range(1, 10_000_000, integer=True)] = 10_000
     """Updates to train (supplementary section 4: 10000); read by the training script, not by rsl_rl."""
-    save_interval: int = 500
+    save_interval: Annotated[int, Range(1, 10_000_000, integer=True)] = 500
     """Checkpoint every this many updates (reference code: 500)."""
-    seed: int = 1
+    seed: Annotated[int, Range(0, None, integer=True)] = 1
     """Random seed (reference code: 1); read by the training script."""
     experiment_name: str = "widow_go1"
     """Folder under ``logs/`` (ours); read by the training script."""
@@ -322,7 +280,7 @@ class RunnerCfg:
     """rsl_rl log writer (``tensorboard``; rsl_rl 6.1.0 default)."""
     check_for_nan: bool = True
     """rsl_rl's NaN/Inf guard on the env outputs (rsl_rl default)."""
-    torch_compile_mode: str | None = None
+    torch_compile_mode: Annotated[str | None, Choice("default", "max-autotune-no-cudagraphs")] = None
     """``torch.compile`` mode of the models (rsl_rl default: None)."""
     obs_groups: dict[str, tuple[str, ...]] = field(default_factory=default_obs_groups)
     """Observation sets to the env's observation groups (every set spelled out)."""
@@ -334,28 +292,19 @@ class RunnerCfg:
     """The critic."""
 
     def __post_init__(self) -> None:
-        """Validate every field."""
-        p = "runner."
-        check_field_types(self, p)
-        check_number(f"{p}num_steps_per_env", self.num_steps_per_env, low=1, high=100_000, integer=True)
-        check_number(f"{p}max_iterations", self.max_iterations, low=1, high=10_000_000, integer=True)
-        check_number(f"{p}save_interval", self.save_interval, low=1, high=10_000_000, integer=True)
-        check_number(f"{p}seed", self.seed, low=0, integer=True)
-        if self.torch_compile_mode is not None:
-            check_choice(f"{p}torch_compile_mode", self.torch_compile_mode, ("default", "max-autotune-no-cudagraphs"))
-        if not isinstance(self.obs_groups, dict):
-            raise ConfigError(f"{p}obs_groups: expected a dict of set -> groups, got {type(self.obs_groups).__name__}")
+        """Validate the whole tree (flags ``--agent.*``)."""
+        validate(self, AGENT_PATH)
+
+    def cross_checks(self, path: str) -> None:
+        """Every observation set the algorithm's mode needs is mapped to a non-empty tuple of group names."""
+        name = flag(join(path, "obs_groups"))
         needed = [s for s in OBS_SETS if not (s == "adaptation" and self.algorithm.mode == "expert")]
         missing = [s for s in needed if s not in self.obs_groups]
         if missing:
-            raise ConfigError(f"{p}obs_groups: missing the observation sets {missing}; needed {needed}")
-        for name, groups in self.obs_groups.items():
-            if (
-                not isinstance(groups, tuple | list)
-                or not groups
-                or not all(isinstance(g, str) and g for g in groups)
-            ):
-                raise ConfigError(f"{p}obs_groups[{name!r}]: expected a non-empty tuple of group names, got {groups!r}")
+            raise ConfigError(f"{name}: missing the observation sets {missing}; needed {needed}")
+        for key, groups in self.obs_groups.items():
+            if not groups or not all(g for g in groups):
+                raise ConfigError(f"{name}[{key!r}]: expected a non-empty tuple of group names, got {groups!r}")
 
     def to_rsl_rl_dict(self) -> dict[str, Any]:
         """A fresh runner dict (rsl_rl's runner mutates the dict it receives, so build one per runner)."""
@@ -375,24 +324,3 @@ class RunnerCfg:
             "critic": self.critic.to_dict(),
         }
 
-
-def paper_agent_cfg() -> RunnerCfg:
-    """The paper's agent (task ``widow_go1``): lambda = min(max((itr - 5000) / 5000, 0), 1), minimum std 0.2 on every
-    action, 10000 iterations (supplementary sections 2, 4 and Table 1); beta as the reference code."""
-    return RunnerCfg(
-        max_iterations=10_000,
-        experiment_name="widow_go1",
-        algorithm=AlgorithmCfg(roa_lambda_schedule=paper_roa_lambda(), beta_schedule=beta_ramp()),
-        actor=ActorCfg(min_std=PAPER_MIN_STD),
-    )
-
-
-def release_agent_cfg() -> RunnerCfg:
-    """The reference code's agent (task ``widow_go1_release``): lambda 0 until 3000 then to 0.1 at 10000, the
-    per-joint minimum std, 40000 iterations."""
-    return RunnerCfg(
-        max_iterations=40_000,
-        experiment_name="widow_go1_release",
-        algorithm=AlgorithmCfg(roa_lambda_schedule=release_roa_lambda(), beta_schedule=beta_ramp()),
-        actor=ActorCfg(min_std=RELEASE_MIN_STD),
-    )

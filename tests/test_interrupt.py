@@ -33,7 +33,7 @@ def test_sigint_saves_a_checkpoint_that_resume_continues(tmp_path: Path) -> None
     import dataclasses
     import pickle
 
-    from legged_manip.train import ARGS_FILE, load_run_args
+    from legged_manip.runs import ARGS_FILE, load_run_args
 
     args = load_run_args(run_dir)
     args = dataclasses.replace(args, agent=dataclasses.replace(args.agent, max_iterations=last + 2))

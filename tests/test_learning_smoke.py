@@ -11,20 +11,22 @@ import csv
 import dataclasses
 from pathlib import Path
 
-from legged_manip import train
+from legged_manip import runs, train
+from legged_manip.tasks.presets import preset_cfgs
 
 ITERATIONS = 60
 
 
 def test_episode_length_rises_on_flat_ground(tmp_path: Path) -> None:
-    env, agent = train.preset_cfgs("widow_go1", "cpu")
+    env, agent = preset_cfgs("widow_go1", "cpu")
     env = dataclasses.replace(env, sim=dataclasses.replace(env.sim, terrain=dataclasses.replace(env.sim.terrain,
                                                                                                 kind="flat")))
     agent = dataclasses.replace(agent, max_iterations=ITERATIONS, save_interval=ITERATIONS)
     args = train.resolve(train.TrainArgs(task="widow_go1", env=env, agent=agent, run_dir=str(tmp_path / "run"),
                                          plot=False))
-    run_dir = train.new_run_dir(args)
-    train.write_run_files(run_dir, args)
+    run_dir = runs.new_run_dir(args.logs_dir, args.task, run_dir=args.run_dir)
+    runs.write_configs(run_dir, args)
+    runs.write_git_state(run_dir)
     train.train(args, run_dir)
     with open(run_dir / "metrics.csv", newline="") as f:
         lengths = [float(r["episode_steps"]) for r in csv.DictReader(f) if r["episode_steps"]]

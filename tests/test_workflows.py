@@ -14,7 +14,8 @@ from typing import Any
 import pytest
 import yaml
 
-from legged_manip import play, sweep, train
+from legged_manip import play, runs, sweep, train
+from legged_manip.validation import ConfigError
 
 TINY = ["--env.sim.num-envs", "4", "--agent.num-steps-per-env", "8"]
 """The smallest useful training sizes."""
@@ -87,7 +88,7 @@ def test_train_out_of_range_fails_fast(no_sim: None, capsys: pytest.CaptureFixtu
         train.main(["widow_go1", flag, value, "--logs-dir", str(tmp_path)])
     assert time.perf_counter() - t0 < 10.0
     message = capsys.readouterr().err + str(err.value.code)
-    assert field in message and value in message
+    assert (flag in message or field in message) and value in message  # the flag as typed, or the field's name
     assert not any(tmp_path.iterdir())
 
 
@@ -105,12 +106,12 @@ def trained_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_train_run_directory(trained_run: Path) -> None:
     """The run directory holds the configs, git state, tensorboard events, metrics, checkpoints and curves."""
     assert trained_run.parent.name == "widow_go1" and trained_run.name.endswith("_tiny")
-    for rel in ("params/env.yaml", "params/agent.yaml", "params/train.yaml", train.ARGS_FILE, "git/commit.txt",
+    for rel in ("params/env.yaml", "params/agent.yaml", "params/train.yaml", runs.ARGS_FILE, "git/commit.txt",
                 "curves.png", "model_0.pt", "model_1.pt"):
         assert (trained_run / rel).is_file(), rel
     # One record of the code: the commit, and a patch only where tracked files differ from it (no empty file,
     # no second diff by rsl-rl's logger).
-    dirty = bool(train._git(["diff", "HEAD"]))
+    dirty = bool(runs.git(["diff", "HEAD"]))
     assert (trained_run / "git/diff.patch").is_file() == dirty
     assert ("changes to tracked files: diff.patch" in (trained_run / "git/commit.txt").read_text()) == dirty
     assert sorted(p.name for p in (trained_run / "git").iterdir()) == ["commit.txt", "diff.patch"][: 1 + dirty]
@@ -118,14 +119,14 @@ def test_train_run_directory(trained_run: Path) -> None:
     env_yaml = yaml.safe_load((trained_run / "params/env.yaml").read_text())
     assert env_yaml["sim"]["num_envs"] == 4
     assert env_yaml["sim"]["device"] == "cpu" and env_yaml["sim"]["use_cuda_graph"] is False  # what the run did
-    assert train.load_run_args(trained_run).env.sim.use_cuda_graph  # the request survives for a CUDA resume
+    assert runs.load_run_args(trained_run).env.sim.use_cuda_graph  # the request survives for a CUDA resume
     assert yaml.safe_load((trained_run / "params/agent.yaml").read_text())["num_steps_per_env"] == 8
     rows = _rows(trained_run / "metrics.csv")
     assert [int(r["iteration"]) for r in rows] == [0, 1]
     assert tuple(rows[0]) == train.MetricsWriter.COLUMNS
     assert [int(r["env_steps"]) for r in rows] == [32, 64]
-    assert train.latest_checkpoint(trained_run).name == "model_1.pt"
-    assert train.load_run_args(trained_run).agent.max_iterations == 2
+    assert runs.latest_checkpoint(trained_run).name == "model_1.pt"
+    assert runs.load_run_args(trained_run).agent.max_iterations == 2
 
 
 def test_train_run_dir_refuses_an_existing_run(no_sim: None, trained_run: Path) -> None:
@@ -151,14 +152,14 @@ def test_train_resume_continues(trained_run: Path, tmp_path: Path, monkeypatch: 
 
     run = tmp_path / trained_run.name
     shutil.copytree(trained_run, run)
-    args = train.load_run_args(run)
+    args = runs.load_run_args(run)
     args = dataclasses.replace(args, agent=dataclasses.replace(args.agent, max_iterations=3))
-    with open(run / train.ARGS_FILE, "wb") as f:
+    with open(run / runs.ARGS_FILE, "wb") as f:
         pickle.dump(args, f)
     assert train.main(["--resume", str(run)]) == run
     assert "cpu" in loads and None not in loads
     assert [int(r["iteration"]) for r in _rows(run / "metrics.csv")] == [0, 1, 2]
-    newest = train.latest_checkpoint(run)
+    newest = runs.latest_checkpoint(run)
     assert newest.name == "model_2.pt"
     ckpt = torch.load(newest, weights_only=False, map_location="cpu")
     assert ckpt["iter"] == 2 and ckpt["num_updates"] == 3
@@ -197,7 +198,7 @@ def test_play_exported_policy_without_run(trained_run: Path, tmp_path: Path) -> 
     from legged_manip.tasks.registry import make_env
     from rsl_rl_ext.runner import ROAOnPolicyRunner
 
-    args = train.load_run_args(trained_run)
+    args = runs.load_run_args(trained_run)
     env = make_env(dataclasses.replace(args.env, sim=dataclasses.replace(args.env.sim, num_envs=1)))
     runner = ROAOnPolicyRunner(env, args.agent.to_rsl_rl_dict(), log_dir=None, device="cpu")
     runner.load(str(trained_run / "model_1.pt"))
@@ -251,10 +252,10 @@ def test_sweep_runs_resumes_and_aggregates(tmp_path: Path) -> None:
     for name in ("mixing_seed3", "no_mixing_seed3"):
         run = sweep_dir / name
         assert (run / sweep.DONE_FILE).is_file() and (run / "model_0.pt").is_file()
-        assert train.load_run_args(run).agent.seed == 3
+        assert runs.load_run_args(run).agent.seed == 3
         assert [int(r["iteration"]) for r in _rows(run / "metrics.csv")] == [0]
-    assert train.load_run_args(sweep_dir / "mixing_seed3").agent.algorithm.mixing is True
-    assert train.load_run_args(sweep_dir / "no_mixing_seed3").agent.algorithm.mixing is False
+    assert runs.load_run_args(sweep_dir / "mixing_seed3").agent.algorithm.mixing is True
+    assert runs.load_run_args(sweep_dir / "no_mixing_seed3").agent.algorithm.mixing is False
     for name in ("curves.png", "curves.svg", "summary.md"):
         assert (sweep_dir / name).is_file() and (sweep_dir / name).stat().st_size > 0, name
     table = (sweep_dir / "summary.md").read_text()
@@ -276,7 +277,7 @@ def test_sweep_parallel_devices(tmp_path: Path) -> None:
     sweep_dir = tmp_path / "logs" / "sweeps" / "par"
     for name in ("a_seed3", "b_seed3"):
         assert (sweep_dir / name / sweep.DONE_FILE).is_file()
-        assert train.load_run_args(sweep_dir / name).device == "cpu"
+        assert runs.load_run_args(sweep_dir / name).device == "cpu"
         assert "--device cpu" in (sweep_dir / f"{name}.log").read_text()
     assert not (sweep_dir / "summary.md").exists()
 
@@ -349,13 +350,13 @@ def test_train_resume_takes_allowed_overrides_and_refuses_the_rest(trained_run: 
     run = tmp_path / trained_run.name
     shutil.copytree(trained_run, run)
     with pytest.raises(SystemExit) as err:
-        train.main(["--resume", str(run), "--env.rewards.survive", "0.5"])
-    assert "--env.rewards.survive" in str(err.value.code) and "--agent.max-iterations" in str(err.value.code)
+        train.main(["--resume", str(run), "--env.rewards.terms.survive.weight", "0.5"])
+    assert "--env.rewards.terms" in str(err.value.code) and "--agent.max-iterations" in str(err.value.code)
     assert not (run / "params" / "resumes.yaml").exists()  # nothing was written
 
     assert train.main(["--resume", str(run), "--agent.max-iterations", "3"]) == run
     assert [int(r["iteration"]) for r in _rows(run / "metrics.csv")] == [0, 1, 2]
-    assert train.load_run_args(run).agent.max_iterations == 3  # a later resume keeps it
+    assert runs.load_run_args(run).agent.max_iterations == 3  # a later resume keeps it
     entries = yaml.safe_load((run / "params" / "resumes.yaml").read_text())
     assert entries[-1]["changes"] == {"agent.max_iterations": [2, 3]}
 
@@ -375,7 +376,7 @@ def test_truncated_checkpoint_is_named_with_the_newest_readable(trained_run: Pat
     """A broken newest checkpoint gives an error naming it and the newest readable one, before any env is built."""
     run = tmp_path / trained_run.name
     shutil.copytree(trained_run, run)
-    newest = train.latest_checkpoint(run)
+    newest = runs.latest_checkpoint(run)
     newest.write_bytes(newest.read_bytes()[:1000])
     with pytest.raises(SystemExit) as err:
         train.main(["--resume", str(run)])
@@ -386,12 +387,15 @@ def test_run_from_another_checkout_uses_this_robot_file(trained_run: Path, tmp_p
     """A run directory copied from another checkout (e.g. a shipped policy) finds this checkout's robot file."""
     run = tmp_path / trained_run.name
     shutil.copytree(trained_run, run)
-    args = train.load_run_args(run)
-    moved = copy.copy(args.env.sim)  # a frozen config naming a file that is not on this machine
+    args = runs.load_run_args(run)
+    # Frozen configs naming a file that is not on this machine, built as unpickling builds them (not validated)
+    moved = copy.copy(args.env.sim)
     object.__setattr__(moved, "urdf_path", "/elsewhere/repo/resources/robots/widow_go1/widow_go1.urdf")
-    with open(run / train.ARGS_FILE, "wb") as f:
-        pickle.dump(dataclasses.replace(args, env=dataclasses.replace(args.env, sim=moved)), f)
-    assert train.load_run_args(run).env.sim.urdf_path == args.env.sim.urdf_path
+    env = copy.copy(args.env)
+    object.__setattr__(env, "sim", moved)
+    with open(run / runs.ARGS_FILE, "wb") as f:
+        pickle.dump(dataclasses.replace(args, env=env), f)
+    assert runs.load_run_args(run).env.sim.urdf_path == args.env.sim.urdf_path
 
 
 def test_train_console_is_one_line_per_iteration(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -454,3 +458,76 @@ def test_play_summary_table_names_the_time_out_share() -> None:
     lines = summary_table([result(0, True), result(1, False)]).splitlines()
     assert lines[2].rstrip().endswith("time-out") and lines[3].rstrip().endswith("terminated")
     assert lines[-1].rstrip().endswith("50% t-out") and " 750 " in lines[-1] and "75%" in lines[-1]
+
+
+# ------------------------------------------------------------------------------------------------------------------
+# one owner of the run-directory format, play on tyro, presets with the tasks
+# ------------------------------------------------------------------------------------------------------------------
+def test_run_directory_module_is_the_one_reader(trained_run: Path, tmp_path: Path) -> None:
+    """``legged_manip.runs`` finds checkpoints (newest, by iteration, readable), reads metrics and the args; the
+    workflows use its functions rather than copies of them."""
+    assert [p.name for p in runs.checkpoints(trained_run)] == ["model_0.pt", "model_1.pt"]
+    assert runs.checkpoint_path(trained_run, None).name == "model_1.pt"
+    assert runs.checkpoint_path(trained_run, 0).name == "model_0.pt"
+    with pytest.raises(FileNotFoundError, match=r"no model_7.pt .*checkpoints there: \[0, 1\]"):
+        runs.checkpoint_path(trained_run, 7)
+    assert runs.last_iteration(trained_run) == 1 and runs.last_iteration(tmp_path) is None
+    metrics = runs.read_metrics(trained_run)
+    assert metrics["iteration"] == [0.0, 1.0] and tuple(metrics) == train.MetricsWriter.COLUMNS
+    assert metrics["env_steps"] == runs.read_metrics(trained_run / runs.METRICS_FILE)["env_steps"] == [32.0, 64.0]
+    assert runs.is_run_dir(trained_run) and not runs.is_run_dir(tmp_path)
+    assert runs.has_checkpoint(trained_run) and not runs.has_checkpoint(tmp_path)
+    for module in (train, play, sweep):
+        for name in ("latest_checkpoint", "load_run_args", "readable_checkpoint", "checkpoint_path", "last_iteration"):
+            if hasattr(module, name):
+                assert getattr(module, name) is getattr(runs, name), (module.__name__, name)
+    made = runs.new_run_dir(tmp_path / "logs", "widow_go1", "x")
+    again = runs.new_run_dir(tmp_path / "logs", "widow_go1", "x")
+    assert made != again and made.name.endswith("_x") and (made / "params").is_dir() and (made / "git").is_dir()
+
+
+def test_run_args_pickled_by_the_train_command_load(tmp_path: Path) -> None:
+    """Args pickled by ``python -m legged_manip.train`` name ``__main__.TrainArgs``; they load as the train
+    module's class (the shipped policy's pickle is one of them)."""
+    from legged_manip import RESOURCES_DIR
+
+    shipped = runs.load_run_args(RESOURCES_DIR / "policies" / "widow_go1")
+    assert isinstance(shipped, train.TrainArgs) and Path(shipped.env.sim.urdf_path).is_file()
+
+
+def test_play_flags_parse_with_tyro(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Play's command line is tyro over ``PlayArgs``: the run directory is positional, the flags keep their
+    spelling, and an unknown flag fails with status 2 naming it."""
+    from legged_manip import RESOURCES_DIR
+
+    shipped = str(RESOURCES_DIR / "policies" / "widow_go1")
+    args = play.parse_args([shipped, "--checkpoint", "667", "--episodes", "3", "--num-envs", "2", "--out",
+                            str(tmp_path / "r.rrd"), "--device", "cpu", "--episode-length-s", "5", "--max-steps", "9",
+                            "--record-envs", "1", "--trail", "7", "--seed", "4", "--video", str(tmp_path / "v.gif"),
+                            "--video-every", "3", "--mode", "tags", "--tag-noise", "0.01", "--tag-latency", "0.1",
+                            "--two-tags", "--spawn"])
+    assert args == play.PlayArgs(run_dir=shipped, checkpoint=667, episodes=3, num_envs=2, out=str(tmp_path / "r.rrd"),
+                                 device="cpu", episode_length_s=5.0, max_steps=9, record_envs=1, trail=7, seed=4,
+                                 video=str(tmp_path / "v.gif"), video_every=3, mode="tags", tag_noise=0.01,
+                                 tag_latency=0.1, two_tags=True, spawn=True)
+    onnx = str(RESOURCES_DIR / "policies" / "widow_go1" / "exported" / "policy.onnx")
+    exported = play.parse_args(["--policy", onnx, "--task", "widow_go1"])
+    assert (exported.run_dir, exported.policy, exported.task, exported.checkpoint) == ("", onnx, "widow_go1", None)
+    with pytest.raises(SystemExit) as err:
+        play.main([shipped, "--no-such-flag", "1"])
+    assert err.value.code == 2 and "--no-such-flag" in capsys.readouterr().err
+
+
+def test_presets_live_with_the_tasks() -> None:
+    """``--preset`` sizes come from ``legged_manip.tasks.presets``; train re-exports its function."""
+    from legged_manip.tasks import presets
+
+    assert train.preset_cfgs is presets.preset_cfgs and presets.PRESETS == ("cpu", "paper")
+    env, agent = presets.preset_cfgs("widow_go1", "cpu")
+    assert (env.sim.num_envs, agent.num_steps_per_env, agent.max_iterations, agent.save_interval) == (16, 24, 80, 20)
+    assert (agent.algorithm.adaptation_interval, agent.algorithm.num_mini_batches) == (5, 2)
+    env, agent = presets.preset_cfgs("widow_go1_release", "paper")
+    assert (env.sim.num_envs, env.sim.device, agent.num_steps_per_env, agent.max_iterations) == (5000, "cuda:0", 40,
+                                                                                                 10_000)
+    with pytest.raises(ConfigError, match="preset: 'gpu'"):
+        presets.preset_cfgs("widow_go1", "gpu")

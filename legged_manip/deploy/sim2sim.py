@@ -77,12 +77,13 @@ class Sim2SimArgs:
 
 def build_env(run_dir: str | Path, seed: int | None = None) -> Any:
     """The run's env with one world on the CPU (imports the simulator)."""
+    from legged_manip.runs import load_run_args
     from legged_manip.tasks.registry import make_env
-    from legged_manip.train import load_run_args
 
-    env_cfg = load_run_args(Path(run_dir)).env
+    run_args = load_run_args(Path(run_dir))
+    env_cfg = run_args.env
     sim = dataclasses.replace(env_cfg.sim, num_envs=1, device="cpu", **({} if seed is None else {"seed": seed}))
-    return make_env(dataclasses.replace(env_cfg, sim=sim))
+    return make_env(dataclasses.replace(env_cfg, sim=sim), task=run_args.task)
 
 
 def read_robot(env: Any) -> RobotObservation:

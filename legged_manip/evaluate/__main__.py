@@ -78,8 +78,8 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, PickupCfg]:
 def pickup(ns: argparse.Namespace, cfg: PickupCfg) -> dict[str, Any]:
     """Run the pick-up evaluation; returns ``{"records": [...], "table": str, "out": folder}``."""
     from legged_manip.play import PlayArgs, load_policy
+    from legged_manip.runs import load_run_args
     from legged_manip.tasks.registry import get_task
-    from legged_manip.train import load_run_args
 
     points = read_points(ns.points) if ns.points else DEFAULT_POINTS
     train_args = None

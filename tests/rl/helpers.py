@@ -7,7 +7,8 @@ import dataclasses
 import torch
 from rsl_rl.runners import OnPolicyRunner
 
-from rsl_rl_ext.config import RunnerCfg, paper_agent_cfg
+from legged_manip.tasks.presets import paper_agent_cfg
+from rsl_rl_ext.config import RunnerCfg
 from rsl_rl_ext.schedules import LinearSchedule
 
 from .dummy_env import DummyEnv

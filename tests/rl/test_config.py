@@ -7,6 +7,7 @@ import json
 
 import pytest
 
+from legged_manip.tasks.presets import paper_agent_cfg, release_agent_cfg
 from legged_manip.validation import ConfigError
 from rsl_rl_ext.config import (
     RELEASE_MIN_STD,
@@ -14,8 +15,6 @@ from rsl_rl_ext.config import (
     AlgorithmCfg,
     CriticCfg,
     RunnerCfg,
-    paper_agent_cfg,
-    release_agent_cfg,
 )
 from rsl_rl_ext.layout import HEAD_SLICES, REFERENCE_INIT_STD
 from rsl_rl_ext.schedules import LinearSchedule
@@ -66,35 +65,38 @@ def test_runner_dict_shape() -> None:
 @pytest.mark.parametrize(
     ("build", "field"),
     [
-        (lambda: AlgorithmCfg(learning_rate=-1e-3), "algorithm.learning_rate"),
-        (lambda: AlgorithmCfg(learning_rate="fast"), "algorithm.learning_rate"),
-        (lambda: AlgorithmCfg(num_mini_batches=0), "algorithm.num_mini_batches"),
-        (lambda: AlgorithmCfg(num_learning_epochs=2.5), "algorithm.num_learning_epochs"),
-        (lambda: AlgorithmCfg(mode="student"), "algorithm.mode"),
-        (lambda: AlgorithmCfg(gamma=1.5), "algorithm.gamma"),
-        (lambda: AlgorithmCfg(schedule="adaptive"), "algorithm.desired_kl"),
-        (lambda: AlgorithmCfg(adaptation_interval=0), "algorithm.adaptation_interval"),
-        (lambda: AlgorithmCfg(mixing="yes"), "algorithm.mixing"),
-        (lambda: AlgorithmCfg(beta_schedule=LinearSchedule(end=2.0)), "algorithm.beta_schedule.end"),
-        (lambda: AlgorithmCfg(roa_lambda_schedule={"start": 0.0}), "algorithm.roa_lambda_schedule"),
-        (lambda: AlgorithmCfg(advantage_normalization="batch"), "algorithm.advantage_normalization"),
-        (lambda: ActorCfg(min_std=(0.2,) * 17), "actor.min_std"),
-        (lambda: ActorCfg(min_std=2.0), "actor.min_std[0]"),
-        (lambda: ActorCfg(init_std=(1.0,) * 3), "actor.init_std"),
-        (lambda: ActorCfg(trunk_dims=()), "actor.trunk_dims"),
-        (lambda: ActorCfg(head_dims=(128, -1)), "actor.head_dims[1]"),
-        (lambda: ActorCfg(activation="sine"), "actor.activation"),
-        (lambda: ActorCfg(adaptation_kernel_sizes=(4,)), "actor.adaptation_conv_channels"),
-        (lambda: CriticCfg(trunk_dims=(0,)), "critic.trunk_dims[0]"),
-        (lambda: RunnerCfg(num_steps_per_env=0), "runner.num_steps_per_env"),
-        (lambda: RunnerCfg(save_interval=10.0), "runner.save_interval"),
-        (lambda: RunnerCfg(obs_groups={"actor": ("policy",)}), "runner.obs_groups"),
-        (lambda: RunnerCfg(obs_groups={**paper_agent_cfg().obs_groups, "encoder": ()}), "runner.obs_groups"),
-        (lambda: RunnerCfg(algorithm=ActorCfg()), "runner.algorithm"),
+        (lambda: RunnerCfg(algorithm=AlgorithmCfg(learning_rate=-1e-3)), "--agent.algorithm.learning-rate"),
+        (lambda: RunnerCfg(algorithm=AlgorithmCfg(learning_rate="fast")), "--agent.algorithm.learning-rate"),
+        (lambda: RunnerCfg(algorithm=AlgorithmCfg(num_mini_batches=0)), "--agent.algorithm.num-mini-batches"),
+        (lambda: RunnerCfg(algorithm=AlgorithmCfg(num_learning_epochs=2.5)), "--agent.algorithm.num-learning-epochs"),
+        (lambda: RunnerCfg(algorithm=AlgorithmCfg(mode="student")), "--agent.algorithm.mode"),
+        (lambda: RunnerCfg(algorithm=AlgorithmCfg(gamma=1.5)), "--agent.algorithm.gamma"),
+        (lambda: RunnerCfg(algorithm=AlgorithmCfg(schedule="adaptive")), "--agent.algorithm.desired-kl"),
+        (lambda: RunnerCfg(algorithm=AlgorithmCfg(adaptation_interval=0)), "--agent.algorithm.adaptation-interval"),
+        (lambda: RunnerCfg(algorithm=AlgorithmCfg(mixing="yes")), "--agent.algorithm.mixing"),
+        (lambda: RunnerCfg(algorithm=AlgorithmCfg(beta_schedule=LinearSchedule(end=2.0))),
+         "--agent.algorithm.beta-schedule.end"),
+        (lambda: RunnerCfg(algorithm=AlgorithmCfg(roa_lambda_schedule={"start": 0.0})),
+         "--agent.algorithm.roa-lambda-schedule"),
+        (lambda: RunnerCfg(algorithm=AlgorithmCfg(advantage_normalization="batch")),
+         "--agent.algorithm.advantage-normalization"),
+        (lambda: RunnerCfg(actor=ActorCfg(min_std=(0.2,) * 17)), "--agent.actor.min-std"),
+        (lambda: RunnerCfg(actor=ActorCfg(min_std=2.0)), "--agent.actor.min-std[0]"),
+        (lambda: RunnerCfg(actor=ActorCfg(init_std=(1.0,) * 3)), "--agent.actor.init-std"),
+        (lambda: RunnerCfg(actor=ActorCfg(trunk_dims=())), "--agent.actor.trunk-dims"),
+        (lambda: RunnerCfg(actor=ActorCfg(head_dims=(128, -1))), "--agent.actor.head-dims[1]"),
+        (lambda: RunnerCfg(actor=ActorCfg(activation="sine")), "--agent.actor.activation"),
+        (lambda: RunnerCfg(actor=ActorCfg(adaptation_kernel_sizes=(4,))), "--agent.actor.adaptation-conv-channels"),
+        (lambda: RunnerCfg(critic=CriticCfg(trunk_dims=(0,))), "--agent.critic.trunk-dims[0]"),
+        (lambda: RunnerCfg(num_steps_per_env=0), "--agent.num-steps-per-env"),
+        (lambda: RunnerCfg(save_interval=10.0), "--agent.save-interval"),
+        (lambda: RunnerCfg(obs_groups={"actor": ("policy",)}), "--agent.obs-groups"),
+        (lambda: RunnerCfg(obs_groups={**paper_agent_cfg().obs_groups, "encoder": ()}), "--agent.obs-groups"),
+        (lambda: RunnerCfg(algorithm=ActorCfg()), "--agent.algorithm"),
     ],
 )
 def test_bad_values_raise_config_error_naming_the_field(build: object, field: str) -> None:
-    """Each bad value fails at construction with the field's dotted name in the message."""
+    """Each bad value fails at the construction of the runner config, the message starting with the field's flag."""
     with pytest.raises(ConfigError) as err:
         build()  # type: ignore[operator]
     assert str(err.value).startswith(field), str(err.value)
@@ -102,8 +104,8 @@ def test_bad_values_raise_config_error_naming_the_field(build: object, field: st
 
 def test_negative_schedule_duration_and_expert_obs_groups() -> None:
     """A schedule whose step range is inverted (negative duration) is refused; expert mode needs no adaptation set."""
-    with pytest.raises(ConfigError, match=r"schedule\.duration"):
-        LinearSchedule(start=0.0, end=1.0, begin_step=10, duration=-5)
+    with pytest.raises(ConfigError, match=r"--agent\.algorithm\.beta-schedule\.duration"):
+        RunnerCfg(algorithm=AlgorithmCfg(beta_schedule=LinearSchedule(start=0.0, end=1.0, begin_step=10, duration=-5)))
     groups = {k: v for k, v in paper_agent_cfg().obs_groups.items() if k != "adaptation"}
     expert = RunnerCfg(obs_groups=groups, algorithm=AlgorithmCfg(mode="expert"))
     assert "adaptation" not in expert.to_rsl_rl_dict()["obs_groups"]
@@ -115,3 +117,12 @@ def test_configs_are_frozen() -> None:
     with pytest.raises(dataclasses.FrozenInstanceError):
         cfg.max_iterations = 5  # type: ignore[misc]
     assert dataclasses.replace(cfg, max_iterations=5).max_iterations == 5
+
+
+def test_one_config_error_class() -> None:
+    """The task and the learner raise the same ConfigError (``legged_manip.validation`` re-exports it)."""
+    import legged_manip.validation
+    import rsl_rl_ext.validation
+
+    assert legged_manip.validation.ConfigError is rsl_rl_ext.validation.ConfigError
+    assert legged_manip.validation.validate is rsl_rl_ext.validation.validate

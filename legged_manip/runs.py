@@ -1,0 +1,245 @@
+"""Run directories: the one place that knows their layout.
+
+A run directory (``logs/<task>/<timestamp>_<run-name>/``) holds::
+
+    params/env.yaml, agent.yaml, train.yaml   the resolved configs, readable
+    params/train_args.pkl                     the exact configs (ARGS_FILE; read by resume, play, export, ...)
+    git/commit.txt, git/diff.patch            the code the run was started from
+    metrics.csv                               one row per iteration (METRICS_FILE)
+    model_<it>.pt                             checkpoints
+
+Training writes it (:func:`new_run_dir`, :func:`write_configs`, :func:`write_git_state`); every workflow reads it
+through :func:`load_run_args`, :func:`latest_checkpoint` / :func:`checkpoint_path`, :func:`read_metrics` and
+:func:`last_iteration`. Nothing here imports the simulator or torch at import time.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import datetime
+import pickle
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from legged_manip import REPO_ROOT
+from legged_manip.validation import ConfigError
+
+ARGS_FILE = "params/train_args.pkl"
+"""The resolved configs of a run (exact, for ``--resume``); ``params/*.yaml`` are the readable copies."""
+METRICS_FILE = "metrics.csv"
+"""The per-iteration metrics of a run."""
+CHECKPOINT_GLOB = "model_*.pt"
+"""File-name pattern of a run's checkpoints."""
+ROBOTS_MARKER = "resources/robots/"
+"""Path component below which a run's robot file lives in any checkout."""
+
+
+# ------------------------------------------------------------------------------------------------------------------
+# Checkpoints
+# ------------------------------------------------------------------------------------------------------------------
+def checkpoint_file(run_dir: Path, iteration: int) -> Path:
+    """``run_dir/model_<iteration>.pt`` (whether or not it exists)."""
+    return Path(run_dir) / f"model_{iteration}.pt"
+
+
+def checkpoint_iteration(path: Path) -> int:
+    """The iteration in a checkpoint's name (``model_<it>.pt``)."""
+    return int(Path(path).stem.split("_")[1])
+
+
+def checkpoints(run_dir: Path) -> list[Path]:
+    """The checkpoints of ``run_dir``, oldest iteration first."""
+    return sorted(Path(run_dir).glob(CHECKPOINT_GLOB), key=checkpoint_iteration)
+
+
+def has_checkpoint(run_dir: Path) -> bool:
+    """Whether ``run_dir`` holds at least one checkpoint."""
+    return any(Path(run_dir).glob(CHECKPOINT_GLOB))
+
+
+def latest_checkpoint(run_dir: Path) -> Path:
+    """The checkpoint with the highest iteration in ``run_dir``; raises FileNotFoundError if there is none."""
+    ckpts = checkpoints(run_dir)
+    if not ckpts:
+        raise FileNotFoundError(f"no checkpoint (model_<it>.pt) in {run_dir}")
+    return ckpts[-1]
+
+
+def _load_problem(path: Path) -> str:
+    """Why ``path`` does not load as a training checkpoint (empty when it does)."""
+    import torch
+
+    try:
+        ckpt = torch.load(path, map_location="cpu", weights_only=False)
+    except Exception as err:
+        return f"{type(err).__name__}: {err}".splitlines()[0]
+    return "" if isinstance(ckpt, dict) and "iter" in ckpt else "not a training checkpoint (no 'iter' entry)"
+
+
+def readable_checkpoint(path: Path) -> Path:
+    """``path`` if it loads as a checkpoint; else a ConfigError that names it and the newest readable one."""
+    problem = _load_problem(path)
+    if not problem:
+        return path
+    others = [p for p in reversed(checkpoints(path.parent)) if p != path]
+    good = next((p for p in others if not _load_problem(p)), None)
+    hint = (f"the newest readable one is {good.name} (play: --checkpoint {checkpoint_iteration(good)}; resume: move "
+            f"{path.name} away)" if good else "no other checkpoint there is readable")
+    raise ConfigError(f"checkpoint {path} cannot be read ({problem}); {hint}")
+
+
+def checkpoint_path(run_dir: Path, iteration: int | None) -> Path:
+    """The readable ``model_<iteration>.pt`` of ``run_dir`` (the newest when ``None``); the error lists the ones
+    there."""
+    if iteration is None:
+        return readable_checkpoint(latest_checkpoint(run_dir))
+    path = checkpoint_file(run_dir, iteration)
+    if not path.is_file():
+        have = [checkpoint_iteration(p) for p in checkpoints(run_dir)]
+        raise FileNotFoundError(f"--checkpoint: no model_{iteration}.pt in {run_dir}; checkpoints there: {have}")
+    return readable_checkpoint(path)
+
+
+# ------------------------------------------------------------------------------------------------------------------
+# Writing a run
+# ------------------------------------------------------------------------------------------------------------------
+def is_run_dir(run_dir: Path) -> bool:
+    """Whether ``run_dir`` holds a run (its :data:`ARGS_FILE`)."""
+    return (Path(run_dir) / ARGS_FILE).is_file()
+
+
+def new_run_dir(logs_dir: str | Path, task: str, run_name: str = "", run_dir: str | Path = "") -> Path:
+    """Create ``<logs_dir>/<task>/<timestamp>_<run_name>/`` (or ``run_dir``) with its ``params/`` and ``git/``;
+    an existing timestamped directory is never reused."""
+    if run_dir:
+        path = Path(run_dir)
+        (path / "params").mkdir(parents=True, exist_ok=True)
+        (path / "git").mkdir(exist_ok=True)
+        return path
+    stamp = datetime.datetime.now().strftime("%Y-%m-%d_%H-%M-%S")
+    name = f"{stamp}_{run_name}" if run_name else stamp
+    path = Path(logs_dir) / task / name
+    suffix = 1
+    while path.exists():
+        path = Path(logs_dir) / task / f"{name}_{suffix}"
+        suffix += 1
+    (path / "params").mkdir(parents=True)
+    (path / "git").mkdir()
+    return path
+
+
+def plain(obj: Any) -> Any:
+    """Tuples to lists and keys to strings, recursively, for YAML."""
+    if isinstance(obj, dict):
+        return {str(k): plain(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [plain(v) for v in obj]
+    return obj
+
+
+def write_configs(run_dir: Path, args: Any) -> None:
+    """A run's resolved configs (``args``: a ``TrainArgs``) as YAML (``params/env.yaml``, ``agent.yaml``,
+    ``train.yaml``) and, exactly, pickled (:data:`ARGS_FILE`).
+
+    The YAML shows what the run does: ``sim.use_cuda_graph`` reads false off CUDA (the pickle keeps the request,
+    so a CPU run resumed with ``--device cuda:0`` still captures the graph)."""
+    params = Path(run_dir) / "params"
+    env = dataclasses.asdict(args.env)
+    env["sim"]["use_cuda_graph"] = bool(env["sim"]["use_cuda_graph"]) and str(env["sim"]["device"]).startswith("cuda")
+    with open(params / "env.yaml", "w") as f:
+        yaml.safe_dump(plain(env), f, sort_keys=False)
+    with open(params / "agent.yaml", "w") as f:
+        yaml.safe_dump(plain(args.agent.to_rsl_rl_dict()), f, sort_keys=False)
+    with open(params / "train.yaml", "w") as f:
+        top = {k: v for k, v in dataclasses.asdict(args).items() if k not in ("env", "agent")}
+        yaml.safe_dump(plain(top), f, sort_keys=False)
+    with open(Path(run_dir) / ARGS_FILE, "wb") as f:
+        pickle.dump(args, f)
+
+
+def git(args: list[str]) -> str:
+    """The output of ``git <args>`` in the repository (empty when git fails)."""
+    try:
+        return subprocess.run(["git", *args], cwd=REPO_ROOT, capture_output=True, text=True, timeout=20).stdout
+    except (OSError, subprocess.SubprocessError):
+        return ""
+
+
+def write_git_state(run_dir: Path) -> None:
+    """``git/commit.txt`` (the commit and ``git status``) and, where tracked files differ, ``git/diff.patch``."""
+    status, diff = git(["status", "--short"]), git(["diff", "HEAD"])
+    note = "changes to tracked files: diff.patch\n" if diff else "no changes to tracked files\n"
+    (Path(run_dir) / "git" / "commit.txt").write_text(git(["rev-parse", "HEAD"]) + note + status)
+    if diff:  # only where there is something to apply
+        (Path(run_dir) / "git" / "diff.patch").write_text(diff)
+
+
+# ------------------------------------------------------------------------------------------------------------------
+# Reading a run
+# ------------------------------------------------------------------------------------------------------------------
+class _RunArgsUnpickler(pickle.Unpickler):
+    """Resolves ``__main__.TrainArgs`` (pickled by ``python -m legged_manip.train``) to the train module's class."""
+
+    def find_class(self, module: str, name: str) -> Any:
+        """The class ``module.name``; names pickled from ``__main__`` are looked up in the train module."""
+        if module == "__main__":
+            main = sys.modules.get("__main__")
+            spec = getattr(main, "__spec__", None)
+            if spec is not None and spec.name == "legged_manip.train" and hasattr(main, name):
+                return getattr(main, name)  # the running train command's own classes
+            from legged_manip import train
+
+            if hasattr(train, name):
+                return getattr(train, name)
+        return super().find_class(module, name)
+
+
+def load_run_args(run_dir: Path) -> Any:
+    """The resolved configs (a ``legged_manip.train.TrainArgs``) a run was started with, its robot file found in
+    this checkout (:func:`relocate_robot`)."""
+    path = Path(run_dir) / ARGS_FILE
+    if not path.is_file():
+        raise FileNotFoundError(f"{run_dir} is not a run directory (no {ARGS_FILE})")
+    with open(path, "rb") as f:
+        args = _RunArgsUnpickler(f).load()
+    return relocate_robot(args)
+
+
+def relocate_robot(args: Any) -> Any:
+    """A run made in another checkout names that checkout's robot file: use this checkout's copy of it."""
+    urdf = Path(args.env.sim.urdf_path)
+    if urdf.is_file() or ROBOTS_MARKER not in urdf.as_posix():
+        return args
+    local = REPO_ROOT / (ROBOTS_MARKER + urdf.as_posix().split(ROBOTS_MARKER, 1)[1])
+    if not local.is_file():
+        return args
+    sim = dataclasses.replace(args.env.sim, urdf_path=str(local))
+    return dataclasses.replace(args, env=dataclasses.replace(args.env, sim=sim))
+
+
+def read_metrics(path: Path) -> dict[str, list[float]]:
+    """Columns of a ``metrics.csv`` (a file, or a run directory holding one) as float lists (empty cells become
+    NaN)."""
+    path = Path(path)
+    if path.is_dir():
+        path = path / METRICS_FILE
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        return {}
+    return {k: [float(r[k]) if r.get(k) not in (None, "") else float("nan") for r in rows] for k in rows[0]}
+
+
+def last_iteration(run_dir: Path) -> int | None:
+    """The highest iteration in ``run_dir/metrics.csv`` (None when there is none)."""
+    path = Path(run_dir) / METRICS_FILE
+    if not path.is_file():
+        return None
+    with open(path, newline="") as f:
+        its = [int(float(r["iteration"])) for r in csv.DictReader(f) if r.get("iteration") not in (None, "")]
+    return max(its) if its else None
