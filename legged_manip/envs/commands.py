@@ -82,7 +82,7 @@ def velocity_resample_due(episode_length: torch.Tensor, interval_steps: int) -> 
 
     Args:
         episode_length: Policy steps since each env's reset (N,) int.
-        interval_steps: Resampling period in policy steps (``EnvCfg.velocity_resampling_steps``).
+        interval_steps: Resampling period in policy steps (``EnvCfg.seconds_to_steps`` of the resampling time).
     """
     return torch.remainder(episode_length, interval_steps) == 0
 
@@ -91,7 +91,8 @@ def reset_resample_mask(reset: torch.Tensor, timed_out: torch.Tensor) -> torch.T
     """Envs that get a new velocity command when they reset: only those that timed out.
 
     Terminated envs keep their command, so a command that made the robot fail is tried again (reference code).
-    An env that terminated on the very step it timed out counts as timed out.
+    An env that terminated on the very step it timed out counts as timed out; the env also passes the envs it
+    resets for a non-finite state as ``timed_out`` (their command is not to blame).
 
     Args:
         reset: Envs being reset this step (N,) bool (terminated or timed out).

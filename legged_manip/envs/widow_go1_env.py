@@ -26,7 +26,6 @@ from legged_manip.envs.config import EnvCfg
 from legged_manip.envs.observations import POLICY_LAYOUT, PRIVILEGED_LAYOUT, HistoryBuffer, compute_policy_obs
 from legged_manip.envs.randomization import privileged_obs, push_velocities, sample_randomization
 from legged_manip.envs.rewards import (
-    STREAMS,
     RewardLogger,
     RewardState,
     build_reward_terms,
@@ -40,8 +39,6 @@ try:  # rsl-rl's abstract interface; the env works without it (e.g. for scripted
 except ImportError:  # pragma: no cover
     VecEnv = object  # type: ignore[assignment,misc]
 
-OBS_GROUPS: tuple[str, ...] = ("policy", "privileged", "history", "critic")
-"""Observation groups returned by the env (see the module docstring of ``rsl_rl_ext``)."""
 SPAWN_MARGIN = 6.0
 """Robots spawn at least this far [m] from the terrain edge."""
 
@@ -110,12 +107,6 @@ class WidowGo1Env(VecEnv):
         """Per-env action space: 18 values in policy order (legs FR, FL, RR, RL, then the arm)."""
         self.episode_log_interval = 40
         """Policy steps between episode-statistics entries in ``extras["log"]`` (train sets the rollout length)."""
-        self._log_sums: dict[str, torch.Tensor] = {}
-        self.episode_sums: dict[str, torch.Tensor] = {
-            k: torch.zeros(n, device=dev) for k in ("vel_error", "ee_error", "steps")}
-        """(N,) sums over each env's episode up to this step, taken before finished envs are zeroed: the velocity
-        error, the Cartesian EE error [m] and the step count (for scripted evaluation, e.g. ``play``)."""
-        self._log_count = torch.zeros((), device=dev)
         self.step_info: dict = {}
         """This step's per-env details (for diagnostics): ``contributions`` (term -> (N,) share of its stream),
         ``streams`` (N, 2), ``causes`` (cause -> (N,) bool, one cause per finished env: nonfinite, height, tilt,
@@ -197,7 +188,8 @@ class WidowGo1Env(VecEnv):
         # Rewards (zero for non-finite envs, which are reset without a learning signal from garbage).
         reward_state = self._reward_state(state)
         self.penalty_factor = penalty_scale(self.common_step_counter, cfg.rewards.penalty_ramp_steps)
-        streams, contributions = compute_rewards(reward_state, self.reward_terms, cfg.rewards.divisor, cfg.rewards,
+        streams, contributions = compute_rewards(reward_state, self.reward_terms, cfg.rewards.divisor,
+                                                 cfg.rewards.positive_streams,
                                                  penalty_factor=self.penalty_factor)
         streams = torch.where(nonfinite.unsqueeze(-1), torch.zeros_like(streams), torch.nan_to_num(streams))
         self.reward_logger.add(reward_state, streams, contributions)
@@ -215,7 +207,7 @@ class WidowGo1Env(VecEnv):
                           "roll_tilt": roll_bad & ~nonfinite, "pitch_tilt": pitch_bad & ~nonfinite,
                           "base_height": state["base_height"]}
         extras["log"] = self._episode_log(dones)
-        self._reset(dones, resample_commands=time_outs | nonfinite)
+        self._reset(dones, resample_commands=cmd.reset_resample_mask(dones, time_outs | nonfinite))
         self._obs = self._observations()
         return self._obs, streams.sum(-1), dones, extras
 
@@ -265,41 +257,26 @@ class WidowGo1Env(VecEnv):
             ee_goal_sphere=self.ee_goal.current_sphere,
         )
 
+    @property
+    def episode_sums(self) -> dict[str, torch.Tensor]:
+        """(N,) sums over each env's episode up to this step, taken before finished envs are zeroed: the velocity
+        error, the Cartesian EE error [m] and the step count (for scripted evaluation, e.g. ``play``)."""
+        return self.reward_logger.episode_sums
+
     def _episode_log(self, dones: torch.Tensor) -> dict[str, torch.Tensor]:
-        """Accumulate the episodes that finished this step; every ``episode_log_interval`` steps, their means.
+        """Add the episodes that finished this step to the reward logger; every ``episode_log_interval`` steps,
+        its means over them.
 
         No host sync: the sums stay on the device, and the emission step is decided by a Python counter. With the
         interval equal to the rollout length, each training iteration logs the exact mean over the episodes that
         finished in it (``Metrics/num_episodes`` says how many; the means read 0 when none did).
         """
-        lg = self.reward_logger
-        done = dones.to(lg.steps.dtype)
-        values = {f"Episode_Reward/{stream}/{name}": lg.term_sums[:, k]
-                  for k, (name, stream) in enumerate(zip(lg.term_names, lg.term_streams, strict=True))}
-        values.update({f"Episode_Reward/{stream}/total": lg.stream_sums[:, s] for s, stream in enumerate(STREAMS)})
-        values["Metrics/episode_vel_error"] = lg.vel_error_sum
-        values["Metrics/episode_ee_error"] = lg.ee_error_sum
-        values["Metrics/ee_error_cm"] = 100.0 * lg.ee_error_sum / lg.steps.clamp(min=1.0)
-        values["Metrics/episode_steps"] = lg.steps
-        for cause, mask in self.step_info.get("causes", {}).items():
-            values[f"Termination/{cause}"] = mask.to(lg.steps.dtype)
-        if not self._log_sums:
-            self._log_sums = {k: torch.zeros((), device=self.device) for k in values}
-        for key, v in values.items():
-            self._log_sums[key] += (v * done).sum()
-        self._log_count += done.sum()
-        self.episode_sums = {"vel_error": lg.vel_error_sum.clone(), "ee_error": lg.ee_error_sum.clone(),
-                             "steps": lg.steps.clone()}
-        lg.pop(dones)
+        causes = {f"Termination/{cause}": mask for cause, mask in self.step_info.get("causes", {}).items()}
+        self.reward_logger.end_episodes(dones, causes)
         if self.common_step_counter % self.episode_log_interval != 0:
             return {}
-        count = self._log_count.clamp(min=1.0)
-        log = {key: total / count for key, total in self._log_sums.items()}
-        log["Metrics/num_episodes"] = self._log_count.clone()
+        log = self.reward_logger.summary()
         log["Metrics/nonfinite_resets"] = self.nonfinite_resets.float()
-        for total in self._log_sums.values():
-            total.zero_()
-        self._log_count.zero_()
         return log
 
     def _push(self) -> None:

@@ -54,6 +54,7 @@ import newton  # noqa: E402
 from newton.sensors import SensorContact  # noqa: E402
 
 from legged_manip import robot  # noqa: E402
+from legged_manip.envs.math_utils import quat_rotate  # noqa: E402
 from legged_manip.sim.config import SimCfg  # noqa: E402
 from legged_manip.sim.terrain import TerrainSampler, fractal_heights  # noqa: E402
 
@@ -133,8 +134,7 @@ class WidowGo1Sim:
 
     Usage: write joint targets into :attr:`q_target` (policy order, 18 joints), call :meth:`step`, read the torch
     views (:attr:`root_pos`, :attr:`joint_pos`, :attr:`foot_forces`, ...). Reset selected worlds with
-    :meth:`reset_worlds`; randomize per world with :meth:`set_friction`, :meth:`set_base_mass`,
-    :meth:`set_payload`; gains per world and joint through :attr:`kp_scale` and :attr:`kd_scale`.
+    :meth:`reset_worlds`; randomize per world with :meth:`set_friction` and :meth:`set_body_randomization`.
     """
 
     def __init__(self, cfg: SimCfg) -> None:
@@ -299,12 +299,8 @@ class WidowGo1Sim:
         self.default_q = torch.tensor(robot.DEFAULT_ACTUATED_POS, device=self.device)
         self.q_target = self.default_q.repeat(n, 1).contiguous()
         """(N, 18) joint position targets [rad], policy order. Written by the task each policy step."""
-        self.kp_scale = torch.ones(n, na, device=self.device)
-        """(N, 18) multipliers of Kp per world and joint (randomization hook; 1 = nominal)."""
-        self.kd_scale = torch.ones(n, na, device=self.device)
-        """(N, 18) multipliers of Kd per world and joint (randomization hook; 1 = nominal)."""
-        self._kp = (self.nominal_kp * self.kp_scale).contiguous()
-        self._kd = (self.nominal_kd * self.kd_scale).contiguous()
+        self._kp = self.nominal_kp.repeat(n, 1).contiguous()  # (N, 18): the PD kernel reads gains per world
+        self._kd = self.nominal_kd.repeat(n, 1).contiguous()
         self.torques = torch.zeros(n, na, device=self.device)
         """(N, 18) PD torques of the last physics substep [N·m], policy order."""
         self._wp_q_target = wp.from_torch(self.q_target)
@@ -366,8 +362,6 @@ class WidowGo1Sim:
     # ------------------------------------------------------------------------------------------------------------
     def step(self) -> None:
         """Advance every world by one policy step (``substeps`` physics steps) towards :attr:`q_target`."""
-        torch.mul(self.nominal_kp, self.kp_scale, out=self._kp)
-        torch.mul(self.nominal_kd, self.kd_scale, out=self._kd)
         with wp.ScopedDevice(self.wp_device):
             if self._graph is not None:
                 wp.capture_launch(self._graph)
@@ -494,7 +488,7 @@ class WidowGo1Sim:
         v_com = self._body_qd[:, b, 0:3]
         w = self._body_qd[:, b, 3:6]
         q = self._body_q[:, b, 3:7]
-        com_w = _quat_rotate(q, self._body_com[:, b])
+        com_w = quat_rotate(q, self._body_com[:, b])
         return v_com - torch.cross(w, com_w, dim=-1)
 
     @property
@@ -521,7 +515,7 @@ class WidowGo1Sim:
         """(N, 3) position of ``ee_gripper_link`` [m], world frame."""
         g = self.body_idx.gripper
         offset = self._ee_offset.expand(self.num_envs, 3)
-        return self._body_q[:, g, 0:3] + _quat_rotate(self._body_q[:, g, 3:7], offset)
+        return self._body_q[:, g, 0:3] + quat_rotate(self._body_q[:, g, 3:7], offset)
 
     def ee_quat(self) -> torch.Tensor:
         """(N, 4) orientation of ``ee_gripper_link`` (that of the gripper body), quaternion xyzw."""
@@ -531,7 +525,7 @@ class WidowGo1Sim:
         """(N, 4, 3) foot centres [m], world frame, legs FR, FL, RR, RL."""
         calves = self._body_q[:, self._calf_idx]  # (N, 4, 7)
         offset = self._foot_offset.expand(self.num_envs, len(robot.CALF_BODIES), 3)
-        return calves[..., 0:3] + _quat_rotate(calves[..., 3:7], offset)
+        return calves[..., 0:3] + quat_rotate(calves[..., 3:7], offset)
 
     def foot_quat(self) -> torch.Tensor:
         """(N, 4, 4) foot orientations (those of the calves), quaternion xyzw, legs FR, FL, RR, RL."""
@@ -586,13 +580,6 @@ class WidowGo1Sim:
     def policy_dt(self) -> float:
         """Duration of one :meth:`step` [s]."""
         return self.cfg.policy_dt
-
-
-def _quat_rotate(q: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
-    """Rotate vectors ``v`` (..., 3) by quaternions ``q`` (..., 4), xyzw."""
-    xyz, w = q[..., 0:3], q[..., 3:4]
-    t = 2.0 * torch.cross(xyz, v, dim=-1)
-    return v + w * t + torch.cross(xyz, t, dim=-1)
 
 
 def _add_point_masses(mass: float, com: np.ndarray, inertia: np.ndarray, points: list[tuple[float, np.ndarray]],

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable
 from dataclasses import dataclass
 
 from legged_manip.envs.config import EnvCfg
-from rsl_rl_ext.config import RunnerCfg, paper_agent_cfg, release_agent_cfg
+from legged_manip.tasks.presets import paper_agent_cfg, release_agent_cfg
+from rsl_rl_ext.config import RunnerCfg
 
 
 @dataclass(frozen=True)
@@ -19,6 +21,13 @@ class TaskSpec:
     agent_cfg_factory: Callable[[], RunnerCfg]
     """``factory() -> RunnerCfg``."""
     description: str
+    env_class: str = "legged_manip.envs.widow_go1_env:WidowGo1Env"
+    """``module:Class`` of the env, imported when an env is built (configs load without the simulator)."""
+
+    def make_env(self, env_cfg: EnvCfg):
+        """Build this task's env class on ``env_cfg``."""
+        module, _, name = self.env_class.partition(":")
+        return getattr(importlib.import_module(module), name)(env_cfg)
 
 
 _REGISTRY: dict[str, TaskSpec] = {}
@@ -43,11 +52,10 @@ def task_names() -> tuple[str, ...]:
     return tuple(sorted(_REGISTRY))
 
 
-def make_env(env_cfg: EnvCfg):
-    """Build the env of a task config (imports the simulator lazily, so configs load without Warp)."""
-    from legged_manip.envs.widow_go1_env import WidowGo1Env
-
-    return WidowGo1Env(env_cfg)
+def make_env(env_cfg: EnvCfg, task: str = "widow_go1"):
+    """Build the env class registered for ``task`` on ``env_cfg`` (imports the simulator lazily, so configs load
+    without Warp)."""
+    return get_task(task).make_env(env_cfg)
 
 
 def _register_builtin() -> None:

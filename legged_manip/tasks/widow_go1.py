@@ -9,13 +9,9 @@ from __future__ import annotations
 import dataclasses
 
 from legged_manip import robot
-from legged_manip.envs.config import ControlCfg, EnvCfg, TerminationCfg
+from legged_manip.envs.config import EnvCfg, TerminationCfg
 from legged_manip.sim.config import SimCfg
 
-PAPER_LEG_DELTA = 0.45
-"""Leg action delta range [rad] on every leg joint (paper supplementary section 3)."""
-PAPER_ARM_DELTA: tuple[float, ...] = (2.1, 1.0, 1.0, 2.1, 1.7, 2.1)
-"""Arm action delta ranges [rad], waist to wrist_rotate (paper supplementary section 3)."""
 RELEASE_LEG_DELTA_PER_LEG: tuple[float, float, float] = (0.4, 0.45, 0.45)
 """Leg action scales [rad] of the reference code: hip, thigh, calf, the same on every leg."""
 RELEASE_ARM_DELTA: tuple[float, ...] = (2.1, 0.6, 0.6, 0.0, 0.0, 0.0)
@@ -32,9 +28,9 @@ settled stand (0.23 m). The paper's literal 0.28 m ends standing robots (``--env
 
 
 def widow_go1_env_cfg(num_envs: int = 8, device: str = "cpu") -> EnvCfg:
-    """The paper's task: 0.45 leg deltas, all six arm joints driven, 20 s episodes.
-
-    The height termination keeps the authors' margin below the stand (:data:`BASE_HEIGHT_TERMINATION`).
+    """The paper's task: the config defaults (0.45 leg deltas, all six arm joints driven, 20 s episodes, the
+    supplementary's values), with the one task-level choice: the height termination keeps the authors' margin
+    below the stand (:data:`BASE_HEIGHT_TERMINATION`).
 
     Args:
         num_envs: Number of parallel envs.
@@ -42,11 +38,7 @@ def widow_go1_env_cfg(num_envs: int = 8, device: str = "cpu") -> EnvCfg:
     """
     return EnvCfg(
         sim=SimCfg(num_envs=num_envs, device=device),
-        control=ControlCfg(
-            leg_delta_range=(PAPER_LEG_DELTA,) * robot.NUM_LEG_JOINTS,
-            arm_delta_range=PAPER_ARM_DELTA,
-        ),
-        termination=TerminationCfg(base_height=BASE_HEIGHT_TERMINATION, episode_length_s=20.0),
+        termination=TerminationCfg(base_height=BASE_HEIGHT_TERMINATION),
     )
 
 

@@ -14,6 +14,7 @@ from legged_manip import robot
 from legged_manip.envs.observations import POLICY_LAYOUT
 from legged_manip.tasks.registry import get_task, make_env
 from rsl_rl_ext.export import PolicyMetadata, export_onnx
+from rsl_rl_ext.layout import OBS_GROUPS, STREAMS
 from rsl_rl_ext.runner import ROAOnPolicyRunner
 
 
@@ -30,6 +31,10 @@ def _runner(log_dir: Path | None) -> ROAOnPolicyRunner:
 
 def test_three_iterations_checkpoint_resume_and_onnx(tmp_path: Path) -> None:
     runner = _runner(tmp_path)
+    # The env honours the contract: its observation groups and its reward streams are the learner's.
+    assert set(runner.env.get_observations().keys()) == set(OBS_GROUPS)
+    _, _, _, extras = runner.env.step(torch.zeros(runner.env.num_envs, runner.env.num_actions))
+    assert extras["reward_streams"].shape == (runner.env.num_envs, len(STREAMS))
     records: list[tuple[dict, dict]] = []
     runner.iteration_callbacks.append(lambda r, it, losses, stats: records.append((losses, stats)))
     runner.learn(num_learning_iterations=3)
