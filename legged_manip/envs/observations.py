@@ -10,60 +10,24 @@ from collections.abc import Mapping, Sequence
 
 import torch
 
-from legged_manip import robot
 from legged_manip.envs.math_utils import wrap_to_pi
+from legged_manip.obs_layout import (  # noqa: F401  (the scales are part of this module's interface)
+    ANG_VEL_SCALE,
+    JOINT_VEL_SCALE,
+    OBS_CLAMP,
+    POLICY_BLOCKS,
+    PRIVILEGED_BLOCKS,
+    WAIST_INDEX,
+    BlockLayout,
+)
 
-JOINT_VEL_SCALE = 0.05
-"""Scale of the joint-velocity block of s_t (reference code: ``obs_scales.dof_vel`` 0.05)."""
-ANG_VEL_SCALE = 1.0
-"""Scale of the base angular-velocity block of s_t (reference code: ``obs_scales.ang_vel`` 1.0)."""
-WAIST_INDEX = robot.ALL_JOINTS.index("widow_waist")
-"""Index of the waist in a 20-wide joint block; its position offset is wrapped to [-pi, pi) (no joint limit)."""
 
-
-class Layout:
-    """Named, contiguous blocks of a flat observation vector."""
+class Layout(BlockLayout):
+    """Named, contiguous blocks of a flat observation vector, with the torch assembly and split."""
 
     def __init__(self, blocks: Sequence[tuple[str, int]]) -> None:
-        """Build a layout from ``(name, width)`` pairs, in order.
-
-        Raises:
-            ValueError: on a repeated name or a non-positive width.
-        """
-        slices: dict[str, slice] = {}
-        start = 0
-        for name, width in blocks:
-            if name in slices:
-                raise ValueError(f"layout block {name!r} appears twice")
-            if width <= 0:
-                raise ValueError(f"layout block {name!r} has width {width}; it must be positive")
-            slices[name] = slice(start, start + width)
-            start += width
-        self._slices = slices
-        self.blocks: tuple[tuple[str, int], ...] = tuple(blocks)
-        """The ``(name, width)`` pairs, in order."""
-        self.dim: int = start
-        """Total width."""
-
-    @property
-    def names(self) -> tuple[str, ...]:
-        """Block names, in order."""
-        return tuple(self._slices)
-
-    def slice(self, name: str) -> slice:
-        """The slice of block ``name`` in the flat vector.
-
-        Raises:
-            KeyError: naming the unknown block and listing the known ones.
-        """
-        if name not in self._slices:
-            raise KeyError(f"no observation block {name!r}; blocks are {list(self._slices)}")
-        return self._slices[name]
-
-    def width(self, name: str) -> int:
-        """The width of block ``name``."""
-        s = self.slice(name)
-        return s.stop - s.start
+        """Build a layout from ``(name, width)`` pairs, in order (errors name "observation" blocks)."""
+        super().__init__(blocks, what="observation")
 
     def assemble(self, parts: Mapping[str, torch.Tensor]) -> torch.Tensor:
         """Concatenate the blocks in layout order into an (N, dim) tensor.
@@ -99,31 +63,11 @@ class Layout:
         return {name: obs[..., s] for name, s in self._slices.items()}
 
 
-POLICY_LAYOUT = Layout(
-    (
-        ("base_roll_pitch", 2),  # roll, pitch [rad]
-        ("base_ang_vel", 3),  # base angular velocity in the base frame [rad/s] x ANG_VEL_SCALE
-        ("joint_pos", robot.NUM_JOINTS),  # q - q_default [rad or m], 20 joints incl. fingers, waist wrapped
-        ("joint_vel", robot.NUM_JOINTS),  # q_dot x JOINT_VEL_SCALE, 20 joints
-        ("last_actions", robot.NUM_ACTUATED),  # the newest (undelayed, clipped) policy output
-        ("foot_contacts", len(robot.LEGS)),  # 1.0 in contact, else 0.0, feet FR, FL, RR, RL
-        ("vel_commands", 2),  # v_x [m/s], yaw rate [rad/s]
-        ("ee_goal_sphere", 3),  # current EE goal (l, p, y) in the goal frame
-        ("ee_goal_orn_delta", 3),  # EE orientation-goal delta (roll, pitch, yaw); always zero
-    )
-)
-"""The policy state s_t: 75 values (paper supplementary section 4; the reference code's 76 without v_y)."""
+POLICY_LAYOUT = Layout(POLICY_BLOCKS)
+"""The policy state s_t: 75 values (:data:`legged_manip.obs_layout.POLICY_BLOCKS`)."""
 
-PRIVILEGED_LAYOUT = Layout(
-    (
-        ("added_mass", 1),  # mass added to the base [kg]
-        ("com_offset", 3),  # base centre-of-mass offset x, y, z [m]
-        ("payload", 1),  # mass added at the end effector [kg]
-        ("friction", 1),  # friction coefficient
-        ("motor_strength", robot.NUM_ACTUATED),  # motor strength - 1, 18 joints in policy order
-    )
-)
-"""The privileged environment extrinsics e_t: 24 values (reference code's layout, joints in policy order)."""
+PRIVILEGED_LAYOUT = Layout(PRIVILEGED_BLOCKS)
+"""The privileged environment extrinsics e_t: 24 values (:data:`legged_manip.obs_layout.PRIVILEGED_BLOCKS`)."""
 
 
 def joint_pos_offsets(joint_pos: torch.Tensor, default_joint_pos: torch.Tensor) -> torch.Tensor:

@@ -23,7 +23,13 @@ from legged_manip.envs import commands as cmd
 from legged_manip.envs import math_utils as mu
 from legged_manip.envs import terminations as term
 from legged_manip.envs.config import EnvCfg
-from legged_manip.envs.observations import POLICY_LAYOUT, PRIVILEGED_LAYOUT, HistoryBuffer, compute_policy_obs
+from legged_manip.envs.observations import (
+    OBS_CLAMP,
+    POLICY_LAYOUT,
+    PRIVILEGED_LAYOUT,
+    HistoryBuffer,
+    compute_policy_obs,
+)
 from legged_manip.envs.randomization import privileged_obs, push_velocities, sample_randomization
 from legged_manip.envs.rewards import (
     RewardLogger,
@@ -332,7 +338,7 @@ class WidowGo1Env(VecEnv):
             last_actions=self.last_actions, foot_contacts=self.sim.foot_contact(), vel_commands=self.vel_commands,
             ee_goal_sphere=self.ee_goal.current_sphere,
         )
-        policy = torch.nan_to_num(policy, nan=0.0, posinf=0.0, neginf=0.0).clamp(-100.0, 100.0)
+        policy = torch.nan_to_num(policy, nan=0.0, posinf=0.0, neginf=0.0).clamp(-OBS_CLAMP, OBS_CLAMP)
         history = self.history.get()
         self.history.push(policy, self._episode_length)
         privileged = self.privileged.clone()

@@ -1,4 +1,4 @@
-"""The deploy package's copies of the training side's layout and defaults stay equal to the originals."""
+"""The deploy package and the env share one s_t layout, and the deploy defaults equal the task's."""
 
 from __future__ import annotations
 
@@ -12,7 +12,8 @@ from legged_manip.sim.config import PDCfg
 
 
 def test_policy_layout_and_scales_equal_the_env() -> None:
-    """Block names, widths and order, the observation scales and the waist index are the env's."""
+    """Block names, widths and order, the observation scales and the waist index are the env's: one definition."""
+    assert layout.POLICY_BLOCKS is observations.POLICY_BLOCKS and layout.BlockLayout is observations.BlockLayout
     assert observations.POLICY_LAYOUT.blocks == layout.POLICY_BLOCKS
     assert layout.POLICY_LAYOUT.dim == observations.POLICY_LAYOUT.dim == 75
     assert layout.JOINT_VEL_SCALE == observations.JOINT_VEL_SCALE
