@@ -22,6 +22,7 @@ from typing import Any
 
 from legged_manip import LOGS_DIR
 from legged_manip.evaluate.baseline import IKBaselineCfg
+from legged_manip.evaluate.checks import deferred_checks
 from legged_manip.evaluate.drive import TERRAINS
 from legged_manip.evaluate.kinematics import IKCfg
 from legged_manip.evaluate.pickup import DEFAULT_POINTS, PickupCfg, evaluate_system, write_results
@@ -66,12 +67,13 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, PickupCfg]:
     if ns.run_dir and not Path(ns.run_dir).is_dir():
         raise ConfigError(f"run_dir: {ns.run_dir} is not a directory")
     check_device(ns.device)
-    cfg = PickupCfg(
-        trials=ns.trials, seed=ns.seed, device=ns.device, terrain=ns.terrain,
-        randomize_dynamics=not ns.no_randomization,
-        gripper=GripperCfg(tolerance=ns.tolerance, dwell_s=ns.dwell, time_limit_s=ns.time_limit),
-        baseline=IKBaselineCfg(ik=IKCfg(tolerance=ns.ik_tolerance)),
-    )
+    with deferred_checks():  # one check of the whole tree by PickupCfg, naming the flags (pickup.PICKUP_FLAGS)
+        cfg = PickupCfg(
+            trials=ns.trials, seed=ns.seed, device=ns.device, terrain=ns.terrain,
+            randomize_dynamics=not ns.no_randomization,
+            gripper=GripperCfg(tolerance=ns.tolerance, dwell_s=ns.dwell, time_limit_s=ns.time_limit),
+            baseline=IKBaselineCfg(ik=IKCfg(tolerance=ns.ik_tolerance)),
+        )
     return ns, cfg
 
 

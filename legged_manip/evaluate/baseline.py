@@ -16,14 +16,18 @@ collisions, so a converged solution may still drive the arm into the legs.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Annotated, Any
 
 import torch
 
 from legged_manip import robot
 from legged_manip.envs import math_utils as mu
+from legged_manip.evaluate.checks import check_config
 from legged_manip.evaluate.kinematics import ArmKinematics, IKCfg, solve_ik
-from legged_manip.validation import check_number
+from legged_manip.validation import Range
+
+BASELINE_PATH = "baseline"
+"""Name of an :class:`IKBaselineCfg` built alone in messages (``baseline.integral_gain``)."""
 
 
 @dataclass(kw_only=True, frozen=True)
@@ -32,15 +36,15 @@ class IKBaselineCfg:
 
     ik: IKCfg = field(default_factory=IKCfg)
     """The DLS solver (tolerance, iterations; the IK-failure rule)."""
-    integral_gain: float = 4.0
+    integral_gain: Annotated[float, Range(0.0, 1000.0)] = 4.0
     """Gain of the integral on the arm's joint error [1/s] (0: plain IK targets)."""
-    integral_limit: float = 1.0
+    integral_limit: Annotated[float, Range(0.0, 10.0)] = 1.0
     """Bound of the integral term per joint [rad]."""
 
     def __post_init__(self) -> None:
-        """Validate every field."""
-        check_number("baseline.integral_gain", self.integral_gain, low=0.0, high=1000.0)
-        check_number("baseline.integral_limit", self.integral_limit, low=0.0, high=10.0)
+        """Check the declared bounds, ``ik`` included (names ``baseline.*``; left to the root inside
+        ``deferred_checks``)."""
+        check_config(self, BASELINE_PATH, part=True)
 
 
 class IKBaseline:

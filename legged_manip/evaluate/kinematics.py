@@ -11,10 +11,13 @@ import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Annotated
 
 import torch
 
 from legged_manip import robot
+from legged_manip.evaluate.checks import check_config
+from legged_manip.validation import Range
 
 CHAIN_ROOT = robot.BASE_BODY
 """First link of the chain (the frame of every position here)."""
@@ -174,30 +177,28 @@ class ArmKinematics:
         return columns.transpose(1, 2), ee
 
 
+IK_PATH = "ik"
+"""Name of an :class:`IKCfg` built alone in messages (``ik.tolerance``)."""
+
+
 @dataclass(kw_only=True, frozen=True)
 class IKCfg:
     """Damped-least-squares position IK on the arm chain."""
 
-    damping: float = 0.05
+    damping: Annotated[float, Range(0.0, 10.0, low_open=True)] = 0.05
     """Damping lambda [m] of dq = J^T (J J^T + lambda^2 I)^-1 e."""
-    max_step: float = 0.2
+    max_step: Annotated[float, Range(0.0, math.pi, low_open=True)] = 0.2
     """Largest change of any joint per iteration [rad]."""
-    tolerance: float = 0.01
+    tolerance: Annotated[float, Range(0.0, 1.0, low_open=True)] = 0.01
     """The solver has converged when the EE is this close to the goal [m]."""
-    max_iters: int = 200
+    max_iters: Annotated[int, Range(1, 100000, integer=True)] = 200
     """Iterations of a full solve (the IK-failure check)."""
-    iters_per_step: int = 10
+    iters_per_step: Annotated[int, Range(1, 100000, integer=True)] = 10
     """Iterations per 50 Hz control step (warm-started from the previous solution)."""
 
     def __post_init__(self) -> None:
-        """Validate every field."""
-        from legged_manip.validation import check_number
-
-        check_number("ik.damping", self.damping, low=0.0, low_inclusive=False, high=10.0)
-        check_number("ik.max_step", self.max_step, low=0.0, low_inclusive=False, high=math.pi)
-        check_number("ik.tolerance", self.tolerance, low=0.0, low_inclusive=False, high=1.0)
-        check_number("ik.max_iters", self.max_iters, low=1, high=100000, integer=True)
-        check_number("ik.iters_per_step", self.iters_per_step, low=1, high=100000, integer=True)
+        """Check the declared bounds (names ``ik.*``; left to the root inside ``deferred_checks``)."""
+        check_config(self, IK_PATH, part=True)
 
 
 def solve_ik(kin: ArmKinematics, goal: torch.Tensor, q0: torch.Tensor, cfg: IKCfg, iters: int | None = None,

@@ -26,18 +26,19 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import torch
 
 from legged_manip import robot
 from legged_manip.envs.config import EnvCfg
 from legged_manip.evaluate.baseline import IKBaseline, IKBaselineCfg
+from legged_manip.evaluate.checks import check_config
 from legged_manip.evaluate.drive import CommandDriver, evaluation_env_cfg
 from legged_manip.evaluate.points import TABLE3_POINTS, GoalPoint
 from legged_manip.evaluate.report import pickup_table
 from legged_manip.evaluate.trials import END_SUCCESS, GripperCfg, TrialTracker
-from legged_manip.validation import ConfigError, check_number, check_vector
+from legged_manip.validation import ConfigError, Range
 
 ARM_LINK_BODIES: tuple[str, ...] = ("shoulder_link", "upper_arm_link", "upper_forearm_link", "lower_forearm_link",
                                     "wrist_link", "gripper_link", "left_finger_link", "right_finger_link")
@@ -48,13 +49,23 @@ SYSTEMS = ("policy", "ik")
 """The systems of the table: the unified policy and the legs + IK baseline."""
 
 
+PICKUP_PATH = "pickup"
+"""Name of a :class:`PickupCfg` in messages of fields without a flag (``pickup.gripper.closed_margin``)."""
+PICKUP_FLAGS: dict[str, str] = {
+    "trials": "--trials", "seed": "--seed", "device": "--device", "terrain": "--terrain",
+    "gripper.time_limit_s": "--time-limit", "gripper.tolerance": "--tolerance", "gripper.dwell_s": "--dwell",
+    "baseline.ik.tolerance": "--ik-tolerance",
+}
+"""Field path -> the flag of ``python -m legged_manip.evaluate pickup`` that sets it (messages name the flag)."""
+
+
 @dataclass(kw_only=True, frozen=True)
 class PickupCfg:
     """Settings of a pick-up evaluation."""
 
-    trials: int = 10
+    trials: Annotated[int, Range(1, 100000, integer=True)] = 10
     """Trials per goal point (the supplementary: 10)."""
-    seed: int = 0
+    seed: Annotated[int, Range(0, 2**63 - 1, integer=True)] = 0
     """``sim.seed`` of the evaluation env: the reset states and the dynamics randomization of every trial."""
     device: str = "cpu"
     """Simulation and policy device."""
@@ -62,13 +73,13 @@ class PickupCfg:
     """``flat`` (a floor, as the paper's tests) or ``rough`` (the task's training terrain)."""
     randomize_dynamics: bool = True
     """Keep the task's randomization of friction, base mass and COM, payload and motor strength."""
-    settle_s: float = 1.0
+    settle_s: Annotated[float, Range(0.0, 3600.0)] = 1.0
     """Standing time before a trial begins [s]."""
-    ramp_s: float = 2.0
+    ramp_s: Annotated[float, Range(0.0, 3600.0)] = 2.0
     """Time the command takes from ``home_sphere`` to the goal point [s] (the task's goal paths take 1-3 s)."""
-    home_sphere: tuple[float, float, float] = (0.5, 0.35, 0.0)
+    home_sphere: Annotated[tuple[float, float, float], Range(-math.pi, math.pi)] = (0.5, 0.35, 0.0)
     """EE goal while settling, (l, p, y) [m, rad, rad]: about where the EE is at the default arm pose."""
-    fall_tilt: float = 1.0
+    fall_tilt: Annotated[float, Range(0.0, math.pi, low_open=True)] = 1.0
     """Roll or pitch [rad] at which the robot counts as fallen (ends the trial)."""
     gripper: GripperCfg = field(default_factory=GripperCfg)
     """The scripted gripper and the success rule."""
@@ -76,13 +87,8 @@ class PickupCfg:
     """The legs + IK baseline."""
 
     def __post_init__(self) -> None:
-        """Validate every field."""
-        check_number("--trials", self.trials, low=1, high=100000, integer=True)
-        check_number("--seed", self.seed, low=0, high=2**63 - 1, integer=True)
-        check_number("--settle-s", self.settle_s, low=0.0, high=3600.0)
-        check_number("--ramp-s", self.ramp_s, low=0.0, high=3600.0)
-        check_vector("home_sphere", self.home_sphere, 3, low=-math.pi, high=math.pi)
-        check_number("fall_tilt", self.fall_tilt, low=0.0, low_inclusive=False, high=math.pi)
+        """Check the declared bounds of the whole tree once (names: :data:`PICKUP_FLAGS`, else ``pickup.*``)."""
+        check_config(self, PICKUP_PATH, PICKUP_FLAGS)
 
 
 def trial_layout(points: Sequence[GoalPoint], trials: int) -> list[tuple[int, int]]:

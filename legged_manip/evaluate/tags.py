@@ -20,10 +20,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Annotated
 
 import torch
 
-from legged_manip.validation import check_number, check_vector
+from legged_manip.evaluate.checks import check_config
+from legged_manip.validation import Range
 
 TABLE2_RATE_HZ = 10.0
 """Camera rate of the supplementary's Table 2 [Hz]."""
@@ -33,32 +35,34 @@ CAM_IN_EE: tuple[tuple[float, float, float], ...] = ((0.0, 0.0, 1.0), (-1.0, 0.0
 """Rotation from the camera's optical frame to the EE frame (columns: camera x, y, z in EE coordinates)."""
 
 
+TAGS_PATH = "tags"
+"""Name of a :class:`TagCfg` in messages (``tags.noise_std``)."""
+TARGET_PATH = "target"
+"""Name of a :class:`TargetPathCfg` in messages (``target.radius``)."""
+
+
 @dataclass(kw_only=True, frozen=True)
 class TagCfg:
     """The simulated camera and tags."""
 
-    rate_hz: float = TABLE2_RATE_HZ
+    rate_hz: Annotated[float, Range(0.0, 1000.0, low_open=True)] = TABLE2_RATE_HZ
     """Detections per second."""
-    offset: tuple[float, float, float] = TABLE2_TAG_CAM_OFFSET
+    offset: Annotated[tuple[float, float, float], Range(-10.0, 10.0)] = TABLE2_TAG_CAM_OFFSET
     """Desired tag translation in the camera frame [m]."""
     two_tags: bool = False
     """Average the detections of two tags on the target."""
-    tag_separation: float = 0.1
+    tag_separation: Annotated[float, Range(0.0, 10.0)] = 0.1
     """Distance between the two tags [m], centred on the target, along the world y axis."""
-    noise_std: float = 0.0
+    noise_std: Annotated[float, Range(0.0, 10.0)] = 0.0
     """Standard deviation of each tag's detection noise per camera axis [m]."""
-    latency_s: float = 0.0
+    latency_s: Annotated[float, Range(0.0, 60.0)] = 0.0
     """Time from a detection to its use [s]."""
     seed: int = 0
     """Seed of the detection noise."""
 
     def __post_init__(self) -> None:
-        """Validate every field."""
-        check_number("tags.rate_hz", self.rate_hz, low=0.0, low_inclusive=False, high=1000.0)
-        check_vector("tags.offset", self.offset, 3, low=-10.0, high=10.0)
-        check_number("tags.tag_separation", self.tag_separation, low=0.0, high=10.0)
-        check_number("tags.noise_std", self.noise_std, low=0.0, high=10.0)
-        check_number("tags.latency_s", self.latency_s, low=0.0, high=60.0)
+        """Check the declared bounds (names ``tags.*``)."""
+        check_config(self, TAGS_PATH)
 
 
 class TagTracker:
@@ -141,18 +145,16 @@ class TargetPathCfg:
     """Where the tagged target moves: a circle in the vertical plane across the robot, in the goal frame of the
     robot's pose when tracking starts (fixed in the world from then on)."""
 
-    center: tuple[float, float, float] = (0.55, 0.0, 0.05)
+    center: Annotated[tuple[float, float, float], Range(-5.0, 5.0)] = (0.55, 0.0, 0.05)
     """Centre of the circle (x forward, y left, z up) [m] in the goal frame (origin at the 0.53 m frame height)."""
-    radius: float = 0.15
+    radius: Annotated[float, Range(0.0, 5.0)] = 0.15
     """Radius [m]."""
-    period_s: float = 8.0
+    period_s: Annotated[float, Range(0.0, 3600.0, low_open=True)] = 8.0
     """Time of one lap [s]."""
 
     def __post_init__(self) -> None:
-        """Validate every field."""
-        check_vector("target.center", self.center, 3, low=-5.0, high=5.0)
-        check_number("target.radius", self.radius, low=0.0, high=5.0)
-        check_number("target.period_s", self.period_s, low=0.0, low_inclusive=False, high=3600.0)
+        """Check the declared bounds (names ``target.*``)."""
+        check_config(self, TARGET_PATH)
 
 
 def target_offset(cfg: TargetPathCfg, t: float) -> tuple[float, float, float]:

@@ -27,9 +27,10 @@ import os
 import select
 import sys
 from dataclasses import dataclass
-from typing import Any, TextIO
+from typing import Annotated, Any, TextIO
 
-from legged_manip.validation import check_number, check_range, check_vector
+from legged_manip.evaluate.checks import check_config
+from legged_manip.validation import Pair, Range
 
 ARROWS: dict[str, str] = {"\x1b[A": "up", "\x1b[B": "down", "\x1b[C": "right", "\x1b[D": "left",
                           "\x1bOA": "up", "\x1bOB": "down", "\x1bOC": "right", "\x1bOD": "left"}
@@ -47,40 +48,44 @@ HELP = ("teleop: w/s l out/in, r/f pitch up/down, a/d yaw left/right, arrows v_x
 """One line of help printed when teleop starts."""
 
 
+TELEOP_PATH = "teleop"
+"""Name of a :class:`TeleopCfg` in messages (``teleop.l_step``)."""
+_STEP = Range(0.0, 10.0, low_open=True)
+"""Bounds of a step per key press: > 0."""
+_BOUNDS = Pair(-10.0, 10.0)
+"""Bounds of a (min, max) command range."""
+
+
 @dataclass(kw_only=True, frozen=True)
 class TeleopCfg:
     """Step sizes and bounds of the teleop commands (the bounds default to the task's command ranges)."""
 
-    l_step: float = 0.02
+    l_step: Annotated[float, _STEP] = 0.02
     """EE goal radius change per key press [m]."""
-    p_step: float = 0.05
+    p_step: Annotated[float, _STEP] = 0.05
     """EE goal pitch change per key press [rad]."""
-    y_step: float = 0.05
+    y_step: Annotated[float, _STEP] = 0.05
     """EE goal yaw change per key press [rad]."""
-    vx_step: float = 0.1
+    vx_step: Annotated[float, _STEP] = 0.1
     """Forward velocity change per key press [m/s]."""
-    yaw_rate_step: float = 0.2
+    yaw_rate_step: Annotated[float, _STEP] = 0.2
     """Yaw-rate change per key press [rad/s]."""
-    l_range: tuple[float, float] = (0.2, 0.7)
+    l_range: Annotated[tuple[float, float], _BOUNDS] = (0.2, 0.7)
     """EE goal radius bounds [m] (the task's training range)."""
-    p_range: tuple[float, float] = (-2.0 * math.pi / 5.0, math.pi / 5.0)
+    p_range: Annotated[tuple[float, float], _BOUNDS] = (-2.0 * math.pi / 5.0, math.pi / 5.0)
     """EE goal pitch bounds [rad]."""
-    y_range: tuple[float, float] = (-3.0 * math.pi / 5.0, 3.0 * math.pi / 5.0)
+    y_range: Annotated[tuple[float, float], _BOUNDS] = (-3.0 * math.pi / 5.0, 3.0 * math.pi / 5.0)
     """EE goal yaw bounds [rad]."""
-    vx_range: tuple[float, float] = (0.0, 0.9)
+    vx_range: Annotated[tuple[float, float], _BOUNDS] = (0.0, 0.9)
     """Forward velocity bounds [m/s] (the task's: forward only)."""
-    yaw_rate_range: tuple[float, float] = (-1.0, 1.0)
+    yaw_rate_range: Annotated[tuple[float, float], _BOUNDS] = (-1.0, 1.0)
     """Yaw-rate bounds [rad/s]."""
-    home: tuple[float, float, float] = (0.5, 0.35, 0.0)
+    home: Annotated[tuple[float, float, float], Range(-10.0, 10.0)] = (0.5, 0.35, 0.0)
     """EE goal at the start and after ``h``, (l, p, y)."""
 
     def __post_init__(self) -> None:
-        """Validate every field."""
-        for name in ("l_step", "p_step", "y_step", "vx_step", "yaw_rate_step"):
-            check_number(f"teleop.{name}", getattr(self, name), low=0.0, low_inclusive=False, high=10.0)
-        for name in ("l_range", "p_range", "y_range", "vx_range", "yaw_rate_range"):
-            check_range(f"teleop.{name}", getattr(self, name), low=-10.0, high=10.0)
-        check_vector("teleop.home", self.home, 3, low=-10.0, high=10.0)
+        """Check the declared bounds (names ``teleop.*``)."""
+        check_config(self, TELEOP_PATH)
 
     @property
     def sphere_ranges(self) -> tuple[tuple[float, float], ...]:

@@ -12,11 +12,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Annotated
 
 import torch
 
 from legged_manip import robot
-from legged_manip.validation import check_number
+from legged_manip.evaluate.checks import check_config
+from legged_manip.validation import Range
 
 END_RUNNING, END_SUCCESS, END_TIME_LIMIT, END_FELL = 0, 1, 2, 3
 """Values of :attr:`TrialTracker.end`: still running, succeeded, ran out of time, fell (the env reset it)."""
@@ -25,25 +27,26 @@ END_NAMES: dict[int, str] = {END_RUNNING: "running", END_SUCCESS: "success", END
 """Names of the end codes in the trial records."""
 
 
+GRIPPER_PATH = "gripper"
+"""Name of a :class:`GripperCfg` built alone in messages (``gripper.tolerance``)."""
+
+
 @dataclass(kw_only=True, frozen=True)
 class GripperCfg:
     """The scripted gripper and the success rule of a pick-up trial."""
 
-    tolerance: float = 0.05
+    tolerance: Annotated[float, Range(0.0, 1.0, low_open=True)] = 0.05
     """The EE counts as on the goal within this distance [m]."""
-    dwell_s: float = 1.0
+    dwell_s: Annotated[float, Range(0.0, 3600.0)] = 1.0
     """Time the EE must stay on the goal before the fingers close [s] (paper supplementary: 1 s)."""
-    time_limit_s: float = 20.0
+    time_limit_s: Annotated[float, Range(0.0, 3600.0, low_open=True)] = 20.0
     """A trial fails when the fingers have not closed on the goal this long after it began [s]."""
-    closed_margin: float = 0.002
+    closed_margin: Annotated[float, Range(0.0, robot.FINGER_OPEN - robot.FINGER_CLOSED)] = 0.002
     """The fingers count as closed within this of their closed slide position [m]."""
 
     def __post_init__(self) -> None:
-        """Validate every field."""
-        check_number("gripper.tolerance", self.tolerance, low=0.0, low_inclusive=False, high=1.0)
-        check_number("gripper.dwell_s", self.dwell_s, low=0.0, high=3600.0)
-        check_number("gripper.time_limit_s", self.time_limit_s, low=0.0, low_inclusive=False, high=3600.0)
-        check_number("gripper.closed_margin", self.closed_margin, low=0.0, high=robot.FINGER_OPEN - robot.FINGER_CLOSED)
+        """Check the declared bounds (names ``gripper.*``; left to the root inside ``deferred_checks``)."""
+        check_config(self, GRIPPER_PATH, part=True)
 
 
 class ScriptedGripper:

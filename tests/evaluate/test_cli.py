@@ -24,7 +24,11 @@ def test_pickup_defaults() -> None:
     (["pickup", "--baseline", "none"], "nothing to evaluate"),
     (["pickup", SHIPPED, "--trials", "0"], "--trials: 0"),
     (["pickup", "no/such/run"], "is not a directory"),
-    (["pickup", "--baseline", "ik", "--tolerance", "-1"], "gripper.tolerance"),
+    (["pickup", "--baseline", "ik", "--tolerance", "-1"], r"--tolerance: -1.0 is outside the allowed range \(0.0, 1.0"),
+    (["pickup", "--baseline", "ik", "--dwell", "-1"], r"--dwell: -1.0 is outside the allowed range \[0.0, 3600.0\]"),
+    (["pickup", "--baseline", "ik", "--time-limit", "0"], r"--time-limit: 0.0 is outside the allowed range \(0.0,"),
+    (["pickup", "--baseline", "ik", "--ik-tolerance", "2"], r"--ik-tolerance: 2.0 is outside the allowed range \(0.0,"),
+    (["pickup", "--baseline", "ik", "--seed", "-3"], r"--seed: -3 is outside the allowed range \[0,"),
 ])
 def test_pickup_bad_options(argv: list[str], message: str) -> None:
     with pytest.raises(SystemExit, match=message):
