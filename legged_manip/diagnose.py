@@ -157,15 +157,22 @@ def _apply_override(cfg: object, dotted: str, raw: str) -> object:
     import ast
 
     head, _, rest = dotted.partition(".")
-    if not dataclasses.is_dataclass(cfg) or head not in {f.name for f in dataclasses.fields(cfg)}:
+    if isinstance(cfg, dict):  # e.g. rewards.terms.<name>: an entry of a dict-valued field
+        if head not in cfg:
+            raise ConfigError(f"--set {dotted}: no entry {head!r} here; entries are {sorted(cfg)}")
+        current = cfg[head]
+    elif dataclasses.is_dataclass(cfg) and head in {f.name for f in dataclasses.fields(cfg)}:
+        current = getattr(cfg, head)
+    else:
         raise ConfigError(f"--set {dotted}: no field {head!r} here")
     if rest:
-        return dataclasses.replace(cfg, **{head: _apply_override(getattr(cfg, head), rest, raw)})
-    try:
-        value = ast.literal_eval(raw)
-    except (ValueError, SyntaxError):
-        value = raw
-    return dataclasses.replace(cfg, **{head: value})
+        value = _apply_override(current, rest, raw)
+    else:
+        try:
+            value = ast.literal_eval(raw)
+        except (ValueError, SyntaxError):
+            value = raw
+    return {**cfg, head: value} if isinstance(cfg, dict) else dataclasses.replace(cfg, **{head: value})
 
 
 def main(argv: list[str] | None = None) -> list[RolloutReport]:

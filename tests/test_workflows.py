@@ -531,3 +531,19 @@ def test_presets_live_with_the_tasks() -> None:
                                                                                                  10_000)
     with pytest.raises(ConfigError, match="preset: 'gpu'"):
         presets.preset_cfgs("widow_go1", "gpu")
+
+
+def test_diagnose_set_reaches_fields_and_reward_entries() -> None:
+    """``diagnose --set`` sets a nested field and a reward term's weight inside the ``terms`` dict; a typo is named."""
+    from legged_manip.diagnose import _apply_override
+    from legged_manip.tasks.registry import get_task
+    from legged_manip.validation import ConfigError
+
+    cfg = get_task("widow_go1").env_cfg_factory(num_envs=2, device="cpu")
+    out = _apply_override(cfg, "termination.base_height", "0.25")
+    assert out.termination.base_height == 0.25 and cfg.termination.base_height != 0.25
+    out = _apply_override(cfg, "rewards.terms.survive.weight", "0.5")
+    assert out.rewards.terms["survive"].weight == 0.5 and cfg.rewards.terms["survive"].weight == 0.2
+    assert list(out.rewards.terms) == list(cfg.rewards.terms)  # order (of evaluation and logging) kept
+    with pytest.raises(ConfigError, match="no entry 'surviv'"):
+        _apply_override(cfg, "rewards.terms.surviv.weight", "0.5")
