@@ -147,7 +147,8 @@ def write_configs(run_dir: Path, args: Any) -> None:
     ``train.yaml``) and, exactly, pickled (:data:`ARGS_FILE`).
 
     The YAML shows what the run does: ``sim.use_cuda_graph`` reads false off CUDA (the pickle keeps the request,
-    so a CPU run resumed with ``--device cuda:0`` still captures the graph)."""
+    so a CPU run resumed with ``--device cuda:0`` still captures the graph), and ``train.yaml`` names the run's
+    directory as ``run_dir`` (the pickle keeps what was typed, often empty)."""
     params = Path(run_dir) / "params"
     env = dataclasses.asdict(args.env)
     env["sim"]["use_cuda_graph"] = bool(env["sim"]["use_cuda_graph"]) and str(env["sim"]["device"]).startswith("cuda")
@@ -157,6 +158,7 @@ def write_configs(run_dir: Path, args: Any) -> None:
         yaml.safe_dump(plain(args.agent.to_rsl_rl_dict()), f, sort_keys=False)
     with open(params / "train.yaml", "w") as f:
         top = {k: v for k, v in dataclasses.asdict(args).items() if k not in ("env", "agent")}
+        top["run_dir"] = str(run_dir)
         yaml.safe_dump(plain(top), f, sort_keys=False)
     with open(Path(run_dir) / ARGS_FILE, "wb") as f:
         pickle.dump(args, f)

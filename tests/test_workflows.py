@@ -119,6 +119,7 @@ def test_train_run_directory(trained_run: Path) -> None:
     env_yaml = yaml.safe_load((trained_run / "params/env.yaml").read_text())
     assert env_yaml["sim"]["num_envs"] == 4
     assert env_yaml["sim"]["device"] == "cpu" and env_yaml["sim"]["use_cuda_graph"] is False  # what the run did
+    assert yaml.safe_load((trained_run / "params/train.yaml").read_text())["run_dir"] == str(trained_run)
     assert runs.load_run_args(trained_run).env.sim.use_cuda_graph  # the request survives for a CUDA resume
     assert yaml.safe_load((trained_run / "params/agent.yaml").read_text())["num_steps_per_env"] == 8
     rows = _rows(trained_run / "metrics.csv")
