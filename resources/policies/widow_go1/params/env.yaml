@@ -1,7 +1,7 @@
 sim:
   num_envs: 5000
   device: cuda:0
-  urdf_path: /work/main/resources/robots/widow_go1/widow_go1.urdf
+  urdf_path: resources/robots/widow_go1/widow_go1.urdf
   physics_dt: 0.005
   substeps: 4
   env_spacing: 0.0

@@ -3,5 +3,5 @@ preset: paper
 device: cuda:0
 run_name: ''
 run_dir: logs/gpu/C
-logs_dir: /work/main/logs
+logs_dir: logs
 plot: true
