@@ -281,6 +281,12 @@ def validate(cfg: Any, path: str = "") -> None:
         cross(path)
 
 
+_SCALARS: dict[type, tuple[str, type | types.UnionType]] = {
+    bool: ("a", bool), int: ("an", int), float: ("a", int | float), str: ("a", str)}
+"""Scalar annotations: the article of their name in messages and the Python types they accept (a bool is never an
+int or a float here)."""
+
+
 def _check_type(path: str, value: Any, hint: Any) -> None:
     """Check ``value`` against a simple annotation (bool, int, float, str, tuples, unions, configs, Literal)."""
     name = flag(path)
@@ -298,21 +304,10 @@ def _check_type(path: str, value: Any, hint: Any) -> None:
         if value is not None:
             raise ConfigError(f"{name}: expected None, got {value!r}")
         return
-    if hint is bool:
-        if not isinstance(value, bool):
-            raise ConfigError(f"{name}: expected a bool, got {type(value).__name__} {value!r}")
-        return
-    if hint is int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise ConfigError(f"{name}: expected an int, got {type(value).__name__} {value!r}")
-        return
-    if hint is float:
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise ConfigError(f"{name}: expected a float, got {type(value).__name__} {value!r}")
-        return
-    if hint is str:
-        if not isinstance(value, str):
-            raise ConfigError(f"{name}: expected a str, got {type(value).__name__} {value!r}")
+    if hint in _SCALARS:
+        article, accepted = _SCALARS[hint]
+        if (isinstance(value, bool) and hint is not bool) or not isinstance(value, accepted):
+            raise ConfigError(f"{name}: expected {article} {hint.__name__}, got {type(value).__name__} {value!r}")
         return
     if origin is tuple:
         if not isinstance(value, tuple | list):
