@@ -19,8 +19,6 @@ from legged_manip.validation import ConfigError
 def export_run(run_dir: Path, checkpoint: int | None = None, formats: tuple[str, ...] = ("onnx",),
                out: Path | None = None) -> list[Path]:
     """Export ``run_dir``'s newest checkpoint (or ``model_<checkpoint>.pt``); returns the written files."""
-    from legged_manip import robot
-    from legged_manip.envs.observations import POLICY_LAYOUT
     from legged_manip.runs import checkpoint_path, load_run_args
     from legged_manip.tasks.registry import make_env
     from rsl_rl_ext.export import PolicyMetadata, export_onnx, export_torchscript
@@ -32,11 +30,12 @@ def export_run(run_dir: Path, checkpoint: int | None = None, formats: tuple[str,
     env = make_env(dataclasses.replace(args.env, sim=sim), task=args.task)
     runner = ROAOnPolicyRunner(env, args.agent.to_rsl_rl_dict(), log_dir=None, device="cpu")
     runner.load(str(ckpt), map_location="cpu")
+    robot, layout = env.robot, env.obs_layouts.policy
     meta = PolicyMetadata(
-        joint_names=robot.ACTUATED_JOINTS, default_joint_pos=robot.DEFAULT_ACTUATED_POS,
-        action_delta_range=env.cfg.control.action_scale, dt=env.dt,
-        observation_layout=tuple((n, POLICY_LAYOUT.width(n)) for n in POLICY_LAYOUT.names),
-        extra={"task": args.task, "checkpoint": ckpt.name, "history_length": env.cfg.history_length},
+        joint_names=robot.actuated_joints, default_joint_pos=robot.default_actuated_pos,
+        action_delta_range=env.cfg.control.action_scale, dt=env.dt, observation_layout=layout.blocks,
+        extra={"task": args.task, "robot": robot.name, "checkpoint": ckpt.name,
+               "history_length": env.cfg.history_length},
     )
     out = run_dir / "exported" if out is None else out
     written = []

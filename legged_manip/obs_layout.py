@@ -2,37 +2,44 @@
 
 One definition for both sides: the env assembles s_t from it (``legged_manip.envs.observations`` adds the torch
 assembly), and the deploy runtime (``legged_manip.deploy``) rebuilds s_t on a robot computer from it. Joint blocks
-are in policy order (``legged_manip.robot``): legs FR, FL, RR, RL, then the arm, then the fingers.
+are in the robot's policy order (:class:`legged_manip.robot.RobotDescription`): legs, then the arm, then the fingers.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 
-from legged_manip import robot
+from legged_manip.robot import RobotDescription
 
-POLICY_BLOCKS: tuple[tuple[str, int], ...] = (
-    ("base_roll_pitch", 2),  # roll, pitch [rad]
-    ("base_ang_vel", 3),  # base angular velocity in the base frame [rad/s] x ANG_VEL_SCALE
-    ("joint_pos", robot.NUM_JOINTS),  # q - q_default [rad or m], 20 joints incl. fingers, waist wrapped
-    ("joint_vel", robot.NUM_JOINTS),  # q_dot x JOINT_VEL_SCALE, 20 joints
-    ("last_actions", robot.NUM_ACTUATED),  # the newest (undelayed, clipped) policy output
-    ("foot_contacts", len(robot.LEGS)),  # 1.0 in contact, else 0.0, feet FR, FL, RR, RL
-    ("vel_commands", 2),  # v_x [m/s], yaw rate [rad/s]
-    ("ee_goal_sphere", 3),  # current EE goal (l, p, y) in the goal frame
-    ("ee_goal_orn_delta", 3),  # EE orientation-goal delta (roll, pitch, yaw); always zero
-)
-"""The policy state s_t as ``(name, width)`` in order: 75 values (paper supplementary section 4; the reference
-code's 76 without v_y)."""
 
-PRIVILEGED_BLOCKS: tuple[tuple[str, int], ...] = (
-    ("added_mass", 1),  # mass added to the base [kg]
-    ("com_offset", 3),  # base centre-of-mass offset x, y, z [m]
-    ("payload", 1),  # mass added at the end effector [kg]
-    ("friction", 1),  # friction coefficient
-    ("motor_strength", robot.NUM_ACTUATED),  # motor strength - 1, 18 joints in policy order
-)
-"""The privileged environment extrinsics e_t: 24 values (reference code's layout, joints in policy order)."""
+def policy_blocks(robot: RobotDescription) -> tuple[tuple[str, int], ...]:
+    """The policy state s_t as ``(name, width)`` in order: 75 values for the Go1 + WidowX (paper supplementary
+    section 4; the reference code's 76 without v_y). Joint blocks have ``robot.num_joints`` entries (fingers
+    included), in policy order; ``robot.wrapped_joint``'s position offset is wrapped to [-pi, pi)."""
+    return (
+        ("base_roll_pitch", 2),  # roll, pitch [rad]
+        ("base_ang_vel", 3),  # base angular velocity in the base frame [rad/s] x ANG_VEL_SCALE
+        ("joint_pos", robot.num_joints),  # q - q_default [rad or m], fingers included, wrapped joint wrapped
+        ("joint_vel", robot.num_joints),  # q_dot x JOINT_VEL_SCALE
+        ("last_actions", robot.num_actuated),  # the newest (undelayed, clipped) policy output
+        ("foot_contacts", robot.num_legs),  # 1.0 in contact, else 0.0, feet in leg order
+        ("vel_commands", 2),  # v_x [m/s], yaw rate [rad/s]
+        ("ee_goal_sphere", 3),  # current EE goal (l, p, y) in the goal frame
+        ("ee_goal_orn_delta", 3),  # EE orientation-goal delta (roll, pitch, yaw); always zero
+    )
+
+
+def privileged_blocks(robot: RobotDescription) -> tuple[tuple[str, int], ...]:
+    """The privileged environment extrinsics e_t as ``(name, width)``: 24 values for the Go1 + WidowX (reference
+    code's layout, joints in policy order)."""
+    return (
+        ("added_mass", 1),  # mass added to the base [kg]
+        ("com_offset", 3),  # base centre-of-mass offset x, y, z [m]
+        ("payload", 1),  # mass added at the end effector [kg]
+        ("friction", 1),  # friction coefficient
+        ("motor_strength", robot.num_actuated),  # motor strength - 1, actuated joints in policy order
+    )
+
 
 JOINT_VEL_SCALE = 0.05
 """Scale of the joint-velocity block of s_t (reference code: ``obs_scales.dof_vel`` 0.05)."""
@@ -40,8 +47,6 @@ ANG_VEL_SCALE = 1.0
 """Scale of the base angular-velocity block of s_t (reference code: ``obs_scales.ang_vel`` 1.0)."""
 OBS_CLAMP = 100.0
 """s_t is clamped to [-OBS_CLAMP, OBS_CLAMP] after non-finite values are zeroed (reference code: ``clip_obs``)."""
-WAIST_INDEX = robot.ALL_JOINTS.index("widow_waist")
-"""Index of the waist in a 20-wide joint block; its position offset is wrapped to [-pi, pi) (no joint limit)."""
 
 
 class BlockLayout:

@@ -1,126 +1,292 @@
-"""Named facts about the Go1 + WidowX 250s robot: joint and body names, orders, defaults and gains.
+"""The robot as one description object: joint and body names, orders, defaults, gains and limits.
 
-Every index used elsewhere in the code derives from the tuples here; there are no magic indices.
-Sources: ``robot_facts.md`` (kinematics) and the paper's supplementary material (gains, default pose).
+A :class:`RobotDescription` is passed to whatever needs robot facts (the simulator builds from it, the env, the
+rewards, the observation layout, the deploy runtime and the evaluations read it from there); nothing else holds
+robot numbers. Every index used elsewhere derives from its name tuples; there are no magic indices.
+A robot is registered by name (``ROBOTS``), so a config can name it (``--env.sim.robot``) and pickle it.
+
+The Go1 + WidowX 250s description (:func:`widow_go1`) takes its numbers from ``robot_facts.md`` (kinematics) and the
+paper's supplementary material (gains, default pose).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+from types import MappingProxyType
+
 from legged_manip import RESOURCES_DIR
 
-URDF_PATH = RESOURCES_DIR / "robots" / "widow_go1" / "widow_go1.urdf"
-"""The robot description authored for this project."""
+Vec3 = tuple[float, float, float]
 
-LEGS: tuple[str, ...] = ("FR", "FL", "RR", "RL")
-"""Leg order of the policy (and of the real robot): front-right, front-left, rear-right, rear-left."""
 
-LEG_JOINT_KINDS: tuple[str, ...] = ("hip", "thigh", "calf")
+@dataclass(frozen=True)
+class RobotDescription:
+    """A legged manipulator: legs of identical joint kinds, one arm, two prismatic fingers, a floating base.
 
-LEG_JOINTS: tuple[str, ...] = tuple(f"{leg}_{kind}_joint" for leg in LEGS for kind in LEG_JOINT_KINDS)
-"""The 12 leg joints in policy order: FR (hip, thigh, calf), FL, RR, RL."""
+    Joint order (the policy's, and the URDF's): every leg's joints in ``legs`` order, then the arm, then the
+    fingers. Vectors over the actuated joints are legs then arm; 20-wide joint blocks add the fingers.
+    """
 
-ARM_JOINTS: tuple[str, ...] = (
-    "widow_waist",
-    "widow_shoulder",
-    "widow_elbow",
-    "widow_forearm_roll",
-    "widow_wrist_angle",
-    "widow_wrist_rotate",
-)
-"""The 6 arm joints in policy order."""
+    name: str
+    """Registry name (``ROBOTS``)."""
+    urdf_path: Path
+    """The robot file; its joints must appear in the order above."""
+    legs: tuple[str, ...]
+    """Leg prefixes in policy order."""
+    leg_joint_kinds: tuple[str, ...]
+    """Joint kinds of every leg, proximal first; joint names are ``{leg}_{kind}_joint``."""
+    arm_joints: tuple[str, ...]
+    """Arm joints in policy order."""
+    finger_joints: tuple[str, ...]
+    """The two prismatic finger joints (not driven by the policy; held by a stiff PD)."""
+    wrapped_joint: str
+    """The arm joint without limits whose position offset is wrapped to [-pi, pi) in observations."""
+    base_body: str
+    """The floating-base body."""
+    gripper_body: str
+    """The body the end effector is welded to."""
+    ee_body: str
+    """The end-effector frame."""
+    foot_offset_in_calf: Vec3
+    """Foot centre in its calf frame [m]; feet are welded to the calves (``{leg}_calf`` / ``{leg}_foot``)."""
+    ee_offset_in_gripper: Vec3
+    """End-effector origin in the gripper frame [m]."""
+    nominal_feet_xy: tuple[tuple[float, float], ...]
+    """Foot centres in the base frame at the default pose [m], x and y, one per leg in ``legs`` order."""
+    foot_radius: float
+    """Foot collision sphere radius [m]."""
+    arm_mount_xyz: Vec3
+    """Arm base pose in the base frame [m]."""
+    arm_base_mass: float
+    """Mass of the arm's base link [kg]; welded to the base, so merged into it in simulation."""
+    arm_base_com_in_base: Vec3
+    """COM of the arm's base link in the base frame [m]."""
+    default_leg_pos: tuple[float, ...]
+    """Default leg joint targets [rad], in leg-joint order."""
+    default_arm_pos: tuple[float, ...]
+    """Default arm joint targets [rad]."""
+    finger_open: float
+    """Finger slide position when fully open [m] (left finger; the right one is mirrored)."""
+    finger_closed: float
+    """Finger slide position when closed [m]."""
+    leg_kp: float
+    """Leg PD stiffness [N·m/rad]."""
+    leg_kd: float
+    """Leg PD damping [N·m·s/rad]."""
+    arm_kp: float
+    """Arm PD stiffness [N·m/rad]."""
+    arm_kd: float
+    """Arm PD damping [N·m·s/rad]."""
+    finger_kp: float
+    """Finger PD stiffness [N/m]."""
+    finger_kd: float
+    """Finger PD damping [N·s/m]."""
+    effort_limits: Mapping[str, float]
+    """Effort limit of every joint [N·m] or [N]; the URDF is authored with the same values."""
+    init_base_height: float
+    """Initial base height above the terrain origin at reset [m]."""
+    nominal_stand_height: float
+    """Base height over flat ground at the default pose [m]."""
+    hip_kind: str = "hip"
+    """The leg-joint kind of the abduction joints (penalized by the hip reward term)."""
+    extra: Mapping[str, object] = field(default_factory=dict)
+    """Free-form facts a task of this robot may need."""
 
-FINGER_JOINTS: tuple[str, ...] = ("widow_left_finger", "widow_right_finger")
-"""The two prismatic finger joints (not driven by the policy; held by a stiff PD)."""
+    def __post_init__(self) -> None:
+        """Check that the name tuples and the per-joint values agree; raises ValueError naming the field."""
+        object.__setattr__(self, "effort_limits", MappingProxyType(dict(self.effort_limits)))
+        checks = (
+            ("default_leg_pos", len(self.default_leg_pos), self.num_leg_joints),
+            ("default_arm_pos", len(self.default_arm_pos), self.num_arm_joints),
+            ("nominal_feet_xy", len(self.nominal_feet_xy), len(self.legs)),
+            ("finger_joints", len(self.finger_joints), 2),
+        )
+        for name, got, want in checks:
+            if got != want:
+                raise ValueError(f"robot {self.name!r}: {name} has {got} entries, expected {want}")
+        missing = [j for j in self.all_joints if j not in self.effort_limits]
+        if missing:
+            raise ValueError(f"robot {self.name!r}: effort_limits lacks {missing}")
+        if self.wrapped_joint not in self.arm_joints:
+            raise ValueError(f"robot {self.name!r}: wrapped_joint {self.wrapped_joint!r} is not one of "
+                             f"{self.arm_joints}")
+        if self.hip_kind not in self.leg_joint_kinds:
+            raise ValueError(f"robot {self.name!r}: hip_kind {self.hip_kind!r} is not one of {self.leg_joint_kinds}")
+        if not 0.0 <= self.finger_closed < self.finger_open:
+            raise ValueError(f"robot {self.name!r}: finger_closed {self.finger_closed} must lie in "
+                             f"[0, finger_open {self.finger_open})")
 
-ACTUATED_JOINTS: tuple[str, ...] = LEG_JOINTS + ARM_JOINTS
-"""The 18 joints the policy drives, in policy order (legs, then arm)."""
+    # -- derived names and orders ---------------------------------------------------------------------------------
+    @cached_property
+    def leg_joints(self) -> tuple[str, ...]:
+        """Leg joints in policy order: every leg's kinds, legs in ``legs`` order."""
+        return tuple(f"{leg}_{kind}_joint" for leg in self.legs for kind in self.leg_joint_kinds)
 
-ALL_JOINTS: tuple[str, ...] = ACTUATED_JOINTS + FINGER_JOINTS
-"""All 20 joints in policy order: the 18 actuated joints, then the fingers (the observation's joint blocks)."""
+    @cached_property
+    def actuated_joints(self) -> tuple[str, ...]:
+        """The joints the policy drives, in policy order (legs, then arm)."""
+        return self.leg_joints + self.arm_joints
 
-NUM_LEG_JOINTS = len(LEG_JOINTS)
-NUM_ARM_JOINTS = len(ARM_JOINTS)
-NUM_ACTUATED = len(ACTUATED_JOINTS)
-NUM_JOINTS = len(ALL_JOINTS)
+    @cached_property
+    def all_joints(self) -> tuple[str, ...]:
+        """All non-root joints in policy order: the actuated ones, then the fingers (the observation's blocks)."""
+        return self.actuated_joints + self.finger_joints
 
-LEG_SLICE = slice(0, NUM_LEG_JOINTS)
-"""Leg joints inside any vector in policy order."""
-ARM_SLICE = slice(NUM_LEG_JOINTS, NUM_ACTUATED)
-"""Arm joints inside any vector in policy order."""
-FINGER_SLICE = slice(NUM_ACTUATED, NUM_JOINTS)
-"""Finger joints inside a 20-wide vector in policy order."""
+    @property
+    def num_legs(self) -> int:
+        """Number of legs (and feet)."""
+        return len(self.legs)
 
-HIP_INDICES: tuple[int, ...] = tuple(i for i, name in enumerate(LEG_JOINTS) if "_hip_" in name)
-"""Policy-order indices of the four hip (abduction) joints."""
+    @property
+    def num_leg_joints(self) -> int:
+        """Number of leg joints."""
+        return len(self.legs) * len(self.leg_joint_kinds)
 
-BASE_BODY = "trunk"
-"""The floating-base body."""
-FOOT_BODIES: tuple[str, ...] = tuple(f"{leg}_foot" for leg in LEGS)
-"""Foot bodies in policy leg order."""
-CALF_BODIES: tuple[str, ...] = tuple(f"{leg}_calf" for leg in LEGS)
-"""Calf bodies in policy leg order (a foot is welded to its calf)."""
-EE_BODY = "ee_gripper_link"
-"""The end-effector frame."""
-GRIPPER_BODY = "gripper_link"
-"""The body the end effector is welded to (wrist_rotate's child)."""
+    @property
+    def num_arm_joints(self) -> int:
+        """Number of arm joints."""
+        return len(self.arm_joints)
 
-FOOT_OFFSET_IN_CALF = (0.0, 0.0, -0.213)
-"""Foot centre in its calf frame [m] (robot_facts B.1, ``*_foot_fixed``)."""
-EE_OFFSET_IN_GRIPPER = (0.093575, 0.0, 0.0)
-"""``ee_gripper_link`` origin in the ``gripper_link`` frame [m] (robot_facts A.4)."""
-NOMINAL_FEET_XY: tuple[tuple[float, float], ...] = ((0.1725, -0.1574), (0.1725, 0.1574), (-0.2037, -0.1574),
-                                                   (-0.2037, 0.1574))
-"""Foot centres in the trunk frame at the default pose [m], x and y, legs FR, FL, RR, RL (robot_facts B.1)."""
-FOOT_RADIUS = 0.02
-"""Foot collision sphere radius [m] (robot_facts B.1)."""
+    @property
+    def num_actuated(self) -> int:
+        """Number of joints the policy drives."""
+        return self.num_leg_joints + self.num_arm_joints
 
-ARM_MOUNT_XYZ = (0.03, 0.0, 0.057)
-"""Arm base pose in the trunk frame [m] (robot_facts C.1)."""
+    @property
+    def num_joints(self) -> int:
+        """Number of non-root joints, fingers included."""
+        return self.num_actuated + len(self.finger_joints)
 
-ARM_BASE_MASS = 0.538736
-"""Mass of the arm's base link [kg] (robot_facts A.2); welded to the trunk, so merged into it in simulation."""
-ARM_BASE_COM_IN_TRUNK = (0.03 - 0.0380446, 0.000613892, 0.057 + 0.0193354)
-"""COM of the arm's base link in the trunk frame [m]: mount (C.1) plus its link-frame COM (A.2)."""
+    @property
+    def leg_slice(self) -> slice:
+        """Leg joints inside any vector in policy order."""
+        return slice(0, self.num_leg_joints)
 
-DEFAULT_LEG_POS: tuple[float, ...] = (-0.1, 0.8, -1.5, 0.1, 0.8, -1.5, -0.1, 0.8, -1.5, 0.1, 0.8, -1.5)
-"""Default leg joint targets [rad], FR, FL, RR, RL (paper supplementary, section 3)."""
-DEFAULT_ARM_POS: tuple[float, ...] = (0.0,) * NUM_ARM_JOINTS
-"""Default arm joint targets [rad] (paper supplementary, section 3)."""
-DEFAULT_ACTUATED_POS: tuple[float, ...] = DEFAULT_LEG_POS + DEFAULT_ARM_POS
+    @property
+    def arm_slice(self) -> slice:
+        """Arm joints inside any vector in policy order."""
+        return slice(self.num_leg_joints, self.num_actuated)
 
-FINGER_OPEN = 0.037
-"""Finger slide position when fully open [m] (left finger; the right one is mirrored)."""
-FINGER_CLOSED = 0.015
-"""Finger slide position when closed [m] (left finger)."""
+    @property
+    def finger_slice(self) -> slice:
+        """Finger joints inside a full joint vector in policy order."""
+        return slice(self.num_actuated, self.num_joints)
 
-LEG_KP, LEG_KD = 50.0, 1.0
-"""Leg PD gains [N·m/rad], [N·m·s/rad] (paper supplementary, section 3)."""
-ARM_KP, ARM_KD = 5.0, 0.5
-"""Arm PD gains [N·m/rad], [N·m·s/rad] (paper supplementary, section 3)."""
-FINGER_KP, FINGER_KD = 200.0, 5.0
-"""Stiff PD that holds the fingers at their commanded opening [N/m], [N·s/m]."""
+    @cached_property
+    def hip_indices(self) -> tuple[int, ...]:
+        """Policy-order indices of the abduction (``hip_kind``) joints, one per leg."""
+        return tuple(i for i, name in enumerate(self.leg_joints) if f"_{self.hip_kind}_joint" in name)
 
-EFFORT_LIMITS: dict[str, float] = {
-    **{
-        f"{leg}_{kind}_joint": eff
-        for leg in LEGS
-        for kind, eff in zip(LEG_JOINT_KINDS, (23.7, 23.7, 23.7), strict=True)
-    },
-    "widow_waist": 10.0,
-    "widow_shoulder": 20.0,
-    "widow_elbow": 15.0,
-    "widow_forearm_roll": 2.0,
-    "widow_wrist_angle": 5.0,
-    "widow_wrist_rotate": 1.0,
-    "widow_left_finger": 5.0,
-    "widow_right_finger": 5.0,
-}
-"""URDF effort limits [N·m] or [N]; the URDF is authored with the same values.
+    @cached_property
+    def foot_bodies(self) -> tuple[str, ...]:
+        """Foot bodies in policy leg order."""
+        return tuple(f"{leg}_foot" for leg in self.legs)
 
-Arm: robot_facts A.1. Legs: 23.7 N·m on all 12, the older unitree_ros Go1 of the authors' ``widowGo1.urdf``
-(robot_facts B.5; the newer Go1 gives the calf 35.55 N·m)."""
+    @cached_property
+    def calf_bodies(self) -> tuple[str, ...]:
+        """Calf bodies in policy leg order (a foot is welded to its calf)."""
+        return tuple(f"{leg}_calf" for leg in self.legs)
 
-INIT_BASE_HEIGHT = 0.42
-"""Initial base height above the terrain origin at reset [m] (robot_facts C.3)."""
-NOMINAL_STAND_HEIGHT = 0.3018 + FOOT_RADIUS
-"""Trunk height over flat ground at the default pose [m] (robot_facts B.1: feet 0.3018 m below the hips)."""
+    @property
+    def default_actuated_pos(self) -> tuple[float, ...]:
+        """Default targets of the actuated joints [rad], legs then arm."""
+        return self.default_leg_pos + self.default_arm_pos
+
+    @property
+    def wrapped_index(self) -> int:
+        """Index of ``wrapped_joint`` in a full joint block."""
+        return self.all_joints.index(self.wrapped_joint)
+
+    def stand_height_range(self) -> tuple[float, float]:
+        """Base height [m] expected for this robot standing at the default pose: nominal -5 cm / +3 cm."""
+        return self.nominal_stand_height - 0.05, self.nominal_stand_height + 0.03
+
+
+def widow_go1() -> RobotDescription:
+    """The Unitree Go1 with the Interbotix WidowX 250s on its back (``resources/robots/widow_go1``).
+
+    Kinematics and inertia: ``robot_facts.md``; gains and default pose: the paper's supplementary, section 3.
+    Leg efforts 23.7 N·m on all 12 joints, the older unitree_ros Go1 of the authors' ``widowGo1.urdf``
+    (robot_facts B.5; the newer Go1 gives the calf 35.55 N·m); arm efforts robot_facts A.1.
+    """
+    legs = ("FR", "FL", "RR", "RL")
+    kinds = ("hip", "thigh", "calf")
+    foot_radius = 0.02
+    return RobotDescription(
+        name="widow_go1",
+        urdf_path=RESOURCES_DIR / "robots" / "widow_go1" / "widow_go1.urdf",
+        legs=legs,
+        leg_joint_kinds=kinds,
+        arm_joints=("widow_waist", "widow_shoulder", "widow_elbow", "widow_forearm_roll", "widow_wrist_angle",
+                    "widow_wrist_rotate"),
+        finger_joints=("widow_left_finger", "widow_right_finger"),
+        wrapped_joint="widow_waist",
+        base_body="trunk",
+        gripper_body="gripper_link",  # wrist_rotate's child
+        ee_body="ee_gripper_link",
+        foot_offset_in_calf=(0.0, 0.0, -0.213),  # robot_facts B.1, ``*_foot_fixed``
+        ee_offset_in_gripper=(0.093575, 0.0, 0.0),  # robot_facts A.4
+        nominal_feet_xy=((0.1725, -0.1574), (0.1725, 0.1574), (-0.2037, -0.1574), (-0.2037, 0.1574)),  # B.1
+        foot_radius=foot_radius,  # robot_facts B.1
+        arm_mount_xyz=(0.03, 0.0, 0.057),  # robot_facts C.1
+        arm_base_mass=0.538736,  # robot_facts A.2
+        arm_base_com_in_base=(0.03 - 0.0380446, 0.000613892, 0.057 + 0.0193354),  # mount (C.1) + link COM (A.2)
+        default_leg_pos=(-0.1, 0.8, -1.5, 0.1, 0.8, -1.5, -0.1, 0.8, -1.5, 0.1, 0.8, -1.5),
+        default_arm_pos=(0.0,) * 6,
+        finger_open=0.037,
+        finger_closed=0.015,
+        leg_kp=50.0,
+        leg_kd=1.0,
+        arm_kp=5.0,
+        arm_kd=0.5,
+        finger_kp=200.0,
+        finger_kd=5.0,
+        effort_limits={
+            **{f"{leg}_{kind}_joint": 23.7 for leg in legs for kind in kinds},
+            "widow_waist": 10.0,
+            "widow_shoulder": 20.0,
+            "widow_elbow": 15.0,
+            "widow_forearm_roll": 2.0,
+            "widow_wrist_angle": 5.0,
+            "widow_wrist_rotate": 1.0,
+            "widow_left_finger": 5.0,
+            "widow_right_finger": 5.0,
+        },
+        init_base_height=0.42,  # robot_facts C.3
+        nominal_stand_height=0.3018 + foot_radius,  # robot_facts B.1: feet 0.3018 m below the hips
+    )
+
+
+ROBOTS: dict[str, Callable[[], RobotDescription]] = {"widow_go1": widow_go1}
+"""Registered robot descriptions by name; add a factory here (or with :func:`register_robot`) for a new robot."""
+
+_CACHE: dict[str, RobotDescription] = {}
+
+
+def register_robot(name: str, factory: Callable[[], RobotDescription]) -> None:
+    """Register a robot description factory under ``name``; a name may be registered once."""
+    if name in ROBOTS:
+        raise ValueError(f"robot {name!r} is already registered")
+    ROBOTS[name] = factory
+
+
+def get_robot(name: str) -> RobotDescription:
+    """The registered robot ``name`` (built once).
+
+    Raises:
+        KeyError: naming the unknown robot and listing the registered ones.
+    """
+    if name not in ROBOTS:
+        raise KeyError(f"no robot {name!r}; registered robots are {sorted(ROBOTS)}")
+    if name not in _CACHE:
+        _CACHE[name] = ROBOTS[name]()
+        if _CACHE[name].name != name:
+            raise ValueError(f"robot factory registered as {name!r} builds a description named {_CACHE[name].name!r}")
+    return _CACHE[name]
+
+
+DEFAULT_ROBOT = "widow_go1"
+"""The robot of the default task."""

@@ -23,7 +23,6 @@ from tensordict import TensorDict
 from rsl_rl_ext.distributions import HeadwiseGaussian
 from rsl_rl_ext.layout import HEADS, STREAMS
 from rsl_rl_ext.losses import (
-    ADVANTAGE_NORMALIZATIONS,
     adaptation_loss,
     bootstrap_time_outs,
     clipped_surrogate,
@@ -36,6 +35,7 @@ from rsl_rl_ext.losses import (
 from rsl_rl_ext.models import ROAActorModel
 from rsl_rl_ext.schedules import LinearSchedule, beta_ramp, paper_roa_lambda
 from rsl_rl_ext.storage import MultiStreamRolloutStorage
+from rsl_rl_ext.validation import validate_fields
 
 ROA_MODES: tuple[str, ...] = ("roa", "rma", "expert")
 """Training modes.
@@ -51,6 +51,17 @@ ROA_MODES: tuple[str, ...] = ("roa", "rma", "expert")
 
 OBS_SETS: tuple[str, ...] = ("actor", "critic", "encoder", "adaptation")
 """Observation sets the runner config's ``obs_groups`` must name (``adaptation`` is not needed in expert mode)."""
+
+
+def needed_obs_sets(mode: str) -> list[str]:
+    """The observation sets (:data:`OBS_SETS`) a runner of ``mode`` must map to groups: all but ``adaptation`` in
+    expert mode."""
+    return [s for s in OBS_SETS if not (s == "adaptation" and mode == "expert")]
+
+
+ALGORITHM_PATH = "agent.algorithm"
+"""Where the algorithm's settings sit in the typed config (``--agent.algorithm.*``); its bounds are declared there
+(:class:`rsl_rl_ext.config.AlgorithmCfg`) and checked here too for runners built from a plain dict."""
 
 
 class RewardStreamError(ValueError):
@@ -125,7 +136,7 @@ class MixedAdvantageROAPPO(PPO):
             roa_lambda_schedule: ROA lambda over ``num_updates`` (default: the paper's; ignored unless
                 ``mode == "roa"``).
             mixing: ``False`` trains both heads on the plain summed advantage.
-            advantage_normalization: One of :data:`ADVANTAGE_NORMALIZATIONS`.
+            advantage_normalization: One of :data:`rsl_rl_ext.losses.ADVANTAGE_NORMALIZATIONS`.
         """
         # Validate what PPO does not check
         if rnd_cfg is not None or symmetry_cfg is not None:
@@ -133,8 +144,10 @@ class MixedAdvantageROAPPO(PPO):
                 "MixedAdvantageROAPPO does not support the RND or symmetry extensions: remove 'rnd_cfg' and"
                 " 'symmetry_cfg' from the algorithm config."
             )
-        if mode not in ROA_MODES:
-            raise ValueError(f"mode must be one of {ROA_MODES}, got {mode!r}.")
+        from rsl_rl_ext.config import AlgorithmCfg  # the declared bounds (config imports this module)
+
+        validate_fields(AlgorithmCfg, {"mode": mode, "adaptation_interval": adaptation_interval,
+                                       "advantage_normalization": advantage_normalization}, ALGORITHM_PATH)
         if not isinstance(actor, ROAActorModel):
             raise TypeError(f"The actor must be a rsl_rl_ext.models.ROAActorModel, got {type(actor).__name__}.")
         if not isinstance(actor.distribution, HeadwiseGaussian):
@@ -151,12 +164,6 @@ class MixedAdvantageROAPPO(PPO):
             raise ValueError(
                 f"mode {mode!r} needs an actor {'without' if mode == 'expert' else 'with'} an adaptation module"
                 f" (ROAActorModel(with_adaptation={mode != 'expert'})); construct_algorithm sets this for you."
-            )
-        if isinstance(adaptation_interval, bool) or not isinstance(adaptation_interval, int) or adaptation_interval < 1:
-            raise ValueError(f"adaptation_interval must be an integer >= 1, got {adaptation_interval!r}.")
-        if advantage_normalization not in ADVANTAGE_NORMALIZATIONS:
-            raise ValueError(
-                f"advantage_normalization must be one of {ADVANTAGE_NORMALIZATIONS}, got {advantage_normalization!r}."
             )
 
         super().__init__(
@@ -534,12 +541,13 @@ class MixedAdvantageROAPPO(PPO):
                     f"MixedAdvantageROAPPO does not support '{key}'; remove it from the algorithm config."
                 )
             alg_cfg.pop(key, None)
+        from rsl_rl_ext.config import AlgorithmCfg  # the declared bounds (config imports this module)
+
         mode = alg_cfg.get("mode", "roa")
-        if mode not in ROA_MODES:
-            raise ValueError(f"algorithm.mode must be one of {ROA_MODES}, got {mode!r}.")
+        validate_fields(AlgorithmCfg, {"mode": mode}, ALGORITHM_PATH)
 
         # Every observation set must be spelled out (no fallback to the 'policy' group)
-        needed = [s for s in OBS_SETS if not (s == "adaptation" and mode == "expert")]
+        needed = needed_obs_sets(mode)
         missing = [s for s in needed if s not in cfg["obs_groups"]]
         if missing:
             raise ValueError(

@@ -16,7 +16,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Annotated, Any
 
-from rsl_rl_ext.algorithm import OBS_SETS, ROA_MODES
+from rsl_rl_ext.algorithm import ROA_MODES, needed_obs_sets
 from rsl_rl_ext.layout import HEAD_SIZES, HEADS, REFERENCE_INIT_STD, STREAMS
 from rsl_rl_ext.losses import ADVANTAGE_NORMALIZATIONS
 from rsl_rl_ext.schedules import LinearSchedule, beta_ramp, paper_roa_lambda
@@ -298,7 +298,7 @@ class RunnerCfg:
     def cross_checks(self, path: str) -> None:
         """Every observation set the algorithm's mode needs is mapped to a non-empty tuple of group names."""
         name = flag(join(path, "obs_groups"))
-        needed = [s for s in OBS_SETS if not (s == "adaptation" and self.algorithm.mode == "expert")]
+        needed = needed_obs_sets(self.algorithm.mode)
         missing = [s for s in needed if s not in self.obs_groups]
         if missing:
             raise ConfigError(f"{name}: missing the observation sets {missing}; needed {needed}")

@@ -13,12 +13,14 @@ The small ``check_*`` functions check one value under a given name, for cross ch
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import dataclasses
 import inspect
 import math
 import types
 import typing
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -38,6 +40,26 @@ def join(path: str, name: str | int) -> str:
     if isinstance(name, int):
         return f"{path}[{name}]"
     return f"{path}.{name}" if path else str(name)
+
+
+_NAMER: contextvars.ContextVar[Callable[[str], str]] = contextvars.ContextVar("validation_namer", default=flag)
+"""How messages name a field path (:func:`flag` unless a :func:`validate` call passes ``names``)."""
+
+
+def shown(path: str) -> str:
+    """The name of the field at dotted ``path`` in a message: its flag, or what the running walk's ``names`` gives
+    (for configs that are set by other means than training-style flags)."""
+    return _NAMER.get()(path)
+
+
+@contextlib.contextmanager
+def naming(names: Callable[[str], str] | None) -> Iterator[None]:
+    """Messages raised inside name field paths by ``names`` (``None``: by their flag)."""
+    token = _NAMER.set(names or flag)
+    try:
+        yield
+    finally:
+        _NAMER.reset(token)
 
 
 # ---------------------------------------------------------------------------------------------------------------------
@@ -134,7 +156,7 @@ class Range:
         """Raise a ConfigError naming ``path``'s flag unless ``value`` (or each element of it) is inside."""
         items = enumerate(value) if _is_sequence(value) else [(None, value)]
         for i, v in items:
-            name = flag(path if i is None else join(path, i))
+            name = shown(path if i is None else join(path, i))
             check_number(name, v, low=self.low, high=self.high, low_inclusive=not self.low_open, integer=self.integer)
 
 
@@ -152,7 +174,7 @@ class Pair:
 
     def check(self, path: str, value: Any) -> None:
         """Raise a ConfigError naming ``path``'s flag unless ``value`` is such a pair."""
-        check_range(flag(path), value, low=self.low, high=self.high, allow_empty=self.allow_empty)
+        check_range(shown(path), value, low=self.low, high=self.high, allow_empty=self.allow_empty)
 
 
 @dataclass(frozen=True)
@@ -169,9 +191,9 @@ class Length:
         if not _is_sequence(value):
             return  # a scalar where a scalar is allowed (e.g. ``float | tuple[float, ...]``)
         if self.n is not None and len(value) != self.n:
-            raise ConfigError(f"{flag(path)}: expected {self.n} values, got {len(value)}: {value!r}")
+            raise ConfigError(f"{shown(path)}: expected {self.n} values, got {len(value)}: {value!r}")
         if len(value) < self.min:
-            raise ConfigError(f"{flag(path)}: needs at least {self.min} entries, got {value!r}")
+            raise ConfigError(f"{shown(path)}: needs at least {self.min} entries, got {value!r}")
 
 
 class Choice:
@@ -190,7 +212,7 @@ class Choice:
         """Raise a ConfigError naming ``path``'s flag unless ``value`` (or each element of it) is an option."""
         items = enumerate(value) if _is_sequence(value) else [(None, value)]
         for i, v in items:
-            check_choice(flag(path if i is None else join(path, i)), v, self.options)
+            check_choice(shown(path if i is None else join(path, i)), v, self.options)
 
 
 class Fields:
@@ -231,7 +253,7 @@ class Check:
         """Raise a ConfigError naming ``path``'s flag with ``func``'s text if it returns one."""
         problem = self.func(value)
         if problem is not None:
-            raise ConfigError(f"{flag(path)}: {problem}")
+            raise ConfigError(f"{shown(path)}: {problem}")
 
 
 MARKERS = (Range, Pair, Length, Choice, Fields, Check)
@@ -253,14 +275,20 @@ def _split_annotated(hint: Any) -> tuple[Any, tuple[Any, ...]]:
     return hint, tuple(markers)
 
 
-def validate(cfg: Any, path: str = "") -> None:
+def validate(cfg: Any, path: str = "", names: Callable[[str], str] | None = None) -> None:
     """Check a config tree: every field's type and declared markers, nested configs (also the values of dicts of
     configs) and each config's ``cross_checks(path)``; every message names the field's flag.
 
     Args:
         cfg: A dataclass instance.
         path: The dotted path of ``cfg`` on the command line (``"env"``, ``"agent"``, ``"env.sim"``).
+        names: How messages name a dotted field path (e.g. ``pickup.trials`` -> ``--trials``); default :func:`flag`.
+            Cross checks name fields with :func:`shown` to follow it.
     """
+    if names is not None:
+        with naming(names):
+            validate(cfg, path)
+        return
     hints = typing.get_type_hints(type(cfg), include_extras=True)
     for field in dataclasses.fields(cfg):
         sub = join(path, field.name)
@@ -289,7 +317,7 @@ int or a float here)."""
 
 def _check_type(path: str, value: Any, hint: Any) -> None:
     """Check ``value`` against a simple annotation (bool, int, float, str, tuples, unions, configs, Literal)."""
-    name = flag(path)
+    name = shown(path)
     hint, _ = _split_annotated(hint)
     origin = typing.get_origin(hint)
     if origin in (typing.Union, types.UnionType):
@@ -337,6 +365,24 @@ def _check_type(path: str, value: Any, hint: Any) -> None:
 
 
 
+def validate_fields(cls: type, values: dict[str, Any], path: str) -> None:
+    """Check values against the declared annotations and markers of the same-named fields of the dataclass ``cls``
+    (for code that receives a config's values one by one, e.g. from a plain dict, instead of the config).
+
+    Raises:
+        KeyError: when ``cls`` has no field of a given name.
+    """
+    hints = typing.get_type_hints(cls, include_extras=True)
+    for name, value in values.items():
+        if name not in hints:
+            raise KeyError(f"{cls.__name__} has no field {name!r}")
+        hint, markers = _split_annotated(hints[name])
+        _check_type(join(path, name), value, hint)
+        if value is not None:
+            for marker in markers:
+                marker.check(join(path, name), value)
+
+
 def validate_params(func: Callable[..., Any], params: dict[str, Any], path: str) -> None:
     """Check keyword arguments for ``func``: each names a keyword parameter of it, every parameter without a
     default is given, and each value matches the parameter's annotation and its declared markers
@@ -354,10 +400,10 @@ def validate_params(func: Callable[..., Any], params: dict[str, Any], path: str)
     }
     unknown = sorted(set(params) - set(keywords))
     if unknown:
-        raise ConfigError(f"{flag(path)}: {unknown} are not parameters of {func.__name__}; it takes {list(keywords)}")
+        raise ConfigError(f"{shown(path)}: {unknown} are not parameters of {func.__name__}; it takes {list(keywords)}")
     missing = [n for n, p in keywords.items() if p.default is inspect.Parameter.empty and n not in params]
     if missing:
-        raise ConfigError(f"{flag(path)}: {func.__name__} needs the parameters {missing}")
+        raise ConfigError(f"{shown(path)}: {func.__name__} needs the parameters {missing}")
     hints = typing.get_type_hints(func, include_extras=True)
     for name, value in params.items():
         if name not in hints:

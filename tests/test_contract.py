@@ -11,10 +11,13 @@ from pathlib import Path
 
 import pytest
 
-from legged_manip import robot
+from legged_manip.robot import widow_go1
 from legged_manip.tasks import registry
 from rsl_rl_ext import layout
 from rsl_rl_ext.config import default_obs_groups
+
+ROBOT = widow_go1()
+"""The robot of the default task."""
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -45,11 +48,11 @@ def test_the_learner_imports_nothing_from_the_task_package() -> None:
 
 def test_the_robot_description_matches_the_head_split() -> None:
     """The default heads are this robot's: legs then arm in policy order, [0.8, 1, 1] per leg's hip, thigh, calf."""
-    assert layout.HEAD_SLICES == {"leg": robot.LEG_SLICE, "arm": robot.ARM_SLICE}
-    assert layout.NUM_ACTIONS == robot.NUM_ACTUATED == 18
-    assert robot.LEG_JOINT_KINDS == ("hip", "thigh", "calf")
-    assert layout.REFERENCE_INIT_STD[robot.LEG_SLICE] == (0.8, 1.0, 1.0) * len(robot.LEGS)
-    assert layout.REFERENCE_INIT_STD[robot.ARM_SLICE] == (1.0,) * robot.NUM_ARM_JOINTS
+    assert {"leg": ROBOT.leg_slice, "arm": ROBOT.arm_slice} == layout.HEAD_SLICES
+    assert layout.NUM_ACTIONS == ROBOT.num_actuated == 18
+    assert ROBOT.leg_joint_kinds == ("hip", "thigh", "calf")
+    assert layout.REFERENCE_INIT_STD[ROBOT.leg_slice] == (0.8, 1.0, 1.0) * len(ROBOT.legs)
+    assert layout.REFERENCE_INIT_STD[ROBOT.arm_slice] == (1.0,) * ROBOT.num_arm_joints
 
 
 def test_the_task_side_uses_the_contract_names() -> None:

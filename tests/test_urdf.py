@@ -13,15 +13,7 @@ import numpy as np
 import pytest
 import yourdfpy
 
-from legged_manip.robot import (
-    ACTUATED_JOINTS,
-    DEFAULT_LEG_POS,
-    EFFORT_LIMITS,
-    FINGER_JOINTS,
-    LEG_JOINTS,
-    LEGS,
-    URDF_PATH,
-)
+from legged_manip.robot import widow_go1
 
 ARM_LINKS = (
     "arm_base_link",
@@ -39,6 +31,9 @@ ARM_LINKS = (
     "right_finger_link",
     "ee_gripper_link",
 )
+
+ROBOT = widow_go1()
+"""The robot of the default task."""
 
 # Go1 as in the authors' widowGo1.urdf (robot_facts B.5, no rotor links): trunk 5.204 + imu 0.001
 # + 4 legs x (hip 0.591 + thigh 0.92 + calf 0.131 + foot 0.06 = 1.702) = 5.205 + 6.808 = 12.013 kg, the published total.
@@ -67,7 +62,7 @@ FEET_AT_DEFAULT = {
 @pytest.fixture(scope="module")
 def urdf() -> yourdfpy.URDF:
     return yourdfpy.URDF.load(
-        str(URDF_PATH),
+        str(ROBOT.urdf_path),
         build_scene_graph=True,
         load_meshes=False,
         build_collision_scene_graph=False,
@@ -80,7 +75,7 @@ def _pos(urdf: yourdfpy.URDF, frame: str) -> np.ndarray:
 
 
 def test_strict_xml() -> None:
-    root = ET.parse(URDF_PATH).getroot()  # raises on malformed XML, which yourdfpy would silently work around
+    root = ET.parse(ROBOT.urdf_path).getroot()  # raises on malformed XML, which yourdfpy would silently work around
     assert root.tag == "robot"
     assert root.attrib["name"] == "widow_go1"
 
@@ -95,24 +90,24 @@ def test_parses_with_trunk_root(urdf: yourdfpy.URDF) -> None:
 
 
 def test_actuated_joint_order(urdf: yourdfpy.URDF) -> None:
-    assert tuple(urdf.actuated_joint_names) == ACTUATED_JOINTS + FINGER_JOINTS
+    assert tuple(urdf.actuated_joint_names) == ROBOT.actuated_joints + ROBOT.finger_joints
     assert all(j.mimic is None for j in urdf.robot.joints)
 
 
 def test_effort_limits(urdf: yourdfpy.URDF) -> None:
     efforts = {name: urdf.joint_map[name].limit.effort for name in urdf.actuated_joint_names}
-    assert efforts == pytest.approx(EFFORT_LIMITS, abs=1e-12)
-    assert set(efforts) == set(EFFORT_LIMITS)
+    assert efforts == pytest.approx(ROBOT.effort_limits, abs=1e-12)
+    assert set(efforts) == set(ROBOT.effort_limits)
 
 
 def test_leg_joint_limits(urdf: yourdfpy.URDF) -> None:
-    for name in LEG_JOINTS:
+    for name in ROBOT.leg_joints:
         limit = urdf.joint_map[name].limit
         lower, upper = LEG_LIMITS[name.split("_")[1]]
         assert (limit.lower, limit.upper) == pytest.approx((lower, upper), abs=1e-7), name
         assert limit.velocity == pytest.approx(LEG_VELOCITY), name
-    lower, upper = np.array([LEG_LIMITS[name.split("_")[1]] for name in LEG_JOINTS]).T
-    assert np.all((lower < DEFAULT_LEG_POS) & (np.asarray(DEFAULT_LEG_POS) < upper))
+    lower, upper = np.array([LEG_LIMITS[name.split("_")[1]] for name in ROBOT.leg_joints]).T
+    assert np.all((lower < ROBOT.default_leg_pos) & (np.asarray(ROBOT.default_leg_pos) < upper))
 
 
 def test_no_rotor_links(urdf: yourdfpy.URDF) -> None:
@@ -131,16 +126,16 @@ def test_only_primitive_geometry(urdf: yourdfpy.URDF) -> None:
 
 
 def test_ee_at_zero_arm_pose(urdf: yourdfpy.URDF) -> None:
-    for leg_pose in (np.zeros(len(LEG_JOINTS)), np.asarray(DEFAULT_LEG_POS)):
-        cfg = dict(zip(LEG_JOINTS, leg_pose, strict=True))
-        cfg |= {name: 0.0 for name in ACTUATED_JOINTS if name not in cfg}
+    for leg_pose in (np.zeros(len(ROBOT.leg_joints)), np.asarray(ROBOT.default_leg_pos)):
+        cfg = dict(zip(ROBOT.leg_joints, leg_pose, strict=True))
+        cfg |= {name: 0.0 for name in ROBOT.actuated_joints if name not in cfg}
         urdf.update_cfg(cfg)
         np.testing.assert_allclose(_pos(urdf, "ee_gripper_link"), EE_AT_ZERO, atol=1e-6)  # well inside 1 mm
 
 
 def test_feet_at_default_pose(urdf: yourdfpy.URDF) -> None:
-    urdf.update_cfg(dict(zip(LEG_JOINTS, DEFAULT_LEG_POS, strict=True)))
-    for leg in LEGS:
+    urdf.update_cfg(dict(zip(ROBOT.leg_joints, ROBOT.default_leg_pos, strict=True)))
+    for leg in ROBOT.legs:
         np.testing.assert_allclose(_pos(urdf, f"{leg}_foot"), FEET_AT_DEFAULT[leg], atol=1e-3, err_msg=leg)
 
 

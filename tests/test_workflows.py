@@ -396,7 +396,7 @@ def test_run_from_another_checkout_uses_this_robot_file(trained_run: Path, tmp_p
     object.__setattr__(env, "sim", moved)
     with open(run / runs.ARGS_FILE, "wb") as f:
         pickle.dump(dataclasses.replace(args, env=env), f)
-    assert runs.load_run_args(run).env.sim.urdf_path == args.env.sim.urdf_path
+    assert runs.load_run_args(run).env.sim.urdf_path == args.env.sim.resolved_urdf_path  # this checkout's file
 
 
 def test_train_console_is_one_line_per_iteration(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

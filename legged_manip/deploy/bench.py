@@ -23,8 +23,9 @@ from typing import Any
 
 import numpy as np
 
-from legged_manip.deploy.layout import POLICY_LAYOUT, ROBOT_OBS_LAYOUT
+from legged_manip.deploy.layout import deploy_layouts
 from legged_manip.deploy.runtime import DeployCfg, PolicyRuntime, RobotObservation
+from legged_manip.robot import RobotDescription
 
 BUDGET_MS = 20.0
 """One policy period at 50 Hz [ms]."""
@@ -50,10 +51,10 @@ def pin_to_one_core() -> str:
     return "not pinned (no sched_setaffinity on this OS)"
 
 
-def sample_observation(rng: np.random.Generator) -> RobotObservation:
-    """A plausible robot observation near the default pose (the values do not change the cost)."""
-    values = rng.normal(0.0, 0.1, ROBOT_OBS_LAYOUT.dim).astype(np.float32)
-    obs = RobotObservation.from_array(values)
+def sample_observation(rng: np.random.Generator, robot: RobotDescription) -> RobotObservation:
+    """A plausible observation of ``robot`` near its default pose (the values do not change the cost)."""
+    values = rng.normal(0.0, 0.1, deploy_layouts(robot).robot_obs.dim).astype(np.float32)
+    obs = RobotObservation.from_array(values, robot)
     obs.foot_contacts = np.ones_like(obs.foot_contacts)
     return obs
 
@@ -71,17 +72,17 @@ def time_calls(fn: Any, iterations: int, warmup: int) -> np.ndarray:
 
 
 def bench_backend(path: Path, iterations: int, warmup: int, seed: int = 0) -> list[dict[str, Any]]:
-    """Rows (runtime step, bare inference) of one exported file."""
+    """Rows (runtime step, bare inference) of one exported file (for the robot its metadata names)."""
     runtime = PolicyRuntime.from_file(path, DeployCfg(num_threads=1))
     rng = np.random.default_rng(seed)
-    observations = [sample_observation(rng) for _ in range(64)]
+    observations = [sample_observation(rng, runtime.robot) for _ in range(64)]
     counter = iter(range(10**12))
 
     def step() -> None:
         runtime.step(observations[next(counter) % len(observations)])
 
     obs = runtime.policy_state(observations[0])[None, :]
-    history = rng.normal(0.0, 0.1, (1, runtime.spec.history_length, POLICY_LAYOUT.dim)).astype(np.float32)
+    history = rng.normal(0.0, 0.1, (1, runtime.spec.history_length, runtime.layouts.policy.dim)).astype(np.float32)
 
     def infer() -> None:
         runtime.backend(obs, history)

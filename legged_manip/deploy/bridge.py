@@ -11,6 +11,9 @@ One exchange per policy step (``docs/deploy.md``):
 
 :class:`FaultySocket` wraps a socket's ``sendto`` to drop, corrupt, truncate, duplicate, delay or reorder chosen
 datagrams, so the tests (and ``sim2sim --inject``) can check that the counters match what was injected.
+
+Both sides are built for one robot (a :class:`~legged_manip.robot.RobotDescription`): payload widths, the safe-stop
+pose and the observations follow its layouts (:class:`~legged_manip.deploy.protocol.Codec`).
 """
 
 from __future__ import annotations
@@ -26,17 +29,16 @@ import numpy as np
 
 from legged_manip.deploy.protocol import (
     HEADER,
-    MAX_DATAGRAM,
+    Codec,
     DecodeError,
     Flag,
     LinkStats,
     Message,
     MsgType,
     SequenceFilter,
-    decode,
-    encode,
 )
 from legged_manip.deploy.runtime import RobotObservation, default_pose_targets
+from legged_manip.robot import RobotDescription
 
 DEFAULT_POLICY_PORT = 17001
 """UDP port the policy process listens on by default (``--port``)."""
@@ -85,8 +87,9 @@ class BridgeCfg:
 class ActionFilter:
     """The robot side's checks of one datagram: decoding, type, sequence, and the observation it answers."""
 
-    def __init__(self) -> None:
-        """Counters at zero, no sequence seen."""
+    def __init__(self, robot: RobotDescription) -> None:
+        """Counters at zero, no sequence seen; messages are decoded with ``robot``'s payload widths."""
+        self.codec = Codec(robot)
         self.stats = LinkStats()
         self.sequence = SequenceFilter()
 
@@ -100,7 +103,7 @@ class ActionFilter:
         """
         self.stats.received += 1
         try:
-            msg = decode(data)
+            msg = self.codec.decode(data)
         except DecodeError as err:
             self.stats.reject(err.reason)
             return None
@@ -137,7 +140,7 @@ class BridgeStep:
     """What one exchange gave the robot."""
 
     targets: np.ndarray
-    """(18,) joint targets to apply [rad]: the policy's, or the default pose in safe stop."""
+    """(num_actuated,) = (18,) joint targets to apply [rad]: the policy's, or the default pose in safe stop."""
     from_policy: bool
     """True when ``targets`` is a valid action for this step's observation."""
     obs_seq: int
@@ -151,18 +154,23 @@ class BridgeStep:
 class RobotBridge:
     """The robot side: sends observations, waits for their actions, falls back to the safe stop."""
 
-    def __init__(self, cfg: BridgeCfg, sock: Any | None = None,
+    def __init__(self, cfg: BridgeCfg, robot: RobotDescription, sock: Any | None = None,
                  log: Callable[[str], None] | None = None) -> None:
-        """Bind the robot's UDP socket (or use ``sock``, e.g. a :class:`FaultySocket`); ``log`` gets event lines."""
+        """Bind the robot's UDP socket (or use ``sock``, e.g. a :class:`FaultySocket`); ``log`` gets event lines.
+
+        ``robot`` gives the payload widths and the safe-stop pose (its default pose).
+        """
         self.cfg = cfg
+        self.robot = robot
+        self.codec = Codec(robot)
         if sock is None:
             sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
             sock.bind((cfg.robot_host, cfg.robot_port))
         self.sock = sock
         self.policy_addr = (cfg.policy_host, cfg.policy_port)
-        self.filter = ActionFilter()
+        self.filter = ActionFilter(robot)
         self.log = log or (lambda line: None)
-        self.safe_targets = default_pose_targets()
+        self.safe_targets = default_pose_targets(robot)
         self.seq = 0
         """``seq`` of the last observation sent."""
         self.step_count = 0
@@ -193,7 +201,7 @@ class RobotBridge:
             flags |= Flag.HELD_DEFAULT
         self.seq += 1
         sent = time.monotonic()
-        self._send(encode(Message(MsgType.OBSERVATION, self.seq, 0, now_ns(), payload, flags)))
+        self._send(self.codec.encode(Message(MsgType.OBSERVATION, self.seq, 0, now_ns(), payload, flags)))
         msg = self._wait(self.seq, sent + self.cfg.action_deadline_s)
         step = self.step_count
         self.step_count += 1
@@ -223,7 +231,7 @@ class RobotBridge:
                 return None
             self.sock.settimeout(remaining)
             try:
-                data, _ = self.sock.recvfrom(MAX_DATAGRAM)
+                data, _ = self.sock.recvfrom(self.codec.recv_bytes)
             except TimeoutError:
                 return None
             except ConnectionRefusedError:  # an earlier datagram found no policy process listening
@@ -245,7 +253,7 @@ class RobotBridge:
         """Tell the policy process to exit (unless not asked), count late datagrams, close the socket."""
         if shutdown_policy:
             self.seq += 1
-            self._send(encode(Message(MsgType.SHUTDOWN, self.seq, 0, now_ns(), np.zeros(0, np.float32))))
+            self._send(self.codec.encode(Message(MsgType.SHUTDOWN, self.seq, 0, now_ns(), np.zeros(0, np.float32))))
         if self.cfg.drain_s > 0.0:
             self._wait(awaited=self.seq + 1, deadline=time.monotonic() + self.cfg.drain_s)
         self.sock.close()
@@ -266,13 +274,17 @@ class RobotBridge:
 class PolicyServer:
     """The policy side: answers each accepted observation with the controller's joint targets.
 
-    ``controller(obs, episode_start, held_default) -> targets (18,)``, e.g. :meth:`PolicyRuntime.step`. When several
-    observations are waiting, only the newest accepted one is answered and the older ones count as ``stale``.
+    ``controller(obs, episode_start, held_default) -> targets (num_actuated,)``, e.g. :meth:`PolicyRuntime.step`.
+    When several observations are waiting, only the newest accepted one is answered and the older ones count as
+    ``stale``.
     """
 
-    def __init__(self, controller: Callable[[RobotObservation, bool, bool], np.ndarray], sock: Any) -> None:
-        """Serve on the bound ``sock`` (a UDP socket or a :class:`FaultySocket`)."""
+    def __init__(self, controller: Callable[[RobotObservation, bool, bool], np.ndarray], robot: RobotDescription,
+                 sock: Any) -> None:
+        """Serve ``robot``'s observations on the bound ``sock`` (a UDP socket or a :class:`FaultySocket`)."""
         self.controller = controller
+        self.robot = robot
+        self.codec = Codec(robot)
         self.sock = sock
         self.stats = LinkStats()
         self.sequence = SequenceFilter()
@@ -294,7 +306,7 @@ class PolicyServer:
         """
         self.stats.received += 1
         try:
-            msg = decode(data)
+            msg = self.codec.decode(data)
         except DecodeError as err:
             self.stats.reject(err.reason)
             return None
@@ -319,13 +331,13 @@ class PolicyServer:
     def answer(self, msg: Message, addr: tuple[str, int]) -> np.ndarray:
         """Run the controller on observation ``msg`` and send its targets to ``addr``."""
         start = time.perf_counter()
-        targets = self.controller(RobotObservation.from_array(msg.payload), bool(msg.flags & Flag.EPISODE_START),
-                                  bool(msg.flags & Flag.HELD_DEFAULT))
+        targets = self.controller(RobotObservation.from_array(msg.payload, self.robot),
+                                  bool(msg.flags & Flag.EPISODE_START), bool(msg.flags & Flag.HELD_DEFAULT))
         targets = np.asarray(targets, dtype=np.float32)
         self.compute_s.append(time.perf_counter() - start)
         self.seq += 1
         try:
-            self.sock.sendto(encode(Message(MsgType.ACTION, self.seq, msg.seq, now_ns(), targets)), addr)
+            self.sock.sendto(self.codec.encode(Message(MsgType.ACTION, self.seq, msg.seq, now_ns(), targets)), addr)
         except OSError:  # the robot process is gone; it will time out and hold its default pose
             self.send_errors += 1
         self.sent[msg.seq] = targets
@@ -336,7 +348,7 @@ class PolicyServer:
         while not self.shutdown:
             self.sock.settimeout(idle_timeout_s)
             try:
-                first = self.sock.recvfrom(MAX_DATAGRAM)
+                first = self.sock.recvfrom(self.codec.recv_bytes)
             except TimeoutError:
                 return
             except ConnectionRefusedError:  # an earlier action found no robot listening
@@ -345,7 +357,7 @@ class PolicyServer:
             self.sock.setblocking(False)
             try:
                 while True:
-                    batch.append(self.sock.recvfrom(MAX_DATAGRAM))
+                    batch.append(self.sock.recvfrom(self.codec.recv_bytes))
             except (BlockingIOError, ConnectionRefusedError):
                 pass
             newest: tuple[Message, tuple[str, int]] | None = None

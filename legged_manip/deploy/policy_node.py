@@ -1,11 +1,13 @@
 """The policy process: an exported policy (or the zero-action standing controller) behind the UDP bridge.
 
     python -m legged_manip.deploy.policy_node POLICY.onnx|POLICY.pt [--host 127.0.0.1] [--port 17001]
-    python -m legged_manip.deploy.policy_node --zero [...]
+    python -m legged_manip.deploy.policy_node --zero [--robot NAME] [...]
 
 It prints ``listening on HOST:PORT`` once bound (``--port 0`` picks a free port), answers every accepted observation
 with joint targets, and exits on the robot's SHUTDOWN message or after ``--idle-timeout-s`` without datagrams,
 printing its counters as one ``summary {json}`` line. ``--inject`` damages chosen outgoing actions (testing only).
+The robot (payload widths, default pose, finger range) is the one the export's metadata names; ``--robot`` names
+it for ``--zero`` (default ``legged_manip.robot.DEFAULT_ROBOT``) and, with a policy, must agree with the export.
 Imports numpy, onnxruntime or torch, and the deploy package: nothing from the simulator or the training code.
 """
 
@@ -18,6 +20,7 @@ import select
 import socket
 import subprocess
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -25,14 +28,22 @@ import numpy as np
 
 from legged_manip.deploy.bridge import DEFAULT_POLICY_PORT, FaultySocket, PolicyServer, parse_faults
 from legged_manip.deploy.runtime import DeployCfg, PolicyRuntime, RobotObservation, default_pose_targets
+from legged_manip.robot import DEFAULT_ROBOT, RobotDescription, get_robot
 
 STARTUP_TIMEOUT_S = 120.0
 """How long a spawned policy process may take to load its policy and bind its port [s]."""
 
 
-def zero_controller(obs: RobotObservation, episode_start: bool, held_default: bool) -> np.ndarray:
-    """The standing controller: action zero, i.e. the default pose held by the PD, whatever the observation."""
-    return default_pose_targets()
+def zero_controller(robot: RobotDescription) -> Callable[[RobotObservation, bool, bool], np.ndarray]:
+    """The standing controller of ``robot``: action zero, i.e. its default pose held by the PD, whatever the
+    observation (a ``controller(obs, episode_start, held_default) -> targets`` of :class:`PolicyServer`)."""
+    targets = default_pose_targets(robot)
+
+    def controller(obs: RobotObservation, episode_start: bool, held_default: bool) -> np.ndarray:
+        """The default pose."""
+        return targets.copy()
+
+    return controller
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -45,8 +56,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--port", type=int, default=DEFAULT_POLICY_PORT, help="UDP port to bind (0: a free one)")
     parser.add_argument("--idle-timeout-s", type=float, default=30.0, help="exit after this long without datagrams")
     parser.add_argument("--action-clip", type=float, default=DeployCfg.action_clip, help="clip of the actions")
-    parser.add_argument("--finger-opening", type=float, default=DeployCfg.finger_opening,
-                        help="default finger opening [m]")
+    parser.add_argument("--finger-opening", type=float, default=None,
+                        help="default finger opening [m] (default: the robot's finger_open)")
+    parser.add_argument("--robot", default=None,
+                        help=f"registered robot (default: the export's, or {DEFAULT_ROBOT!r} with --zero)")
     parser.add_argument("--inject", default="", metavar="N:KIND,...",
                         help="damage outgoing datagram N (drop, corrupt, truncate, duplicate, delay, reorder)")
     parser.add_argument("--record", type=Path, default=None, metavar="FILE.npz",
@@ -67,7 +80,16 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     try:
         faults = parse_faults(args.inject)
         cfg = DeployCfg(action_clip=args.action_clip, finger_opening=args.finger_opening)
-        controller = zero_controller if args.zero else PolicyRuntime.from_file(args.policy, cfg).step
+        robot = None if args.robot is None else get_robot(args.robot)
+        if args.zero:
+            robot = robot or get_robot(DEFAULT_ROBOT)
+            cfg.finger_opening_for(robot)  # the same range check as a policy's
+            controller = zero_controller(robot)
+        else:
+            runtime = PolicyRuntime.from_file(args.policy, cfg, robot)
+            robot, controller = runtime.robot, runtime.step
+    except KeyError as err:
+        parser.error(f"--robot: {err.args[0]}")
     except (ValueError, FileNotFoundError) as err:
         parser.error(str(err))
 
@@ -77,7 +99,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     if faults:
         sock = FaultySocket(sock, faults)
     print(f"listening on {host}:{port}", flush=True)
-    server = PolicyServer(controller, sock)
+    server = PolicyServer(controller, robot, sock)
     try:
         server.serve(idle_timeout_s=args.idle_timeout_s)
     except KeyboardInterrupt:
@@ -87,7 +109,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     summary = server.summary()
     if args.record is not None:
         seqs = np.asarray(sorted(server.sent), dtype=np.int64)
-        targets = np.stack([server.sent[s] for s in seqs]) if seqs.size else np.zeros((0, 18), np.float32)
+        targets = (np.stack([server.sent[s] for s in seqs]) if seqs.size
+                   else np.zeros((0, robot.num_actuated), np.float32))
         np.savez(args.record, obs_seq=seqs, targets=targets)
     print("summary " + json.dumps(summary), flush=True)
     return summary
@@ -95,9 +118,12 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
 
 def spawn_policy_process(policy: Path | None, *, host: str = "127.0.0.1", port: int = 0, inject: str = "",
                          record: Path | None = None, action_clip: float = DeployCfg.action_clip,
-                         finger_opening: float = DeployCfg.finger_opening,
+                         finger_opening: float | None = None, robot: str | None = None,
                          idle_timeout_s: float = 60.0) -> tuple[subprocess.Popen, int]:
     """Start a policy process (``policy`` file, or the zero controller when ``None``) and wait until it listens.
+
+    ``finger_opening`` ``None`` is the robot's ``finger_open``; ``robot`` is a registered robot name (``--robot``:
+    the zero controller's robot, or the one a policy's export must name), ``None`` for the default.
 
     Returns:
         The process (its stdout is a pipe) and the UDP port it bound.
@@ -108,7 +134,11 @@ def spawn_policy_process(policy: Path | None, *, host: str = "127.0.0.1", port: 
     cmd = [sys.executable, "-m", "legged_manip.deploy.policy_node"]
     cmd += ["--zero"] if policy is None else [str(policy)]
     cmd += ["--host", host, "--port", str(port), "--idle-timeout-s", repr(float(idle_timeout_s)),
-            "--action-clip", repr(float(action_clip)), "--finger-opening", repr(float(finger_opening))]
+            "--action-clip", repr(float(action_clip))]
+    if finger_opening is not None:
+        cmd += ["--finger-opening", repr(float(finger_opening))]
+    if robot is not None:
+        cmd += ["--robot", robot]
     if inject:
         cmd += ["--inject", inject]
     if record is not None:

@@ -15,7 +15,9 @@ Layout (``docs/deploy.md`` has the table)::
       28+n    4 crc32          zlib.crc32 of bytes [0, 28 + n)
 
 :func:`decode` never trusts a field before checking it and raises :class:`DecodeError` with a ``reason`` that the
-receivers count (``REJECT_REASONS``).
+receivers count (``REJECT_REASONS``). The payload width of each message type is the robot's
+(:func:`payload_widths`, from :func:`~legged_manip.deploy.layout.deploy_layouts`); a :class:`Codec` built for one
+robot encodes and decodes its messages.
 """
 
 from __future__ import annotations
@@ -23,11 +25,14 @@ from __future__ import annotations
 import enum
 import struct
 import zlib
+from collections.abc import Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 
 import numpy as np
 
-from legged_manip.deploy.layout import ACTION_LAYOUT, ROBOT_OBS_LAYOUT
+from legged_manip.deploy.layout import deploy_layouts
+from legged_manip.robot import RobotDescription
 
 MAGIC = b"LMWB"
 """First four bytes of every message (legged-manip whole-body)."""
@@ -38,7 +43,8 @@ HEADER = struct.Struct("<4sBBHIIQI")
 CRC = struct.Struct("<I")
 """The CRC32 trailer (4 bytes)."""
 MAX_DATAGRAM = 1024
-"""Receive buffer size [bytes]; every valid message is far smaller (an observation is 248 bytes)."""
+"""Smallest receive buffer [bytes]; a :class:`Codec` uses at least this and at least twice its robot's largest
+message (an observation of the Go1 + WidowX is 248 bytes), so an over-long datagram is seen whole and rejected."""
 U32_MAX = 2**32 - 1
 
 
@@ -46,19 +52,19 @@ class MsgType(enum.IntEnum):
     """Message types and who sends them."""
 
     OBSERVATION = 1
-    """Robot -> policy: one step's sensor readings and commands (``ROBOT_OBS_LAYOUT``)."""
+    """Robot -> policy: one step's sensor readings and commands (``DeployLayouts.robot_obs``)."""
     ACTION = 2
-    """Policy -> robot: joint targets answering one observation (``ACTION_LAYOUT``)."""
+    """Policy -> robot: joint targets answering one observation (``DeployLayouts.action``)."""
     SHUTDOWN = 3
     """Robot -> policy: the run is over (empty payload); the policy process exits."""
 
 
-PAYLOAD_WIDTH: dict[MsgType, int] = {
-    MsgType.OBSERVATION: ROBOT_OBS_LAYOUT.dim,
-    MsgType.ACTION: ACTION_LAYOUT.dim,
-    MsgType.SHUTDOWN: 0,
-}
-"""Number of float32 payload values of each message type."""
+def payload_widths(robot: RobotDescription) -> Mapping[MsgType, int]:
+    """Number of float32 payload values of each message type for ``robot`` (read-only; 54, 18 and 0 for the Go1 +
+    WidowX)."""
+    layouts = deploy_layouts(robot)
+    return MappingProxyType({MsgType.OBSERVATION: layouts.robot_obs.dim, MsgType.ACTION: layouts.action.dim,
+                             MsgType.SHUTDOWN: 0})
 
 
 class Flag(enum.IntFlag):
@@ -101,12 +107,13 @@ class Message:
     timestamp_ns: int
     """Sender's monotonic clock when the message was built [ns]."""
     payload: np.ndarray
-    """float32 values, (PAYLOAD_WIDTH[msg_type],)."""
+    """float32 values, (payload_width[msg_type],) for the robot in use (:func:`payload_widths`)."""
     flags: Flag = Flag.NONE
 
 
-def encode(msg: Message) -> bytes:
-    """The datagram of ``msg``.
+def encode(msg: Message, payload_width: Mapping[MsgType, int]) -> bytes:
+    """The datagram of ``msg``, whose payload must have ``payload_width[msg.msg_type]`` values
+    (:func:`payload_widths` of the robot in use; :meth:`Codec.encode` passes its own).
 
     Raises:
         ValueError: naming the field that is out of range (sequence numbers, payload width).
@@ -119,16 +126,17 @@ def encode(msg: Message) -> bytes:
     if not 0 <= msg.timestamp_ns < 2**64:
         raise ValueError(f"Message.timestamp_ns: {msg.timestamp_ns} is outside [0, 2**64)")
     payload = np.ascontiguousarray(msg.payload, dtype="<f4").reshape(-1)
-    if payload.size != PAYLOAD_WIDTH[msg_type]:
+    if payload.size != payload_width[msg_type]:
         raise ValueError(f"Message.payload: {payload.size} values, a {msg_type.name} carries "
-                         f"{PAYLOAD_WIDTH[msg_type]}")
+                         f"{payload_width[msg_type]}")
     body = HEADER.pack(MAGIC, PROTOCOL_VERSION, int(msg_type), int(msg.flags), msg.seq, msg.ref_seq,
                        msg.timestamp_ns, payload.nbytes) + payload.tobytes()
     return body + CRC.pack(zlib.crc32(body))
 
 
-def decode(data: bytes) -> Message:
-    """The message in datagram ``data``.
+def decode(data: bytes, payload_width: Mapping[MsgType, int]) -> Message:
+    """The message in datagram ``data``, payload widths checked against ``payload_width`` (:func:`payload_widths` of
+    the robot in use; :meth:`Codec.decode` passes its own).
 
     Checks, in order: length of the header, magic, version, declared payload length against the datagram
     length, CRC32, message type, payload width for that type, finite payload.
@@ -156,13 +164,39 @@ def decode(data: bytes) -> Message:
     except ValueError:
         raise DecodeError("bad_type", f"message type {msg_type}, known: {[int(t) for t in MsgType]}") from None
     width = payload_len // 4
-    if width != PAYLOAD_WIDTH[kind]:
-        raise DecodeError("bad_payload", f"{width} values, a {kind.name} carries {PAYLOAD_WIDTH[kind]}")
+    if width != payload_width[kind]:
+        raise DecodeError("bad_payload", f"{width} values, a {kind.name} carries {payload_width[kind]}")
     payload = np.frombuffer(data, dtype="<f4", count=width, offset=HEADER.size).astype(np.float32)
     if not np.isfinite(payload).all():
         raise DecodeError("bad_payload", "non-finite payload value")
     return Message(msg_type=kind, seq=seq, ref_seq=ref_seq, timestamp_ns=stamp, payload=payload,
                    flags=Flag(flags & int(Flag.EPISODE_START | Flag.HELD_DEFAULT)))
+
+
+class Codec:
+    """The messages of one robot: :func:`encode` and :func:`decode` with that robot's payload widths."""
+
+    def __init__(self, robot: RobotDescription) -> None:
+        """Take the payload widths from ``robot``'s deploy layouts and size the receive buffer for them."""
+        self.robot = robot
+        """The robot whose layouts the payloads follow."""
+        self.payload_width: Mapping[MsgType, int] = payload_widths(robot)
+        """float32 values per message type."""
+        largest = HEADER.size + 4 * max(self.payload_width.values()) + CRC.size
+        self.recv_bytes: int = max(MAX_DATAGRAM, 2 * largest)
+        """Receive buffer size [bytes]: at least twice the largest valid message (and ``MAX_DATAGRAM``)."""
+
+    def message_bytes(self, msg_type: MsgType) -> int:
+        """Length of a datagram of type ``msg_type`` [bytes]: header, payload and CRC."""
+        return HEADER.size + 4 * self.payload_width[MsgType(msg_type)] + CRC.size
+
+    def encode(self, msg: Message) -> bytes:
+        """The datagram of ``msg`` (see :func:`encode`)."""
+        return encode(msg, self.payload_width)
+
+    def decode(self, data: bytes) -> Message:
+        """The message in datagram ``data`` (see :func:`decode`)."""
+        return decode(data, self.payload_width)
 
 
 class SequenceFilter:

@@ -11,6 +11,9 @@ action (``(target - default) / delta range``) and steps the env. Lock-step by de
 slower than real time, so the robot waits for each action up to the deadline and then steps as fast as it can;
 ``--real-time`` paces the steps at 50 Hz of wall time and counts the overruns.
 
+The robot is the env's (``env.robot``, a :class:`~legged_manip.robot.RobotDescription`): the readings, the bridge's
+payloads and safe-stop pose follow it, and the policy process is started for it by name (``--robot``).
+
 It prints the survived steps, the EE and velocity errors, the bridge counters of both sides and the safe-stop events.
 This module imports the simulator; the policy process does not.
 """
@@ -87,7 +90,7 @@ def build_env(run_dir: str | Path, seed: int | None = None) -> Any:
 
 
 def read_robot(env: Any) -> RobotObservation:
-    """World 0's sensor readings and commands, as a real robot would report them."""
+    """World 0's sensor readings and commands, as a real robot would report them, in the layout of ``env.robot``."""
     from legged_manip.envs import math_utils as mu
 
     sim = env.sim
@@ -99,7 +102,7 @@ def read_robot(env: Any) -> RobotObservation:
         base_roll_pitch=np.array([float(roll[0]), float(pitch[0])], dtype=np.float32),
         base_ang_vel=host(ang_vel_b), joint_pos=host(sim.joint_pos), joint_vel=host(sim.joint_vel),
         foot_contacts=host(sim.foot_contact()), vel_commands=host(env.vel_commands),
-        ee_goal_sphere=host(env.ee_goal.current_sphere),
+        ee_goal_sphere=host(env.ee_goal.current_sphere), robot=env.robot,
     )
 
 
@@ -125,14 +128,15 @@ def run_sim2sim(args: Sim2SimArgs, env: Any | None = None) -> dict[str, Any]:
         env.reset()
     dt = float(env.dt)
     num_steps = max(1, round(args.seconds / dt))
-    default_q = env.default_q.detach().cpu().float()  # (18,)
+    robot = env.robot
+    default_q = env.default_q.detach().cpu().float()  # (num_actuated,)
     action_scale = env.action_scale.detach().cpu().float()
 
     with tempfile.TemporaryDirectory() as tmp:
         record = Path(tmp) / "sent.npz"
         proc, port = spawn_policy_process(None if args.zero else args.policy_file(), inject=args.inject,
                                           record=record, action_clip=float(env.cfg.control.action_clip),
-                                          finger_opening=float(env.cfg.sim.pd.finger_opening))
+                                          finger_opening=float(env.cfg.sim.pd.finger_opening), robot=robot.name)
         sock: Any = None
         if args.inject_obs:
             import socket
@@ -140,7 +144,7 @@ def run_sim2sim(args: Sim2SimArgs, env: Any | None = None) -> dict[str, Any]:
             sock = FaultySocket(socket.socket(socket.AF_INET, socket.SOCK_DGRAM), parse_faults(args.inject_obs))
             sock.bind(("127.0.0.1", 0))
         bridge = RobotBridge(BridgeCfg(policy_port=port, robot_port=0, action_deadline_s=args.deadline_ms / 1000.0),
-                             sock=sock, log=log)
+                             robot, sock=sock, log=log)
         log(f"robot: {env.num_envs} world on {env.device}, {num_steps} steps of {1000 * dt:.0f} ms; "
             f"policy process {proc.pid} on 127.0.0.1:{port} ({'zero' if args.zero else args.policy_file()})")
         applied, from_policy, obs_seqs = [], [], []

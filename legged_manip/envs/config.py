@@ -20,7 +20,6 @@ from typing import Annotated, Any
 
 import tyro
 
-from legged_manip import robot
 from legged_manip.sim.config import SimCfg
 from legged_manip.validation import (
     Check,
@@ -65,12 +64,12 @@ _DELTA = Range(0.0, 10.0)
 class ControlCfg:
     """Action interface: joint target = default + action x delta range (x motor strength), delayed and clipped."""
 
-    leg_delta_range: Annotated[tuple[float, ...], Length(robot.NUM_LEG_JOINTS), _DELTA] = (0.45,) * robot.NUM_LEG_JOINTS
-    """Leg action scale [rad per unit action], 12 values in policy order FR, FL, RR, RL x (hip, thigh, calf)
-    (paper supplementary section 3: 0.45 on every leg joint)."""
-    arm_delta_range: Annotated[tuple[float, ...], Length(robot.NUM_ARM_JOINTS), _DELTA] = (2.1, 1.0, 1.0, 2.1, 1.7, 2.1)
-    """Arm action scale [rad per unit action]: waist, shoulder, elbow, forearm_roll, wrist_angle, wrist_rotate
-    (paper supplementary section 3)."""
+    leg_delta_range: Annotated[tuple[float, ...], Length(min=1), _DELTA] = (0.45,) * 12
+    """Leg action scale [rad per unit action], one per leg joint of the robot in policy order (checked by
+    :class:`EnvCfg`); the Go1's 12, FR, FL, RR, RL x (hip, thigh, calf): 0.45 each (paper supplementary section 3)."""
+    arm_delta_range: Annotated[tuple[float, ...], Length(min=1), _DELTA] = (2.1, 1.0, 1.0, 2.1, 1.7, 2.1)
+    """Arm action scale [rad per unit action], one per arm joint of the robot; the WidowX's waist, shoulder, elbow,
+    forearm_roll, wrist_angle, wrist_rotate (paper supplementary section 3)."""
     action_delay: Annotated[int, Range(0, 100, integer=True)] = 2
     """Policy steps between a policy output and the step it is applied in (reference code: 2, i.e. 40 ms)."""
     action_clip: Annotated[float, _POSITIVE] = 100.0
@@ -419,8 +418,15 @@ class EnvCfg:
     """Frames of s_t kept for the adaptation module (paper Algorithm 1: s_{t-10:t-1})."""
 
     def __post_init__(self) -> None:
-        """Validate the whole tree (flags ``--env.*``)."""
+        """Validate the whole tree (flags ``--env.*``), then the action scales against the robot's joints."""
         validate(self, ENV_PATH)
+        r = self.sim.description
+        control = join(ENV_PATH, "control")
+        for name, joints in (("leg_delta_range", r.num_leg_joints), ("arm_delta_range", r.num_arm_joints)):
+            n = len(getattr(self.control, name))
+            if n != joints:
+                raise ConfigError(f"{flag(join(control, name))}: {n} values; robot {r.name!r} has {joints} "
+                                  f"{name.split('_')[0]} joints, one value each")
 
     @property
     def policy_dt(self) -> float:

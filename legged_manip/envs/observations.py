@@ -1,12 +1,14 @@
 """Observation layouts (the policy state s_t and the privileged extrinsics e_t) and the s_t history buffer.
 
 Blocks are addressed by name through :class:`Layout`; no other module slices an observation by number.
-Joint blocks are in policy order (``legged_manip.robot``): legs FR, FL, RR, RL, then the arm, then the fingers.
+Joint blocks are in the robot's policy order (:class:`~legged_manip.robot.RobotDescription`): legs, then the arm,
+then the fingers; :func:`obs_layouts` builds the layouts of one robot.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 
 import torch
 
@@ -15,11 +17,11 @@ from legged_manip.obs_layout import (  # noqa: F401  (the scales are part of thi
     ANG_VEL_SCALE,
     JOINT_VEL_SCALE,
     OBS_CLAMP,
-    POLICY_BLOCKS,
-    PRIVILEGED_BLOCKS,
-    WAIST_INDEX,
     BlockLayout,
+    policy_blocks,
+    privileged_blocks,
 )
+from legged_manip.robot import RobotDescription
 
 
 class Layout(BlockLayout):
@@ -63,27 +65,40 @@ class Layout(BlockLayout):
         return {name: obs[..., s] for name, s in self._slices.items()}
 
 
-POLICY_LAYOUT = Layout(POLICY_BLOCKS)
-"""The policy state s_t: 75 values (:data:`legged_manip.obs_layout.POLICY_BLOCKS`)."""
+@dataclass(frozen=True)
+class ObsLayouts:
+    """The observation layouts of one robot."""
 
-PRIVILEGED_LAYOUT = Layout(PRIVILEGED_BLOCKS)
-"""The privileged environment extrinsics e_t: 24 values (:data:`legged_manip.obs_layout.PRIVILEGED_BLOCKS`)."""
+    policy: Layout
+    """The policy state s_t (75 values for the Go1 + WidowX; :func:`legged_manip.obs_layout.policy_blocks`)."""
+    privileged: Layout
+    """The privileged extrinsics e_t (24 values; :func:`legged_manip.obs_layout.privileged_blocks`)."""
+    wrapped_index: int
+    """Index of the joint whose position offset is wrapped to [-pi, pi) in a full joint block (the waist)."""
 
 
-def joint_pos_offsets(joint_pos: torch.Tensor, default_joint_pos: torch.Tensor) -> torch.Tensor:
-    """q - q_default for the 20 joints (N, 20), with the waist offset wrapped to [-pi, pi) (reference code)."""
+def obs_layouts(robot: RobotDescription) -> ObsLayouts:
+    """The layouts of s_t and e_t for ``robot``."""
+    return ObsLayouts(policy=Layout(policy_blocks(robot)), privileged=Layout(privileged_blocks(robot)),
+                      wrapped_index=robot.wrapped_index)
+
+
+def joint_pos_offsets(joint_pos: torch.Tensor, default_joint_pos: torch.Tensor, wrapped_index: int) -> torch.Tensor:
+    """q - q_default for all joints (N, 20), the offset of joint ``wrapped_index`` (the waist) wrapped to [-pi, pi)
+    (reference code)."""
     offsets = joint_pos - default_joint_pos
-    waist = wrap_to_pi(offsets[..., WAIST_INDEX : WAIST_INDEX + 1])
-    return torch.cat((offsets[..., :WAIST_INDEX], waist, offsets[..., WAIST_INDEX + 1 :]), dim=-1)
+    i = wrapped_index
+    return torch.cat((offsets[..., :i], wrap_to_pi(offsets[..., i : i + 1]), offsets[..., i + 1 :]), dim=-1)
 
 
-def compute_policy_obs(*, roll: torch.Tensor, pitch: torch.Tensor, base_ang_vel_b: torch.Tensor,
+def compute_policy_obs(layouts: ObsLayouts, *, roll: torch.Tensor, pitch: torch.Tensor, base_ang_vel_b: torch.Tensor,
                        joint_pos: torch.Tensor, default_joint_pos: torch.Tensor, joint_vel: torch.Tensor,
                        last_actions: torch.Tensor, foot_contacts: torch.Tensor, vel_commands: torch.Tensor,
                        ee_goal_sphere: torch.Tensor) -> torch.Tensor:
-    """Assemble s_t (N, 75) from raw quantities, applying the scales of :data:`POLICY_LAYOUT`.
+    """Assemble s_t (N, 75) from raw quantities, applying the scales of :mod:`legged_manip.obs_layout`.
 
     Args:
+        layouts: The robot's layouts (:func:`obs_layouts`).
         roll: Base roll (N,) [rad].
         pitch: Base pitch (N,) [rad].
         base_ang_vel_b: Base angular velocity in the base frame (N, 3) [rad/s].
@@ -98,11 +113,11 @@ def compute_policy_obs(*, roll: torch.Tensor, pitch: torch.Tensor, base_ang_vel_
     Returns:
         (N, 75) observations.
     """
-    return POLICY_LAYOUT.assemble(
+    return layouts.policy.assemble(
         {
             "base_roll_pitch": torch.stack((roll, pitch), dim=-1),
             "base_ang_vel": base_ang_vel_b * ANG_VEL_SCALE,
-            "joint_pos": joint_pos_offsets(joint_pos, default_joint_pos),
+            "joint_pos": joint_pos_offsets(joint_pos, default_joint_pos, layouts.wrapped_index),
             "joint_vel": joint_vel * JOINT_VEL_SCALE,
             "last_actions": last_actions,
             "foot_contacts": foot_contacts.to(joint_pos.dtype),

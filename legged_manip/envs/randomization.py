@@ -11,10 +11,9 @@ from dataclasses import dataclass
 
 import torch
 
-from legged_manip import robot
 from legged_manip.envs.config import RandomizationCfg
 from legged_manip.envs.math_utils import sample_uniform
-from legged_manip.envs.observations import PRIVILEGED_LAYOUT
+from legged_manip.envs.observations import Layout
 
 PUSH_DIM = 2
 """Components set by a push: base v_x and v_y in the world [m/s]."""
@@ -36,7 +35,7 @@ class RandomizationSample:
     """Factor on each driven joint's action offset (N, 18), policy order."""
 
 
-def sample_randomization(cfg: RandomizationCfg, n: int, generator: torch.Generator | None,
+def sample_randomization(cfg: RandomizationCfg, n: int, num_actuated: int, generator: torch.Generator | None,
                          device: torch.device | str, nominal_friction: float = 1.0) -> RandomizationSample:
     """Draw the randomized parameters of ``n`` envs; a switched-off item takes its nominal value.
 
@@ -46,6 +45,7 @@ def sample_randomization(cfg: RandomizationCfg, n: int, generator: torch.Generat
     Args:
         cfg: Randomization settings.
         n: Number of envs.
+        num_actuated: Number of driven joints (motor strength is per joint).
         generator: Source of randomness on ``device``.
         device: Device of the returned tensors.
         nominal_friction: Friction coefficient used when friction is not randomized.
@@ -54,7 +54,7 @@ def sample_randomization(cfg: RandomizationCfg, n: int, generator: torch.Generat
     added_mass = sample_uniform(*cfg.added_mass_range, (n,), generator, device)
     com_offset = sample_uniform(*cfg.com_offset_range, (n, 3), generator, device)
     payload = sample_uniform(*cfg.payload_range, (n,), generator, device)
-    motor_strength = sample_uniform(*cfg.motor_strength_range, (n, robot.NUM_ACTUATED), generator, device)
+    motor_strength = sample_uniform(*cfg.motor_strength_range, (n, num_actuated), generator, device)
     return RandomizationSample(
         friction=friction if cfg.randomize_friction else torch.full_like(friction, nominal_friction),
         added_mass=added_mass if cfg.randomize_added_mass else torch.zeros_like(added_mass),
@@ -64,9 +64,10 @@ def sample_randomization(cfg: RandomizationCfg, n: int, generator: torch.Generat
     )
 
 
-def privileged_obs(sample: RandomizationSample) -> torch.Tensor:
-    """The privileged extrinsics e_t (N, 24) in :data:`PRIVILEGED_LAYOUT` order (motor strength as strength - 1)."""
-    return PRIVILEGED_LAYOUT.assemble(
+def privileged_obs(sample: RandomizationSample, layout: Layout) -> torch.Tensor:
+    """The privileged extrinsics e_t (N, 24) in ``layout``'s order (the robot's ``obs_layouts(robot).privileged``;
+    motor strength as strength - 1)."""
+    return layout.assemble(
         {
             "added_mass": sample.added_mass,
             "com_offset": sample.com_offset,
@@ -85,6 +86,7 @@ def push_velocities(cfg: RandomizationCfg, n: int, vel_cmd_zero_mask: torch.Tens
     Args:
         cfg: Randomization settings.
         n: Number of envs.
+        num_actuated: Number of driven joints (motor strength is per joint).
         vel_cmd_zero_mask: Envs whose velocity command is zero (n,) bool (``commands.is_zero_command``).
         generator: Source of randomness on the mask's device.
     """

@@ -17,10 +17,10 @@ from typing import Annotated, Any
 
 import torch
 
-from legged_manip import robot
 from legged_manip.envs.commands import SPHERE_L, SPHERE_P, SPHERE_Y, VEL_CMD_LIN_X, VEL_CMD_YAW
 from legged_manip.envs.config import STREAM_NAMES, RewardsCfg, resolve_func
 from legged_manip.envs.math_utils import sphere_to_cart
+from legged_manip.robot import RobotDescription
 from legged_manip.validation import Range
 
 STREAMS: tuple[str, ...] = STREAM_NAMES  # rsl_rl_ext.layout.STREAMS
@@ -40,8 +40,21 @@ def _evenly_spaced_slice(indices: tuple[int, ...]) -> slice:
     return result
 
 
-HIP_SLICE = _evenly_spaced_slice(robot.HIP_INDICES)
-"""The four hip joints in a policy-order vector, as a slice (indexing by a list would copy it to the device)."""
+@dataclass(frozen=True)
+class JointSlices:
+    """Where a robot's joint groups sit in a policy-order vector of the actuated joints."""
+
+    legs: slice
+    """The leg joints."""
+    arm: slice
+    """The arm joints."""
+    hips: slice
+    """The hip (abduction) joints, one per leg (a slice: indexing by a list would copy it to the device)."""
+
+
+def joint_slices(robot: RobotDescription) -> JointSlices:
+    """The joint groups of ``robot`` as slices; raises RuntimeError if its hips are not evenly spaced."""
+    return JointSlices(legs=robot.leg_slice, arm=robot.arm_slice, hips=_evenly_spaced_slice(robot.hip_indices))
 
 _AXIS_X, _AXIS_Z = 0, 2
 """Axis columns of a 3-vector."""
@@ -69,6 +82,8 @@ class RewardState:
     """End-effector position in goal-frame spherical coordinates (N, 3): l [m], p [rad], y [rad]."""
     ee_goal_sphere: torch.Tensor
     """Current (interpolated) EE goal in the same coordinates (N, 3)."""
+    joints: JointSlices
+    """The robot's joint groups inside the joint vectors above (:func:`joint_slices`)."""
 
 
 RewardFunc = Callable[..., torch.Tensor]
@@ -100,13 +115,14 @@ def survive(state: RewardState) -> torch.Tensor:
 
 def energy_square(state: RewardState) -> torch.Tensor:
     """Sum over the 12 leg joints of the squared mechanical power (tau q_dot)^2 [W^2]."""
-    power = state.torques[:, robot.LEG_SLICE] * state.joint_vel[:, robot.LEG_SLICE]
+    legs = state.joints.legs
+    power = state.torques[:, legs] * state.joint_vel[:, legs]
     return power.square().sum(dim=-1)
 
 
 def hip_action_l2(state: RewardState) -> torch.Tensor:
     """Sum of the squared applied actions of the four hip (abduction) joints."""
-    return state.actions[:, HIP_SLICE].square().sum(dim=-1)
+    return state.actions[:, state.joints.hips].square().sum(dim=-1)
 
 
 def foot_contacts_z(state: RewardState) -> torch.Tensor:
@@ -137,7 +153,8 @@ def tracking_ee_sphere(state: RewardState, *, weights: SphereWeights) -> torch.T
 
 def arm_energy_abs_sum(state: RewardState) -> torch.Tensor:
     """Sum over the 6 arm joints of the absolute mechanical power |tau q_dot| [W]."""
-    return (state.torques[:, robot.ARM_SLICE] * state.joint_vel[:, robot.ARM_SLICE]).abs().sum(dim=-1)
+    arm = state.joints.arm
+    return (state.torques[:, arm] * state.joint_vel[:, arm]).abs().sum(dim=-1)
 
 
 # ---------------------------------------------------------------------------------------------------------------------

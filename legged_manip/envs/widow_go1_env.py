@@ -18,17 +18,15 @@ import numpy as np
 import torch
 from tensordict import TensorDict
 
-from legged_manip import robot
 from legged_manip.envs import commands as cmd
 from legged_manip.envs import math_utils as mu
 from legged_manip.envs import terminations as term
 from legged_manip.envs.config import EnvCfg
 from legged_manip.envs.observations import (
     OBS_CLAMP,
-    POLICY_LAYOUT,
-    PRIVILEGED_LAYOUT,
     HistoryBuffer,
     compute_policy_obs,
+    obs_layouts,
 )
 from legged_manip.envs.randomization import privileged_obs, push_velocities, sample_randomization
 from legged_manip.envs.rewards import (
@@ -36,8 +34,10 @@ from legged_manip.envs.rewards import (
     RewardState,
     build_reward_terms,
     compute_rewards,
+    joint_slices,
     penalty_scale,
 )
+from legged_manip.robot import RobotDescription
 from legged_manip.sim.simulator import WidowGo1Sim
 
 try:  # rsl-rl's abstract interface; the env works without it (e.g. for scripted evaluation)
@@ -50,15 +50,22 @@ SPAWN_MARGIN = 6.0
 
 
 class WidowGo1Env(VecEnv):
-    """Batched Go1 + WidowX 250s whole-body task: velocity commands for the legs, EE goals for the arm."""
+    """Batched whole-body task of a legged manipulator (by default the Go1 + WidowX 250s): velocity commands for the
+    legs, EE goals for the arm."""
 
-    def __init__(self, cfg: EnvCfg) -> None:
-        """Build the simulation, sample the per-env randomization, and reset every env."""
+    def __init__(self, cfg: EnvCfg, robot: RobotDescription | None = None) -> None:
+        """Build the simulation of ``robot`` (default: the one ``cfg.sim.robot`` names), sample the per-env
+        randomization, and reset every env."""
         self.cfg = cfg
-        self.sim = WidowGo1Sim(cfg.sim)
+        self.sim = WidowGo1Sim(cfg.sim, robot)
+        self.robot = self.sim.robot
+        """The robot description (the simulator's)."""
+        self.obs_layouts = obs_layouts(self.robot)
+        """The layouts of s_t and e_t of this robot."""
+        self._joint_slices = joint_slices(self.robot)
         self.device = self.sim.device
         self.num_envs = cfg.sim.num_envs
-        self.num_actions = robot.NUM_ACTUATED
+        self.num_actions = self.robot.num_actuated
         self.max_episode_length = cfg.max_episode_length
         self.dt = cfg.policy_dt
         n, dev = self.num_envs, self.device
@@ -70,12 +77,12 @@ class WidowGo1Env(VecEnv):
         """Factor on the negative-weight reward terms at the last step (``rewards.penalty_ramp_steps``)."""
 
         # Randomization: sampled once per env, fixed for the run (reference code); e_t reports it.
-        self.randomization = sample_randomization(cfg.randomization, n, self.generator, dev,
+        self.randomization = sample_randomization(cfg.randomization, n, self.num_actions, self.generator, dev,
                                                   nominal_friction=cfg.sim.terrain.friction)
         self.sim.set_friction(self.randomization.friction)
         self.sim.set_body_randomization(self.randomization.added_mass, self.randomization.com_offset,
                                         self.randomization.payload)
-        self.privileged = privileged_obs(self.randomization)
+        self.privileged = privileged_obs(self.randomization, self.obs_layouts.privileged)
 
         # Actions: scale, delay line (index 0 is the newest), last undelayed action.
         self.action_scale = torch.tensor(cfg.control.action_scale, device=dev)
@@ -95,7 +102,8 @@ class WidowGo1Env(VecEnv):
         self._push_steps = cfg.seconds_to_steps(cfg.randomization.push_interval_s)
 
         # Observations, rewards, bookkeeping.
-        self.history = HistoryBuffer(n, cfg.history_length, POLICY_LAYOUT.dim, dev)
+        policy_dim, privileged_dim = self.obs_layouts.policy.dim, self.obs_layouts.privileged.dim
+        self.history = HistoryBuffer(n, cfg.history_length, policy_dim, dev)
         self.reward_terms = build_reward_terms(cfg.rewards)
         self.reward_logger = RewardLogger(self.reward_terms, n, dev)
         self.nonfinite_resets = torch.zeros((), dtype=torch.long, device=dev)
@@ -103,9 +111,9 @@ class WidowGo1Env(VecEnv):
         # Spaces (gymnasium), from the named layouts.
         box = lambda *shape: gym.spaces.Box(-np.inf, np.inf, shape=shape, dtype=np.float32)  # noqa: E731
         self.observation_space = gym.spaces.Dict({
-            "policy": box(POLICY_LAYOUT.dim), "privileged": box(PRIVILEGED_LAYOUT.dim),
-            "history": box(cfg.history_length, POLICY_LAYOUT.dim),
-            "critic": box(POLICY_LAYOUT.dim + PRIVILEGED_LAYOUT.dim),
+            "policy": box(policy_dim), "privileged": box(privileged_dim),
+            "history": box(cfg.history_length, policy_dim),
+            "critic": box(policy_dim + privileged_dim),
         })
         """Per-env observation space of each group (the batch dimension is not included)."""
         clip = cfg.control.action_clip
@@ -121,7 +129,7 @@ class WidowGo1Env(VecEnv):
                              "tilt": torch.zeros((), dtype=torch.long, device=dev),
                              "time_out": torch.zeros((), dtype=torch.long, device=dev)}
 
-        feet = torch.tensor(robot.NOMINAL_FEET_XY, device=dev)
+        feet = torch.tensor(self.robot.nominal_feet_xy, device=dev)
         self._nominal_feet_xy = torch.cat((torch.zeros(1, 2, device=dev), feet), dim=0)  # (5, 2)
         # Robots spawn anywhere on the terrain at least SPAWN_MARGIN from its edge (flat ground: at the origin).
         hx, hy = self.sim.terrain.half_extent if cfg.sim.terrain.kind == "rough" else (0.0, 0.0)
@@ -258,9 +266,9 @@ class WidowGo1Env(VecEnv):
         forces_local = mu.quat_rotate_inverse(sim.foot_quat(), sim.foot_forces)
         return RewardState(
             base_lin_vel_b=state["lin_vel_b"], base_ang_vel_b=state["ang_vel_b"], vel_commands=self.vel_commands,
-            torques=sim.torques, joint_vel=sim.joint_vel[:, : robot.NUM_ACTUATED], actions=self.applied_actions,
+            torques=sim.torques, joint_vel=sim.joint_vel[:, : self.num_actions], actions=self.applied_actions,
             foot_force_z=forces_local[..., 2], ee_sphere=self.ee_sphere(state["yaw"]),
-            ee_goal_sphere=self.ee_goal.current_sphere,
+            ee_goal_sphere=self.ee_goal.current_sphere, joints=self._joint_slices,
         )
 
     @property
@@ -314,8 +322,9 @@ class WidowGo1Env(VecEnv):
         pose[:, 6] = 1.0
         root_vel = mu.sample_uniform(*rc.root_vel_range, (n, 6), g, dev)
         q = self.default_joint_pos.repeat(n, 1)
-        q[:, : robot.NUM_ACTUATED] *= mu.sample_uniform(*rc.joint_pos_scale_range, (n, robot.NUM_ACTUATED), g, dev)
-        qd = torch.zeros(n, robot.NUM_JOINTS, device=dev)
+        na = self.num_actions
+        q[:, :na] *= mu.sample_uniform(*rc.joint_pos_scale_range, (n, na), g, dev)
+        qd = torch.zeros(n, self.robot.num_joints, device=dev)
         self.sim.reset_worlds(mask, pose, root_vel, q, qd)
         self.sim.q_target.copy_(torch.where(mask.unsqueeze(-1), self.default_q, self.sim.q_target))
 
@@ -333,6 +342,7 @@ class WidowGo1Env(VecEnv):
         """Assemble fresh observation tensors of every group."""
         state = self._state()
         policy = compute_policy_obs(
+            self.obs_layouts,
             roll=state["roll"], pitch=state["pitch"], base_ang_vel_b=state["ang_vel_b"],
             joint_pos=self.sim.joint_pos, default_joint_pos=self.default_joint_pos, joint_vel=self.sim.joint_vel,
             last_actions=self.last_actions, foot_contacts=self.sim.foot_contact(), vel_commands=self.vel_commands,

@@ -2,10 +2,10 @@
 
 The configs of this package declare their bounds on the fields (``tolerance: Annotated[float, Range(...)]``, the
 markers of :mod:`legged_manip.validation`) and call :func:`check_config` in ``__post_init__``. It runs the project's
-walker (:func:`legged_manip.validation.validate`), whose messages name training-style flags (``--gripper.tolerance``);
-these configs are no tyro configs, so the messages are renamed to what a user types instead: the dotted field path
-(``pickup.gripper.tolerance``) or, for a field that a command line sets through a flag of its own, that flag
-(``--tolerance``).
+walker (:func:`legged_manip.validation.validate`), whose messages name training-style flags by default
+(``--gripper.tolerance``); these configs are no tyro configs, so the walk is given :func:`field_names` and its
+messages name what a user types instead: the dotted field path (``pickup.gripper.tolerance``) or, for a field that
+a command line sets through a flag of its own, that flag (``--tolerance``).
 
 A config that is also a part of a larger one (``GripperCfg`` inside ``PickupCfg``) checks itself when built alone;
 built inside :func:`deferred_checks`, it leaves the check to the root config built there, so that the tree is walked
@@ -17,18 +17,13 @@ from __future__ import annotations
 import contextlib
 import contextvars
 import dataclasses
-import re
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from typing import Any
 
-from legged_manip.validation import ConfigError, flag, join, validate
+from legged_manip.validation import join, validate
 
 _DEFERRED: contextvars.ContextVar[bool] = contextvars.ContextVar("evaluate_deferred_checks", default=False)
 """Whether part configs skip their own check (inside :func:`deferred_checks`)."""
-
-_NAME = re.compile(r"(--[^\[\]:]*)((?:\[\d+\])*)")
-"""The name at the start of a walker message: a flag, then index suffixes (``--pickup.home-sphere[2]``)."""
-
 
 @contextlib.contextmanager
 def deferred_checks() -> Iterator[None]:
@@ -41,30 +36,33 @@ def deferred_checks() -> Iterator[None]:
         _DEFERRED.reset(token)
 
 
-def display_names(cfg: Any, path: str, flags: Mapping[str, str] | None = None) -> dict[str, str]:
-    """Walker name -> shown name of every field below ``cfg``: the flag of a field path relative to ``cfg`` in
-    ``flags`` (``{"gripper.tolerance": "--tolerance"}``), else the dotted path under ``path``."""
-    flags = flags or {}
-    names: dict[str, str] = {flag(path): path} if path else {}
+def field_names(path: str, flags: Mapping[str, str] | None = None) -> Callable[[str], str]:
+    """How messages name a dotted field path below ``path``: the flag of its path relative to ``path`` in ``flags``
+    (``{"gripper.tolerance": "--tolerance"}``), else the dotted path itself; index suffixes are kept
+    (``pickup.home_sphere[2]``)."""
+    flags = dict(flags or {})
+    prefix = f"{path}." if path else ""
 
-    def visit(obj: Any, rel: str) -> None:
-        for field in dataclasses.fields(obj):
-            sub = join(rel, field.name)
-            names[flag(join(path, sub))] = flags.get(sub, join(path, sub))
-            value = getattr(obj, field.name)
-            if dataclasses.is_dataclass(value) and not isinstance(value, type):
-                visit(value, sub)
+    def name(field_path: str) -> str:
+        base, bracket, rest = field_path.partition("[")
+        rel = base[len(prefix):] if base.startswith(prefix) else None
+        if rel is not None and rel in flags:
+            return flags[rel] + bracket + rest
+        return field_path
 
-    visit(cfg, "")
-    return names
+    return name
 
 
-def rename(message: str, names: Mapping[str, str]) -> str:
-    """``message`` with its leading walker name (and index suffix) replaced by its entry in ``names``."""
-    match = _NAME.match(message)
-    if match is None or match[1] not in names or message[match.end():match.end() + 1] != ":":
-        return message
-    return names[match[1]] + match[2] + message[match.end():]
+def field_paths(cfg: Any, path: str = "") -> list[str]:
+    """The dotted path of every field below ``cfg`` (nested configs included), relative to ``path``."""
+    out: list[str] = []
+    for field in dataclasses.fields(cfg):
+        sub = join(path, field.name)
+        out.append(sub)
+        value = getattr(cfg, field.name)
+        if dataclasses.is_dataclass(value) and not isinstance(value, type):
+            out.extend(field_paths(value, sub))
+    return out
 
 
 def check_config(cfg: Any, path: str, flags: Mapping[str, str] | None = None, *, part: bool = False) -> None:
@@ -81,7 +79,4 @@ def check_config(cfg: Any, path: str, flags: Mapping[str, str] | None = None, *,
     """
     if part and _DEFERRED.get():
         return
-    try:
-        validate(cfg, path)
-    except ConfigError as err:
-        raise ConfigError(rename(str(err), display_names(cfg, path, flags))) from None
+    validate(cfg, path, names=field_names(path, flags))

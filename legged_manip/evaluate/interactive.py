@@ -13,11 +13,11 @@ from typing import Any
 
 import torch
 
-from legged_manip import robot
 from legged_manip.evaluate.drive import CommandDriver
 from legged_manip.evaluate.tags import TagCfg, TagTracker, TargetPathCfg, target_offset
 from legged_manip.evaluate.teleop import HELP, TeleopCfg, TerminalKeys, apply_keys, initial_state, status_line
 from legged_manip.evaluate.trials import ScriptedGripper
+from legged_manip.robot import RobotDescription
 
 MODES = ("replay", "teleop", "tags")
 """Values of ``play --mode``: the task's own commands, the keyboard, or a tagged target."""
@@ -37,17 +37,22 @@ def quat_to_matrix(quat: torch.Tensor) -> torch.Tensor:
     ), dim=-2)
 
 
-def _finger_opening(closed: torch.Tensor) -> torch.Tensor:
-    return torch.where(closed, torch.full(closed.shape, robot.FINGER_CLOSED, device=closed.device),
-                       torch.full(closed.shape, robot.FINGER_OPEN, device=closed.device))
+def finger_opening(closed: torch.Tensor, robot: RobotDescription) -> torch.Tensor:
+    """Finger slide commands (N,) [m] of ``robot`` for close commands ``closed`` (N,) bool: ``robot.finger_closed``
+    where True, ``robot.finger_open`` elsewhere."""
+    return torch.where(closed, torch.full(closed.shape, robot.finger_closed, device=closed.device),
+                       torch.full(closed.shape, robot.finger_open, device=closed.device))
 
 
 class InteractiveMode:
     """Base of the modes: a command driver on the env; subclasses fill the hooks."""
 
     def __init__(self, env: Any) -> None:
-        """Bind to ``env`` (a ``WidowGo1Env`` whose commands come from outside, see ``evaluation_env_cfg``)."""
+        """Bind to ``env`` (a ``WidowGo1Env`` whose commands come from outside, see ``evaluation_env_cfg``; its robot
+        description ``env.robot`` gives the finger positions)."""
         self.env = env
+        self.robot: RobotDescription = env.robot
+        """The robot description of the env."""
         self.driver = CommandDriver(env)
 
     def before_step(self, step: int) -> None:
@@ -79,7 +84,8 @@ class TeleopMode(InteractiveMode):
         n, dev = self.env.num_envs, self.env.device
         self.driver.set_goal_sphere(torch.tensor(self.state.sphere, device=dev).expand(n, 3))
         self.driver.set_velocity(torch.tensor(self.state.velocity, device=dev))
-        self.env.sim.set_finger_opening(_finger_opening(torch.full((n,), self.state.gripper_closed, device=dev)))
+        closed = torch.full((n,), self.state.gripper_closed, device=dev)
+        self.env.sim.set_finger_opening(finger_opening(closed, self.robot))
 
     def after_step(self, step: int, recorder: Any | None) -> bool:
         """Show the commands and world 0's EE error on one terminal line; stop on quit."""
@@ -139,7 +145,7 @@ class TagMode(InteractiveMode):
     def after_step(self, step: int, recorder: Any | None) -> bool:
         """Run the scripted gripper and draw the target (and its tags) in the recording."""
         error = (self.env.sim.ee_pos() - self.env.ee_goal_world()).norm(dim=-1)
-        self.env.sim.set_finger_opening(_finger_opening(self.gripper.update(error)))
+        self.env.sim.set_finger_opening(finger_opening(self.gripper.update(error), self.robot))
         if self.tracker.goal is not None:
             self._error_sum += error
             self._error_steps += 1

@@ -1,28 +1,25 @@
-"""Forward kinematics, Jacobian and damped-least-squares IK of the WidowX 250s chain, in torch.
+"""Forward kinematics, Jacobian and damped-least-squares IK of a robot's arm chain, in torch.
 
-The chain is read from the robot description (``resources/robots/widow_go1/widow_go1.urdf``): every joint from the
-trunk to ``ee_gripper_link``, fixed ones folded into their neighbours' origins. Positions are in the trunk frame,
-batched over any number of configurations (N, 6) in policy order (``robot.ARM_JOINTS``).
+The chain is read from the URDF of a :class:`~legged_manip.robot.RobotDescription` (``robot.urdf_path``): every
+joint from the base body (``robot.base_body``, the trunk of the Go1) to the EE frame (``robot.ee_body``), fixed ones
+folded into their neighbours' origins. Positions are in the base frame, batched over any number of configurations
+(N, A) in policy order (``robot.arm_joints``, A of them: 6 on the WidowX 250s).
 """
 
 from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ET
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated
 
 import torch
 
-from legged_manip import robot
 from legged_manip.evaluate.checks import check_config
+from legged_manip.robot import RobotDescription
 from legged_manip.validation import Range
-
-CHAIN_ROOT = robot.BASE_BODY
-"""First link of the chain (the frame of every position here)."""
-CHAIN_TIP = robot.EE_BODY
-"""Last link of the chain (the EE frame)."""
 
 
 @dataclass(frozen=True)
@@ -51,9 +48,9 @@ def _floats(text: str | None, default: str) -> tuple[float, float, float]:
     return values  # type: ignore[return-value]
 
 
-def read_chain(urdf_path: Path | str = robot.URDF_PATH, root: str = CHAIN_ROOT, tip: str = CHAIN_TIP,
-               ) -> list[ChainJoint]:
-    """The joints from ``root`` to ``tip`` in order, parsed from the URDF.
+def read_chain(urdf_path: Path | str, root: str, tip: str) -> list[ChainJoint]:
+    """The joints from ``root`` to ``tip`` in order, parsed from the URDF (for a robot:
+    ``read_chain(robot.urdf_path, robot.base_body, robot.ee_body)``).
 
     Raises:
         ValueError: when ``tip`` is not below ``root`` or a joint on the way is neither revolute nor fixed.
@@ -86,6 +83,20 @@ def read_chain(urdf_path: Path | str = robot.URDF_PATH, root: str = CHAIN_ROOT, 
     return chain
 
 
+def joint_child_links(urdf_path: Path | str, joints: Sequence[str]) -> tuple[str, ...]:
+    """The child link of every joint of ``joints``, in that order, parsed from the URDF.
+
+    Raises:
+        ValueError: naming the joints the URDF lacks.
+    """
+    tree = ET.parse(urdf_path).getroot()
+    child = {j.attrib["name"]: j.find("child").attrib["link"] for j in tree.iter("joint")}  # type: ignore[union-attr]
+    missing = [name for name in joints if name not in child]
+    if missing:
+        raise ValueError(f"{urdf_path} has no joint(s) {missing}")
+    return tuple(child[name] for name in joints)
+
+
 def _rpy_matrix(rpy: tuple[float, float, float]) -> torch.Tensor:
     """R = Rz(yaw) Ry(pitch) Rx(roll) (URDF convention), float64 (3, 3)."""
     r, p, y = rpy
@@ -106,23 +117,35 @@ def _axis_angle(axis: torch.Tensor, angle: torch.Tensor) -> torch.Tensor:
 
 
 class ArmKinematics:
-    """The arm's 6 revolute joints between the trunk and the EE frame: FK, geometric Jacobian, joint limits."""
+    """The arm's revolute joints between the base body and the EE frame of a robot description: FK, geometric
+    Jacobian, joint limits (A joints, ``robot.num_arm_joints``)."""
 
-    def __init__(self, urdf_path: Path | str = robot.URDF_PATH, device: torch.device | str = "cpu",
-                 dtype: torch.dtype = torch.float32) -> None:
-        """Read the chain and keep its constant transforms on ``device``.
+    def __init__(self, robot: RobotDescription, device: torch.device | str = "cpu", dtype: torch.dtype = torch.float32,
+                 urdf_path: Path | str | None = None) -> None:
+        """Read the chain of ``robot`` from ``robot.base_body`` to ``robot.ee_body`` and keep its constant transforms
+        on ``device``.
+
+        Args:
+            robot: The robot description (joint and body names, its URDF).
+            device: Torch device of every tensor.
+            dtype: Floating-point type of every tensor.
+            urdf_path: The robot file to read (default: ``robot.urdf_path``).
 
         Raises:
-            ValueError: when the chain's revolute joints are not ``robot.ARM_JOINTS`` in that order.
+            ValueError: when the chain's revolute joints are not ``robot.arm_joints`` in that order.
         """
-        chain = read_chain(urdf_path)
+        self.robot = robot
+        """The robot description the chain belongs to."""
+        urdf_path = robot.urdf_path if urdf_path is None else urdf_path
+        chain = read_chain(urdf_path, robot.base_body, robot.ee_body)
         names = tuple(j.name for j in chain if j.kind == "revolute")
-        if names != robot.ARM_JOINTS:
-            raise ValueError(f"arm chain joints {names} differ from robot.ARM_JOINTS {robot.ARM_JOINTS}")
+        if names != robot.arm_joints:
+            raise ValueError(f"arm chain joints {names} from {robot.base_body} to {robot.ee_body} in {urdf_path} "
+                             f"differ from robot {robot.name!r}'s arm_joints {robot.arm_joints}")
         self.device = torch.device(device)
         self.dtype = dtype
         # Fold the fixed joints: each revolute joint gets one constant transform from the previous joint's frame
-        # (or the trunk) to its own frame; the fixed joints after the last one give the tool offset.
+        # (or the base body) to its own frame; the fixed joints after the last one give the tool offset.
         self._origins: list[torch.Tensor] = []  # (4, 4) each, one per revolute joint
         self._axes: list[torch.Tensor] = []  # (3,) each
         pending = torch.eye(4, dtype=torch.float64)
@@ -139,15 +162,15 @@ class ArmKinematics:
         self._tool = pending.to(device=self.device, dtype=dtype)
         revolute = [j for j in chain if j.kind == "revolute"]
         self.lower = torch.tensor([j.lower for j in revolute], device=self.device, dtype=dtype)
-        """(6,) lower joint limits [rad], policy order."""
+        """(A,) lower joint limits [rad], policy order."""
         self.upper = torch.tensor([j.upper for j in revolute], device=self.device, dtype=dtype)
-        """(6,) upper joint limits [rad], policy order."""
+        """(A,) upper joint limits [rad], policy order."""
 
     def frames(self, q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        """Joint origins, joint axes and the EE position of configurations ``q`` (N, 6), trunk frame.
+        """Joint origins, joint axes and the EE position of configurations ``q`` (N, A), base frame.
 
         Returns:
-            ``(origins (N, 6, 3), axes (N, 6, 3), ee (N, 3))`` [m], axes unit vectors.
+            ``(origins (N, A, 3), axes (N, A, 3), ee (N, 3))`` [m], axes unit vectors.
         """
         q = q.to(device=self.device, dtype=self.dtype)
         n = q.shape[0]
@@ -164,16 +187,16 @@ class ArmKinematics:
         return torch.stack(origins, dim=1), torch.stack(axes, dim=1), ee
 
     def ee_position(self, q: torch.Tensor) -> torch.Tensor:
-        """EE (``ee_gripper_link``) position (N, 3) [m] in the trunk frame for joint angles ``q`` (N, 6)."""
+        """EE (``robot.ee_body``) position (N, 3) [m] in the base frame for joint angles ``q`` (N, A)."""
         return self.frames(q)[2]
 
     def jacobian(self, q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """Position Jacobian of the EE, d p_ee / d q (N, 3, 6), and the EE position (N, 3), trunk frame.
+        """Position Jacobian of the EE, d p_ee / d q (N, 3, A), and the EE position (N, 3), base frame.
 
         Column k of a revolute joint is axis_k x (p_ee - origin_k).
         """
         origins, axes, ee = self.frames(q)
-        columns = torch.cross(axes, ee.unsqueeze(1) - origins, dim=-1)  # (N, 6, 3)
+        columns = torch.cross(axes, ee.unsqueeze(1) - origins, dim=-1)  # (N, A, 3)
         return columns.transpose(1, 2), ee
 
 
@@ -207,13 +230,13 @@ def solve_ik(kin: ArmKinematics, goal: torch.Tensor, q0: torch.Tensor, cfg: IKCf
 
     Args:
         kin: The chain.
-        goal: EE goals (N, 3) [m], trunk frame.
-        q0: Start configurations (N, 6) [rad], policy order.
+        goal: EE goals (N, 3) [m], base frame.
+        q0: Start configurations (N, A) [rad], policy order.
         cfg: Solver settings.
         iters: Iterations (``cfg.max_iters`` when ``None``).
 
     Returns:
-        ``(q (N, 6), residual (N,))``: the last iterate and its EE distance to the goal [m].
+        ``(q (N, A), residual (N,))``: the last iterate and its EE distance to the goal [m].
     """
     q = q0.to(device=kin.device, dtype=kin.dtype).clamp(kin.lower, kin.upper)
     goal = goal.to(device=kin.device, dtype=kin.dtype)
@@ -233,7 +256,7 @@ def solve_ik(kin: ArmKinematics, goal: torch.Tensor, q0: torch.Tensor, cfg: IKCf
 def ik_failure(kin: ArmKinematics, goal: torch.Tensor, q0: torch.Tensor, cfg: IKCfg,
                iters: int | None = None) -> tuple[torch.Tensor, torch.Tensor]:
     """The IK-failure rule: the solver, run from ``q0`` for ``iters`` (``cfg.max_iters``) iterations, ends farther
-    than ``cfg.tolerance`` from ``goal`` (N, 3) [m], trunk frame.
+    than ``cfg.tolerance`` from ``goal`` (N, 3) [m], base frame.
 
     Returns:
         ``(failed (N,) bool, residual (N,) [m])``.

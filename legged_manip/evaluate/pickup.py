@@ -14,7 +14,8 @@ Every trial of a system runs at once as one world of a batched env (points x tri
    at ``gripper.time_limit_s`` or when the robot falls; TTC counts from the beginning of the trial.
 
 Self-collisions come from the simulator's contacts (:meth:`WidowGo1Sim.bodies_touching`): any arm link with a
-contact force against the trunk or a leg.
+contact force against the trunk or a leg. Body names, joint slices and finger positions come from the env's robot
+description (``env.robot``).
 """
 
 from __future__ import annotations
@@ -30,21 +31,20 @@ from typing import Annotated, Any
 
 import torch
 
-from legged_manip import robot
 from legged_manip.envs.config import EnvCfg
 from legged_manip.evaluate.baseline import IKBaseline, IKBaselineCfg
 from legged_manip.evaluate.checks import check_config
 from legged_manip.evaluate.drive import CommandDriver, evaluation_env_cfg
+from legged_manip.evaluate.kinematics import joint_child_links
 from legged_manip.evaluate.points import TABLE3_POINTS, GoalPoint
 from legged_manip.evaluate.report import pickup_table
-from legged_manip.evaluate.trials import END_SUCCESS, GripperCfg, TrialTracker
-from legged_manip.validation import ConfigError, Range
+from legged_manip.evaluate.trials import END_SUCCESS, GripperCfg, TrialTracker, check_gripper_for_robot
+from legged_manip.robot import RobotDescription, get_robot
+from legged_manip.validation import ConfigError, Range, join
 
-ARM_LINK_BODIES: tuple[str, ...] = ("shoulder_link", "upper_arm_link", "upper_forearm_link", "lower_forearm_link",
-                                    "wrist_link", "gripper_link", "left_finger_link", "right_finger_link")
-"""Simulated bodies of the arm (its base link is merged into the trunk)."""
-LEFT_FINGER = robot.FINGER_JOINTS.index("widow_left_finger")
-"""Column of the left finger (the one the gripper rule reads) in the finger block of the joint vector."""
+MEASURED_FINGER = 0
+"""Column of the finger the gripper rule reads in the finger block of the joint vector: the first of
+``robot.finger_joints``, whose slide ``finger_open`` and ``finger_closed`` give (the second one is mirrored)."""
 SYSTEMS = ("policy", "ik")
 """The systems of the table: the unified policy and the legs + IK baseline."""
 
@@ -91,6 +91,15 @@ class PickupCfg:
         check_config(self, PICKUP_PATH, PICKUP_FLAGS)
 
 
+def check_pickup_for_robot(cfg: PickupCfg, robot: RobotDescription) -> None:
+    """Check the fields of ``cfg`` whose range depends on the robot (``pickup.gripper.closed_margin``).
+
+    Raises:
+        ConfigError: naming the field, its allowed range and the robot.
+    """
+    check_gripper_for_robot(cfg.gripper, robot, join(PICKUP_PATH, "gripper"))
+
+
 def trial_layout(points: Sequence[GoalPoint], trials: int) -> list[tuple[int, int]]:
     """(point index, trial index) of every world, point-major: world ``i * trials + k`` is trial k of point i."""
     return [(i, k) for i in range(len(points)) for k in range(trials)]
@@ -101,10 +110,25 @@ def ramp_fraction(step: int, ramp_steps: int) -> float:
     return 1.0 if ramp_steps <= 0 else min(step / ramp_steps, 1.0)
 
 
-def arm_and_body_indices(body_names: Sequence[str]) -> tuple[list[int], list[int]]:
-    """Per-world indices of the arm's links and of the trunk plus the leg links, from the simulator's body names."""
-    arm = [body_names.index(b) for b in ARM_LINK_BODIES]
-    body = [i for i, b in enumerate(body_names) if b == robot.BASE_BODY or b.split("_")[0] in robot.LEGS]
+def arm_link_bodies(robot: RobotDescription) -> tuple[str, ...]:
+    """The arm's moving links of ``robot``: the child links of its arm and finger joints, in joint order (the arm's
+    base link is welded to the base body and merged into it in simulation)."""
+    return joint_child_links(robot.urdf_path, robot.arm_joints + robot.finger_joints)
+
+
+def arm_and_body_indices(body_names: Sequence[str], robot: RobotDescription) -> tuple[list[int], list[int]]:
+    """Per-world indices of the arm's links (:func:`arm_link_bodies`) and of the base body plus the leg links
+    (bodies named ``{leg}_*``), from the simulator's body names.
+
+    Raises:
+        ValueError: naming the arm links the simulator lacks.
+    """
+    links = arm_link_bodies(robot)
+    missing = [b for b in links if b not in body_names]
+    if missing:
+        raise ValueError(f"the simulator has no bodies {missing} of robot {robot.name!r}'s arm")
+    arm = [body_names.index(b) for b in links]
+    body = [i for i, b in enumerate(body_names) if b == robot.base_body or b.split("_")[0] in robot.legs]
     return arm, body
 
 
@@ -114,7 +138,8 @@ def run_trials(env: Any, controller: Callable[[Any, torch.Tensor], torch.Tensor]
     """Run one system's trials in ``env`` (one world per trial, :func:`trial_layout`).
 
     Args:
-        env: A ``WidowGo1Env`` built from :func:`evaluation_env_cfg` with ``len(points) * cfg.trials`` worlds.
+        env: A ``WidowGo1Env`` built from :func:`evaluation_env_cfg` with ``len(points) * cfg.trials`` worlds (its
+            robot description ``env.robot`` names the bodies and joints).
         controller: ``actions = controller(obs, goal_world)``, goal_world (N, 3) the commanded EE goal [m].
         points: The goal points.
         cfg: Evaluation settings.
@@ -124,18 +149,22 @@ def run_trials(env: Any, controller: Callable[[Any, torch.Tensor], torch.Tensor]
 
     Returns:
         ``(tracker, targets_world)``: the trials' outcomes and their world targets (N, 3).
+
+    Raises:
+        ConfigError: when a field of ``cfg`` is outside the robot's range (:func:`check_pickup_for_robot`).
     """
     n, dev, dt = env.num_envs, env.device, float(env.dt)
     layout = trial_layout(points, cfg.trials)
     if n != len(layout):
         raise ValueError(f"the env has {n} worlds, the trials need {len(layout)}")
-    sim = env.sim
+    sim, robot = env.sim, env.robot
+    check_pickup_for_robot(cfg, robot)
     driver = CommandDriver(env)
-    arm_bodies, robot_bodies = arm_and_body_indices(sim.body_names)
+    arm_bodies, robot_bodies = arm_and_body_indices(sim.body_names, robot)
     home = torch.tensor(cfg.home_sphere, device=dev).expand(n, 3)
     target_sphere = torch.tensor([points[i].sphere for i, _ in layout], device=dev)  # (N, 3) in the goal frame
     zero_velocity = torch.zeros(2, device=dev)
-    opening = torch.full((n,), robot.FINGER_OPEN, device=dev)
+    opening = torch.full((n,), robot.finger_open, device=dev)
     sim.set_finger_opening(opening)
 
     # Settle: stand with the home goal.
@@ -156,7 +185,7 @@ def run_trials(env: Any, controller: Callable[[Any, torch.Tensor], torch.Tensor]
 
     targets_world = mu.goal_frame_to_world(mu.sphere_to_cart(target_sphere), sim.root_pos, driver.base_yaw(),
                                            driver.frame_height).clone()
-    tracker = TrialTracker(cfg.gripper, n, dt, device=dev)
+    tracker = TrialTracker(cfg.gripper, robot, n, dt, device=dev)
     ramp_steps = math.ceil(cfg.ramp_s / dt - 1e-6)
     started = time.monotonic()
     step = 0
@@ -169,14 +198,14 @@ def run_trials(env: Any, controller: Callable[[Any, torch.Tensor], torch.Tensor]
             obs, _, dones, _ = env.step(controller(obs, driver.sphere_to_world(command)))
             step += 1
             error = (sim.ee_pos() - targets_world).norm(dim=-1)
-            finger = sim.joint_pos[:, robot.FINGER_SLICE][:, LEFT_FINGER]
+            finger = sim.joint_pos[:, robot.finger_slice][:, MEASURED_FINGER]
             collided = sim.bodies_touching(arm_bodies, robot_bodies)
             fell = dones | (fell_settling if step == 1 else torch.zeros_like(dones))
             running = tracker.running
             close = tracker.update(error, finger, collided, fell)
             if on_step is not None:
                 on_step(frac >= 1.0, running & ~fell)
-            sim.set_finger_opening(torch.where(close, torch.full_like(opening, robot.FINGER_CLOSED), opening))
+            sim.set_finger_opening(torch.where(close, torch.full_like(opening, robot.finger_closed), opening))
             if step % 250 == 0 or tracker.done:
                 log(f"  t = {step * dt:5.1f} s: {int((~tracker.running).sum())}/{n} trials ended, "
                     f"{int((tracker.end == END_SUCCESS).sum())} succeeded ({time.monotonic() - started:.0f} s wall)")
@@ -200,6 +229,10 @@ def evaluate_system(system: str, env_cfg: EnvCfg, points: Sequence[GoalPoint], c
         cfg: Evaluation settings.
         load_policy: ``policy = load_policy(env)`` for the ``policy`` system.
         log: Progress lines.
+
+    Raises:
+        ConfigError: for an unknown system or a field of ``cfg`` outside the range of the robot ``env_cfg.sim.robot``
+            names (checked before the env is built).
     """
     from legged_manip.tasks.registry import make_env
 
@@ -210,6 +243,7 @@ def evaluate_system(system: str, env_cfg: EnvCfg, points: Sequence[GoalPoint], c
         env_cfg, num_envs=len(layout), device=cfg.device, seed=cfg.seed, terrain=cfg.terrain,
         randomize_dynamics=cfg.randomize_dynamics,
         episode_length_s=cfg.settle_s + cfg.gripper.time_limit_s + 1.0, fall_tilt=cfg.fall_tilt)
+    check_pickup_for_robot(cfg, get_robot(eval_cfg.sim.robot))  # before anything is built
     started = time.monotonic()
     env = make_env(eval_cfg)
     ik_residual: torch.Tensor | None = None

@@ -5,7 +5,8 @@ The gripper follows the paper's script (supplementary, vision-guided tracking): 
 trial succeeds when the fingers are measured closed while the close command stands (so the EE is on the goal), no
 later than ``time_limit_s`` after the trial began; its time to completion (TTC) is that moment. A trial fails when
 the limit passes first or when the robot falls (the env ends its episode). A trial counts a self-collision when any
-arm link touched the trunk or a leg at any step of it.
+arm link touched the trunk or a leg at any step of it. The finger positions are those of the robot description a
+:class:`TrialTracker` is given (``robot.finger_closed``, ``robot.finger_open``).
 """
 
 from __future__ import annotations
@@ -16,9 +17,9 @@ from typing import Annotated
 
 import torch
 
-from legged_manip import robot
 from legged_manip.evaluate.checks import check_config
-from legged_manip.validation import Range
+from legged_manip.robot import RobotDescription
+from legged_manip.validation import ConfigError, Range
 
 END_RUNNING, END_SUCCESS, END_TIME_LIMIT, END_FELL = 0, 1, 2, 3
 """Values of :attr:`TrialTracker.end`: still running, succeeded, ran out of time, fell (the env reset it)."""
@@ -29,6 +30,9 @@ END_NAMES: dict[int, str] = {END_RUNNING: "running", END_SUCCESS: "success", END
 
 GRIPPER_PATH = "gripper"
 """Name of a :class:`GripperCfg` built alone in messages (``gripper.tolerance``)."""
+MAX_CLOSED_MARGIN = 0.1
+"""Bound of :attr:`GripperCfg.closed_margin` declared without a robot [m]; the robot's finger stroke bounds it
+further (:func:`check_gripper_for_robot`)."""
 
 
 @dataclass(kw_only=True, frozen=True)
@@ -41,12 +45,31 @@ class GripperCfg:
     """Time the EE must stay on the goal before the fingers close [s] (paper supplementary: 1 s)."""
     time_limit_s: Annotated[float, Range(0.0, 3600.0, low_open=True)] = 20.0
     """A trial fails when the fingers have not closed on the goal this long after it began [s]."""
-    closed_margin: Annotated[float, Range(0.0, robot.FINGER_OPEN - robot.FINGER_CLOSED)] = 0.002
-    """The fingers count as closed within this of their closed slide position [m]."""
+    closed_margin: Annotated[float, Range(0.0, MAX_CLOSED_MARGIN)] = 0.002
+    """The fingers count as closed within this of their closed slide position [m]; at most the robot's finger stroke
+    (``finger_open - finger_closed``), checked where the robot is known (:func:`check_gripper_for_robot`)."""
 
     def __post_init__(self) -> None:
         """Check the declared bounds (names ``gripper.*``; left to the root inside ``deferred_checks``)."""
         check_config(self, GRIPPER_PATH, part=True)
+
+
+def check_gripper_for_robot(cfg: GripperCfg, robot: RobotDescription, path: str = GRIPPER_PATH) -> None:
+    """Check the fields of ``cfg`` whose range depends on the robot: ``closed_margin`` within the finger stroke.
+
+    Args:
+        cfg: The gripper settings.
+        robot: The robot the trials run on.
+        path: The dotted name of ``cfg`` in messages (``"gripper"``, ``"pickup.gripper"``).
+
+    Raises:
+        ConfigError: naming the field, its allowed range and the robot.
+    """
+    stroke = robot.finger_open - robot.finger_closed
+    if not 0.0 <= cfg.closed_margin <= stroke:
+        raise ConfigError(f"{path}.closed_margin: {cfg.closed_margin!r} is outside the allowed range "
+                          f"[0.0, {stroke:.4g}] m of robot {robot.name!r} (its finger stroke, finger_open "
+                          f"{robot.finger_open} - finger_closed {robot.finger_closed})")
 
 
 class ScriptedGripper:
@@ -80,9 +103,24 @@ class TrialTracker:
     :attr:`min_error` and :attr:`final_error` [m], :attr:`close_commands` (how often the fingers were told to close).
     """
 
-    def __init__(self, cfg: GripperCfg, num_trials: int, dt: float, device: torch.device | str = "cpu") -> None:
-        """All trials start now, running, fingers open."""
+    def __init__(self, cfg: GripperCfg, robot: RobotDescription, num_trials: int, dt: float,
+                 device: torch.device | str = "cpu") -> None:
+        """All trials start now, running, fingers open.
+
+        Args:
+            cfg: The gripper script and the success rule.
+            robot: The robot of the trials (its closed finger position).
+            num_trials: Trials N.
+            dt: Control step [s].
+            device: Torch device of the per-trial tensors.
+
+        Raises:
+            ConfigError: when ``cfg.closed_margin`` exceeds the robot's finger stroke.
+        """
+        check_gripper_for_robot(cfg, robot)
         self.cfg = cfg
+        self.robot = robot
+        """The robot description of the trials."""
         self.dt = dt
         self.num_trials = num_trials
         self.dwell_steps = math.ceil(cfg.dwell_s / dt - 1e-6)
@@ -117,7 +155,8 @@ class TrialTracker:
 
         Args:
             ee_error: (N,) EE distance to the goal after the step [m].
-            finger_pos: (N,) measured left-finger slide [m] (``robot.FINGER_CLOSED`` closed, ``FINGER_OPEN`` open).
+            finger_pos: (N,) measured slide of the first finger joint [m] (``robot.finger_closed`` closed,
+                ``robot.finger_open`` open).
             collided: (N,) bool, an arm link touched the trunk or a leg during the step.
             fell: (N,) bool, the env ended the episode in this step (its state is already reset: other inputs of
                 these trials are ignored).
@@ -140,7 +179,7 @@ class TrialTracker:
         self.min_error = torch.where(run, torch.minimum(self.min_error, ee_error), self.min_error)
         self.final_error = torch.where(run, ee_error, self.final_error)
         # Success: the fingers closed while the close command stood (issued after the dwell on the goal).
-        closed = finger_pos <= robot.FINGER_CLOSED + cfg.closed_margin
+        closed = finger_pos <= self.robot.finger_closed + cfg.closed_margin
         on_goal = ee_error <= cfg.tolerance
         success = run & self.close_cmd & closed & on_goal
         self.end[success] = END_SUCCESS

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated
 
-from legged_manip import robot
+from legged_manip.robot import DEFAULT_ROBOT, ROBOTS, RobotDescription, get_robot
 from legged_manip.validation import Check, Choice, ConfigError, Range, flag, join, validate
 
 SIM_PATH = "env.sim"
@@ -26,8 +26,18 @@ def _warp_device(device: str) -> str | None:
 
 
 def _existing_file(path: str) -> str | None:
-    """Why ``path`` is not a file, or None."""
-    return None if Path(path).is_file() else f"no file at {path!r}"
+    """Why ``path`` is neither empty (the robot description's own file) nor a file, or None."""
+    return None if not path or Path(path).is_file() else f"no file at {path!r}"
+
+
+def _registered_robot(name: str) -> str | None:
+    """Why ``name`` is not a registered robot description, or None."""
+    return None if name in ROBOTS else f"{name!r} is not a registered robot; registered: {sorted(ROBOTS)}"
+
+
+_DEFAULT = get_robot(DEFAULT_ROBOT)
+"""The default robot: its gains and finger opening are the PD defaults (a task of another robot sets them from its
+description with :meth:`PDCfg.for_robot`)."""
 
 
 @dataclass(kw_only=True, frozen=True)
@@ -75,26 +85,34 @@ class TerrainCfg:
 class PDCfg:
     """Explicit joint PD: tau = Kp (q_target - q) - Kd qd, per physics substep, clipped to URDF effort limits."""
 
-    leg_kp: Annotated[float, _GAIN] = robot.LEG_KP
+    leg_kp: Annotated[float, _GAIN] = _DEFAULT.leg_kp
     """Leg stiffness [N·m/rad] (supplementary section 3: 50)."""
-    leg_kd: Annotated[float, _GAIN] = robot.LEG_KD
+    leg_kd: Annotated[float, _GAIN] = _DEFAULT.leg_kd
     """Leg damping [N·m·s/rad] (supplementary section 3: 1)."""
-    arm_kp: Annotated[float, _GAIN] = robot.ARM_KP
+    arm_kp: Annotated[float, _GAIN] = _DEFAULT.arm_kp
     """Arm stiffness [N·m/rad] (supplementary section 3: 5)."""
-    arm_kd: Annotated[float, _GAIN] = robot.ARM_KD
+    arm_kd: Annotated[float, _GAIN] = _DEFAULT.arm_kd
     """Arm damping [N·m·s/rad] (supplementary section 3: 0.5)."""
-    finger_kp: Annotated[float, _GAIN] = robot.FINGER_KP
+    finger_kp: Annotated[float, _GAIN] = _DEFAULT.finger_kp
     """Finger stiffness [N/m]: a stiff hold at the commanded opening (ours; the fingers are not in the policy)."""
-    finger_kd: Annotated[float, _GAIN] = robot.FINGER_KD
+    finger_kd: Annotated[float, _GAIN] = _DEFAULT.finger_kd
     """Finger damping [N·s/m]."""
-    finger_opening: Annotated[float, Range(robot.FINGER_CLOSED, robot.FINGER_OPEN)] = robot.FINGER_OPEN
-    """Default commanded finger slide [m] (left finger; right mirrored): fully open (URDF range 0.015-0.037)."""
+    finger_opening: Annotated[float, Range(0.0, 1.0)] = _DEFAULT.finger_open
+    """Default commanded finger slide [m] (left finger; right mirrored): fully open. It must lie in the robot's
+    finger range (widow_go1: 0.015-0.037, the URDF's), checked by :class:`SimCfg`."""
 
     armature_leg: Annotated[float, _GAIN] = 0.01
     """Reflected rotor inertia of each leg joint [kg·m²] (MuJoCo Menagerie's Go1 uses 0.01)."""
     armature_arm: Annotated[float, _GAIN] = 0.01
     """Reflected rotor inertia of each arm joint [kg·m²]. Keeps the explicit 200 Hz PD stable on the light wrist
     (explicit damping needs Kd·dt/I < 2); the reference asset got the same effect from 1e-3 kg·m² dummy links."""
+
+    @classmethod
+    def for_robot(cls, robot: RobotDescription, **changes: float) -> PDCfg:
+        """The PD of ``robot``: its gains, its fingers fully open; ``changes`` override fields."""
+        values = dict(leg_kp=robot.leg_kp, leg_kd=robot.leg_kd, arm_kp=robot.arm_kp, arm_kd=robot.arm_kd,
+                      finger_kp=robot.finger_kp, finger_kd=robot.finger_kd, finger_opening=robot.finger_open)
+        return cls(**{**values, **changes})
 
 
 @dataclass(kw_only=True, frozen=True)
@@ -120,8 +138,10 @@ class SimCfg:
     """Number of worlds (environments)."""
     device: Annotated[str, Check(_warp_device)] = "cpu"
     """Warp/torch device: ``"cpu"`` or ``"cuda"``/``"cuda:<k>"``."""
-    urdf_path: Annotated[str, Check(_existing_file)] = str(robot.URDF_PATH)
-    """Robot description (URDF)."""
+    robot: Annotated[str, Check(_registered_robot)] = DEFAULT_ROBOT
+    """The registered robot description (:mod:`legged_manip.robot`) every world is built from."""
+    urdf_path: Annotated[str, Check(_existing_file)] = ""
+    """Robot file (URDF); empty: the robot description's own file."""
     physics_dt: Annotated[float, Range(0.0, 0.05, low_open=True)] = 0.005
     """Physics step [s]: 200 Hz (supplementary section 3)."""
     substeps: Annotated[int, Range(1, 100, integer=True)] = 4
@@ -140,8 +160,23 @@ class SimCfg:
     """Contact generation."""
 
     def __post_init__(self) -> None:
-        """Validate the whole tree (flags ``--env.sim.*``)."""
+        """Validate the whole tree (flags ``--env.sim.*``), then the finger opening against the robot's range."""
         validate(self, SIM_PATH)
+        r = self.description
+        if not r.finger_closed <= self.pd.finger_opening <= r.finger_open:
+            name = flag(join(join(SIM_PATH, "pd"), "finger_opening"))
+            raise ConfigError(f"{name}: {self.pd.finger_opening} is outside [{r.finger_closed}, {r.finger_open}] m, "
+                              f"the finger range of robot {r.name!r}")
+
+    @property
+    def description(self) -> RobotDescription:
+        """The robot description ``robot`` names."""
+        return get_robot(self.robot)
+
+    @property
+    def resolved_urdf_path(self) -> str:
+        """The robot file the worlds are built from: ``urdf_path``, or the description's own."""
+        return self.urdf_path or str(self.description.urdf_path)
 
     @property
     def policy_dt(self) -> float:

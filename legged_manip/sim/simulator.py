@@ -1,4 +1,5 @@
-"""Batched Newton simulation of the Go1 + WidowX 250s: N worlds on one Warp device, MuJoCo-Warp solver.
+"""Batched Newton simulation of a legged manipulator (a :class:`~legged_manip.robot.RobotDescription`, by default
+the Go1 + WidowX 250s): N worlds on one Warp device, MuJoCo-Warp solver.
 
 The control loop is the paper's: the task sets joint targets once per policy step (50 Hz); each of the
 ``substeps`` physics steps (200 Hz) recomputes an explicit PD torque from the fresh joint state,
@@ -53,8 +54,8 @@ init_warp()
 import newton  # noqa: E402
 from newton.sensors import SensorContact  # noqa: E402
 
-from legged_manip import robot  # noqa: E402
 from legged_manip.envs.math_utils import quat_rotate  # noqa: E402
+from legged_manip.robot import RobotDescription  # noqa: E402
 from legged_manip.sim.config import SimCfg  # noqa: E402
 from legged_manip.sim.terrain import TerrainSampler, fractal_heights  # noqa: E402
 
@@ -67,12 +68,6 @@ ROOT_QUAT = slice(3, 7)
 ROOT_LIN = slice(0, 3)
 ROOT_ANG = slice(3, 6)
 
-SIM_JOINT_ORDER: tuple[str, ...] = robot.ALL_JOINTS
-"""Newton's internal order of the 20 non-root joints. The URDF lists them in policy order and Newton keeps the file
-order (depth-first), so policy index i is Newton joint i; ``WidowGo1Sim`` checks this at build time."""
-
-TRACKED_BODIES: tuple[str, ...] = (robot.BASE_BODY, *robot.CALF_BODIES, robot.GRIPPER_BODY)
-"""Bodies whose poses the task reads; fixed links (feet, EE) are welded to these and found by fixed offsets."""
 
 
 @wp.kernel
@@ -137,8 +132,9 @@ class WidowGo1Sim:
     :meth:`reset_worlds`; randomize per world with :meth:`set_friction` and :meth:`set_body_randomization`.
     """
 
-    def __init__(self, cfg: SimCfg) -> None:
-        """Build the worlds, the solver and every buffer; raises ValueError on an unusable device."""
+    def __init__(self, cfg: SimCfg, robot: RobotDescription | None = None) -> None:
+        """Build the worlds of ``robot`` (default: the one ``cfg.robot`` names), the solver and every buffer; raises
+        ValueError on an unusable device."""
         self.cfg = cfg
         self.num_envs = cfg.num_envs
         try:
@@ -146,8 +142,10 @@ class WidowGo1Sim:
         except Exception as err:  # Warp raises RuntimeError or ValueError depending on the string
             raise ValueError(f"sim.device: {cfg.device!r} is not available here ({err})") from err
         self.device = torch.device(str(self.wp_device) if self.wp_device.is_cuda else "cpu")
-        self.num_actuated = robot.NUM_ACTUATED
-        self.num_joints = robot.NUM_JOINTS
+        self.robot = cfg.description if robot is None else robot
+        """The robot description every world is built from."""
+        self.num_actuated = self.robot.num_actuated
+        self.num_joints = self.robot.num_joints
 
         with wp.ScopedDevice(self.wp_device):
             self._build_model()
@@ -161,28 +159,30 @@ class WidowGo1Sim:
     # Construction
     # ------------------------------------------------------------------------------------------------------------
     def _robot_builder(self) -> newton.ModelBuilder:
-        cfg = self.cfg
+        cfg, r = self.cfg, self.robot
         rb = newton.ModelBuilder()
         newton.solvers.SolverMuJoCo.register_custom_attributes(rb)
         rb.default_shape_cfg.gap = cfg.contact.gap
         rb.add_urdf(
-            cfg.urdf_path,
-            xform=wp.transform((0.0, 0.0, robot.INIT_BASE_HEIGHT), wp.quat_identity()),
+            cfg.resolved_urdf_path,
+            xform=wp.transform((0.0, 0.0, r.init_base_height), wp.quat_identity()),
             floating=True,
             collapse_fixed_joints=True,
             enable_self_collisions=True,
         )
         labels = [lbl.split("/")[-1] for lbl in rb.joint_label]
-        if tuple(labels[1:]) != SIM_JOINT_ORDER:
-            raise RuntimeError(f"URDF joint order {labels[1:]} differs from the expected {SIM_JOINT_ORDER}")
+        # The URDF lists the non-root joints in policy order and Newton keeps the file order (depth-first), so policy
+        # index i is Newton joint i.
+        if tuple(labels[1:]) != r.all_joints:
+            raise RuntimeError(f"URDF joint order {labels[1:]} differs from robot {r.name!r}'s {r.all_joints}")
         # Default pose, armature, and the finger servos; legs and arm are driven by explicit torques.
-        default_q = (*robot.DEFAULT_ACTUATED_POS, cfg.pd.finger_opening, -cfg.pd.finger_opening)
+        default_q = (*r.default_actuated_pos, cfg.pd.finger_opening, -cfg.pd.finger_opening)
         for j, value in enumerate(default_q):
             rb.joint_q[ROOT_COORDS + j] = value
             dof = ROOT_DOFS + j
-            is_finger = j >= robot.NUM_ACTUATED
+            is_finger = j >= r.num_actuated
             rb.joint_armature[dof] = 0.0 if is_finger else (
-                cfg.pd.armature_leg if j < robot.NUM_LEG_JOINTS else cfg.pd.armature_arm)
+                cfg.pd.armature_leg if j < r.num_leg_joints else cfg.pd.armature_arm)
             rb.joint_target_mode[dof] = int(
                 newton.JointTargetMode.POSITION if is_finger else newton.JointTargetMode.NONE)
             rb.joint_target_ke[dof] = cfg.pd.finger_kp if is_finger else 0.0
@@ -193,7 +193,7 @@ class WidowGo1Sim:
         return rb
 
     def _build_model(self) -> None:
-        cfg = self.cfg
+        cfg, r = self.cfg, self.robot
         rb = self._robot_builder()
         self._bodies_per_world = rb.body_count
         self._shapes_per_world = rb.shape_count
@@ -202,9 +202,9 @@ class WidowGo1Sim:
         body_names = [lbl.split("/")[-1] for lbl in rb.body_label]
         self.body_names = tuple(body_names)
         self.body_idx = BodyIndices(
-            base=body_names.index(robot.BASE_BODY),
-            calves=tuple(body_names.index(n) for n in robot.CALF_BODIES),
-            gripper=body_names.index(robot.GRIPPER_BODY),
+            base=body_names.index(r.base_body),
+            calves=tuple(body_names.index(n) for n in r.calf_bodies),
+            gripper=body_names.index(r.gripper_body),
         )
         # Foot collision spheres: the sphere shapes on the calves that collide.
         sphere = int(newton.GeoType.SPHERE)
@@ -280,7 +280,7 @@ class WidowGo1Sim:
         self._body_q = wp.to_torch(self.state_0.body_q).view(n, self._bodies_per_world, 7)
         self._body_qd = wp.to_torch(self.state_0.body_qd).view(n, self._bodies_per_world, 6)
         self._body_com = wp.to_torch(self.model.body_com).view(n, self._bodies_per_world, 3)
-        self._foot_force = wp.to_torch(self.contact_sensor.total_force).view(n, len(robot.FOOT_BODIES), 3)
+        self._foot_force = wp.to_torch(self.contact_sensor.total_force).view(n, self.robot.num_legs, 3)
         # (state, joint_q as (N, coords), joint_qd as (N, dofs)) of both state buffers, built once; a step starts and
         # ends on the first slot, whose arrays back every torch view above.
         self._slots = tuple(
@@ -291,12 +291,13 @@ class WidowGo1Sim:
 
         # Control inputs: joint targets (policy order), per-world gains, effort limits, finger targets.
         na = self.num_actuated
-        kp = [cfg.pd.leg_kp] * robot.NUM_LEG_JOINTS + [cfg.pd.arm_kp] * robot.NUM_ARM_JOINTS
-        kd = [cfg.pd.leg_kd] * robot.NUM_LEG_JOINTS + [cfg.pd.arm_kd] * robot.NUM_ARM_JOINTS
+        r = self.robot
+        kp = [cfg.pd.leg_kp] * r.num_leg_joints + [cfg.pd.arm_kp] * r.num_arm_joints
+        kd = [cfg.pd.leg_kd] * r.num_leg_joints + [cfg.pd.arm_kd] * r.num_arm_joints
         self.nominal_kp = torch.tensor(kp, device=self.device)
         self.nominal_kd = torch.tensor(kd, device=self.device)
-        self.effort_limit = torch.tensor([robot.EFFORT_LIMITS[j] for j in robot.ACTUATED_JOINTS], device=self.device)
-        self.default_q = torch.tensor(robot.DEFAULT_ACTUATED_POS, device=self.device)
+        self.effort_limit = torch.tensor([r.effort_limits[j] for j in r.actuated_joints], device=self.device)
+        self.default_q = torch.tensor(r.default_actuated_pos, device=self.device)
         self.q_target = self.default_q.repeat(n, 1).contiguous()
         """(N, 18) joint position targets [rad], policy order. Written by the task each policy step."""
         self._kp = self.nominal_kp.repeat(n, 1).contiguous()  # (N, 18): the PD kernel reads gains per world
@@ -309,13 +310,13 @@ class WidowGo1Sim:
         self._wp_effort = wp.from_torch(self.effort_limit)
         self._wp_torques = wp.from_torch(self.torques)
         self._finger_target = wp.to_torch(self.control.joint_target_q).view(n, self._coords_per_world)[
-            :, ROOT_COORDS + robot.NUM_ACTUATED:]
+            :, ROOT_COORDS + r.num_actuated:]
         self._finger_target[:, 0] = cfg.pd.finger_opening
         self._finger_target[:, 1] = -cfg.pd.finger_opening
 
         # Constant offsets and indices, kept on the device (no host-to-device copies per step).
-        self._ee_offset = torch.tensor(robot.EE_OFFSET_IN_GRIPPER, device=self.device)
-        self._foot_offset = torch.tensor(robot.FOOT_OFFSET_IN_CALF, device=self.device)
+        self._ee_offset = torch.tensor(r.ee_offset_in_gripper, device=self.device)
+        self._foot_offset = torch.tensor(r.foot_offset_in_calf, device=self.device)
         self._calf_idx = torch.tensor(self.body_idx.calves, device=self.device)
 
         # Reset staging buffers.
@@ -432,15 +433,15 @@ class WidowGo1Sim:
         pay = payload.detach().cpu().numpy().astype(np.float64)
         mass, com_arr = self._mass_nominal.astype(np.float64), self._com_nominal.astype(np.float64)
         inertia = self._inertia_nominal.astype(np.float64)
-        p_ab = np.asarray(robot.ARM_BASE_COM_IN_TRUNK)
-        ee = np.asarray(robot.EE_OFFSET_IN_GRIPPER)
+        p_ab = np.asarray(self.robot.arm_base_com_in_base)
+        ee = np.asarray(self.robot.ee_offset_in_gripper)
         for w in range(self.num_envs):
-            if robot.ARM_BASE_MASS + add[w] <= 0.0:
+            if self.robot.arm_base_mass + add[w] <= 0.0:
                 raise ValueError(f"added_base_mass[{w}] = {add[w]} leaves the arm base link without mass")
             b = w * nb + bi.base
             mass[b], com_arr[b], inertia[b] = _add_point_masses(
                 mass[b], com_arr[b], inertia[b],
-                [(add[w], p_ab), (robot.ARM_BASE_MASS + add[w], off[w])], shift_only_second=True)
+                [(add[w], p_ab), (self.robot.arm_base_mass + add[w], off[w])], shift_only_second=True)
             if pay[w] > 0.0:
                 g = w * nb + bi.gripper
                 mass[g], com_arr[g], inertia[g] = _add_point_masses(mass[g], com_arr[g], inertia[g], [(pay[w], ee)])
@@ -459,7 +460,7 @@ class WidowGo1Sim:
 
     def set_finger_opening(self, opening: torch.Tensor) -> None:
         """Command the finger slide per world: ``opening`` (N,) [m] for the left finger, mirrored on the right."""
-        o = opening.clamp(robot.FINGER_CLOSED, robot.FINGER_OPEN)
+        o = opening.clamp(self.robot.finger_closed, self.robot.finger_open)
         self._finger_target[:, 0] = o
         self._finger_target[:, 1] = -o
 
@@ -524,7 +525,7 @@ class WidowGo1Sim:
     def foot_pos(self) -> torch.Tensor:
         """(N, 4, 3) foot centres [m], world frame, legs FR, FL, RR, RL."""
         calves = self._body_q[:, self._calf_idx]  # (N, 4, 7)
-        offset = self._foot_offset.expand(self.num_envs, len(robot.CALF_BODIES), 3)
+        offset = self._foot_offset.expand(self.num_envs, self.robot.num_legs, 3)
         return calves[..., 0:3] + quat_rotate(calves[..., 3:7], offset)
 
     def foot_quat(self) -> torch.Tensor:
@@ -616,10 +617,4 @@ def _parallel_axis(d: np.ndarray) -> np.ndarray:
     return d @ d * np.eye(3) - np.outer(d, d)
 
 
-def stand_height_range() -> tuple[float, float]:
-    """Trunk height [m] expected for a robot standing at the default pose: nominal, minus/plus 5 cm of sag/noise."""
-    h = robot.NOMINAL_STAND_HEIGHT
-    return h - 0.05, h + 0.03
-
-
-__all__ = ["ROOT_COORDS", "ROOT_DOFS", "SIM_JOINT_ORDER", "WidowGo1Sim", "stand_height_range"]
+__all__ = ["ROOT_COORDS", "ROOT_DOFS", "WidowGo1Sim"]

@@ -8,9 +8,12 @@ from __future__ import annotations
 
 import dataclasses
 
-from legged_manip import robot
 from legged_manip.envs.config import EnvCfg, TerminationCfg
-from legged_manip.sim.config import SimCfg
+from legged_manip.robot import get_robot
+from legged_manip.sim.config import PDCfg, SimCfg
+
+ROBOT = get_robot("widow_go1")
+"""The robot of both tasks (:func:`legged_manip.robot.widow_go1`)."""
 
 RELEASE_LEG_DELTA_PER_LEG: tuple[float, float, float] = (0.4, 0.45, 0.45)
 """Leg action scales [rad] of the reference code: hip, thigh, calf, the same on every leg."""
@@ -37,7 +40,7 @@ def widow_go1_env_cfg(num_envs: int = 8, device: str = "cpu") -> EnvCfg:
         device: ``"cpu"`` or a CUDA device.
     """
     return EnvCfg(
-        sim=SimCfg(num_envs=num_envs, device=device),
+        sim=SimCfg(num_envs=num_envs, device=device, robot=ROBOT.name, pd=PDCfg.for_robot(ROBOT)),
         termination=TerminationCfg(base_height=BASE_HEIGHT_TERMINATION),
     )
 
@@ -53,7 +56,7 @@ def widow_go1_release_env_cfg(num_envs: int = 8, device: str = "cpu") -> EnvCfg:
     control = dataclasses.replace(
         cfg.control,
         # The code scales hips by 0.4 and thighs and calves by 0.45, on every leg
-        leg_delta_range=RELEASE_LEG_DELTA_PER_LEG * len(robot.LEGS),
+        leg_delta_range=RELEASE_LEG_DELTA_PER_LEG * ROBOT.num_legs,
         # The code drives only waist, shoulder and elbow (scales 2.1, 0.6, 0.6); the wrist is held at 0
         arm_delta_range=RELEASE_ARM_DELTA,
     )

@@ -12,10 +12,15 @@ import numpy as np
 import pytest
 
 from legged_manip.deploy.bridge import BridgeCfg, FaultySocket, RobotBridge, parse_faults
-from legged_manip.deploy.layout import ROBOT_OBS_LAYOUT
+from legged_manip.deploy.layout import deploy_layouts
 from legged_manip.deploy.policy_node import spawn_policy_process, stop_policy_process
 from legged_manip.deploy.protocol import HEADER
 from legged_manip.deploy.runtime import RobotObservation, default_pose_targets
+from legged_manip.robot import DEFAULT_ROBOT, get_robot
+
+ROBOT = get_robot(DEFAULT_ROBOT)
+"""The shipped policy's robot (its export names none, so it is the default one)."""
+ROBOT_OBS_LAYOUT = deploy_layouts(ROBOT).robot_obs
 
 SHIPPED_ONNX = Path(__file__).resolve().parents[2] / "resources" / "policies" / "widow_go1" / "exported" / "policy.onnx"
 DEADLINE_S = 0.3
@@ -68,8 +73,8 @@ def synthetic_observations(n: int, seed: int = 0) -> list[RobotObservation]:
     rng = np.random.default_rng(seed)
     out = []
     for _ in range(n):
-        obs = RobotObservation.from_array(rng.normal(0.0, 0.2, ROBOT_OBS_LAYOUT.dim).astype(np.float32))
-        obs.joint_pos[:18] += np.asarray(default_pose_targets())
+        obs = RobotObservation.from_array(rng.normal(0.0, 0.2, ROBOT_OBS_LAYOUT.dim).astype(np.float32), ROBOT)
+        obs.joint_pos[:ROBOT.num_actuated] += np.asarray(default_pose_targets(ROBOT))
         out.append(obs)
     return out
 
@@ -80,7 +85,7 @@ def robot_bridge(port: int, obs_faults: str = "") -> RobotBridge:
     sock.bind(("127.0.0.1", 0))
     wrapped = FaultySocket(sock, parse_faults(obs_faults)) if obs_faults else sock
     return RobotBridge(BridgeCfg(policy_port=port, robot_port=0, action_deadline_s=DEADLINE_S, drain_s=0.3),
-                       sock=wrapped)
+                       ROBOT, sock=wrapped)
 
 
 def test_faults_on_both_directions_are_counted_and_never_applied(tmp_path: Path) -> None:
@@ -118,7 +123,7 @@ def test_faults_on_both_directions_are_counted_and_never_applied(tmp_path: Path)
         sent = dict(zip(data["obs_seq"].tolist(), data["targets"], strict=True))
     assert len(sent) == 36
     for step in steps:
-        expected = sent[step.obs_seq] if step.from_policy else default_pose_targets()
+        expected = sent[step.obs_seq] if step.from_policy else default_pose_targets(ROBOT)
         np.testing.assert_array_equal(step.targets, expected)
     assert len({tuple(t) for t in sent.values()}) == 36  # the answers differ, so a mix-up would show
 
@@ -138,7 +143,7 @@ def test_safe_stop_while_the_policy_is_gone_and_resume_after_its_restart() -> No
     stop_policy_process(proc)
     assert [s.from_policy for s in first + gone + back] == [True] * 5 + [False] * 3 + [True] * 4
     for s in gone:
-        np.testing.assert_array_equal(s.targets, default_pose_targets())
+        np.testing.assert_array_equal(s.targets, default_pose_targets(ROBOT))
     summary = bridge.summary()
     assert summary["safe_stop_events"] == [(5, 3)] and summary["deadline_missed"] == 3
     assert summary["received"]["restarts"] == 1  # the new process counts its actions from 1 again

@@ -8,19 +8,32 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from legged_manip import robot
-from legged_manip.deploy.layout import POLICY_BLOCKS, POLICY_LAYOUT, ROBOT_OBS_LAYOUT
-from legged_manip.deploy.runtime import DeployCfg, PolicyRuntime, PolicySpec, RobotObservation, load_backend
+from legged_manip.deploy.layout import deploy_layouts
+from legged_manip.deploy.runtime import (
+    DeployCfg,
+    PolicyRuntime,
+    PolicySpec,
+    RobotObservation,
+    default_pose_targets,
+    load_backend,
+)
+from legged_manip.robot import DEFAULT_ROBOT, get_robot
+
+ROBOT = get_robot(DEFAULT_ROBOT)
+LAYOUTS = deploy_layouts(ROBOT)
+POLICY_BLOCKS = LAYOUTS.policy.blocks
+POLICY_LAYOUT = LAYOUTS.policy
+ROBOT_OBS_LAYOUT = LAYOUTS.robot_obs
 
 SHIPPED_ONNX = Path(__file__).resolve().parents[2] / "resources" / "policies" / "widow_go1" / "exported" / "policy.onnx"
 SCALE = np.array((0.45,) * 12 + (2.1, 1.0, 1.0, 2.1, 1.7, 2.1), dtype=np.float32)
 
 
 def metadata(history_length: int = 3) -> dict:
-    """Export metadata as ``rsl_rl_ext.export`` writes it."""
-    return {"joint_names": list(robot.ACTUATED_JOINTS), "default_joint_pos": list(robot.DEFAULT_ACTUATED_POS),
+    """Export metadata as ``rsl_rl_ext.export`` writes it (with the ``"robot"`` entry of exports from now on)."""
+    return {"joint_names": list(ROBOT.actuated_joints), "default_joint_pos": list(ROBOT.default_actuated_pos),
             "action_delta_range": SCALE.tolist(), "dt": 0.02, "observation_layout": [list(b) for b in POLICY_BLOCKS],
-            "inputs": {"obs": [-1, 75], "history": [-1, history_length, 75]}}
+            "inputs": {"obs": [-1, 75], "history": [-1, history_length, 75]}, "robot": ROBOT.name}
 
 
 class RecordingBackend:
@@ -41,7 +54,7 @@ class RecordingBackend:
 
 def observation(value: float) -> RobotObservation:
     """A robot observation whose entries are all ``value`` (contacts 1)."""
-    obs = RobotObservation.from_array(np.full(ROBOT_OBS_LAYOUT.dim, value, np.float32))
+    obs = RobotObservation.from_array(np.full(ROBOT_OBS_LAYOUT.dim, value, np.float32), ROBOT)
     obs.foot_contacts = np.ones(4, np.float32)
     return obs
 
@@ -51,8 +64,8 @@ def test_policy_state_applies_offsets_scales_and_the_waist_wrap() -> None:
     runtime = PolicyRuntime(RecordingBackend([]), PolicySpec.from_metadata(metadata()), DeployCfg(finger_opening=0.03))
     obs = observation(0.0)
     obs.joint_pos = np.asarray(runtime.default_joint_pos, np.float32).copy()
-    obs.joint_pos[robot.ALL_JOINTS.index("widow_waist")] = 3.5  # 3.5 - 2 pi = -2.783 after the wrap
-    obs.joint_pos[robot.ALL_JOINTS.index("widow_left_finger")] = 0.01  # offset 0.01 - 0.03
+    obs.joint_pos[ROBOT.all_joints.index("widow_waist")] = 3.5  # 3.5 - 2 pi = -2.783 after the wrap
+    obs.joint_pos[ROBOT.all_joints.index("widow_left_finger")] = 0.01  # offset 0.01 - 0.03
     obs.joint_vel = np.full(20, 2.0, np.float32)
     obs.base_ang_vel = np.array([1.0, -2.0, 3.0], np.float32)
     obs.ee_goal_sphere = np.array([0.5, 0.1, -0.2], np.float32)
@@ -60,8 +73,8 @@ def test_policy_state_applies_offsets_scales_and_the_waist_wrap() -> None:
     state = runtime.policy_state(obs)
     block = {name: state[POLICY_LAYOUT.slice(name)] for name in POLICY_LAYOUT.names}
     offsets = block["joint_pos"]
-    assert offsets[robot.ALL_JOINTS.index("widow_waist")] == pytest.approx(3.5 - 2 * math.pi, abs=1e-6)
-    assert offsets[robot.ALL_JOINTS.index("widow_left_finger")] == pytest.approx(-0.02, abs=1e-7)
+    assert offsets[ROBOT.all_joints.index("widow_waist")] == pytest.approx(3.5 - 2 * math.pi, abs=1e-6)
+    assert offsets[ROBOT.all_joints.index("widow_left_finger")] == pytest.approx(-0.02, abs=1e-7)
     assert np.count_nonzero(offsets) == 2
     np.testing.assert_allclose(block["joint_vel"], 0.1, atol=1e-7)  # 2.0 x 0.05
     np.testing.assert_array_equal(block["base_ang_vel"], [1.0, -2.0, 3.0])
@@ -79,7 +92,7 @@ def test_history_last_action_and_targets_follow_the_env() -> None:
     runtime = PolicyRuntime(backend, PolicySpec.from_metadata(metadata(history_length=3)))
     targets = [runtime.step(observation(float(k)), episode_start=(k == 0)) for k in range(5)]
     # Targets: default pose + action x delta range
-    np.testing.assert_allclose(targets[1], np.asarray(robot.DEFAULT_ACTUATED_POS) + 0.2 * SCALE, rtol=1e-6)
+    np.testing.assert_allclose(targets[1], np.asarray(ROBOT.default_actuated_pos) + 0.2 * SCALE, rtol=1e-6)
     states = [obs[0] for obs, _ in backend.calls]
     histories = [h[0] for _, h in backend.calls]
     frame = POLICY_LAYOUT.slice("base_roll_pitch")
@@ -103,20 +116,28 @@ def test_actions_are_clipped_before_they_become_targets() -> None:
     wild[0] = np.nan
     runtime = PolicyRuntime(RecordingBackend([wild]), PolicySpec.from_metadata(metadata()), DeployCfg(action_clip=2.0))
     targets = runtime.step(observation(0.0), episode_start=True)
-    assert targets[0] == pytest.approx(robot.DEFAULT_ACTUATED_POS[0])
-    np.testing.assert_allclose(targets[1:], np.asarray(robot.DEFAULT_ACTUATED_POS[1:]) + 2.0 * SCALE[1:], rtol=1e-6)
+    assert targets[0] == pytest.approx(ROBOT.default_actuated_pos[0])
+    np.testing.assert_allclose(targets[1:], np.asarray(ROBOT.default_actuated_pos[1:]) + 2.0 * SCALE[1:], rtol=1e-6)
 
 
 def test_bad_inputs_name_the_field() -> None:
     """Configs, observations and metadata that do not fit are refused with the field and its allowed range."""
+    spec = PolicySpec.from_metadata(metadata())
     with pytest.raises(ValueError, match=r"DeployCfg.finger_opening: 0.1 is outside \[0.015, 0.037\] m"):
-        DeployCfg(finger_opening=0.1)
+        PolicyRuntime(RecordingBackend([]), spec, DeployCfg(finger_opening=0.1))
+    with pytest.raises(ValueError, match=r"DeployCfg.finger_opening: 0.01 is outside \[0.015, 0.037\] m"):
+        DeployCfg(finger_opening=0.01).finger_opening_for(ROBOT)
+    with pytest.raises(ValueError, match=r"DeployCfg\.finger_opening: nan must be a finite number"):
+        DeployCfg(finger_opening=float("nan"))
     with pytest.raises(ValueError, match=r"DeployCfg\.action_clip"):
         DeployCfg(action_clip=0.0)
     with pytest.raises(ValueError, match=r"DeployCfg.num_threads: 0 is outside \[1, 64\]"):
         DeployCfg(num_threads=0)
     with pytest.raises(ValueError, match=r"RobotObservation\.joint_pos: 18 values, expected 20"):
-        RobotObservation(**{**{n: np.zeros(w) for n, w in ROBOT_OBS_LAYOUT.blocks}, "joint_pos": np.zeros(18)})
+        RobotObservation(**{**{n: np.zeros(w) for n, w in ROBOT_OBS_LAYOUT.blocks}, "joint_pos": np.zeros(18)},
+                         robot=ROBOT)
+    with pytest.raises(ValueError, match=r"robot observation: 53 values, expected 54"):
+        RobotObservation.from_array(np.zeros(53), ROBOT)
     meta = metadata()
     meta["observation_layout"] = meta["observation_layout"][::-1]
     with pytest.raises(ValueError, match=r"'observation_layout'.*differs from the deploy layout"):
@@ -125,16 +146,36 @@ def test_bad_inputs_name_the_field() -> None:
         PolicySpec.from_metadata({**metadata(), "joint_names": ["a"] * 18})
     with pytest.raises(ValueError, match="no 'dt' entry"):
         PolicySpec.from_metadata({k: v for k, v in metadata().items() if k != "dt"})
+    with pytest.raises(ValueError, match=r"policy metadata 'robot': no robot 'dog'; registered robots are"):
+        PolicySpec.from_metadata({**metadata(), "robot": "dog"})
+    with pytest.raises(ValueError, match=r"policy metadata 'robot': the policy is for robot 'dog', not 'widow_go1'"):
+        PolicySpec.from_metadata({**metadata(), "robot": "dog"}, ROBOT)
     with pytest.raises(ValueError, match="must end in one of"):
         load_backend("policy.txt")
     with pytest.raises(FileNotFoundError, match="does not exist"):
         load_backend("missing.onnx")
 
 
+def test_the_spec_keeps_the_robot_the_metadata_names_and_older_exports_default() -> None:
+    """``"robot"`` in the metadata is resolved with ``get_robot``; without it the export is of ``DEFAULT_ROBOT``."""
+    spec = PolicySpec.from_metadata(metadata())
+    assert spec.robot is ROBOT and spec.extra["robot"] == "widow_go1"
+    older = PolicySpec.from_metadata({k: v for k, v in metadata().items() if k != "robot"})
+    assert older.robot is get_robot(DEFAULT_ROBOT)
+    runtime = PolicyRuntime(RecordingBackend([]), spec)
+    assert runtime.robot is ROBOT and runtime.layouts is LAYOUTS
+    assert runtime.finger_opening == ROBOT.finger_open == DeployCfg().finger_opening_for(ROBOT)
+    np.testing.assert_array_equal(runtime.default_joint_pos, np.float32([*ROBOT.default_actuated_pos,
+                                                                         ROBOT.finger_open, -ROBOT.finger_open]))
+    np.testing.assert_array_equal(default_pose_targets(ROBOT), np.float32(ROBOT.default_actuated_pos))
+    assert runtime.last_action.shape == (18,) and runtime.history.shape == (1, 3, 75)
+
+
 def test_shipped_onnx_loads_and_answers() -> None:
     """The shipped export's metadata passes the checks; one step gives finite targets near the default pose."""
     runtime = PolicyRuntime.from_file(SHIPPED_ONNX)
     assert runtime.backend.kind == "onnx" and runtime.spec.history_length == 10 and runtime.spec.dt == 0.02
+    assert runtime.robot is get_robot(runtime.spec.extra.get("robot", DEFAULT_ROBOT))
     obs = observation(0.0)
     obs.joint_pos = runtime.default_joint_pos.copy()
     targets = runtime.step(obs, episode_start=True)
@@ -155,16 +196,17 @@ def test_onnx_and_torchscript_runtimes_agree_with_pytorch(tmp_path: Path) -> Non
 
     runner = make_runner(small_agent_cfg(), runner_class=ROAOnPolicyRunner)
     actor = runner.alg.get_policy()
-    meta = PolicyMetadata(joint_names=robot.ACTUATED_JOINTS, default_joint_pos=robot.DEFAULT_ACTUATED_POS,
+    meta = PolicyMetadata(joint_names=ROBOT.actuated_joints, default_joint_pos=ROBOT.default_actuated_pos,
                           action_delta_range=tuple(SCALE.tolist()), dt=0.02, observation_layout=POLICY_BLOCKS,
-                          extra={"history_length": 10})
+                          extra={"history_length": 10, "robot": ROBOT.name})
     runtimes = [PolicyRuntime.from_file(export_onnx(actor, tmp_path / "p.onnx", meta)),
                 PolicyRuntime.from_file(export_torchscript(actor, tmp_path / "p.pt", meta))]
     assert [r.backend.kind for r in runtimes] == ["onnx", "torchscript"]
+    assert all(r.robot is ROBOT for r in runtimes)
     wrapper = actor.as_onnx().eval()
     rng = np.random.default_rng(0)
     for k in range(4):
-        obs = RobotObservation.from_array(rng.normal(0.0, 0.3, ROBOT_OBS_LAYOUT.dim).astype(np.float32))
+        obs = RobotObservation.from_array(rng.normal(0.0, 0.3, ROBOT_OBS_LAYOUT.dim).astype(np.float32), ROBOT)
         state, history = runtimes[0].policy_state(obs), runtimes[0].history.copy()
         with torch.no_grad():
             action = wrapper(torch.from_numpy(state[None]), torch.from_numpy(history)).numpy()[0]

@@ -35,6 +35,7 @@ def test_runtime_sees_what_the_env_gives_its_policy(env) -> None:
     env.reset()
     cfg = DeployCfg(action_clip=env.cfg.control.action_clip, finger_opening=env.cfg.sim.pd.finger_opening)
     runtime = PolicyRuntime.from_file(ONNX, cfg)
+    assert runtime.robot.name == env.robot.name == env.sim.robot.name
     session = ort.InferenceSession(str(ONNX), providers=["CPUExecutionProvider"])
     obs = env.get_observations()
     for k in range(4):
@@ -56,7 +57,7 @@ def test_zero_action_standing_controller_stays_up_through_the_bridge(env) -> Non
     assert result["steps"] == 20 and result["survived_steps"] == 20 and result["terminations"] == 0
     assert result["min_base_height"] > env.cfg.termination.base_height
     assert result["robot"]["actions_applied"] == 20 and result["robot"]["safe_stop_events"] == []
-    np.testing.assert_array_equal(result["applied"], np.tile(default_pose_targets(), (20, 1)))
+    np.testing.assert_array_equal(result["applied"], np.tile(default_pose_targets(env.robot), (20, 1)))
 
 
 def test_shipped_policy_over_a_faulty_bridge_stays_up_and_applies_only_valid_actions(env) -> None:
@@ -77,4 +78,4 @@ def test_shipped_policy_over_a_faulty_bridge_stays_up_and_applies_only_valid_act
     assert policy["actions_sent"] == 24 and policy["injected"]["corrupt"] == 1
     sent = result["policy_sent"]
     for targets, from_policy, seq in zip(result["applied"], result["from_policy"], result["obs_seq"], strict=True):
-        np.testing.assert_array_equal(targets, sent[int(seq)] if from_policy else default_pose_targets())
+        np.testing.assert_array_equal(targets, sent[int(seq)] if from_policy else default_pose_targets(env.robot))

@@ -4,10 +4,13 @@ from __future__ import annotations
 
 import pytest
 
-from legged_manip import robot
+from legged_manip.robot import widow_go1
+
+ROBOT = widow_go1()
+"""The robot of the default task."""
 
 
 @pytest.fixture
 def sim_urdf() -> str:
     """The robot description the task configs use by default."""
-    return str(robot.URDF_PATH)
+    return str(ROBOT.urdf_path)

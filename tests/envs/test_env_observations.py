@@ -9,13 +9,19 @@ import torch
 
 from legged_manip.envs.observations import (
     JOINT_VEL_SCALE,
-    POLICY_LAYOUT,
-    PRIVILEGED_LAYOUT,
-    WAIST_INDEX,
     HistoryBuffer,
     Layout,
     compute_policy_obs,
+    obs_layouts,
 )
+from legged_manip.robot import widow_go1
+
+ROBOT = widow_go1()
+"""The robot of the default task."""
+LAYOUTS = obs_layouts(ROBOT)
+POLICY_LAYOUT, PRIVILEGED_LAYOUT = LAYOUTS.policy, LAYOUTS.privileged
+WAIST_INDEX = LAYOUTS.wrapped_index
+
 
 
 def test_policy_layout_slices() -> None:
@@ -83,6 +89,7 @@ def test_compute_policy_obs_scales_and_wraps() -> None:
     default = torch.zeros(20)
     default[1] = 0.8
     obs = compute_policy_obs(
+        LAYOUTS,
         roll=torch.tensor([0.1, -0.1]),
         pitch=torch.tensor([0.2, -0.2]),
         base_ang_vel_b=torch.ones(n, 3),

@@ -5,8 +5,14 @@ from __future__ import annotations
 import torch
 
 from legged_manip.envs.config import RandomizationCfg
-from legged_manip.envs.observations import PRIVILEGED_LAYOUT
+from legged_manip.envs.observations import obs_layouts
 from legged_manip.envs.randomization import privileged_obs, push_velocities, sample_randomization
+from legged_manip.robot import widow_go1
+
+ROBOT = widow_go1()
+"""The robot of the default task."""
+PRIVILEGED_LAYOUT = obs_layouts(ROBOT).privileged
+
 
 
 def gen(seed: int = 0) -> torch.Generator:
@@ -16,7 +22,7 @@ def gen(seed: int = 0) -> torch.Generator:
 
 def test_sample_ranges_and_shapes() -> None:
     """Every item lies in its range, with the documented shapes."""
-    s = sample_randomization(RandomizationCfg(), 500, gen(), "cpu")
+    s = sample_randomization(RandomizationCfg(), 500, ROBOT.num_actuated, gen(), "cpu")
     assert s.friction.shape == (500,) and s.com_offset.shape == (500, 3) and s.motor_strength.shape == (500, 18)
     assert ((s.friction >= 0.25) & (s.friction <= 2.0)).all()
     assert ((s.added_mass >= -0.5) & (s.added_mass <= 2.5)).all()
@@ -28,23 +34,24 @@ def test_sample_ranges_and_shapes() -> None:
 
 def test_switches_give_nominal_values_and_keep_other_items() -> None:
     """An item switched off takes its nominal value; the other items are unchanged for the same seed."""
-    on = sample_randomization(RandomizationCfg(), 50, gen(3), "cpu")
+    on = sample_randomization(RandomizationCfg(), 50, ROBOT.num_actuated, gen(3), "cpu")
     off = sample_randomization(RandomizationCfg(randomize_friction=False, randomize_motor_strength=False,
-                                                randomize_payload=False), 50, gen(3), "cpu", nominal_friction=0.8)
+                                                randomize_payload=False), 50, ROBOT.num_actuated, gen(3), "cpu",
+                               nominal_friction=0.8)
     assert (off.friction == 0.8).all()
     assert (off.motor_strength == 1.0).all()
     assert (off.payload == 0.0).all()
     torch.testing.assert_close(off.added_mass, on.added_mass)
     torch.testing.assert_close(off.com_offset, on.com_offset)
-    all_off = sample_randomization(RandomizationCfg(randomize_added_mass=False, randomize_com_offset=False), 5, gen(),
-                                   "cpu")
+    all_off = sample_randomization(RandomizationCfg(randomize_added_mass=False, randomize_com_offset=False), 5,
+                                   ROBOT.num_actuated, gen(), "cpu")
     assert (all_off.added_mass == 0.0).all() and (all_off.com_offset == 0.0).all()
 
 
 def test_privileged_obs_layout() -> None:
     """e_t puts each item in its named slice, motor strength as strength - 1."""
-    s = sample_randomization(RandomizationCfg(), 4, gen(), "cpu")
-    e = privileged_obs(s)
+    s = sample_randomization(RandomizationCfg(), 4, ROBOT.num_actuated, gen(), "cpu")
+    e = privileged_obs(s, PRIVILEGED_LAYOUT)
     assert e.shape == (4, 24)
     parts = PRIVILEGED_LAYOUT.split(e)
     torch.testing.assert_close(parts["added_mass"][:, 0], s.added_mass)

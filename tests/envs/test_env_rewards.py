@@ -9,6 +9,7 @@ import torch
 
 from legged_manip.envs import rewards as rw
 from legged_manip.envs.config import EnvCfg, RewardsCfg, RewardTermCfg, resolve_func, reward_terms
+from legged_manip.robot import widow_go1
 from legged_manip.validation import ConfigError
 
 
@@ -33,6 +34,7 @@ def fabricated_state() -> rw.RewardState:
         foot_force_z=torch.tensor([[10.0, 20.0, 0.0, -5.0], [0.0, 0.0, 0.0, 0.0]]),
         ee_sphere=torch.tensor([[0.5, 0.1, 0.2], [0.4, -0.3, 1.0]]),
         ee_goal_sphere=torch.tensor([[0.6, -0.1, 0.5], [0.4, -0.3, 1.0]]),
+        joints=rw.joint_slices(widow_go1()),
     )
 
 

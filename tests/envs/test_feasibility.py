@@ -12,11 +12,14 @@ import math
 import pytest
 import torch
 
-from legged_manip import robot
 from legged_manip.diagnose import rollout
 from legged_manip.envs import rewards as rw
 from legged_manip.envs.config import RewardsCfg
+from legged_manip.robot import widow_go1
 from legged_manip.tasks.registry import get_task
+
+ROBOT = widow_go1()
+"""The robot of the default task."""
 
 STAND_STEPS = 250
 """5 s at 50 Hz."""
@@ -42,7 +45,7 @@ def _standing_cfg(task: str, kind: str | None = None, randomize_base: bool = Fal
 @pytest.mark.parametrize("task", ["widow_go1", "widow_go1_release"])
 def test_zero_actions_survive_on_the_default_terrain(task: str) -> None:
     """16 envs, 5 s of zero actions on the task's own terrain, with pushes, friction and motor randomization."""
-    report = rollout(_standing_cfg(task), "zero", STAND_STEPS, std=(1.0,) * robot.NUM_ACTUATED)
+    report = rollout(_standing_cfg(task), "zero", STAND_STEPS, std=(1.0,) * ROBOT.num_actuated)
     assert report.finished["height"] == 0, report.format()
     assert report.finished["tilt"] == 0, report.format()
     assert report.finished["nonfinite"] == 0
@@ -65,7 +68,7 @@ def test_standing_loco_reward_is_positive_by_hand() -> None:
         base_lin_vel_b=torch.zeros(1, 3), base_ang_vel_b=torch.zeros(1, 3), vel_commands=torch.zeros(1, 2),
         torques=torch.full((1, 18), 3.0), joint_vel=torch.zeros(1, 18), actions=torch.zeros(1, 18),
         foot_force_z=torch.full((1, 4), fz), ee_sphere=torch.tensor([[0.5, 0.0, 0.0]]),
-        ee_goal_sphere=torch.tensor([[0.5, 0.0, 0.0]]),
+        ee_goal_sphere=torch.tensor([[0.5, 0.0, 0.0]]), joints=rw.joint_slices(ROBOT),
     )
     cfg = RewardsCfg(positive_streams=())  # the sum of the terms, unclipped
     streams, _ = rw.compute_rewards(state, rw.build_reward_terms(cfg), cfg.divisor, cfg.positive_streams)
@@ -88,7 +91,7 @@ def test_standing_foot_forces_match_the_hand_computation() -> None:
         commands=dataclasses.replace(cfg.commands, velocity=dataclasses.replace(
             cfg.commands.velocity, lin_vel_x_range=(0.0, 0.0), ang_vel_yaw_range=(0.0, 0.0))),
     )
-    report = rollout(cfg, "zero", 100, std=(1.0,) * robot.NUM_ACTUATED)
+    report = rollout(cfg, "zero", 100, std=(1.0,) * ROBOT.num_actuated)
     assert sum(report.finished.values()) == 0, report.format()
     weight = cfg.rewards.terms["foot_contacts_z"].weight
     foot = -report.term_means["foot_contacts_z"] * cfg.rewards.divisor / abs(weight)

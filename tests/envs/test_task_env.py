@@ -7,12 +7,18 @@ import dataclasses
 import pytest
 import torch
 
-from legged_manip import robot
-from legged_manip.envs.observations import POLICY_LAYOUT, PRIVILEGED_LAYOUT
+from legged_manip.envs.observations import obs_layouts
 from legged_manip.envs.rewards import STREAMS
 from legged_manip.envs.widow_go1_env import WidowGo1Env
+from legged_manip.robot import widow_go1
 from legged_manip.sim.config import TerrainCfg
 from legged_manip.tasks.widow_go1 import widow_go1_env_cfg, widow_go1_release_env_cfg
+
+ROBOT = widow_go1()
+"""The robot of the default task."""
+LAYOUTS = obs_layouts(ROBOT)
+POLICY_LAYOUT, PRIVILEGED_LAYOUT = LAYOUTS.policy, LAYOUTS.privileged
+
 
 
 def _flat(cfg):
@@ -28,11 +34,11 @@ def test_smoke_random_actions(factory) -> None:
     assert set(env.observation_space.spaces) == set(obs.keys())
     for name, space in env.observation_space.spaces.items():
         assert obs[name].shape[1:] == space.shape
-    assert env.action_space.shape == (robot.NUM_ACTUATED,)
+    assert env.action_space.shape == (ROBOT.num_actuated,)
     previous_history = obs["history"]
     logged = []
     for _ in range(50):
-        obs, reward, dones, extras = env.step(torch.randn(4, robot.NUM_ACTUATED, generator=g))
+        obs, reward, dones, extras = env.step(torch.randn(4, ROBOT.num_actuated, generator=g))
         assert obs["policy"].shape == (4, POLICY_LAYOUT.dim) == (4, 75)
         assert obs["privileged"].shape == (4, PRIVILEGED_LAYOUT.dim) == (4, 24)
         assert obs["history"].shape == (4, 10, 75)
@@ -60,7 +66,7 @@ def test_zero_actions_at_default_pose_do_not_terminate_within_two_seconds() -> N
     cfg = dataclasses.replace(cfg, reset=dataclasses.replace(cfg.reset, joint_pos_scale_range=(1.0, 1.0)))
     env = WidowGo1Env(cfg)
     for _ in range(100):  # 2 s
-        _, _, dones, _ = env.step(torch.zeros(4, robot.NUM_ACTUATED))
+        _, _, dones, _ = env.step(torch.zeros(4, ROBOT.num_actuated))
         assert not dones.any()
     assert torch.all(env.episode_length_buf == 100)
 
@@ -73,7 +79,7 @@ def test_observation_slots_hold_what_they_claim() -> None:
     expected = env.sim.joint_pos - env.default_joint_pos
     assert torch.allclose(q_block, expected, atol=1e-6)
     # Set one joint in the simulator; the next observation shows it in its own slot only.
-    elbow = robot.ALL_JOINTS.index("widow_elbow")
+    elbow = ROBOT.all_joints.index("widow_elbow")
     env.sim.joint_pos[0, elbow] += 0.3
     fresh = env._observations()["policy"]
     delta = fresh[:, POLICY_LAYOUT.slice("joint_pos")] - q_block
@@ -93,9 +99,9 @@ def test_observation_slots_hold_what_they_claim() -> None:
 def test_nonfinite_state_is_reset_counted_and_never_returned() -> None:
     env = WidowGo1Env(_flat(widow_go1_env_cfg(num_envs=3)))
     env.episode_log_interval = 1
-    env.step(torch.zeros(3, robot.NUM_ACTUATED))
+    env.step(torch.zeros(3, ROBOT.num_actuated))
     env.sim.joint_vel[1, 3] = float("nan")
-    obs, reward, dones, extras = env.step(torch.zeros(3, robot.NUM_ACTUATED))
+    obs, reward, dones, extras = env.step(torch.zeros(3, ROBOT.num_actuated))
     assert bool(dones[1]) and not bool(extras["time_outs"][1])
     assert int(env.nonfinite_resets) == 1
     assert torch.isfinite(reward).all() and all(torch.isfinite(v).all() for v in obs.values())
@@ -107,7 +113,7 @@ def test_nonfinite_state_is_reset_counted_and_never_returned() -> None:
 def test_episode_length_buffer_setter_is_the_env_counter() -> None:
     env = WidowGo1Env(_flat(widow_go1_env_cfg(num_envs=2)))
     env.episode_length_buf = torch.tensor([5, env.max_episode_length - 1])
-    _, _, dones, extras = env.step(torch.zeros(2, robot.NUM_ACTUATED))
+    _, _, dones, extras = env.step(torch.zeros(2, ROBOT.num_actuated))
     assert bool(extras["time_outs"][1]) and bool(dones[1])
     assert int(env.episode_length_buf[0]) == 6 and int(env.episode_length_buf[1]) == 0
 
@@ -117,7 +123,7 @@ def test_env_leaves_its_config_untouched() -> None:
     snapshot = dataclasses.asdict(cfg)
     env = WidowGo1Env(cfg)
     for _ in range(3):
-        env.step(torch.zeros(2, robot.NUM_ACTUATED))
+        env.step(torch.zeros(2, ROBOT.num_actuated))
     assert env.cfg is cfg
     assert dataclasses.asdict(cfg) == snapshot
     with pytest.raises(dataclasses.FrozenInstanceError):

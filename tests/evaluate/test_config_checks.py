@@ -10,7 +10,7 @@ from typing import Any
 import pytest
 
 from legged_manip.evaluate.baseline import IKBaselineCfg
-from legged_manip.evaluate.checks import deferred_checks, display_names, rename
+from legged_manip.evaluate.checks import deferred_checks, field_names, field_paths
 from legged_manip.evaluate.kinematics import IKCfg
 from legged_manip.evaluate.pickup import PICKUP_FLAGS, PickupCfg
 from legged_manip.evaluate.tags import TagCfg, TargetPathCfg
@@ -102,7 +102,9 @@ def test_parts_built_for_a_pickup_config_are_named_by_its_flags_or_paths() -> No
 
 
 def test_pickup_flags_name_real_fields() -> None:
-    names = display_names(PickupCfg(), "pickup", PICKUP_FLAGS)
-    assert set(PICKUP_FLAGS.values()) <= set(names.values())
-    assert rename("--pickup.home-sphere[1]: 9 is outside", names) == "pickup.home_sphere[1]: 9 is outside"
-    assert rename("--gripper.tolerance: nope", names) == "--gripper.tolerance: nope"  # not below the root: kept
+    assert set(PICKUP_FLAGS) <= set(field_paths(PickupCfg()))
+    name = field_names("pickup", PICKUP_FLAGS)
+    assert name("pickup.gripper.tolerance") == "--tolerance" and name("pickup.trials") == "--trials"
+    assert name("pickup.home_sphere[1]") == "pickup.home_sphere[1]"  # no flag of its own: the dotted path
+    assert name("pickup.baseline.ik.tolerance") == "--ik-tolerance"
+    assert name("gripper.tolerance") == "gripper.tolerance"  # not below the root: the path as it is

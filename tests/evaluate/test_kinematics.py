@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -9,8 +10,11 @@ import pytest
 import torch
 import yourdfpy
 
-from legged_manip import robot
-from legged_manip.evaluate.kinematics import ArmKinematics, IKCfg, ik_failure, read_chain, solve_ik
+from legged_manip.evaluate.kinematics import ArmKinematics, IKCfg, ik_failure, joint_child_links, read_chain, solve_ik
+from legged_manip.robot import get_robot
+
+ROBOT = get_robot("widow_go1")
+"""The robot of the hand numbers below."""
 
 # ee_gripper_link at the zero arm pose in the trunk frame: mount (0.03, 0, 0.057) + waist 0.072 + shoulder 0.03865
 # + elbow (0.04975, 0, 0.25) + forearm 0.175 + 0.075 + wrist 0.065 + tool 0.093575 (robot_facts A.4).
@@ -20,12 +24,13 @@ SHOULDER_AXIS = (0.03, 0.0, 0.057 + 0.072 + 0.03865)  # the shoulder pitch axis 
 
 @pytest.fixture(scope="module")
 def kin() -> ArmKinematics:
-    return ArmKinematics(dtype=torch.float64)
+    return ArmKinematics(ROBOT, dtype=torch.float64)
 
 
 def test_chain_and_limits(kin: ArmKinematics) -> None:
-    names = [j.name for j in read_chain() if j.kind == "revolute"]
-    assert tuple(names) == robot.ARM_JOINTS
+    names = [j.name for j in read_chain(ROBOT.urdf_path, ROBOT.base_body, ROBOT.ee_body) if j.kind == "revolute"]
+    assert tuple(names) == ROBOT.arm_joints
+    assert kin.robot is ROBOT and kin.lower.shape == (ROBOT.num_arm_joints,)
     assert kin.lower[1].item() == pytest.approx(-1.8849556) and kin.upper[1].item() == pytest.approx(1.9896753)
     assert kin.lower[2].item() == pytest.approx(-2.146755) and kin.upper[2].item() == pytest.approx(1.6057029)
 
@@ -44,14 +49,14 @@ def test_fk_hand_numbers(kin: ArmKinematics) -> None:
 
 
 def test_fk_matches_the_urdf_library(kin: ArmKinematics) -> None:
-    urdf = yourdfpy.URDF.load(str(robot.URDF_PATH), build_scene_graph=True, load_meshes=False,
+    urdf = yourdfpy.URDF.load(str(ROBOT.urdf_path), build_scene_graph=True, load_meshes=False,
                               build_collision_scene_graph=False, load_collision_meshes=False)
     g = torch.Generator().manual_seed(3)
     q = kin.lower + (kin.upper - kin.lower) * torch.rand(5, 6, generator=g, dtype=torch.float64)
     ee = kin.ee_position(q).numpy()
     for i in range(5):
-        urdf.update_cfg(dict(zip(robot.ARM_JOINTS, q[i].tolist(), strict=True)))
-        expected = np.asarray(urdf.get_transform(robot.EE_BODY, robot.BASE_BODY))[:3, 3]
+        urdf.update_cfg(dict(zip(ROBOT.arm_joints, q[i].tolist(), strict=True)))
+        expected = np.asarray(urdf.get_transform(ROBOT.ee_body, ROBOT.base_body))[:3, 3]
         np.testing.assert_allclose(ee[i], expected, atol=1e-9)
 
 
@@ -94,3 +99,22 @@ def test_ik_reports_unreachable_points_as_failures(kin: ArmKinematics) -> None:
     ok, _ = ik_failure(kin, torch.tensor([[-0.35, 0.0, 0.3]], dtype=torch.float64),
                        torch.zeros(1, 6, dtype=torch.float64), cfg)
     assert ok.tolist() == [False]
+
+
+def test_a_description_that_disagrees_with_its_urdf_is_refused() -> None:
+    swapped = dataclasses.replace(ROBOT, arm_joints=tuple(reversed(ROBOT.arm_joints)))
+    with pytest.raises(ValueError, match=r"arm chain joints .* differ from robot 'widow_go1''s arm_joints"):
+        ArmKinematics(swapped)
+    with pytest.raises(ValueError, match="is not below"):
+        read_chain(ROBOT.urdf_path, ROBOT.ee_body, ROBOT.base_body)
+    # The chain is the description's: another tip (the gripper body, 0.093575 m short of the EE) is another chain.
+    short = dataclasses.replace(ROBOT, ee_body=ROBOT.gripper_body)
+    np.testing.assert_allclose(ArmKinematics(short, dtype=torch.float64).ee_position(torch.zeros(1, 6)).numpy()[0],
+                               (EE_AT_ZERO[0] - 0.093575, 0.0, EE_AT_ZERO[2]), atol=1e-9)
+
+
+def test_joint_child_links() -> None:
+    assert joint_child_links(ROBOT.urdf_path, ("widow_waist", "widow_left_finger")) == ("shoulder_link",
+                                                                                        "left_finger_link")
+    with pytest.raises(ValueError, match=r"has no joint\(s\) \['nope'\]"):
+        joint_child_links(ROBOT.urdf_path, ("widow_waist", "nope"))

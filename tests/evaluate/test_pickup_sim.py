@@ -8,7 +8,6 @@ from typing import Any
 import pytest
 import torch
 
-from legged_manip import robot
 from legged_manip.evaluate.baseline import IKBaseline, IKBaselineCfg
 from legged_manip.evaluate.drive import evaluation_env_cfg
 from legged_manip.evaluate.interactive import TagMode
@@ -29,18 +28,22 @@ def env() -> Any:
     return make_env(cfg)
 
 
+def test_the_env_and_the_sim_share_one_robot_description(env: Any) -> None:
+    assert env.robot is env.sim.robot and env.robot.name == "widow_go1"
+
+
 def test_bodies_touching_sees_the_arm_on_the_trunk(env: Any) -> None:
-    sim = env.sim
+    sim, robot = env.sim, env.robot
     n = env.num_envs
-    arm, body = arm_and_body_indices(sim.body_names)
+    arm, body = arm_and_body_indices(sim.body_names, robot)
     assert [sim.body_names[i] for i in arm][:2] == ["shoulder_link", "upper_arm_link"]
-    assert "trunk" in [sim.body_names[i] for i in body] and len(body) == 1 + 3 * len(robot.LEGS)
+    assert "trunk" in [sim.body_names[i] for i in body] and len(body) == 1 + 3 * len(robot.legs)
     # World 0 stands with the default arm; world 1 starts with the arm folded back onto the trunk.
     q = env.default_joint_pos.repeat(n, 1)
-    q[1, robot.ARM_SLICE] = torch.tensor(FOLDED_BACK)
+    q[1, robot.arm_slice] = torch.tensor(FOLDED_BACK)
     pose = torch.tensor([[0.0, 0.0, 0.33, 0.0, 0.0, 0.0, 1.0]]).repeat(n, 1)
-    sim.reset_worlds(torch.ones(n, dtype=torch.bool), pose, torch.zeros(n, 6), q, torch.zeros(n, robot.NUM_JOINTS))
-    sim.q_target.copy_(q[:, : robot.NUM_ACTUATED])
+    sim.reset_worlds(torch.ones(n, dtype=torch.bool), pose, torch.zeros(n, 6), q, torch.zeros(n, robot.num_joints))
+    sim.q_target.copy_(q[:, : robot.num_actuated])
     for _ in range(3):
         sim.step()
     assert sim.bodies_touching(arm, body).tolist() == [False, True]
@@ -68,7 +71,7 @@ def test_pickup_trials_with_the_ik_baseline(env: Any) -> None:
 
 def test_tag_mode_commands_the_detected_goal(env: Any) -> None:
     mode = TagMode(env)
-    actions = torch.zeros(env.num_envs, robot.NUM_ACTUATED)
+    actions = torch.zeros(env.num_envs, env.robot.num_actuated)
     with torch.inference_mode():  # as in play (the env's lazily made buffers are inference tensors by now)
         for step in range(3):
             mode.before_step(step)

@@ -2,16 +2,27 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import pytest
 import torch
 
-from legged_manip import robot
-from legged_manip.evaluate.trials import END_FELL, END_RUNNING, END_SUCCESS, END_TIME_LIMIT, GripperCfg, TrialTracker
+from legged_manip.evaluate.trials import (
+    END_FELL,
+    END_RUNNING,
+    END_SUCCESS,
+    END_TIME_LIMIT,
+    GripperCfg,
+    TrialTracker,
+    check_gripper_for_robot,
+)
+from legged_manip.robot import get_robot
+from legged_manip.validation import ConfigError
 
 DT = 0.02  # 50 Hz
-OPEN, CLOSED = robot.FINGER_OPEN, robot.FINGER_CLOSED
+ROBOT = get_robot("widow_go1")
+OPEN, CLOSED = ROBOT.finger_open, ROBOT.finger_closed
 
 
 def _fingers(command: torch.Tensor, finger: torch.Tensor, close_steps: int) -> torch.Tensor:
@@ -25,7 +36,7 @@ def _run(errors: list[list[float]], cfg: GripperCfg, close_steps: int = 5,
          collided: list[list[bool]] | None = None, fell: list[list[bool]] | None = None) -> TrialTracker:
     """Feed per-step EE errors (steps x trials) through the tracker with scripted fingers."""
     n = len(errors[0])
-    tracker = TrialTracker(cfg, n, DT)
+    tracker = TrialTracker(cfg, ROBOT, n, DT)
     finger = torch.full((n,), OPEN)
     command = torch.zeros(n, dtype=torch.bool)
     for k, row in enumerate(errors):
@@ -100,7 +111,34 @@ def test_a_fall_ends_the_trial_and_later_contacts_are_ignored() -> None:
 
 
 def test_bad_gripper_config_names_the_field() -> None:
-    from legged_manip.validation import ConfigError
-
     with pytest.raises(ConfigError, match=r"gripper\.tolerance"):
         GripperCfg(tolerance=-0.01)
+
+
+def test_closed_margin_is_bounded_by_the_robots_finger_stroke() -> None:
+    # The stroke of the WidowX fingers is 0.037 - 0.015 = 0.022 m: a margin up to it passes, one beyond it is refused
+    # by the tracker (where the robot is known), naming the field, the range and the robot.
+    stroke = ROBOT.finger_open - ROBOT.finger_closed
+    TrialTracker(GripperCfg(closed_margin=stroke), ROBOT, 1, DT)
+    TrialTracker(GripperCfg(closed_margin=0.0), ROBOT, 1, DT)
+    with pytest.raises(ConfigError, match=r"^gripper\.closed_margin: 0\.03 is outside the allowed range "
+                                          r"\[0\.0, 0\.022\] m of robot 'widow_go1'"):
+        TrialTracker(GripperCfg(closed_margin=0.03), ROBOT, 1, DT)
+    with pytest.raises(ConfigError, match=r"^pickup\.gripper\.closed_margin: 0\.03 is outside"):
+        check_gripper_for_robot(GripperCfg(closed_margin=0.03), ROBOT, "pickup.gripper")
+
+
+def test_the_closed_position_is_the_robots() -> None:
+    # A fictitious robot whose fingers close at 25 mm: a finger measured at 26 mm counts as closed for it with a 2 mm
+    # margin, but not for the WidowX (closed at 15 mm).
+    wide = dataclasses.replace(ROBOT, name="wide_fingers", finger_closed=0.025)
+    cfg = GripperCfg(tolerance=0.05, dwell_s=0.0, time_limit_s=1.0, closed_margin=0.002)
+    results = []
+    for robot in (ROBOT, wide):
+        tracker = TrialTracker(cfg, robot, 1, DT)
+        command = tracker.update(torch.tensor([0.01]), torch.tensor([OPEN]), torch.tensor([False]),
+                                 torch.tensor([False]))
+        assert command.tolist() == [True]  # no dwell: the close command follows the first step on the goal
+        tracker.update(torch.tensor([0.01]), torch.tensor([0.026]), torch.tensor([False]), torch.tensor([False]))
+        results.append(tracker.end.tolist())
+    assert results == [[END_RUNNING], [END_SUCCESS]]

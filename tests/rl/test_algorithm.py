@@ -225,3 +225,20 @@ def test_construct_algorithm_rejects_extensions_and_missing_sets() -> None:
     del cfg["obs_groups"]["adaptation"]
     with pytest.raises(ValueError, match="missing \\['adaptation'\\]"):
         MixedAdvantageROAPPO.construct_algorithm(env.get_observations(), env, cfg, "cpu")
+
+
+@pytest.mark.parametrize(("key", "value", "message"), [
+    ("mode", "teacher", r"^--agent\.algorithm\.mode: 'teacher' is not one of"),
+    ("adaptation_interval", 0, r"^--agent\.algorithm\.adaptation-interval"),
+    ("adaptation_interval", 2.5, r"^--agent\.algorithm\.adaptation-interval"),
+    ("advantage_normalization", "per-batch", r"^--agent\.algorithm\.advantage-normalization"),
+])
+def test_plain_dict_runner_is_checked_against_the_declared_bounds(key: str, value: object, message: str) -> None:
+    """A runner built from a plain rsl-rl dict (no typed config) meets the bounds declared on AlgorithmCfg, with
+    the typed config's flag in the message."""
+    env = DummyEnv()
+    cfg = small_agent_cfg().to_rsl_rl_dict()
+    cfg["algorithm"][key] = value
+    cfg["multi_gpu"] = None
+    with pytest.raises(ValueError, match=message):
+        MixedAdvantageROAPPO.construct_algorithm(env.get_observations(), env, cfg, "cpu")

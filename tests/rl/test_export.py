@@ -10,7 +10,7 @@ import onnxruntime as ort
 import pytest
 import torch
 
-from legged_manip import robot
+from legged_manip.robot import widow_go1
 from rsl_rl_ext.export import (
     PolicyMetadata,
     export_onnx,
@@ -24,6 +24,9 @@ from rsl_rl_ext.runner import ROAOnPolicyRunner
 from .dummy_env import DummyEnv
 from .helpers import make_runner, small_agent_cfg
 
+ROBOT = widow_go1()
+"""The robot of the default task."""
+
 LAYOUT = (("base_rp", 2), ("base_ang_vel", 3), ("dof_pos", 20), ("dof_vel", 20), ("last_action", 18),
           ("foot_contacts", 4), ("commands", 2), ("ee_goal_sphere", 3), ("ee_goal_orn", 3))
 """A 75-wide observation layout (the env side owns the real one)."""
@@ -31,9 +34,9 @@ LAYOUT = (("base_rp", 2), ("base_ang_vel", 3), ("dof_pos", 20), ("dof_vel", 20),
 
 def _metadata() -> PolicyMetadata:
     return PolicyMetadata(
-        joint_names=robot.ACTUATED_JOINTS,
-        default_joint_pos=robot.DEFAULT_ACTUATED_POS,
-        action_delta_range=(0.45,) * robot.NUM_LEG_JOINTS + (2.1, 1.0, 1.0, 2.1, 1.7, 2.1),
+        joint_names=ROBOT.actuated_joints,
+        default_joint_pos=ROBOT.default_actuated_pos,
+        action_delta_range=(0.45,) * ROBOT.num_leg_joints + (2.1, 1.0, 1.0, 2.1, 1.7, 2.1),
         dt=0.02,
         observation_layout=LAYOUT,
         extra={"task": "widow_go1"},
@@ -70,8 +73,8 @@ def test_onnx_matches_pytorch_and_carries_metadata(trained: tuple, tmp_path: Pat
     np.testing.assert_allclose(single, expected[:1].numpy(), atol=1e-5, rtol=0)
 
     meta = read_onnx_metadata(path)
-    assert meta["joint_names"] == list(robot.ACTUATED_JOINTS)
-    assert meta["default_joint_pos"] == pytest.approx(list(robot.DEFAULT_ACTUATED_POS))
+    assert meta["joint_names"] == list(ROBOT.actuated_joints)
+    assert meta["default_joint_pos"] == pytest.approx(list(ROBOT.default_actuated_pos))
     assert meta["dt"] == 0.02 and meta["task"] == "widow_go1"
     assert meta["observation_layout"][0] == ["base_rp", 2]
     assert meta["inputs"] == {"obs": [-1, 75], "history": [-1, 10, 75]} and meta["outputs"] == {"actions": [-1, 18]}

@@ -10,12 +10,17 @@ import numpy as np
 import onnxruntime as ort
 import torch
 
-from legged_manip import robot
-from legged_manip.envs.observations import POLICY_LAYOUT
+from legged_manip.envs.observations import obs_layouts
+from legged_manip.robot import widow_go1
 from legged_manip.tasks.registry import get_task, make_env
 from rsl_rl_ext.export import PolicyMetadata, export_onnx
 from rsl_rl_ext.layout import OBS_GROUPS, STREAMS
 from rsl_rl_ext.runner import ROAOnPolicyRunner
+
+ROBOT = widow_go1()
+"""The robot of the default task."""
+POLICY_LAYOUT = obs_layouts(ROBOT).policy
+
 
 
 def _runner(log_dir: Path | None) -> ROAOnPolicyRunner:
@@ -66,7 +71,7 @@ def test_three_iterations_checkpoint_resume_and_onnx(tmp_path: Path) -> None:
     with torch.no_grad():
         expected = policy(obs).numpy()
     path = tmp_path / "policy.onnx"
-    meta = PolicyMetadata(joint_names=robot.ACTUATED_JOINTS, default_joint_pos=robot.DEFAULT_ACTUATED_POS,
+    meta = PolicyMetadata(joint_names=ROBOT.actuated_joints, default_joint_pos=ROBOT.default_actuated_pos,
                           action_delta_range=runner.env.cfg.control.action_scale, dt=runner.env.dt,
                           observation_layout=tuple((n, POLICY_LAYOUT.width(n)) for n in POLICY_LAYOUT.names))
     export_onnx(runner.alg.get_policy(), str(path), meta)

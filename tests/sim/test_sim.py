@@ -7,10 +7,13 @@ import math
 import pytest
 import torch
 
-from legged_manip import robot
+from legged_manip.robot import widow_go1
 from legged_manip.sim.config import ContactCfg, PDCfg, SimCfg, TerrainCfg
-from legged_manip.sim.simulator import SIM_JOINT_ORDER, WidowGo1Sim, stand_height_range
+from legged_manip.sim.simulator import WidowGo1Sim
 from legged_manip.validation import ConfigError
+
+ROBOT = widow_go1()
+"""The robot of the default task."""
 
 FLAT = TerrainCfg(kind="flat")
 ROUGH = TerrainCfg(kind="rough", size=(8.0, 8.0))
@@ -25,8 +28,8 @@ def _roll_pitch(q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
 
 
 def _default_joint_state(n: int, sim: WidowGo1Sim) -> tuple[torch.Tensor, torch.Tensor]:
-    q = torch.tensor((*robot.DEFAULT_ACTUATED_POS, robot.FINGER_OPEN, -robot.FINGER_OPEN)).repeat(n, 1)
-    return q.to(sim.device), torch.zeros(n, robot.NUM_JOINTS, device=sim.device)
+    q = torch.tensor((*ROBOT.default_actuated_pos, ROBOT.finger_open, -ROBOT.finger_open)).repeat(n, 1)
+    return q.to(sim.device), torch.zeros(n, ROBOT.num_joints, device=sim.device)
 
 
 def _place(sim: WidowGo1Sim, xy: torch.Tensor) -> None:
@@ -34,7 +37,7 @@ def _place(sim: WidowGo1Sim, xy: torch.Tensor) -> None:
     n = sim.num_envs
     pose = torch.zeros(n, 7)
     pose[:, :2] = xy
-    pose[:, 2] = sim.terrain_height(xy) + robot.INIT_BASE_HEIGHT
+    pose[:, 2] = sim.terrain_height(xy) + ROBOT.init_base_height
     pose[:, 6] = 1.0
     q, qd = _default_joint_state(n, sim)
     sim.reset_worlds(torch.ones(n, dtype=torch.bool), pose, torch.zeros(n, 6), q, qd)
@@ -46,17 +49,17 @@ def flat_sim() -> WidowGo1Sim:
 
 
 def test_joint_order_matches_policy_order(flat_sim: WidowGo1Sim) -> None:
-    labels = tuple(lbl.split("/")[-1] for lbl in flat_sim.model.joint_label[1 : 1 + robot.NUM_JOINTS])
-    assert labels == SIM_JOINT_ORDER == robot.ACTUATED_JOINTS + robot.FINGER_JOINTS
+    labels = tuple(lbl.split("/")[-1] for lbl in flat_sim.model.joint_label[1 : 1 + ROBOT.num_joints])
+    assert labels == flat_sim.robot.all_joints == ROBOT.actuated_joints + ROBOT.finger_joints
     # Every joint has one coordinate after the 7 of the free root, in policy order.
-    q_start = flat_sim.model.joint_q_start.numpy()[1 : 1 + robot.NUM_JOINTS]
-    assert list(q_start) == list(range(7, 7 + robot.NUM_JOINTS))
+    q_start = flat_sim.model.joint_q_start.numpy()[1 : 1 + ROBOT.num_joints]
+    assert list(q_start) == list(range(7, 7 + ROBOT.num_joints))
 
 
 def test_forward_kinematics_matches_published_numbers(flat_sim: WidowGo1Sim) -> None:
     # At construction every world is at (0, 0, 0.42), identity orientation, default legs, arm at zero.
     root = flat_sim.root_pos[0]
-    assert torch.allclose(root, torch.tensor([0.0, 0.0, robot.INIT_BASE_HEIGHT]), atol=1e-6)
+    assert torch.allclose(root, torch.tensor([0.0, 0.0, ROBOT.init_base_height]), atol=1e-6)
     ee_in_trunk = flat_sim.ee_pos()[0] - root
     assert torch.allclose(ee_in_trunk, torch.tensor([0.4883, 0.0, 0.4177]), atol=1e-3)
     feet_in_trunk = flat_sim.foot_pos()[0] - root
@@ -76,7 +79,7 @@ def test_stands_for_two_seconds(terrain: TerrainCfg) -> None:
     g = torch.Generator().manual_seed(3)
     xy = (torch.rand(8, 2, generator=g) - 0.5) * 4.0
     _place(sim, xy)
-    lo, hi = stand_height_range()
+    lo, hi = ROBOT.stand_height_range()
     for _ in range(STEPS_2S):
         sim.step()
         assert torch.all(sim.torques.abs() <= sim.effort_limit + 1e-5)
@@ -88,7 +91,7 @@ def test_stands_for_two_seconds(terrain: TerrainCfg) -> None:
     assert torch.all((height > lo) & (height < hi)), height
     assert torch.all(sim.foot_contact())
     # Feet rest on the ground: the sphere bottom sits at the terrain height under it.
-    gap = feet[..., 2] - robot.FOOT_RADIUS - sim.terrain_height(feet[..., :2])
+    gap = feet[..., 2] - ROBOT.foot_radius - sim.terrain_height(feet[..., :2])
     assert torch.all(gap.abs() < 0.01), gap
     # Standing uses a handful of contacts per world: one per foot on a plane, a few per foot on the heightfield.
     assert int(sim.contact_count()) <= 12 * sim.num_envs
@@ -98,8 +101,8 @@ def test_stands_for_two_seconds(terrain: TerrainCfg) -> None:
 
 def test_pd_tracks_commanded_offset_with_expected_sign(flat_sim: WidowGo1Sim) -> None:
     _place(flat_sim, torch.zeros(8, 2))
-    waist = robot.ACTUATED_JOINTS.index("widow_waist")
-    thigh = robot.ACTUATED_JOINTS.index("FR_thigh_joint")
+    waist = ROBOT.actuated_joints.index("widow_waist")
+    thigh = ROBOT.actuated_joints.index("FR_thigh_joint")
     target = flat_sim.default_q.repeat(8, 1)
     target[:4, waist] += 0.5
     target[4:, waist] -= 0.5
@@ -110,7 +113,7 @@ def test_pd_tracks_commanded_offset_with_expected_sign(flat_sim: WidowGo1Sim) ->
         assert torch.all(flat_sim.torques.abs() <= flat_sim.effort_limit + 1e-5)
     q = flat_sim.joint_pos
     assert torch.all(q[:4, waist] > 0.3) and torch.all(q[4:, waist] < -0.3)
-    assert torch.all(q[:, thigh] > robot.DEFAULT_LEG_POS[thigh] + 0.05)
+    assert torch.all(q[:, thigh] > ROBOT.default_leg_pos[thigh] + 0.05)
     flat_sim.q_target.copy_(flat_sim.default_q.repeat(8, 1))
 
 
@@ -146,7 +149,7 @@ def test_same_seed_gives_the_same_trajectory() -> None:
         g = torch.Generator().manual_seed(0)
         out = []
         for _ in range(20):
-            sim.q_target.copy_(sim.default_q + 0.2 * torch.randn(2, robot.NUM_ACTUATED, generator=g))
+            sim.q_target.copy_(sim.default_q + 0.2 * torch.randn(2, ROBOT.num_actuated, generator=g))
             sim.step()
             out.append(sim._joint_q.clone())
         return torch.stack(out)
@@ -173,7 +176,7 @@ def test_friction_and_mass_randomization_reach_the_solver(flat_sim: WidowGo1Sim)
     flat_sim.set_body_randomization(torch.zeros(8), offset, torch.zeros(8))
     com_y = flat_sim.model.body_com.numpy().reshape(8, -1, 3)[:, flat_sim.body_idx.base, 1]
     m_trunk = base_mass[0]
-    assert com_y - nominal_com_y == pytest.approx(robot.ARM_BASE_MASS * 0.15 / m_trunk, rel=1e-4)
+    assert com_y - nominal_com_y == pytest.approx(ROBOT.arm_base_mass * 0.15 / m_trunk, rel=1e-4)
     flat_sim.set_body_randomization(torch.zeros(8), torch.zeros(8, 3), torch.zeros(8))
     flat_sim.set_friction(torch.ones(8))
 
@@ -194,7 +197,7 @@ def test_bad_input_raises_clear_errors(tmp_path) -> None:
     if not torch.cuda.is_available():
         with pytest.raises(ValueError, match=r"sim\.device"):
             WidowGo1Sim(SimCfg(num_envs=1, device="cuda:7", terrain=FLAT))
-    assert math.isfinite(stand_height_range()[0])
+    assert math.isfinite(ROBOT.stand_height_range()[0])
 
 
 def test_no_cuda_driver_line_on_import() -> None:
