@@ -212,3 +212,21 @@ def test_no_cuda_driver_line_on_import() -> None:
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True)
     assert r.stdout.strip() == "cpu"
     assert NO_CUDA_DRIVER_LINE not in r.stderr
+
+
+def test_a_description_passed_in_builds_the_worlds() -> None:
+    """The simulator builds from the description object it is given (not from module constants): a changed start
+    height, default pose and leg gain show up in the built worlds."""
+    import dataclasses
+
+    legs = list(ROBOT.default_leg_pos)
+    legs[1] = 0.9  # FR thigh
+    other = dataclasses.replace(ROBOT, init_base_height=0.5, default_leg_pos=tuple(legs))
+    sim = WidowGo1Sim(SimCfg(num_envs=1, terrain=FLAT, pd=PDCfg(leg_kp=40.0)), robot=other)
+    assert sim.robot is other
+    assert float(sim.root_pos[0, 2]) == pytest.approx(0.5, abs=1e-6)
+    assert float(sim.default_q[1]) == pytest.approx(0.9) and float(sim.joint_pos[0, 1]) == pytest.approx(0.9)
+    assert float(sim.nominal_kp[0]) == 40.0
+    with pytest.raises(RuntimeError, match="differs from robot"):
+        WidowGo1Sim(SimCfg(num_envs=1, terrain=FLAT),
+                    robot=dataclasses.replace(ROBOT, arm_joints=tuple(reversed(ROBOT.arm_joints))))
