@@ -2,12 +2,17 @@
 
     python -m legged_manip.evaluate pickup <run-dir> [--baseline ik|none] [--points FILE] [--trials K] [--seed S]
     python -m legged_manip.evaluate pickup --baseline ik            # the legs + IK baseline alone
+    python -m legged_manip.evaluate commands <run-dir> [--worlds K] [--seconds S] [--command VX YAW ...]
 
 ``pickup`` runs the pick-up experiment of the supplementary's Table 3 in simulation (see
 ``legged_manip.evaluate.pickup``): the policy of the run directory (its newest checkpoint, or ``--checkpoint``) and,
 unless ``--baseline none``, the legs + IK baseline, on the same goal points, start states and randomization. It
 writes ``trials.jsonl`` (one JSON line per trial), ``table.md`` (the table) and ``config.json`` into ``--out``
 (default: ``<run-dir>/pickup``, or ``logs/pickup/<time>`` without a run) and prints the table.
+
+``commands`` holds fixed velocity commands on groups of worlds and tables what the base does
+(``legged_manip.evaluate.commands``): measured v_x and yaw rate, the tracking error per step and that of a robot
+standing still. It writes ``commands.md`` and ``commands.json`` into ``--out`` (default ``<run-dir>/commands``).
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ from typing import Any
 from legged_manip import LOGS_DIR
 from legged_manip.evaluate.baseline import IKBaselineCfg
 from legged_manip.evaluate.checks import deferred_checks
+from legged_manip.evaluate.commands import CommandsEvalCfg, run_commands
 from legged_manip.evaluate.drive import TERRAINS
 from legged_manip.evaluate.kinematics import IKCfg
 from legged_manip.evaluate.pickup import DEFAULT_POINTS, PickupCfg, evaluate_system, write_results
@@ -54,14 +60,36 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--dwell", type=float, default=g.dwell_s, metavar="SECONDS", help="time on goal before closing")
     p.add_argument("--ik-tolerance", type=float, default=ik.tolerance, metavar="METRES",
                    help="IK convergence tolerance (the IK-failure rule)")
+    c = sub.add_parser("commands", help="command following: measured base velocity under fixed velocity commands")
+    e = CommandsEvalCfg()
+    c.add_argument("run_dir", help="run directory or shipped policy folder")
+    c.add_argument("--checkpoint", type=int, default=None, metavar="N", help="load model_<N>.pt (default: newest)")
+    c.add_argument("--worlds", type=int, default=e.worlds_per_command, metavar="K", help="worlds per command")
+    c.add_argument("--seconds", type=float, default=e.measure_s, metavar="S", help="measured time per command")
+    c.add_argument("--command", type=float, nargs=2, action="append", metavar=("VX", "YAW"), default=None,
+                   dest="command_list",
+                   help="a (v_x [m/s], yaw rate [rad/s]) command; repeat for several (default: a set of 6)")
+    c.add_argument("--seed", type=int, default=e.seed, help="seed of start states and randomization")
+    c.add_argument("--device", default=e.device, help="cpu or cuda:<k>")
+    c.add_argument("--terrain", choices=TERRAINS, default=e.terrain, help="ground")
+    c.add_argument("--randomization", action="store_true", help="keep the task's dynamics randomization")
+    c.add_argument("--out", default="", metavar="DIR", help="output folder")
     return parser
 
 
-def parse_args(argv: list[str]) -> tuple[argparse.Namespace, PickupCfg]:
+def parse_args(argv: list[str]) -> tuple[argparse.Namespace, PickupCfg | CommandsEvalCfg]:
     """Parse and check the command line; returns the namespace and the evaluation config."""
     from legged_manip.train import check_device
 
     ns = _parser().parse_args(argv)
+    if ns.command == "commands":
+        if not Path(ns.run_dir).is_dir():
+            raise ConfigError(f"run_dir: {ns.run_dir} is not a directory")
+        check_device(ns.device)
+        extra = {"commands": tuple(tuple(c) for c in ns.command_list)} if ns.command_list else {}
+        return ns, CommandsEvalCfg(worlds_per_command=ns.worlds, measure_s=ns.seconds, seed=ns.seed,
+                                   device=ns.device, terrain=ns.terrain, randomize_dynamics=ns.randomization,
+                                   **extra)
     if not ns.run_dir and ns.baseline == "none":
         raise ConfigError("nothing to evaluate: give a run directory, or --baseline ik")
     if ns.run_dir and not Path(ns.run_dir).is_dir():
@@ -119,11 +147,40 @@ def pickup(ns: argparse.Namespace, cfg: PickupCfg) -> dict[str, Any]:
     return {"records": records, "table": table, "out": str(out), "config": dataclasses.asdict(cfg)}
 
 
+def commands(ns: argparse.Namespace, cfg: CommandsEvalCfg) -> dict[str, Any]:
+    """Run the command-following evaluation; returns ``{"results": [...], "table": str, "out": folder}``."""
+    from legged_manip.evaluate.commands import commands_table, write_results
+    from legged_manip.play import PlayArgs, load_policy
+    from legged_manip.runs import load_run_args
+
+    train_args = load_run_args(Path(ns.run_dir))
+    described: list[str] = []
+
+    def make_policy(env: Any) -> Any:
+        play_args = PlayArgs(run_dir=ns.run_dir, checkpoint=ns.checkpoint, device=cfg.device, num_envs=env.num_envs)
+        policy, description = load_policy(play_args, env, train_args)
+        described.append(description)
+        return policy
+
+    results = run_commands(train_args.env, cfg, make_policy)
+    out = Path(ns.out) if ns.out else Path(ns.run_dir) / "commands"
+    header = (f"Command following (simulation): {ns.run_dir}; {cfg.worlds_per_command} worlds per command, "
+              f"{cfg.settle_s} s settling, {cfg.measure_s} s measured, {cfg.terrain} ground, seed {cfg.seed}, "
+              f"randomization {'on' if cfg.randomize_dynamics else 'off'}, device {cfg.device}; "
+              f"policy: {described[0]}")
+    path = write_results(results, out, cfg, header)
+    table = commands_table(results)
+    print(f"\n{header}\n\n{table}\n\ntable: {path}")
+    return {"results": results, "table": table, "out": str(out)}
+
+
 def main(argv: list[str] | None = None) -> dict[str, Any]:
     """Command-line entry point."""
     argv = sys.argv[1:] if argv is None else argv
     try:
         ns, cfg = parse_args(argv)
+        if isinstance(cfg, CommandsEvalCfg):
+            return commands(ns, cfg)
         return pickup(ns, cfg)
     except (ConfigError, FileNotFoundError) as err:
         raise SystemExit(f"error: {err}") from None

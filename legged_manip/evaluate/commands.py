@@ -1,0 +1,208 @@
+"""Command following: does a policy's base move as its velocity commands say?
+
+    python -m legged_manip.evaluate commands <run-dir> [--worlds K] [--seconds S] [--terrain flat|rough]
+
+A batch of worlds is split into groups, one fixed velocity command (v_x, yaw rate) per group, all holding the same
+EE goal (``home_sphere``). After ``settle_s`` the base velocity in the base frame is averaged for ``measure_s``:
+the table gives, per command, the measured v_x and yaw rate, the tracking error per step
+|v_x^cmd - v_x| + |w^cmd - w_z| and, beside it, the error of a robot that stands still (|v_x^cmd| + |w^cmd|):
+a policy that walks has the smaller one. Worlds that fall (roll or pitch beyond ``fall_tilt``, or the height rule)
+are counted and left out of the means from their fall on.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated, Any
+
+import torch
+
+from legged_manip.envs.config import EnvCfg
+from legged_manip.evaluate.checks import check_config
+from legged_manip.evaluate.drive import TERRAINS, CommandDriver, evaluation_env_cfg
+from legged_manip.validation import Check, Length, Range
+
+COMMANDS_PATH = "commands"
+"""Name of a :class:`CommandsEvalCfg` in messages of fields without a flag (``commands.home_sphere``)."""
+COMMANDS_FLAGS: dict[str, str] = {
+    "worlds_per_command": "--worlds", "measure_s": "--seconds", "seed": "--seed", "device": "--device",
+    "terrain": "--terrain", "commands": "--command",
+}
+"""Field path -> the flag of ``python -m legged_manip.evaluate commands`` that sets it."""
+
+DEFAULT_COMMANDS: tuple[tuple[float, float], ...] = ((0.0, 0.0), (0.45, 0.0), (0.9, 0.0), (0.0, 0.8), (0.0, -0.8),
+                                                    (0.45, 0.5))
+"""(v_x [m/s], yaw rate [rad/s]) pairs: standing, half and full forward speed of the task's range, turning both
+ways, and a forward turn."""
+
+
+def _terrain(kind: str) -> str | None:
+    """Why ``kind`` is not an evaluation ground, or None."""
+    return None if kind in TERRAINS else f"{kind!r} is not one of {list(TERRAINS)}"
+
+
+def _command_pairs(commands: tuple[tuple[float, float], ...]) -> str | None:
+    """Why ``commands`` is not a non-empty tuple of finite (v_x, yaw rate) pairs, or None."""
+    for c in commands:
+        if len(c) != 2 or not all(isinstance(v, int | float) and math.isfinite(v) for v in c):
+            return f"{c!r} is not a finite (v_x, yaw rate) pair"
+    return None
+
+
+@dataclass(kw_only=True, frozen=True)
+class CommandsEvalCfg:
+    """Settings of a command-following evaluation."""
+
+    commands: Annotated[tuple[tuple[float, float], ...], Length(min=1), Check(_command_pairs)] = DEFAULT_COMMANDS
+    """The (v_x [m/s], yaw rate [rad/s]) commands, one group of worlds each."""
+    worlds_per_command: Annotated[int, Range(1, 100000, integer=True)] = 8
+    """Worlds holding each command."""
+    settle_s: Annotated[float, Range(0.0, 3600.0)] = 2.0
+    """Time under the command before measuring [s] (the gait starts up)."""
+    measure_s: Annotated[float, Range(0.0, 3600.0, low_open=True)] = 4.0
+    """Measured time [s]."""
+    seed: Annotated[int, Range(0, 2**63 - 1, integer=True)] = 0
+    """``sim.seed`` of the evaluation env."""
+    device: str = "cpu"
+    """Simulation and policy device."""
+    terrain: Annotated[str, Check(_terrain)] = "flat"
+    """``flat`` or ``rough`` (the task's terrain)."""
+    randomize_dynamics: bool = False
+    """Keep the task's randomization of friction, base mass and COM, payload and motor strength."""
+    home_sphere: Annotated[tuple[float, float, float], Range(-math.pi, math.pi)] = (0.5, 0.35, 0.0)
+    """EE goal held by every world, (l, p, y) [m, rad, rad]: about where the EE is at the default arm pose."""
+    fall_tilt: Annotated[float, Range(0.0, math.pi, low_open=True)] = 1.0
+    """Roll or pitch [rad] at which a robot counts as fallen."""
+
+    def __post_init__(self) -> None:
+        """Check the declared bounds once (names: :data:`COMMANDS_FLAGS`, else ``commands.*``)."""
+        object.__setattr__(self, "commands", tuple(tuple(float(v) for v in c) for c in self.commands))
+        check_config(self, COMMANDS_PATH, COMMANDS_FLAGS)
+
+
+@dataclass(frozen=True)
+class CommandResult:
+    """What the worlds of one command did."""
+
+    v_x_cmd: float
+    """Commanded forward velocity [m/s]."""
+    yaw_cmd: float
+    """Commanded yaw rate [rad/s]."""
+    v_x: float
+    """Mean measured forward velocity in the base frame [m/s] (worlds standing, measured window)."""
+    v_x_std: float
+    """Standard deviation of the per-world means of v_x [m/s]."""
+    yaw: float
+    """Mean measured yaw rate [rad/s]."""
+    error: float
+    """Mean tracking error per step |v_x^cmd - v_x| + |w^cmd - w_z|."""
+    standing_error: float
+    """The error of a robot standing still: |v_x^cmd| + |w^cmd|."""
+    fell: int
+    """Worlds of this command that fell."""
+    worlds: int
+    """Worlds of this command."""
+
+
+def summarize(commands: Sequence[tuple[float, float]], v_x: torch.Tensor, yaw: torch.Tensor, valid: torch.Tensor,
+              fell: torch.Tensor) -> list[CommandResult]:
+    """One :class:`CommandResult` per command from per-step measurements.
+
+    Args:
+        commands: The commands; world ``i`` holds command ``i // (N / len(commands))``.
+        v_x: (T, N) forward velocity in the base frame [m/s] of the measured steps.
+        yaw: (T, N) yaw rate [rad/s].
+        valid: (T, N) bool, the world had not fallen at that step.
+        fell: (N,) bool, the world fell at some time.
+    """
+    n = v_x.shape[1]
+    k = n // len(commands)
+    if k * len(commands) != n:
+        raise ValueError(f"{n} worlds do not split into {len(commands)} equal groups")
+    results = []
+    for c, (vc, wc) in enumerate(commands):
+        cols = slice(c * k, (c + 1) * k)
+        m = valid[:, cols].to(v_x.dtype)
+        steps = m.sum().clamp(min=1.0)
+        vx, wz = v_x[:, cols], yaw[:, cols]
+        per_world = (vx * m).sum(0) / m.sum(0).clamp(min=1.0)
+        standing_worlds = m.sum(0) > 0
+        err = ((vc - vx).abs() + (wc - wz).abs()) * m
+        results.append(CommandResult(
+            v_x_cmd=vc, yaw_cmd=wc, v_x=float((vx * m).sum() / steps),
+            v_x_std=float(per_world[standing_worlds].std(unbiased=False)) if bool(standing_worlds.any()) else math.nan,
+            yaw=float((wz * m).sum() / steps), error=float(err.sum() / steps) if bool(m.any()) else math.nan,
+            standing_error=abs(vc) + abs(wc), fell=int(fell[cols].sum()), worlds=k))
+    return results
+
+
+def commands_table(results: Sequence[CommandResult]) -> str:
+    """The results as a Markdown table, one row per command."""
+    rows = ["| v_x cmd [m/s] | yaw cmd [rad/s] | v_x [m/s] | yaw rate [rad/s] | error per step | standing still's "
+            "| fell |", "|---|---|---|---|---|---|---|"]
+    for r in results:
+        rows.append(f"| {r.v_x_cmd:.2f} | {r.yaw_cmd:+.2f} | {r.v_x:+.3f} ± {r.v_x_std:.3f} | {r.yaw:+.3f} | "
+                    f"{r.error:.3f} | {r.standing_error:.3f} | {r.fell}/{r.worlds} |")
+    return "\n".join(rows)
+
+
+def run_commands(env_cfg: EnvCfg, cfg: CommandsEvalCfg, load_policy: Callable[[Any], Callable[[Any], torch.Tensor]],
+                 log: Callable[[str], None] = print) -> list[CommandResult]:
+    """Build the evaluation env, hold every group's command and the home EE goal, measure, summarize.
+
+    Args:
+        env_cfg: The run's env config; :func:`~legged_manip.evaluate.drive.evaluation_env_cfg` adapts it.
+        cfg: Evaluation settings.
+        load_policy: ``policy = load_policy(env)``, the deployment-mode policy on the env's observations.
+        log: Progress lines.
+    """
+    from legged_manip.envs import math_utils as mu
+    from legged_manip.tasks.registry import make_env
+
+    n = len(cfg.commands) * cfg.worlds_per_command
+    eval_cfg = evaluation_env_cfg(env_cfg, num_envs=n, device=cfg.device, seed=cfg.seed, terrain=cfg.terrain,
+                                  randomize_dynamics=cfg.randomize_dynamics,
+                                  episode_length_s=cfg.settle_s + cfg.measure_s + 1.0, fall_tilt=cfg.fall_tilt)
+    started = time.monotonic()
+    env = make_env(eval_cfg)
+    policy = load_policy(env)
+    driver = CommandDriver(env)
+    dev = env.device
+    command = torch.tensor(cfg.commands, device=dev).repeat_interleave(cfg.worlds_per_command, dim=0)
+    home = torch.tensor(cfg.home_sphere, device=dev).expand(n, 3)
+    settle = math.ceil(cfg.settle_s / env.dt - 1e-6)
+    measure = math.ceil(cfg.measure_s / env.dt - 1e-6)
+    fell = torch.zeros(n, dtype=torch.bool, device=dev)
+    v_x, yaw, valid = [], [], []
+    obs = env.get_observations()
+    with torch.inference_mode():
+        for step in range(settle + measure):
+            driver.set_goal_sphere(home)
+            driver.set_velocity(command)
+            obs, _, dones, _ = env.step(policy(obs))
+            fell |= dones
+            if step >= settle:
+                v_b = mu.quat_rotate_inverse(env.sim.root_quat, env.sim.root_lin_vel_w)
+                w_b = mu.quat_rotate_inverse(env.sim.root_quat, env.sim.root_ang_vel_w)
+                v_x.append(v_b[:, 0].clone())
+                yaw.append(w_b[:, 2].clone())
+                valid.append(~fell)
+    log(f"{n} worlds, {settle + measure} steps ({time.monotonic() - started:.0f} s wall)")
+    return summarize(cfg.commands, torch.stack(v_x), torch.stack(yaw), torch.stack(valid), fell)
+
+
+def write_results(results: Sequence[CommandResult], out: Path, cfg: CommandsEvalCfg, header: str) -> Path:
+    """Write ``commands.md`` (header and table) and ``commands.json`` (config and results) into ``out``; returns the
+    table's path."""
+    out.mkdir(parents=True, exist_ok=True)
+    table = out / "commands.md"
+    table.write_text(f"{header}\n\n{commands_table(results)}\n")
+    (out / "commands.json").write_text(json.dumps(
+        {"config": dataclasses.asdict(cfg), "results": [dataclasses.asdict(r) for r in results]}, indent=1))
+    return table

@@ -1,0 +1,70 @@
+"""The command-following evaluation: its summary by hand, its config checks, and a short run of the shipped policy."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pytest
+import torch
+
+from legged_manip import RESOURCES_DIR
+from legged_manip.evaluate.__main__ import main, parse_args
+from legged_manip.evaluate.commands import CommandsEvalCfg, commands_table, summarize
+from legged_manip.validation import ConfigError
+
+SHIPPED = str(RESOURCES_DIR / "policies" / "widow_go1")
+
+
+def test_summary_by_hand() -> None:
+    """Two commands x two worlds x two steps; world 3 falls after its first step."""
+    v_x = torch.tensor([[0.4, 0.6, 0.0, 0.0], [0.4, 0.2, 0.0, 0.0]])
+    yaw = torch.tensor([[0.0, 0.0, 0.5, 1.0], [0.0, 0.0, 0.5, 9.0]])
+    valid = torch.tensor([[True, True, True, True], [True, True, True, False]])
+    fell = torch.tensor([False, False, False, True])
+    forward, turn = summarize([(0.5, 0.0), (0.0, 1.0)], v_x, yaw, valid, fell)
+    # forward: v_x (0.4 + 0.6 + 0.4 + 0.2) / 4 = 0.4; both worlds average 0.4; error (0.1 + 0.1 + 0.1 + 0.3) / 4
+    assert forward.v_x == pytest.approx(0.4) and forward.v_x_std == pytest.approx(0.0, abs=1e-7)
+    assert forward.error == pytest.approx(0.15) and forward.standing_error == 0.5 and forward.fell == 0
+    # turn: the fallen world's second step is left out: yaw (0.5 + 1.0 + 0.5) / 3, error (0.5 + 0 + 0.5) / 3
+    assert turn.yaw == pytest.approx(2.0 / 3.0) and turn.error == pytest.approx(1.0 / 3.0)
+    assert turn.standing_error == 1.0 and (turn.fell, turn.worlds) == (1, 2)
+    table = commands_table([forward, turn])
+    assert "| 0.50 | +0.00 | +0.400 ± 0.000 | +0.000 | 0.150 | 0.500 | 0/2 |" in table
+    with pytest.raises(ValueError, match="equal groups"):
+        summarize([(0.5, 0.0), (0.0, 1.0)], v_x[:, :3], yaw[:, :3], valid[:, :3], fell[:3])
+
+
+def test_bad_settings_name_the_flag() -> None:
+    with pytest.raises(ConfigError, match=r"^--command: needs at least 1"):
+        CommandsEvalCfg(commands=())
+    with pytest.raises(ConfigError, match=r"^--command\[0\]: expected 2 values"):
+        CommandsEvalCfg(commands=((0.5, 0.0, 1.0),))
+    with pytest.raises(ConfigError, match=r"^--command: \(nan, 0\.0\) is not a finite"):
+        CommandsEvalCfg(commands=((math.nan, 0.0),))
+    with pytest.raises(ConfigError, match=r"^--worlds"):
+        CommandsEvalCfg(worlds_per_command=0)
+    with pytest.raises(ConfigError, match=r"^--seconds"):
+        CommandsEvalCfg(measure_s=0.0)
+    with pytest.raises(ConfigError, match=r"^commands\.home-sphere|^commands\.home_sphere"):
+        CommandsEvalCfg(home_sphere=(0.5, 9.0, 0.0))
+    _, cfg = parse_args(["commands", SHIPPED, "--command", "0.3", "0", "--command", "0", "-0.5", "--worlds", "2"])
+    assert isinstance(cfg, CommandsEvalCfg)
+    assert cfg.commands == ((0.3, 0.0), (0.0, -0.5)) and cfg.worlds_per_command == 2
+    with pytest.raises(ConfigError, match="run_dir"):
+        parse_args(["commands", "no/such/run"])
+
+
+def test_shipped_policy_on_two_commands(tmp_path: Path) -> None:
+    """A short run writes its table and JSON; on a zero command the robot stands where it is."""
+    out = main(["commands", SHIPPED, "--worlds", "1", "--seconds", "0.4", "--command", "0", "0", "--command", "0.5",
+                "0", "--out", str(tmp_path)])
+    still, forward = out["results"]
+    assert (still.standing_error, forward.standing_error) == (0.0, 0.5)
+    assert still.fell == forward.fell == 0
+    assert abs(still.v_x) < 0.1 and abs(still.yaw) < 0.1
+    assert all(math.isfinite(r.error) for r in out["results"])
+    saved = json.loads((tmp_path / "commands.json").read_text())
+    assert [r["v_x_cmd"] for r in saved["results"]] == [0.0, 0.5]
+    assert (tmp_path / "commands.md").read_text().count("\n| ") == 3  # the header row and 2 command rows
