@@ -105,9 +105,22 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, PickupCfg | Command
     return ns, cfg
 
 
+def _policy_loader(ns: argparse.Namespace, device: str, train_args: Any, described: list[str]) -> Any:
+    """``load(env) -> policy`` for the run ``ns.run_dir`` (checkpoint ``ns.checkpoint``); appends the policy's
+    description to ``described``."""
+    from legged_manip.play import PlayArgs, load_policy
+
+    def load(env: Any) -> Any:
+        play_args = PlayArgs(run_dir=ns.run_dir, checkpoint=ns.checkpoint, device=device, num_envs=env.num_envs)
+        policy, description = load_policy(play_args, env, train_args)
+        described.append(description)
+        return policy
+
+    return load
+
+
 def pickup(ns: argparse.Namespace, cfg: PickupCfg) -> dict[str, Any]:
     """Run the pick-up evaluation; returns ``{"records": [...], "table": str, "out": folder}``."""
-    from legged_manip.play import PlayArgs, load_policy
     from legged_manip.runs import load_run_args
     from legged_manip.tasks.registry import get_task
 
@@ -127,13 +140,7 @@ def pickup(ns: argparse.Namespace, cfg: PickupCfg) -> dict[str, Any]:
                                       LOGS_DIR / "pickup" / time.strftime("%Y-%m-%d_%H-%M-%S"))
     systems = (["policy"] if ns.run_dir else []) + (["ik"] if ns.baseline == "ik" else [])
     policy_description: list[str] = []
-
-    def make_policy(env: Any) -> Any:
-        play_args = PlayArgs(run_dir=ns.run_dir, checkpoint=ns.checkpoint, device=cfg.device, num_envs=env.num_envs)
-        policy, description = load_policy(play_args, env, train_args)
-        policy_description.append(description)
-        return policy
-
+    make_policy = _policy_loader(ns, cfg.device, train_args, policy_description)
     records: list[dict[str, Any]] = []
     for system in systems:
         records += evaluate_system(system, env_cfg, points, cfg, load_policy=make_policy)
@@ -150,19 +157,11 @@ def pickup(ns: argparse.Namespace, cfg: PickupCfg) -> dict[str, Any]:
 def commands(ns: argparse.Namespace, cfg: CommandsEvalCfg) -> dict[str, Any]:
     """Run the command-following evaluation; returns ``{"results": [...], "table": str, "out": folder}``."""
     from legged_manip.evaluate.commands import commands_table, write_results
-    from legged_manip.play import PlayArgs, load_policy
     from legged_manip.runs import load_run_args
 
     train_args = load_run_args(Path(ns.run_dir))
     described: list[str] = []
-
-    def make_policy(env: Any) -> Any:
-        play_args = PlayArgs(run_dir=ns.run_dir, checkpoint=ns.checkpoint, device=cfg.device, num_envs=env.num_envs)
-        policy, description = load_policy(play_args, env, train_args)
-        described.append(description)
-        return policy
-
-    results = run_commands(train_args.env, cfg, make_policy)
+    results = run_commands(train_args.env, cfg, _policy_loader(ns, cfg.device, train_args, described))
     out = Path(ns.out) if ns.out else Path(ns.run_dir) / "commands"
     header = (f"Command following (simulation): {ns.run_dir}; {cfg.worlds_per_command} worlds per command, "
               f"{cfg.settle_s} s settling, {cfg.measure_s} s measured, {cfg.terrain} ground, seed {cfg.seed}, "
