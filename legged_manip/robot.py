@@ -12,7 +12,7 @@ paper's supplementary material (gains, default pose).
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 from types import MappingProxyType
@@ -92,8 +92,6 @@ class RobotDescription:
     """Base height over flat ground at the default pose [m]."""
     hip_kind: str = "hip"
     """The leg-joint kind of the abduction joints (penalized by the hip reward term)."""
-    extra: Mapping[str, object] = field(default_factory=dict)
-    """Free-form facts a task of this robot may need."""
 
     def __post_init__(self) -> None:
         """Check that the name tuples and the per-joint values agree; raises ValueError naming the field."""

@@ -293,11 +293,7 @@ def validate(cfg: Any, path: str = "", names: Callable[[str], str] | None = None
     for field in dataclasses.fields(cfg):
         sub = join(path, field.name)
         value = getattr(cfg, field.name)
-        hint, markers = _split_annotated(hints[field.name])
-        _check_type(sub, value, hint)
-        if value is not None:
-            for marker in markers:
-                marker.check(sub, value)
+        _check_value(sub, value, hints[field.name])
         if dataclasses.is_dataclass(value) and not isinstance(value, type):
             validate(value, sub)
         elif isinstance(value, dict):
@@ -307,6 +303,15 @@ def validate(cfg: Any, path: str = "", names: Callable[[str], str] | None = None
     cross = getattr(cfg, "cross_checks", None)
     if cross is not None:
         cross(path)
+
+
+def _check_value(path: str, value: Any, annotation: Any) -> None:
+    """Check one value against its annotation: the type, then the declared markers (not on None)."""
+    hint, markers = _split_annotated(annotation)
+    _check_type(path, value, hint)
+    if value is not None:
+        for marker in markers:
+            marker.check(path, value)
 
 
 _SCALARS: dict[type, tuple[str, type | types.UnionType]] = {
@@ -376,11 +381,7 @@ def validate_fields(cls: type, values: dict[str, Any], path: str) -> None:
     for name, value in values.items():
         if name not in hints:
             raise KeyError(f"{cls.__name__} has no field {name!r}")
-        hint, markers = _split_annotated(hints[name])
-        _check_type(join(path, name), value, hint)
-        if value is not None:
-            for marker in markers:
-                marker.check(join(path, name), value)
+        _check_value(join(path, name), value, hints[name])
 
 
 def validate_params(func: Callable[..., Any], params: dict[str, Any], path: str) -> None:
@@ -406,9 +407,5 @@ def validate_params(func: Callable[..., Any], params: dict[str, Any], path: str)
         raise ConfigError(f"{shown(path)}: {func.__name__} needs the parameters {missing}")
     hints = typing.get_type_hints(func, include_extras=True)
     for name, value in params.items():
-        if name not in hints:
-            continue
-        hint, markers = _split_annotated(hints[name])
-        _check_type(join(path, name), value, hint)
-        for marker in markers:
-            marker.check(join(path, name), value)
+        if name in hints:
+            _check_value(join(path, name), value, hints[name])

@@ -418,10 +418,13 @@ class EnvCfg:
     """Frames of s_t kept for the adaptation module (paper Algorithm 1: s_{t-10:t-1})."""
 
     def __post_init__(self) -> None:
-        """Validate the whole tree (flags ``--env.*``), then the action scales against the robot's joints."""
+        """Validate the whole tree (flags ``--env.*``)."""
         validate(self, ENV_PATH)
+
+    def cross_checks(self, path: str) -> None:
+        """One action scale per leg and per arm joint of the robot."""
         r = self.sim.description
-        control = join(ENV_PATH, "control")
+        control = join(path, "control")
         for name, joints in (("leg_delta_range", r.num_leg_joints), ("arm_delta_range", r.num_arm_joints)):
             n = len(getattr(self.control, name))
             if n != joints:

@@ -47,11 +47,11 @@ def _terrain(kind: str) -> str | None:
     return None if kind in TERRAINS else f"{kind!r} is not one of {list(TERRAINS)}"
 
 
-def _command_pairs(commands: tuple[tuple[float, float], ...]) -> str | None:
-    """Why ``commands`` is not a non-empty tuple of finite (v_x, yaw rate) pairs, or None."""
+def _finite_pairs(commands: tuple[tuple[float, float], ...]) -> str | None:
+    """Why a tuple of (v_x, yaw rate) pairs (their types checked by the walker) holds a non-finite value, or None."""
     for c in commands:
-        if len(c) != 2 or not all(isinstance(v, int | float) and math.isfinite(v) for v in c):
-            return f"{c!r} is not a finite (v_x, yaw rate) pair"
+        if not all(math.isfinite(v) for v in c):
+            return f"{tuple(c)!r} is not a finite (v_x, yaw rate) pair"
     return None
 
 
@@ -59,7 +59,7 @@ def _command_pairs(commands: tuple[tuple[float, float], ...]) -> str | None:
 class CommandsEvalCfg:
     """Settings of a command-following evaluation."""
 
-    commands: Annotated[tuple[tuple[float, float], ...], Length(min=1), Check(_command_pairs)] = DEFAULT_COMMANDS
+    commands: Annotated[tuple[tuple[float, float], ...], Length(min=1), Check(_finite_pairs)] = DEFAULT_COMMANDS
     """The (v_x [m/s], yaw rate [rad/s]) commands, one group of worlds each."""
     worlds_per_command: Annotated[int, Range(1, 100000, integer=True)] = 8
     """Worlds holding each command."""
@@ -82,7 +82,6 @@ class CommandsEvalCfg:
 
     def __post_init__(self) -> None:
         """Check the declared bounds once (names: :data:`COMMANDS_FLAGS`, else ``commands.*``)."""
-        object.__setattr__(self, "commands", tuple(tuple(float(v) for v in c) for c in self.commands))
         check_config(self, COMMANDS_PATH, COMMANDS_FLAGS)
 
 

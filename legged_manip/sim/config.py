@@ -160,11 +160,14 @@ class SimCfg:
     """Contact generation."""
 
     def __post_init__(self) -> None:
-        """Validate the whole tree (flags ``--env.sim.*``), then the finger opening against the robot's range."""
+        """Validate the whole tree (flags ``--env.sim.*``)."""
         validate(self, SIM_PATH)
+
+    def cross_checks(self, path: str) -> None:
+        """The finger opening lies in the robot's finger range."""
         r = self.description
         if not r.finger_closed <= self.pd.finger_opening <= r.finger_open:
-            name = flag(join(join(SIM_PATH, "pd"), "finger_opening"))
+            name = flag(join(join(path, "pd"), "finger_opening"))
             raise ConfigError(f"{name}: {self.pd.finger_opening} is outside [{r.finger_closed}, {r.finger_open}] m, "
                               f"the finger range of robot {r.name!r}")
 
