@@ -58,6 +58,9 @@ class RobotDescription:
     """Foot centres in the base frame at the default pose [m], x and y, one per leg in ``legs`` order."""
     foot_radius: float
     """Foot collision sphere radius [m]."""
+    foot_mass: float
+    """Mass of one foot link [kg] (welded to its calf; the emulated foot force sensor is this mass x the foot's
+    acceleration)."""
     arm_mount_xyz: Vec3
     """Arm base pose in the base frame [m]."""
     arm_base_mass: float
@@ -229,6 +232,7 @@ def widow_go1() -> RobotDescription:
         ee_offset_in_gripper=(0.093575, 0.0, 0.0),  # robot_facts A.4
         nominal_feet_xy=((0.1725, -0.1574), (0.1725, 0.1574), (-0.2037, -0.1574), (-0.2037, 0.1574)),  # B.1
         foot_radius=foot_radius,  # robot_facts B.1
+        foot_mass=0.06,  # robot_facts B.2, ``*_foot`` (the authors' URDF)
         arm_mount_xyz=(0.03, 0.0, 0.057),  # robot_facts C.1
         arm_base_mass=0.538736,  # robot_facts A.2
         arm_base_com_in_base=(0.03 - 0.0380446, 0.000613892, 0.057 + 0.0193354),  # mount (C.1) + link COM (A.2)

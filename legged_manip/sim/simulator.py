@@ -115,6 +115,51 @@ def _reset_kernel(
         joint_qd[w, k] = qd[w, k - ROOT_DOFS]
 
 
+@wp.func
+def _point_velocity(body_q: wp.transform, body_qd: wp.spatial_vector, com: wp.vec3, point: wp.vec3) -> wp.vec3:
+    """World velocity of the material point ``point`` (body frame) of a body whose linear twist is its COM's."""
+    r = wp.quat_rotate(wp.transform_get_rotation(body_q), point - com)
+    v_com = wp.vec3(body_qd[0], body_qd[1], body_qd[2])
+    w = wp.vec3(body_qd[3], body_qd[4], body_qd[5])
+    return v_com + wp.cross(w, r)
+
+
+@wp.kernel
+def _foot_velocity_kernel(
+    body_q: wp.array2d[wp.transform],
+    body_qd: wp.array2d[wp.spatial_vector],
+    body_com: wp.array2d[wp.vec3],
+    calves: wp.array[int],
+    foot_offset: wp.vec3,
+    foot_vel: wp.array2d[wp.vec3],
+):
+    """World velocity of every foot centre (a point of its calf body), per world and leg."""
+    w, leg = wp.tid()
+    b = calves[leg]
+    foot_vel[w, leg] = _point_velocity(body_q[w, b], body_qd[w, b], body_com[w, b], foot_offset)
+
+
+@wp.kernel
+def _foot_sensor_kernel(
+    body_q: wp.array2d[wp.transform],
+    body_qd: wp.array2d[wp.spatial_vector],
+    body_com: wp.array2d[wp.vec3],
+    calves: wp.array[int],
+    foot_offset: wp.vec3,
+    foot_vel_before: wp.array2d[wp.vec3],
+    foot_mass: float,
+    inv_dt: float,
+    sensor: wp.array2d[wp.vec3],
+):
+    """Net force on every foot in its calf frame: foot mass x the foot centre's acceleration over the last substep
+    (Newton-Euler: contact, joint constraint and gravity together), as a force sensor with default options reads it."""
+    w, leg = wp.tid()
+    b = calves[leg]
+    v = _point_velocity(body_q[w, b], body_qd[w, b], body_com[w, b], foot_offset)
+    force_w = foot_mass * (v - foot_vel_before[w, leg]) * inv_dt
+    sensor[w, leg] = wp.quat_rotate_inv(wp.transform_get_rotation(body_q[w, b]), force_w)
+
+
 @dataclass
 class BodyIndices:
     """Indices (within one world) of the bodies the task reads."""
@@ -287,6 +332,15 @@ class WidowGo1Sim:
             (st, st.joint_q.reshape((n, self._coords_per_world)), st.joint_qd.reshape((n, self._dofs_per_world)))
             for st in (self.state_0, self.state_1)
         )
+        # (body_q, body_qd) of both slots as (N, bodies) arrays, for the foot-sensor kernels.
+        nb = self._bodies_per_world
+        self._slot_bodies = tuple((st.body_q.reshape((n, nb)), st.body_qd.reshape((n, nb)))
+                                  for st in (self.state_0, self.state_1))
+        self._wp_body_com = self.model.body_com.reshape((n, nb))
+        self._wp_calves = wp.array(self.body_idx.calves, dtype=int)
+        self._wp_foot_vel = wp.zeros((n, self.robot.num_legs), dtype=wp.vec3)
+        self._wp_foot_sensor = wp.zeros((n, self.robot.num_legs), dtype=wp.vec3)
+        self._foot_sensor = wp.to_torch(self._wp_foot_sensor)  # (N, 4, 3)
         self._wp_joint_f2 = self.control.joint_f.reshape((n, self._dofs_per_world))
 
         # Control inputs: joint targets (policy order), per-world gains, effort limits, finger targets.
@@ -337,6 +391,9 @@ class WidowGo1Sim:
     def _substeps(self) -> None:
         n, dt = self.num_envs, self.cfg.physics_dt
         cur, nxt = self._slots
+        bodies, next_bodies = self._slot_bodies
+        legs = (n, self.robot.num_legs)
+        foot = wp.vec3(*self.robot.foot_offset_in_calf)
         for i in range(self.cfg.substeps):
             wp.launch(
                 _pd_torque_kernel, dim=(n, self.num_actuated),
@@ -344,11 +401,21 @@ class WidowGo1Sim:
                 outputs=[self._wp_joint_f2, self._wp_torques],
             )
             last = i == self.cfg.substeps - 1
+            if last:  # the foot velocities before the last substep, for the emulated force sensor
+                wp.launch(_foot_velocity_kernel, dim=legs,
+                          inputs=[bodies[0], bodies[1], self._wp_body_com, self._wp_calves, foot],
+                          outputs=[self._wp_foot_vel])
             self.solver.step(cur[0], nxt[0], self.control, self.contacts, dt,
                              observables=self.observables if last else None)
             cur, nxt = nxt, cur
+            bodies, next_bodies = next_bodies, bodies
         if cur is not self._slots[0]:  # an odd number of substeps: copy the result back into the first slot
             self._slots[0][0].assign(cur[0])
+        first = self._slot_bodies[0]
+        wp.launch(_foot_sensor_kernel, dim=legs,
+                  inputs=[first[0], first[1], self._wp_body_com, self._wp_calves, foot, self._wp_foot_vel,
+                          self.robot.foot_mass, 1.0 / dt],
+                  outputs=[self._wp_foot_sensor])
         self.contact_sensor.update(self.state_0, self.contacts, observables=self.observables)
 
     def _capture(self) -> None:
@@ -400,6 +467,7 @@ class WidowGo1Sim:
                            mask=self._wp_fk_mask)
         self.torques[mask] = 0.0
         self._foot_force[mask] = 0.0
+        self._foot_sensor[mask] = 0.0
 
     # ------------------------------------------------------------------------------------------------------------
     # Randomization (host side, at construction or between episodes; never inside the step)
@@ -536,6 +604,18 @@ class WidowGo1Sim:
     def foot_forces(self) -> torch.Tensor:
         """(N, 4, 3) total contact force on each foot sphere [N], world frame, after the last substep."""
         return self._foot_force
+
+    @property
+    def foot_sensor_forces(self) -> torch.Tensor:
+        """(N, 4, 3) emulated foot force sensor [N], each foot's calf frame, legs FR, FL, RR, RL.
+
+        The net force on the foot link, as the reference's simulator reports it with default sensor options: the foot
+        mass (``robot.foot_mass``) times the foot centre's acceleration over the last physics substep, i.e. contact,
+        joint-constraint and gravity forces together. A resting foot reads about zero whatever it carries; impacts
+        and swing accelerations read large. (The foot's rotational inertia, ~1e-5 kg m^2, and its torque are left
+        out.) The support force is :attr:`foot_forces`.
+        """
+        return self._foot_sensor
 
     def foot_contact(self) -> torch.Tensor:
         """(N, 4) bool: the norm of the foot's contact force exceeds ``contact.foot_contact_threshold``."""

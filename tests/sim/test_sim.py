@@ -99,6 +99,37 @@ def test_stands_for_two_seconds(terrain: TerrainCfg) -> None:
     assert sim.foot_forces[..., 2].sum(-1).mean() == pytest.approx(sim.total_mass * 9.81, rel=0.1)
 
 
+def test_emulated_foot_sensor_reads_net_force_not_support(flat_sim: WidowGo1Sim) -> None:
+    """Standing at rest, each foot carries about a quarter of the weight (~35 N) while its force sensor, the net force
+    on the 0.06 kg foot, reads about zero; dropped from 5 cm, the landing reads a spike.
+
+    The spike's size is set by the contact's softness: the feet land at about 1 m/s and MuJoCo's default contact
+    (time constant 0.02 s) stops them over 3-4 substeps, so m a peaks at about 5.4 N within a substep and about 3 N
+    at the policy-rate sample read here (measured, 2026-12-17; a rigid contact, as in the reference's simulator,
+    stops a foot within one substep and reads about 0.06 x 1 / 0.005 = 12 N). At rest it reads about 1 mN.
+    """
+    _place(flat_sim, torch.zeros(8, 2))
+    for _ in range(STEPS_2S):
+        flat_sim.step()
+    support = flat_sim.foot_forces.norm(dim=-1)  # (N, 4)
+    sensor = flat_sim.foot_sensor_forces.norm(dim=-1)
+    assert torch.all((support > 20.0) & (support < 55.0)), support
+    assert support.mean() == pytest.approx(flat_sim.total_mass * 9.81 / 4.0, rel=0.1)
+    assert torch.all(sensor <= 2.0), sensor
+    # A settled stand, lifted 5 cm and released: the feet hit the ground at about 1 m/s.
+    pose = torch.cat((flat_sim.root_pos, flat_sim.root_quat), dim=-1).clone()
+    pose[:, 2] += 0.05
+    q, qd = flat_sim.joint_pos.clone(), torch.zeros_like(flat_sim.joint_vel)
+    flat_sim.reset_worlds(torch.ones(8, dtype=torch.bool), pose, torch.zeros(8, 6), q, qd)
+    peak = torch.zeros(8, ROBOT.num_legs)
+    for _ in range(25):
+        flat_sim.step()
+        peak = torch.maximum(peak, flat_sim.foot_sensor_forces.norm(dim=-1))
+    assert torch.all(peak.amax(-1) > 2.0), peak
+    assert torch.all(peak.amax(-1) > 100.0 * sensor.amax(-1)), (peak, sensor)
+    assert torch.all(flat_sim.foot_contact())
+
+
 def test_pd_tracks_commanded_offset_with_expected_sign(flat_sim: WidowGo1Sim) -> None:
     _place(flat_sim, torch.zeros(8, 2))
     waist = ROBOT.actuated_joints.index("widow_waist")
