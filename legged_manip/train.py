@@ -193,7 +193,8 @@ class MetricsWriter:
     COLUMNS = ("iteration", "env_steps", "samples_per_s", "reward_manip", "reward_loco", "episode_vel_error",
                "episode_ee_error", "ee_error_cm", "episode_steps", "vel_error_per_step", "term_height",
                "term_tilt", "term_time_out", "term_nonfinite", "penalty_scale", "beta", "lambda", "adaptation_phase",
-               "surrogate_loss", "value_loss", "adaptation_loss", "roa_regularizer", "std_leg", "std_arm")
+               "surrogate_loss", "value_loss", "adaptation_loss", "roa_regularizer", "std_leg", "std_arm",
+               "leg_action_change", "terrain_level")
 
     def __init__(self, path: Path, num_envs: int, steps_per_env: int, max_iterations: int) -> None:
         """Open (append to) the CSV file."""
@@ -201,8 +202,14 @@ class MetricsWriter:
         self.batch = num_envs * steps_per_env
         self.max_iterations = max_iterations
         new = not path.exists()
+        columns = self.COLUMNS
+        if not new:  # a resumed run keeps the columns of its file (an older run's file may lack newer ones)
+            with open(path, newline="") as f:
+                header = next(csv.reader(f), None)
+            columns = tuple(header) if header else columns
+            new = not header
         self._file = open(path, "a", newline="")  # noqa: SIM115 - closed in close()
-        self._writer = csv.DictWriter(self._file, fieldnames=self.COLUMNS, extrasaction="ignore")
+        self._writer = csv.DictWriter(self._file, fieldnames=columns, extrasaction="ignore")
         if new:
             self._writer.writeheader()
         self._t = time.perf_counter()
@@ -223,6 +230,8 @@ class MetricsWriter:
         for key, col in (("Metrics/episode_vel_error", "episode_vel_error"),
                          ("Metrics/episode_ee_error", "episode_ee_error"), ("Metrics/ee_error_cm", "ee_error_cm"),
                          ("Metrics/episode_steps", "episode_steps"),
+                         ("Metrics/leg_action_change", "leg_action_change"),
+                         ("Curriculum/mean_level", "terrain_level"),
                          ("Episode_Reward/manip/total", "reward_manip"), ("Episode_Reward/loco/total", "reward_loco")):
             values = [float(e[key].float().mean()) for e in extras if key in e]
             if values:

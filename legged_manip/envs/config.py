@@ -244,8 +244,13 @@ def reward_terms() -> dict[str, RewardTermCfg]:
         "energy_square": RewardTermCfg(func=func_ref(rw.energy_square), weight=-6e-5, stream="loco"),
         # sum of the squared applied actions of the 4 hip joints (reference code: -0.01)
         "hip_action_l2": RewardTermCfg(func=func_ref(rw.hip_action_l2), weight=-0.01, stream="loco"),
-        # sum over the 4 feet of the squared foot-frame contact force z [N^2] (reference code: -1e-4)
+        # sum over the 4 feet of the squared foot-frame force-sensor z [N^2]: the net force on the foot, as the
+        # reference's default-option sensors read it (reference code: -1e-4)
         "foot_contacts_z": RewardTermCfg(func=func_ref(rw.foot_contacts_z), weight=-1e-4, stream="loco"),
+        # the same on the support force instead of the sensor (ours, for comparison: off)
+        "foot_support_z": RewardTermCfg(func=func_ref(rw.foot_support_z), weight=0.0, stream="loco"),
+        # sum over the 12 leg joints of the squared change of the policy's action (legged_gym's action_rate; off)
+        "leg_action_rate": RewardTermCfg(func=func_ref(rw.leg_action_rate), weight=0.0, stream="loco"),
     }
 
 
@@ -397,6 +402,34 @@ class ResetCfg:
 
 
 @dataclass(kw_only=True, frozen=True)
+class CurriculumCfg:
+    """Terrain curriculum (ours, after legged_gym): every env walks on the row of the rough ground of its level
+    (``sim.terrain.levels`` rows, flat to the paper's amplitude) and moves a row up or down after each episode by how
+    far it walked against how far it was commanded to (``legged_manip.envs.curriculum``)."""
+
+    enabled: bool = False
+    """Spawn each env on the row of its level and update the levels at every episode end; needs rough ground with
+    ``--env.sim.terrain.levels`` >= 2."""
+    initial_max_level: Annotated[int, Range(0, 99, integer=True)] = 0
+    """Levels start uniformly in [0, this] (0: every env starts on the flattest row)."""
+    promote_ratio: Annotated[float, Range(0.0, 10.0)] = 0.5
+    """An episode that lasted to its time limit and walked at least this fraction of its commanded forward distance
+    moves its env one row up."""
+    demote_ratio: Annotated[float, Range(0.0, 10.0)] = 0.25
+    """An episode that walked less than this fraction of its commanded distance, or that ended by a fall, moves its
+    env one row down."""
+    min_commanded_distance: Annotated[float, Range(0.0, 1000.0)] = 1.0
+    """Episodes commanded less forward distance than this [m] (mostly standing) keep their env's level, unless they
+    ended by a fall."""
+
+    def cross_checks(self, path: str) -> None:
+        """Promotion needs more than demotion."""
+        if self.demote_ratio > self.promote_ratio:
+            raise ConfigError(f"{flag(join(path, 'demote_ratio'))}: {self.demote_ratio!r} must be <= promote_ratio "
+                              f"{self.promote_ratio!r}")
+
+
+@dataclass(kw_only=True, frozen=True)
 class EnvCfg:
     """The whole-body task: simulation plus every task-side setting."""
 
@@ -416,13 +449,30 @@ class EnvCfg:
     """Reset state distribution."""
     history_length: Annotated[int, Range(1, 1000, integer=True)] = 10
     """Frames of s_t kept for the adaptation module (paper Algorithm 1: s_{t-10:t-1})."""
+    curriculum: CurriculumCfg = field(default_factory=CurriculumCfg)
+    """Terrain curriculum (off by default)."""
 
     def __post_init__(self) -> None:
         """Validate the whole tree (flags ``--env.*``)."""
         validate(self, ENV_PATH)
 
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Unpickle, also the configs of runs from before the curriculum existed (no curriculum)."""
+        state = {"curriculum": CurriculumCfg(), **state}
+        for key, value in state.items():
+            object.__setattr__(self, key, value)
+
     def cross_checks(self, path: str) -> None:
-        """One action scale per leg and per arm joint of the robot."""
+        """One action scale per leg and per arm joint of the robot; a curriculum has rows to move between."""
+        terrain = self.sim.terrain
+        if self.curriculum.enabled and (terrain.kind != "rough" or terrain.levels < 2):
+            raise ConfigError(f"{flag(join(join(path, 'curriculum'), 'enabled'))}: needs rough ground with at least "
+                              f"2 rows (--env.sim.terrain.kind rough --env.sim.terrain.levels N, N >= 2); got "
+                              f"kind {terrain.kind!r}, levels {terrain.levels}")
+        if self.curriculum.enabled and self.curriculum.initial_max_level >= terrain.levels:
+            raise ConfigError(f"{flag(join(join(path, 'curriculum'), 'initial_max_level'))}: "
+                              f"{self.curriculum.initial_max_level} must be < --env.sim.terrain.levels "
+                              f"{terrain.levels}")
         r = self.sim.description
         control = join(path, "control")
         for name, joints in (("leg_delta_range", r.num_leg_joints), ("arm_delta_range", r.num_arm_joints)):

@@ -76,8 +76,15 @@ class RewardState:
     """Joint velocities after the last substep (N, 18) [rad/s]."""
     actions: torch.Tensor
     """The (delayed) actions applied this step (N, 18), unscaled."""
+    policy_actions: torch.Tensor
+    """The policy's (undelayed, clipped) actions of this step (N, 18), unscaled."""
+    previous_policy_actions: torch.Tensor
+    """The policy's actions of the step before (N, 18); zero on an episode's first step."""
     foot_force_z: torch.Tensor
-    """Contact force z of each foot in its local frame (N, 4) [N], feet FR, FL, RR, RL."""
+    """Support (contact) force z of each foot in its local frame (N, 4) [N], feet FR, FL, RR, RL."""
+    foot_sensor_z: torch.Tensor
+    """Emulated foot force sensor z, local frame (N, 4) [N]: the net force on the foot (foot mass x acceleration),
+    about 0 for a resting foot, large at impacts (``WidowGo1Sim.foot_sensor_forces``)."""
     ee_sphere: torch.Tensor
     """End-effector position in goal-frame spherical coordinates (N, 3): l [m], p [rad], y [rad]."""
     ee_goal_sphere: torch.Tensor
@@ -126,8 +133,22 @@ def hip_action_l2(state: RewardState) -> torch.Tensor:
 
 
 def foot_contacts_z(state: RewardState) -> torch.Tensor:
-    """Sum over the four feet of the squared foot-frame contact force z [N^2]."""
+    """Sum over the four feet of the squared foot-frame force-sensor reading z [N^2] (the reference's term: its
+    sensors read the net force on the foot, so this penalizes impacts and foot accelerations, not support)."""
+    return state.foot_sensor_z.square().sum(dim=-1)
+
+
+def foot_support_z(state: RewardState) -> torch.Tensor:
+    """Sum over the four feet of the squared foot-frame support (contact) force z [N^2]: a standing robot pays for
+    carrying its weight (about 4 x 35^2 N^2). Not the reference's term; selectable for comparison."""
     return state.foot_force_z.square().sum(dim=-1)
+
+
+def leg_action_rate(state: RewardState) -> torch.Tensor:
+    """Sum over the 12 leg joints of the squared change of the policy's action since the last step (legged_gym's
+    ``action_rate``, on the legs)."""
+    legs = state.joints.legs
+    return (state.policy_actions[:, legs] - state.previous_policy_actions[:, legs]).square().sum(dim=-1)
 
 
 # ---------------------------------------------------------------------------------------------------------------------
@@ -242,6 +263,12 @@ def velocity_error(state: RewardState) -> torch.Tensor:
     ).abs()
 
 
+def leg_action_change(state: RewardState) -> torch.Tensor:
+    """Per-step smoothness of the legs: mean over the leg joints of |a_t - a_{t-1}| of the policy's actions (N,)."""
+    legs = state.joints.legs
+    return (state.policy_actions[:, legs] - state.previous_policy_actions[:, legs]).abs().mean(dim=-1)
+
+
 def ee_position_error(state: RewardState) -> torch.Tensor:
     """Per-step Cartesian distance between the EE and its current goal (N,) [m] (paper Figure 2's EE Error)."""
     return torch.linalg.vector_norm(sphere_to_cart(state.ee_sphere) - sphere_to_cart(state.ee_goal_sphere), dim=-1)
@@ -259,6 +286,7 @@ class RewardLogger:
     - ``Metrics/episode_vel_error``: episode sum of |v_x^cmd - v_x| + |w^cmd - w_z|;
     - ``Metrics/episode_ee_error``: episode sum of the Cartesian EE error [m];
     - ``Metrics/ee_error_cm``: the EE error averaged over the episode's steps [cm];
+    - ``Metrics/leg_action_change``: :func:`leg_action_change` averaged over the episode's steps;
     - ``Metrics/episode_steps``: episode length [policy steps];
     - any per-env values passed to :meth:`end_episodes` (e.g. ``Termination/<cause>``);
     - ``Metrics/num_episodes`` (summary only): how many episodes finished.
@@ -280,12 +308,15 @@ class RewardLogger:
         """(N,) episode sums of the velocity error."""
         self.ee_error_sum = torch.zeros(num_envs, device=device)
         """(N,) episode sums of the Cartesian EE error [m]."""
+        self.action_change_sum = torch.zeros(num_envs, device=device)
+        """(N,) episode sums of the leg-action change per step."""
         self.steps = torch.zeros(num_envs, device=device)
         """(N,) steps accumulated this episode."""
         self.episode_sums: dict[str, torch.Tensor] = {
-            k: torch.zeros(num_envs, device=device) for k in ("vel_error", "ee_error", "steps")}
+            k: torch.zeros(num_envs, device=device) for k in ("vel_error", "ee_error", "action_change", "steps")}
         """(N,) sums over each env's episode up to the last :meth:`end_episodes`, taken before the finished envs
-        were zeroed: the velocity error, the Cartesian EE error [m] and the step count (for scripted evaluation)."""
+        were zeroed: the velocity error, the Cartesian EE error [m], the leg-action change and the step count (for
+        scripted evaluation)."""
         self._totals: dict[str, torch.Tensor] = {}
         self._count = torch.zeros((), device=device)
 
@@ -296,6 +327,7 @@ class RewardLogger:
         self.stream_sums += streams
         self.vel_error_sum += velocity_error(state)
         self.ee_error_sum += ee_position_error(state)
+        self.action_change_sum += leg_action_change(state)
         self.steps += 1.0
 
     def episode_values(self) -> dict[str, torch.Tensor]:
@@ -306,6 +338,7 @@ class RewardLogger:
         values["Metrics/episode_vel_error"] = self.vel_error_sum
         values["Metrics/episode_ee_error"] = self.ee_error_sum
         values["Metrics/ee_error_cm"] = 100.0 * self.ee_error_sum / self.steps.clamp(min=1.0)
+        values["Metrics/leg_action_change"] = self.action_change_sum / self.steps.clamp(min=1.0)
         values["Metrics/episode_steps"] = self.steps
         return values
 
@@ -326,12 +359,12 @@ class RewardLogger:
             self._totals[key] += (value * done).sum()
         self._count += done.sum()
         self.episode_sums = {"vel_error": self.vel_error_sum.clone(), "ee_error": self.ee_error_sum.clone(),
-                             "steps": self.steps.clone()}
+                             "action_change": self.action_change_sum.clone(), "steps": self.steps.clone()}
 
         # Zero the finished envs
         self.term_sums.masked_fill_(done_mask.unsqueeze(-1), 0.0)
         self.stream_sums.masked_fill_(done_mask.unsqueeze(-1), 0.0)
-        for buf in (self.vel_error_sum, self.ee_error_sum, self.steps):
+        for buf in (self.vel_error_sum, self.ee_error_sum, self.action_change_sum, self.steps):
             buf.masked_fill_(done_mask, 0.0)
 
     def summary(self) -> dict[str, torch.Tensor]:

@@ -22,6 +22,7 @@ from legged_manip.envs import commands as cmd
 from legged_manip.envs import math_utils as mu
 from legged_manip.envs import terminations as term
 from legged_manip.envs.config import EnvCfg
+from legged_manip.envs.curriculum import initial_levels, update_levels
 from legged_manip.envs.observations import (
     OBS_CLAMP,
     HistoryBuffer,
@@ -39,6 +40,7 @@ from legged_manip.envs.rewards import (
 )
 from legged_manip.robot import RobotDescription
 from legged_manip.sim.simulator import WidowGo1Sim
+from legged_manip.sim.terrain import level_centre_y
 
 try:  # rsl-rl's abstract interface; the env works without it (e.g. for scripted evaluation)
     from rsl_rl.env import VecEnv
@@ -93,6 +95,8 @@ class WidowGo1Env(VecEnv):
         self._delay = cfg.control.action_delay
         self.action_buffer = torch.zeros(self._delay + 1, n, self.num_actions, device=dev)
         self.last_actions = torch.zeros(n, self.num_actions, device=dev)
+        self.previous_actions = torch.zeros(n, self.num_actions, device=dev)
+        """The policy's actions of the step before the last (zero after a reset)."""
         self.applied_actions = torch.zeros(n, self.num_actions, device=dev)
 
         # Commands.
@@ -134,6 +138,19 @@ class WidowGo1Env(VecEnv):
         # Robots spawn anywhere on the terrain at least SPAWN_MARGIN from its edge (flat ground: at the origin).
         hx, hy = self.sim.terrain.half_extent if cfg.sim.terrain.kind == "rough" else (0.0, 0.0)
         self._spawn_half_span = (max(hx - SPAWN_MARGIN, 0.0), max(hy - SPAWN_MARGIN, 0.0))
+
+        # Terrain curriculum: the row (level) of each env, and this episode's walked and commanded forward distance.
+        terrain = cfg.sim.terrain
+        self.num_levels = terrain.levels
+        self.terrain_levels = (initial_levels(n, cfg.curriculum, self.generator, dev) if cfg.curriculum.enabled
+                               else torch.zeros(n, dtype=torch.long, device=dev))
+        """(N,) long, each env's curriculum row (0: the flattest); all 0 without a curriculum."""
+        self._walked = torch.zeros(n, device=dev)
+        self._commanded = torch.zeros(n, device=dev)
+        self._level_centre_y = torch.tensor([level_centre_y(terrain, k) for k in range(terrain.levels)], device=dev)
+        # Spawn on a row's plateau, at least SPAWN_MARGIN / 4 from the field's y edges
+        self._level_half_span = 0.5 * max(terrain.band_width() - terrain.level_blend, 0.0)
+        self._spawn_y_limit = max(hy - 0.25 * SPAWN_MARGIN, 0.0)
         self.reset()
 
     # ------------------------------------------------------------------------------------------------------------
@@ -170,6 +187,7 @@ class WidowGo1Env(VecEnv):
         self.action_buffer = torch.roll(self.action_buffer, 1, dims=0)
         self.action_buffer[0] = actions
         self.applied_actions = self.action_buffer[self._delay].clone()
+        self.previous_actions = self.last_actions
         self.last_actions = actions.clone()
         self.sim.q_target.copy_(self.default_q + self.action_scale * self.applied_actions
                                 * self.randomization.motor_strength)
@@ -198,6 +216,8 @@ class WidowGo1Env(VecEnv):
         time_outs = term.time_out(self._episode_length, self.max_episode_length) | out_of_bounds
         terminated = (height | tilt) & ~nonfinite
         dones = terminated | time_outs | nonfinite
+        self._walked += state["lin_vel_b"][:, 0] * self.dt
+        self._commanded += self.vel_commands[:, cmd.VEL_CMD_LIN_X].abs() * self.dt
 
         # Rewards (zero for non-finite envs, which are reset without a learning signal from garbage).
         reward_state = self._reward_state(state)
@@ -220,6 +240,9 @@ class WidowGo1Env(VecEnv):
         self.step_info = {"contributions": contributions, "streams": streams, "causes": causes,
                           "roll_tilt": roll_bad & ~nonfinite, "pitch_tilt": pitch_bad & ~nonfinite,
                           "base_height": state["base_height"]}
+        if cfg.curriculum.enabled:
+            self.terrain_levels = update_levels(self.terrain_levels, dones & ~nonfinite, terminated, self._walked,
+                                                self._commanded, cfg.curriculum, self.num_levels)
         extras["log"] = self._episode_log(dones)
         self._reset(dones, resample_commands=cmd.reset_resample_mask(dones, time_outs | nonfinite))
         self._obs = self._observations()
@@ -267,7 +290,9 @@ class WidowGo1Env(VecEnv):
         return RewardState(
             base_lin_vel_b=state["lin_vel_b"], base_ang_vel_b=state["ang_vel_b"], vel_commands=self.vel_commands,
             torques=sim.torques, joint_vel=sim.joint_vel[:, : self.num_actions], actions=self.applied_actions,
-            foot_force_z=forces_local[..., 2], ee_sphere=self.ee_sphere(state["yaw"]),
+            policy_actions=self.last_actions, previous_policy_actions=self.previous_actions,
+            foot_force_z=forces_local[..., 2], foot_sensor_z=sim.foot_sensor_forces[..., 2],
+            ee_sphere=self.ee_sphere(state["yaw"]),
             ee_goal_sphere=self.ee_goal.current_sphere, joints=self._joint_slices,
         )
 
@@ -291,6 +316,9 @@ class WidowGo1Env(VecEnv):
             return {}
         log = self.reward_logger.summary()
         log["Metrics/nonfinite_resets"] = self.nonfinite_resets.float()
+        if self.cfg.curriculum.enabled:
+            log["Curriculum/mean_level"] = self.terrain_levels.float().mean()
+            log["Curriculum/top_level_share"] = (self.terrain_levels == self.num_levels - 1).float().mean()
         return log
 
     def _push(self) -> None:
@@ -309,8 +337,14 @@ class WidowGo1Env(VecEnv):
         xy = torch.zeros(n, 2, device=dev)
         ground = torch.zeros(n, self._nominal_feet_xy.shape[0], device=dev)
         redraw = torch.ones(n, dtype=torch.bool, device=dev)
+        curriculum = cfg.curriculum.enabled
+        if curriculum:  # y on the plateau of the env's row
+            row_y = self._level_centre_y[self.terrain_levels]
+            half, limit = self._level_half_span, self._spawn_y_limit
         for _ in range(rc.spawn_tries if sx > 0.0 else 1):  # a fixed number of draws: no host sync
             cand = mu.sample_uniform((-sx, -sy), (sx, sy), (n, 2), g, dev)
+            if curriculum:
+                cand[:, 1] = (row_y + mu.sample_uniform(-half, half, (n,), g, dev)).clamp(-limit, limit)
             cand = cand + mu.sample_uniform(*rc.xy_perturb_range, (n, 2), g, dev)
             cand_ground = self.sim.terrain_height(cand.unsqueeze(1) + self._nominal_feet_xy)  # base, feet at yaw 0
             xy = torch.where(redraw.unsqueeze(-1), cand, xy)
@@ -330,8 +364,11 @@ class WidowGo1Env(VecEnv):
 
         # Buffers.
         self._episode_length.masked_fill_(mask, 0)
+        self._walked.masked_fill_(mask, 0.0)
+        self._commanded.masked_fill_(mask, 0.0)
         self.action_buffer.masked_fill_(mask.view(1, -1, 1), 0.0)
         self.last_actions.masked_fill_(mask.unsqueeze(-1), 0.0)
+        self.previous_actions.masked_fill_(mask.unsqueeze(-1), 0.0)
         self.applied_actions.masked_fill_(mask.unsqueeze(-1), 0.0)
         self.history.reset(mask)
         self.ee_goal.reset(mask)
@@ -357,6 +394,19 @@ class WidowGo1Env(VecEnv):
              "critic": torch.cat((policy, privileged), dim=-1)},
             batch_size=[self.num_envs], device=self.device,
         )
+
+    def state_dict(self) -> dict[str, torch.Tensor]:
+        """What a checkpoint keeps of the env beyond the policy: the curriculum levels (host tensors)."""
+        return {"terrain_levels": self.terrain_levels.detach().cpu()}
+
+    def load_state_dict(self, state: dict[str, torch.Tensor]) -> None:
+        """Restore :meth:`state_dict`'s levels when they fit this env (same number of envs, levels in range); a
+        checkpoint of another size or without a curriculum leaves the levels as they are."""
+        levels = state.get("terrain_levels")
+        if (not self.cfg.curriculum.enabled or levels is None or levels.shape != self.terrain_levels.shape
+                or int(levels.max()) >= self.num_levels):
+            return
+        self.terrain_levels.copy_(levels.to(self.device))
 
     def close(self) -> None:
         """Nothing to release explicitly (Warp frees its arrays with the model)."""

@@ -24,6 +24,10 @@ def fabricated_state() -> rw.RewardState:
     actions = torch.full((2, 18), 3.0)  # non-hip actions do not count
     actions[0, [0, 3, 6, 9]] = torch.tensor([0.5, 1.0, -1.0, 2.0])  # hips of FR, FL, RR, RL
     actions[1, [0, 3, 6, 9]] = 0.1
+    policy_actions = torch.full((2, 18), 0.25)
+    policy_actions[0, :12] = 0.5  # env 0 legs moved by 0.5 since the last step; env 1 did not move
+    previous = torch.full((2, 18), 0.25)
+    previous[0] = torch.tensor([0.0] * 12 + [2.0] * 6)  # arm changes do not count
     return rw.RewardState(
         base_lin_vel_b=torch.tensor([[0.5, 0.1, 0.0], [0.2, 0.0, 0.0]]),
         base_ang_vel_b=torch.tensor([[0.0, 0.0, 0.2], [0.0, 0.0, -0.4]]),
@@ -31,7 +35,10 @@ def fabricated_state() -> rw.RewardState:
         torques=torques,
         joint_vel=joint_vel,
         actions=actions,
-        foot_force_z=torch.tensor([[10.0, 20.0, 0.0, -5.0], [0.0, 0.0, 0.0, 0.0]]),
+        policy_actions=policy_actions,
+        previous_policy_actions=previous,
+        foot_force_z=torch.tensor([[30.0, 40.0, 0.0, 0.0], [35.0, 35.0, 35.0, 35.0]]),
+        foot_sensor_z=torch.tensor([[10.0, 20.0, 0.0, -5.0], [0.0, 0.0, 0.0, 0.0]]),
         ee_sphere=torch.tensor([[0.5, 0.1, 0.2], [0.4, -0.3, 1.0]]),
         ee_goal_sphere=torch.tensor([[0.6, -0.1, 0.5], [0.4, -0.3, 1.0]]),
         joints=rw.joint_slices(widow_go1()),
@@ -44,7 +51,9 @@ def fabricated_state() -> rw.RewardState:
 # survive: 1, 1
 # energy_square: env 0 12 joints x (2 x 0.5)^2 = 12; env 1 0
 # hip_action_l2: env 0 0.25 + 1 + 1 + 4 = 6.25; env 1 4 x 0.01 = 0.04
-# foot_contacts_z: env 0 100 + 400 + 0 + 25 = 525; env 1 0
+# foot_contacts_z (sensor): env 0 100 + 400 + 0 + 25 = 525; env 1 0
+# foot_support_z (support force): env 0 900 + 1600 = 2500; env 1 4 x 35^2 = 4900
+# leg_action_rate: env 0 12 x 0.5^2 = 3; env 1 0
 # tracking_ee_sphere: env 0 errors (0.1, 0.2, 0.3) x weights (2, 5/(3 pi), 5/(6 pi))
 #   = 0.2 + 1/(3 pi) + 0.25/pi = 0.2 + (7/12)/pi -> exp(-(0.2 + 7/(12 pi))); env 1 exp(0) = 1
 # arm_energy_abs_sum: env 0 |1| + |-2| + |1.5| + 0 + |0 x 9| + 0 = 4.5; env 1 0
@@ -56,6 +65,8 @@ EXPECTED = {
     "energy_square": [12.0, 0.0],
     "hip_action_l2": [6.25, 0.04],
     "foot_contacts_z": [525.0, 0.0],
+    "foot_support_z": [2500.0, 4900.0],
+    "leg_action_rate": [3.0, 0.0],
     "tracking_ee_sphere": [math.exp(-EE_ERR_0), 1.0],
     "arm_energy_abs_sum": [4.5, 0.0],
 }
@@ -66,6 +77,8 @@ STREAM_OF = {
     "energy_square": "loco",
     "hip_action_l2": "loco",
     "foot_contacts_z": "loco",
+    "foot_support_z": "loco",
+    "leg_action_rate": "loco",
     "tracking_ee_sphere": "manip",
     "arm_energy_abs_sum": "manip",
 }
@@ -87,7 +100,8 @@ def test_streams_order_and_assignment() -> None:
     assert {name: term.stream for name, term in reward_terms().items()} == STREAM_OF
     assert list(reward_terms())[:2] == ["tracking_ee_sphere", "arm_energy_abs_sum"]
     terms = rw.build_reward_terms(RewardsCfg())
-    assert {t.name: t.stream for t in terms} == STREAM_OF
+    off = {"foot_support_z", "leg_action_rate"}  # selectable, weight 0 by default
+    assert {t.name: t.stream for t in terms} == {k: v for k, v in STREAM_OF.items() if k not in off}
     assert {t.name: t.weight for t in terms} == {
         "tracking_lin_vel_x_l1": 0.5,
         "tracking_ang_vel_yaw_exp": 0.15,
@@ -237,7 +251,7 @@ def test_logger_sums_means_and_zeroing() -> None:
 def test_positive_streams_clip_after_the_sum() -> None:
     """A stream named in ``positive_streams`` is clipped at 0 after the sum; its terms are reported unclipped."""
     state = fabricated_state()
-    state.foot_force_z[1] = torch.tensor([100.0, 0.0, 0.0, 0.0])  # env 1: foot_contacts_z = 10000
+    state.foot_sensor_z[1] = torch.tensor([100.0, 0.0, 0.0, 0.0])  # env 1: foot_contacts_z = 10000
     # loco, env 1: (0.5 x -0.2 + 0.15 exp(-0.4) + 0.2 - 0.01 x 0.04 - 1e-4 x 10000) / 100 = -0.0089945
     raw_1 = (-0.1 + 0.15 * math.exp(-0.4) + 0.2 - 4e-4 - 1.0) / 100.0
     literal = RewardsCfg(positive_streams=())

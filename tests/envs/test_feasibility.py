@@ -55,37 +55,46 @@ def test_zero_actions_survive_on_the_default_terrain(task: str) -> None:
 
 
 def test_standing_loco_reward_is_positive_by_hand() -> None:
-    """The loco stream of a robot standing still on a zero command, from the terms, by hand.
+    """The loco stream of a robot standing still on a zero command, from the terms, by hand, reference weights.
 
-    Weight m g = 14.148 x 9.81 = 138.79 N, 34.70 N per foot, vertical; in the foot frame (pitched with the calf by
-    -0.7 rad) its z component is 34.70 cos 0.7 = 26.54 N, so foot_contacts_z = 4 x 26.54^2 = 2817.2 N^2.
-    Loco = (0.5 x 0 + 0.15 x exp(0) + 0.2 x 1 - 6e-5 x 0 - 0.01 x 0 - 1e-4 x 2817.2) / 100
-         = (0.15 + 0.2 - 0.28172) / 100 = +0.000683.
+    At rest the feet do not accelerate, so their force sensors (the net force on each foot) read 0 and
+    foot_contacts_z = 0: loco = (0.5 x 0 + 0.15 x exp(0) + 0.2 x 1 - 6e-5 x 0 - 0.01 x 0 - 1e-4 x 0) / 100
+    = +0.0035 per step.
+
+    Had the term squared the support force instead (``foot_support_z`` at the same weight): the weight m g = 14.148 x
+    9.81 = 138.79 N, 34.70 N per foot, in the foot frame (pitched with the calf by -0.7 rad) 34.70 cos 0.7 = 26.54 N
+    in z, 4 x 26.54^2 = 2817.2 N^2, and loco = (0.35 - 0.28172) / 100 = +0.000683: 5x less, and negative as soon as
+    two feet carry the weight (a trot).
     """
     fz = TOTAL_MASS * GRAVITY / 4.0 * math.cos(CALF_PITCH)
     assert fz == pytest.approx(26.54, abs=0.01)
     state = rw.RewardState(
         base_lin_vel_b=torch.zeros(1, 3), base_ang_vel_b=torch.zeros(1, 3), vel_commands=torch.zeros(1, 2),
         torques=torch.full((1, 18), 3.0), joint_vel=torch.zeros(1, 18), actions=torch.zeros(1, 18),
-        foot_force_z=torch.full((1, 4), fz), ee_sphere=torch.tensor([[0.5, 0.0, 0.0]]),
-        ee_goal_sphere=torch.tensor([[0.5, 0.0, 0.0]]), joints=rw.joint_slices(ROBOT),
+        policy_actions=torch.zeros(1, 18), previous_policy_actions=torch.zeros(1, 18),
+        foot_force_z=torch.full((1, 4), fz), foot_sensor_z=torch.zeros(1, 4),
+        ee_sphere=torch.tensor([[0.5, 0.0, 0.0]]), ee_goal_sphere=torch.tensor([[0.5, 0.0, 0.0]]),
+        joints=rw.joint_slices(ROBOT),
     )
     cfg = RewardsCfg(positive_streams=())  # the sum of the terms, unclipped
     streams, _ = rw.compute_rewards(state, rw.build_reward_terms(cfg), cfg.divisor, cfg.positive_streams)
+    assert float(streams[0, rw.LOCO]) == pytest.approx(0.0035, abs=1e-7)
+    support = cfg.replace_term("foot_contacts_z", weight=0.0).replace_term("foot_support_z", weight=-1e-4)
+    streams, _ = rw.compute_rewards(state, rw.build_reward_terms(support), cfg.divisor, cfg.positive_streams)
     assert float(streams[0, rw.LOCO]) == pytest.approx(0.000683, abs=2e-6)
-    assert float(streams[0, rw.LOCO]) > 0.0
 
 
 def test_standing_foot_forces_match_the_hand_computation() -> None:
-    """The simulator's standing robot (flat, zero command, no randomization) carries the load of the hand computation.
+    """The simulator's standing robot (flat, zero command, no randomization) carries the load of the hand computation
+    on its feet while its foot sensors read about zero, so its loco stream is positive as computed above.
 
-    Its mean per-step foot_contacts_z stays within 25 % of 2817 N^2 (unequal loads raise a sum of squares), so its
-    loco stream is positive as computed above.
+    The mean per-step support-force sum of squares stays within 25 % of 2817 N^2 (unequal loads raise it); the sensor
+    term costs less than 1 % of that.
     """
     cfg = _standing_cfg("widow_go1", kind="flat")
     cfg = dataclasses.replace(
         cfg,
-        rewards=dataclasses.replace(cfg.rewards, penalty_ramp_steps=0),  # the penalties at their full weights
+        rewards=dataclasses.replace(cfg.rewards, penalty_ramp_steps=0).replace_term("foot_support_z", weight=-1e-4),
         randomization=dataclasses.replace(cfg.randomization, randomize_friction=False, randomize_motor_strength=False,
                                           randomize_payload=False, push_robots=False),
         commands=dataclasses.replace(cfg.commands, velocity=dataclasses.replace(
@@ -93,7 +102,11 @@ def test_standing_foot_forces_match_the_hand_computation() -> None:
     )
     report = rollout(cfg, "zero", 100, std=(1.0,) * ROBOT.num_actuated)
     assert sum(report.finished.values()) == 0, report.format()
-    weight = cfg.rewards.terms["foot_contacts_z"].weight
-    foot = -report.term_means["foot_contacts_z"] * cfg.rewards.divisor / abs(weight)
-    assert 2817.2 * 0.9 < foot < 2817.2 * 1.25, report.format()
-    assert report.raw_stream_means["loco"] > 0.0, report.format()
+    weight = abs(cfg.rewards.terms["foot_support_z"].weight)
+    support = -report.term_means["foot_support_z"] * cfg.rewards.divisor / weight
+    sensor = -report.term_means["foot_contacts_z"] * cfg.rewards.divisor / weight
+    assert 2817.2 * 0.9 < support < 2817.2 * 1.25, report.format()
+    assert sensor < 0.01 * 2817.2, report.format()
+    # Without the support-force term (the task's default), standing pays
+    loco = report.raw_stream_means["loco"] - report.term_means["foot_support_z"]
+    assert loco > 0.003, report.format()
