@@ -41,6 +41,23 @@ class ROAOnPolicyRunner(OnPolicyRunner):
         if not torch.distributed.is_initialized():
             torch.distributed.init_process_group(backend="gloo", rank=self.gpu_global_rank, world_size=world_size)
 
+    def save(self, path: str, infos: dict | None = None) -> None:
+        """rsl-rl's checkpoint, plus the env's own state under ``infos["env_state"]`` when the env has a
+        ``state_dict()`` (e.g. a terrain curriculum's levels), so a resumed run continues where it stopped."""
+        state = getattr(self.env, "state_dict", None)
+        if callable(state):
+            infos = {**(infos or {}), "env_state": state()}
+        super().save(path, infos)
+
+    def load(self, path: str, load_cfg: dict | None = None, strict: bool = True,
+             map_location: str | None = None) -> dict:
+        """rsl-rl's load; hands ``infos["env_state"]`` back to the env's ``load_state_dict()`` when both exist."""
+        infos = super().load(path, load_cfg=load_cfg, strict=strict, map_location=map_location)
+        restore = getattr(self.env, "load_state_dict", None)
+        if callable(restore) and isinstance(infos, dict) and "env_state" in infos:
+            restore(infos["env_state"])
+        return infos
+
     def _policy(self) -> ROAActorModel:
         """The trained actor, which must be a :class:`ROAActorModel`."""
         policy = self.alg.get_policy()

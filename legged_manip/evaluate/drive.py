@@ -13,7 +13,7 @@ from typing import Any
 import torch
 
 from legged_manip.envs import math_utils as mu
-from legged_manip.envs.config import EnvCfg
+from legged_manip.envs.config import CurriculumCfg, EnvCfg
 from legged_manip.validation import ConfigError
 
 NEVER_S = 1.0e6
@@ -34,7 +34,8 @@ def evaluation_env_cfg(env_cfg: EnvCfg, *, num_envs: int, device: str, seed: int
         num_envs: Worlds.
         device: ``cpu`` or a CUDA device.
         seed: ``sim.seed`` (reset states and randomization).
-        terrain: ``flat`` or ``rough`` (the task's terrain settings).
+        terrain: ``flat`` or ``rough`` (the task's terrain settings at full roughness everywhere: a curriculum's
+            rows and the curriculum itself are switched off).
         randomize_dynamics: Keep the task's friction, mass, payload and motor-strength randomization.
         episode_length_s: Episode limit [s]; longer than a trial, so time-outs never cut one short.
         fall_tilt: Roll or pitch [rad] at which the robot counts as fallen (the task's tilt rule, which ends
@@ -43,7 +44,7 @@ def evaluation_env_cfg(env_cfg: EnvCfg, *, num_envs: int, device: str, seed: int
     if terrain not in TERRAINS:
         raise ConfigError(f"--terrain: {terrain!r} must be one of {list(TERRAINS)}")
     sim = dataclasses.replace(env_cfg.sim, num_envs=num_envs, device=device, seed=seed,
-                              terrain=dataclasses.replace(env_cfg.sim.terrain, kind=terrain))
+                              terrain=dataclasses.replace(env_cfg.sim.terrain, kind=terrain, levels=1))
     velocity = dataclasses.replace(env_cfg.commands.velocity, lin_vel_x_range=(0.0, 0.0),
                                    ang_vel_yaw_range=(0.0, 0.0), resampling_time=NEVER_S)
     commands = dataclasses.replace(env_cfg.commands, velocity=velocity)
@@ -55,7 +56,7 @@ def evaluation_env_cfg(env_cfg: EnvCfg, *, num_envs: int, device: str, seed: int
     termination = dataclasses.replace(env_cfg.termination, episode_length_s=episode_length_s,
                                       roll_limit=fall_tilt, pitch_limit=fall_tilt)
     return dataclasses.replace(env_cfg, sim=sim, commands=commands, randomization=randomization,
-                               termination=termination)
+                               termination=termination, curriculum=CurriculumCfg())
 
 
 class CommandDriver:

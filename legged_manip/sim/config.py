@@ -70,9 +70,23 @@ class TerrainCfg:
     """Seed of the terrain noise (the same ground for every world)."""
     friction: Annotated[float, Range(0.0, 10.0)] = 1.0
     """Ground friction coefficient (reference code: 1.0)."""
+    levels: Annotated[int, Range(1, 100, integer=True)] = 1
+    """Rows of rising roughness for a terrain curriculum (ours; legged_gym's idea): the field is cut along y into
+    this many equal bands, band k's noise scaled by k / (levels - 1), from flat (k = 0) to the full ``amplitude``
+    (the last); the scale is blended linearly over ``level_blend`` between bands, so no step forms. 1: the full
+    amplitude everywhere (the paper's ground)."""
+    level_blend: Annotated[float, Range(0.0, 100.0)] = 0.5
+    """Width [m] over which the roughness scale changes from one band to the next."""
+
+    def band_width(self) -> float:
+        """Width [m] of one row of the curriculum along y (the whole field for one level)."""
+        return self.size[1] / self.levels
 
     def cross_checks(self, path: str) -> None:
-        """The grid resolves the finest octave: at most half its noise cell."""
+        """The grid resolves the finest octave: at most half its noise cell; a blend fits inside a band."""
+        if self.levels > 1 and self.level_blend > self.band_width():
+            raise ConfigError(f"{flag(join(path, 'level_blend'))}: {self.level_blend!r} must be <= the "
+                              f"{self.band_width():g} m width of one of the {self.levels} bands (size[1] / levels)")
         finest_cell = 1.0 / (self.frequency * self.lacunarity ** (self.octaves - 1))
         if self.horizontal_scale > 0.5 * finest_cell + 1e-9:
             raise ConfigError(f"{flag(join(path, 'horizontal_scale'))}: {self.horizontal_scale!r} must be <= "

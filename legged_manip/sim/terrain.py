@@ -50,10 +50,29 @@ def perlin_2d(x: np.ndarray, y: np.ndarray, rng: np.random.Generator) -> np.ndar
     return np.sqrt(2.0) * (bottom * (1.0 - v) + top * v)
 
 
+def level_scale(cfg: TerrainCfg, y: np.ndarray) -> np.ndarray:
+    """Roughness scale in [0, 1] at world ``y`` [m] (``cfg.levels`` rows along y): ``k / (levels - 1)`` on the
+    plateau of band k, linear over ``level_blend`` around each border between bands; 1 everywhere for one level."""
+    y = np.asarray(y, dtype=np.float64)
+    if cfg.levels == 1:
+        return np.ones_like(y)
+    width, half_plateau = cfg.band_width(), 0.5 * (cfg.band_width() - cfg.level_blend)
+    centres = -0.5 * cfg.size[1] + (np.arange(cfg.levels) + 0.5) * width
+    knots = np.stack((centres - half_plateau, centres + half_plateau), axis=-1).reshape(-1)
+    values = np.repeat(np.arange(cfg.levels) / (cfg.levels - 1), 2)
+    return np.interp(y, knots, values)
+
+
+def level_centre_y(cfg: TerrainCfg, level: int) -> float:
+    """World y [m] of the middle of curriculum row ``level`` (0: the flattest)."""
+    return -0.5 * cfg.size[1] + (level + 0.5) * cfg.band_width()
+
+
 def fractal_heights(cfg: TerrainCfg) -> np.ndarray:
     """Heights [m] of the rough ground on its grid, indexed ``[iy, ix]`` (rows along y, columns along x).
 
-    The grid spans ``[-size_x/2, size_x/2] x [-size_y/2, size_y/2]`` with ``horizontal_scale`` spacing.
+    The grid spans ``[-size_x/2, size_x/2] x [-size_y/2, size_y/2]`` with ``horizontal_scale`` spacing. With
+    ``cfg.levels > 1`` the zero-mean noise is scaled row by row (:func:`level_scale`).
     """
     rng = np.random.default_rng(cfg.seed)
     ncol = round(cfg.size[0] / cfg.horizontal_scale) + 1
@@ -67,7 +86,10 @@ def fractal_heights(cfg: TerrainCfg) -> np.ndarray:
         amp = cfg.amplitude * cfg.gain**octave
         noise = perlin_2d(xx * freq, yy * freq, rng)
         heights += amp * 0.5 * (noise + 1.0)
-    return (heights - heights.mean()).astype(np.float32)
+    heights = heights - heights.mean()
+    if cfg.levels > 1:
+        heights = heights * level_scale(cfg, ys - 0.5 * cfg.size[1])[:, None]
+    return heights.astype(np.float32)
 
 
 @dataclass
