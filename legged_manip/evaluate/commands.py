@@ -107,10 +107,12 @@ class CommandResult:
     """Worlds of this command that fell."""
     worlds: int
     """Worlds of this command."""
+    leg_action_change: float = math.nan
+    """Mean over the measured steps and the leg joints of |a_t - a_{t-1}| of the policy's actions (smoothness)."""
 
 
 def summarize(commands: Sequence[tuple[float, float]], v_x: torch.Tensor, yaw: torch.Tensor, valid: torch.Tensor,
-              fell: torch.Tensor) -> list[CommandResult]:
+              fell: torch.Tensor, action_change: torch.Tensor | None = None) -> list[CommandResult]:
     """One :class:`CommandResult` per command from per-step measurements.
 
     Args:
@@ -119,6 +121,7 @@ def summarize(commands: Sequence[tuple[float, float]], v_x: torch.Tensor, yaw: t
         yaw: (T, N) yaw rate [rad/s].
         valid: (T, N) bool, the world had not fallen at that step.
         fell: (N,) bool, the world fell at some time.
+        action_change: (T, N) mean over the leg joints of |a_t - a_{t-1}|; None: not measured (NaN).
     """
     n = v_x.shape[1]
     k = n // len(commands)
@@ -137,17 +140,19 @@ def summarize(commands: Sequence[tuple[float, float]], v_x: torch.Tensor, yaw: t
             v_x_cmd=vc, yaw_cmd=wc, v_x=float((vx * m).sum() / steps),
             v_x_std=float(per_world[standing_worlds].std(unbiased=False)) if bool(standing_worlds.any()) else math.nan,
             yaw=float((wz * m).sum() / steps), error=float(err.sum() / steps) if bool(m.any()) else math.nan,
-            standing_error=abs(vc) + abs(wc), fell=int(fell[cols].sum()), worlds=k))
+            standing_error=abs(vc) + abs(wc), fell=int(fell[cols].sum()), worlds=k,
+            leg_action_change=(float((action_change[:, cols] * m).sum() / steps)
+                               if action_change is not None and bool(m.any()) else math.nan)))
     return results
 
 
 def commands_table(results: Sequence[CommandResult]) -> str:
     """The results as a Markdown table, one row per command."""
     rows = ["| v_x cmd [m/s] | yaw cmd [rad/s] | v_x [m/s] | yaw rate [rad/s] | error per step | standing still's "
-            "| fell |", "|---|---|---|---|---|---|---|"]
+            "| leg-action change | fell |", "|---|---|---|---|---|---|---|---|"]
     for r in results:
         rows.append(f"| {r.v_x_cmd:.2f} | {r.yaw_cmd:+.2f} | {r.v_x:+.3f} ± {r.v_x_std:.3f} | {r.yaw:+.3f} | "
-                    f"{r.error:.3f} | {r.standing_error:.3f} | {r.fell}/{r.worlds} |")
+                    f"{r.error:.3f} | {r.standing_error:.3f} | {r.leg_action_change:.3f} | {r.fell}/{r.worlds} |")
     return "\n".join(rows)
 
 
@@ -178,7 +183,8 @@ def run_commands(env_cfg: EnvCfg, cfg: CommandsEvalCfg, load_policy: Callable[[A
     settle = math.ceil(cfg.settle_s / env.dt - 1e-6)
     measure = math.ceil(cfg.measure_s / env.dt - 1e-6)
     fell = torch.zeros(n, dtype=torch.bool, device=dev)
-    v_x, yaw, valid = [], [], []
+    v_x, yaw, valid, change = [], [], [], []
+    legs = env.robot.leg_slice
     obs = env.get_observations()
     with torch.inference_mode():
         for step in range(settle + measure):
@@ -192,8 +198,10 @@ def run_commands(env_cfg: EnvCfg, cfg: CommandsEvalCfg, load_policy: Callable[[A
                 v_x.append(v_b[:, 0].clone())
                 yaw.append(w_b[:, 2].clone())
                 valid.append(~fell)
+                change.append((env.last_actions[:, legs] - env.previous_actions[:, legs]).abs().mean(-1))
     log(f"{n} worlds, {settle + measure} steps ({time.monotonic() - started:.0f} s wall)")
-    return summarize(cfg.commands, torch.stack(v_x), torch.stack(yaw), torch.stack(valid), fell)
+    return summarize(cfg.commands, torch.stack(v_x), torch.stack(yaw), torch.stack(valid), fell,
+                     torch.stack(change))
 
 
 def write_results(results: Sequence[CommandResult], out: Path, cfg: CommandsEvalCfg, header: str) -> Path:

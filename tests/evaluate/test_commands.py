@@ -23,15 +23,19 @@ def test_summary_by_hand() -> None:
     yaw = torch.tensor([[0.0, 0.0, 0.5, 1.0], [0.0, 0.0, 0.5, 9.0]])
     valid = torch.tensor([[True, True, True, True], [True, True, True, False]])
     fell = torch.tensor([False, False, False, True])
-    forward, turn = summarize([(0.5, 0.0), (0.0, 1.0)], v_x, yaw, valid, fell)
+    change = torch.tensor([[0.1, 0.3, 0.0, 0.0], [0.2, 0.2, 0.4, 5.0]])
+    forward, turn = summarize([(0.5, 0.0), (0.0, 1.0)], v_x, yaw, valid, fell, change)
     # forward: v_x (0.4 + 0.6 + 0.4 + 0.2) / 4 = 0.4; both worlds average 0.4; error (0.1 + 0.1 + 0.1 + 0.3) / 4
     assert forward.v_x == pytest.approx(0.4) and forward.v_x_std == pytest.approx(0.0, abs=1e-7)
     assert forward.error == pytest.approx(0.15) and forward.standing_error == 0.5 and forward.fell == 0
     # turn: the fallen world's second step is left out: yaw (0.5 + 1.0 + 0.5) / 3, error (0.5 + 0 + 0.5) / 3
     assert turn.yaw == pytest.approx(2.0 / 3.0) and turn.error == pytest.approx(1.0 / 3.0)
     assert turn.standing_error == 1.0 and (turn.fell, turn.worlds) == (1, 2)
+    # leg-action change: forward (0.1 + 0.3 + 0.2 + 0.2) / 4 = 0.2; turn (0 + 0 + 0.4) / 3, the fallen step left out
+    assert forward.leg_action_change == pytest.approx(0.2) and turn.leg_action_change == pytest.approx(0.4 / 3.0)
     table = commands_table([forward, turn])
-    assert "| 0.50 | +0.00 | +0.400 ± 0.000 | +0.000 | 0.150 | 0.500 | 0/2 |" in table
+    assert "| 0.50 | +0.00 | +0.400 ± 0.000 | +0.000 | 0.150 | 0.500 | 0.200 | 0/2 |" in table
+    assert math.isnan(summarize([(0.5, 0.0)], v_x[:, :2], yaw[:, :2], valid[:, :2], fell[:2])[0].leg_action_change)
     with pytest.raises(ValueError, match="equal groups"):
         summarize([(0.5, 0.0), (0.0, 1.0)], v_x[:, :3], yaw[:, :3], valid[:, :3], fell[:3])
 
@@ -65,6 +69,7 @@ def test_shipped_policy_on_two_commands(tmp_path: Path) -> None:
     assert still.fell == forward.fell == 0
     assert abs(still.v_x) < 0.1 and abs(still.yaw) < 0.1
     assert all(math.isfinite(r.error) for r in out["results"])
+    assert all(0.0 <= r.leg_action_change < 10.0 for r in out["results"])
     saved = json.loads((tmp_path / "commands.json").read_text())
     assert [r["v_x_cmd"] for r in saved["results"]] == [0.0, 0.5]
     assert (tmp_path / "commands.md").read_text().count("\n| ") == 3  # the header row and 2 command rows
