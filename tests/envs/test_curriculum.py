@@ -95,3 +95,13 @@ def test_envs_spawn_on_the_row_of_their_level() -> None:
     env.episode_log_interval = 1
     _, _, _, extras = env.step(torch.zeros(4, env.num_actions))
     assert float(extras["log"]["Curriculum/mean_level"]) == pytest.approx(float(env.terrain_levels.float().mean()))
+    # The levels travel in checkpoints: restored when they fit, ignored when the env count differs
+    saved = env.state_dict()
+    env.terrain_levels.zero_()
+    env.load_state_dict({"terrain_levels": torch.tensor([4, 3, 2, 1])})
+    assert env.terrain_levels.tolist() == [4, 3, 2, 1]
+    env.load_state_dict({"terrain_levels": torch.tensor([1, 1])})
+    env.load_state_dict({})
+    assert env.terrain_levels.tolist() == [4, 3, 2, 1]
+    env.load_state_dict(saved)
+    assert env.terrain_levels.tolist() == saved["terrain_levels"].tolist()
