@@ -2,8 +2,12 @@
 
     python -m legged_manip.deploy.sim2sim <run-dir> [--seconds 10] [--policy FILE | --zero] [--deadline-ms 20]
         [--real-time] [--inject N:KIND,...] [--inject-obs N:KIND,...] [--seed S]
+    python -m legged_manip.deploy.sim2sim <run-dir> --sim mujoco [--policy FILE | --zero] [--seconds 4]
+        [--command VX YAW ...] [--out DIR]
 
-The robot process builds the run's env (one world, CPU; randomization, action delay and EE goals as trained) and
+``--sim newton`` (the default): the robot process builds the run's env (one world, CPU; randomization, action
+delay and EE goals as trained), steps its simulator once to compile the kernels (with a cold kernel cache that
+takes minutes, longer than the policy process waits for a datagram) and puts the state back, then
 starts ``python -m legged_manip.deploy.policy_node`` (the run's ``exported/policy.onnx`` by default). Each policy
 step it reads the robot's sensors from the simulator, exchanges them for joint targets over the bridge
 (:class:`~legged_manip.deploy.bridge.RobotBridge`: deadline, safe stop), turns the targets back into the env's
@@ -14,8 +18,14 @@ slower than real time, so the robot waits for each action up to the deadline and
 The robot is the env's (``env.robot``, a :class:`~legged_manip.robot.RobotDescription`): the readings, the bridge's
 payloads and safe-stop pose follow it, and the policy process is started for it by name (``--robot``).
 
-It prints the survived steps, the EE and velocity errors, the bridge counters of both sides and the safe-stop events.
-This module imports the simulator; the policy process does not.
+It prints the steps that got a fresh action from the policy (count and percent), the survived steps, the EE and
+velocity errors, the bridge counters of both sides and the safe-stop events; it exits non-zero when fewer than
+``MIN_FRESH_FRACTION`` (95 %) of the steps got a fresh action, since the rest of the summary then describes the
+safe stop rather than the policy. This module imports the simulator; the policy process does not.
+
+``--sim mujoco``: the fixed velocity commands of ``python -m legged_manip.evaluate commands`` on the run's robot in
+plain MuJoCo (C, CPU, flat ground), the policy in-process through the deploy runtime, printed as a table
+(:mod:`legged_manip.deploy.sim2sim_mujoco`).
 """
 
 from __future__ import annotations
@@ -35,6 +45,15 @@ import numpy as np
 from legged_manip.deploy.bridge import BridgeCfg, FaultySocket, RobotBridge, parse_faults
 from legged_manip.deploy.policy_node import spawn_policy_process, stop_policy_process
 from legged_manip.deploy.runtime import RobotObservation
+
+SIMS: tuple[str, ...] = ("newton", "mujoco")
+"""The robot simulators of ``--sim``: the training simulator (Newton, over the UDP bridge) or plain MuJoCo C."""
+MIN_FRESH_FRACTION = 0.95
+"""Least share of steps that must get a fresh action from the policy process for a Newton run to pass."""
+NEWTON_ONLY = ("deadline_ms", "real_time", "inject", "inject_obs", "seed")
+"""Options of the Newton run over the bridge that a MuJoCo run (policy in-process) refuses."""
+MUJOCO_ONLY = ("command_list", "out")
+"""Options of the MuJoCo commands run that a Newton run refuses."""
 
 
 @dataclass(kw_only=True)
@@ -89,6 +108,34 @@ def build_env(run_dir: str | Path, seed: int | None = None) -> Any:
     return make_env(dataclasses.replace(env_cfg, sim=sim), task=run_args.task)
 
 
+def warm_up(env: Any) -> float:
+    """Step the simulator once and put its state back: compiles the simulator's kernels before the policy process
+    starts (with a cold kernel cache the first step takes minutes, and a policy process started earlier passed its
+    idle timeout waiting for the second observation). The env's episode (start state, commands, goals, random
+    stream) is left as it was. Returns the wall time [s]."""
+    import torch
+    import warp as wp
+
+    from legged_manip.sim.simulator import ROOT_COORDS, ROOT_DOFS
+
+    start = time.monotonic()
+    sim = env.sim
+    n = sim.num_envs
+    joint_q = wp.to_torch(sim.state_0.joint_q).view(n, -1).clone()
+    joint_qd = wp.to_torch(sim.state_0.joint_qd).view(n, -1).clone()
+    sim.step()
+    sim.reset_worlds(torch.ones(n, dtype=torch.bool, device=sim.device), joint_q[:, :ROOT_COORDS],
+                     joint_qd[:, :ROOT_DOFS], joint_q[:, ROOT_COORDS:], joint_qd[:, ROOT_DOFS:])
+    # The constraint solver starts its next step from the accelerations of the last one: start it from zero again,
+    # as after construction, so that the run is the one it would have been without the warm-up
+    solver_data = getattr(sim.solver, "mjw_data", None)
+    for name in ("qacc_warmstart", "cqacc_warmstart"):
+        buffer = getattr(solver_data, name, None)
+        if buffer is not None:
+            buffer.zero_()
+    return time.monotonic() - start
+
+
 def read_robot(env: Any) -> RobotObservation:
     """World 0's sensor readings and commands, as a real robot would report them, in the layout of ``env.robot``."""
     from legged_manip.envs import math_utils as mu
@@ -114,10 +161,11 @@ def run_sim2sim(args: Sim2SimArgs, env: Any | None = None) -> dict[str, Any]:
         env: An env to reuse (reset first); by default the run's env with one world on the CPU is built.
 
     Returns:
-        ``steps``, ``survived_steps`` (before the first termination), ``terminations``, ``ee_error_cm``,
-        ``vel_error``, ``min_base_height``, ``robot`` and ``policy`` (the bridge summaries of both sides),
-        ``overruns``, ``wall_s``, and per step ``applied`` (targets), ``from_policy``, ``obs_seq``; ``policy_sent``
-        maps an observation's seq to the targets the policy process sent for it.
+        ``steps``, ``fresh_actions`` (steps whose targets are a fresh action from the policy process),
+        ``survived_steps`` (before the first termination), ``terminations``, ``ee_error_cm``, ``vel_error``,
+        ``min_base_height``, ``robot`` and ``policy`` (the bridge summaries of both sides), ``overruns``,
+        ``wall_s``, and per step ``applied`` (targets), ``from_policy``, ``obs_seq``; ``policy_sent`` maps an
+        observation's seq to the targets the policy process sent for it.
     """
     import torch
 
@@ -126,6 +174,7 @@ def run_sim2sim(args: Sim2SimArgs, env: Any | None = None) -> dict[str, Any]:
         env = build_env(args.run_dir, args.seed)
     else:
         env.reset()
+    log(f"robot: simulator warm-up step in {warm_up(env):.1f} s (state restored)")
     dt = float(env.dt)
     num_steps = max(1, round(args.seconds / dt))
     robot = env.robot
@@ -195,7 +244,8 @@ def run_sim2sim(args: Sim2SimArgs, env: Any | None = None) -> dict[str, Any]:
     robot_summary = bridge.summary()
     robot_summary["injected"] = dict(sock.injected) if sock is not None else {}
     return {
-        "steps": num_steps, "seconds": num_steps * dt, "survived_steps": num_steps if survived is None else survived,
+        "steps": num_steps, "seconds": num_steps * dt, "fresh_actions": int(np.sum(from_policy)),
+        "survived_steps": num_steps if survived is None else survived,
         "terminations": terminations, "time_outs": time_outs,
         "ee_error_cm": 100.0 * float(np.mean(ee_errors)), "vel_error": float(np.mean(vel_errors)),
         "min_base_height": float(np.min(heights)), "robot": robot_summary, "policy": policy_summary,
@@ -211,6 +261,24 @@ def _nonzero(counts: dict[str, int]) -> str:
     return ", ".join(items) or "none"
 
 
+def fresh_fraction(s: dict[str, Any]) -> float:
+    """Share of the steps of :func:`run_sim2sim`'s result ``s`` whose targets were a fresh action from the policy."""
+    return s["fresh_actions"] / max(1, s["steps"])
+
+
+def check_fresh_actions(s: dict[str, Any], minimum: float = MIN_FRESH_FRACTION) -> None:
+    """Raise SystemExit when fewer than ``minimum`` of the steps of result ``s`` got a fresh action from the policy.
+
+    Below it the run mostly shows the safe stop (the default pose), not the policy, whatever it survived.
+    """
+    if fresh_fraction(s) < minimum:
+        raise SystemExit(
+            f"error: only {s['fresh_actions']}/{s['steps']} steps ({100.0 * fresh_fraction(s):.1f} %) got a fresh "
+            f"action from the policy process, below {100.0 * minimum:.0f} %: the other steps held the default pose "
+            f"(safe stop), so the errors above are not the policy's. Deadline misses: "
+            f"{s['robot']['deadline_missed']}; see the safe-stop events (a slow machine wants a longer --deadline-ms)")
+
+
 def format_summary(s: dict[str, Any]) -> str:
     """The printed summary of :func:`run_sim2sim`'s result."""
     robot, policy = s["robot"], s["policy"]
@@ -218,6 +286,8 @@ def format_summary(s: dict[str, Any]) -> str:
     lines = [
         f"sim2sim: {s['steps']} steps ({s['seconds']:.1f} s simulated) in {s['wall_s']:.1f} s wall "
         f"({'real-time' if s['real_time'] else 'lock-step'}, {s['overruns']} overruns)",
+        f"fresh actions from the policy: {s['fresh_actions']}/{s['steps']} steps ({100.0 * fresh_fraction(s):.1f} %)"
+        + (f"; the other {missed} held the default pose" if (missed := s["steps"] - s["fresh_actions"]) else ""),
         f"survived {s['survived_steps']}/{s['steps']} steps, terminations {s['terminations']}, "
         f"min base height {s['min_base_height']:.3f} m",
         f"EE error {s['ee_error_cm']:.1f} cm (mean per step), velocity error {s['vel_error']:.2f} per step",
@@ -239,29 +309,105 @@ def format_summary(s: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def main(argv: list[str] | None = None) -> dict[str, Any]:
-    """Command-line entry point; returns what :func:`run_sim2sim` returns."""
+def _sim_choice(value: str) -> str:
+    """``--sim``'s value, if it names one of :data:`SIMS`."""
+    if value not in SIMS:
+        raise argparse.ArgumentTypeError(f"{value!r} is not one of {list(SIMS)}")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The command line of ``python -m legged_manip.deploy.sim2sim`` (options of one simulator default to None, so
+    that :func:`main` can refuse them for the other)."""
     parser = argparse.ArgumentParser(prog="python -m legged_manip.deploy.sim2sim", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("run_dir", help="run directory with params/ and exported/")
+    parser.add_argument("--sim", type=_sim_choice, default="newton", metavar="{" + ",".join(SIMS) + "}",
+                        help="the robot's simulator: newton (the training simulator, policy over UDP; default) or "
+                             "mujoco (plain MuJoCo C, the velocity-command table, policy in-process)")
     parser.add_argument("--policy", default="", help="exported policy (default: <run-dir>/exported/policy.onnx)")
     parser.add_argument("--zero", action="store_true", help="the zero-action standing controller instead")
-    parser.add_argument("--seconds", type=float, default=10.0, help="simulated seconds")
-    parser.add_argument("--deadline-ms", type=float, default=20.0, help="action deadline [ms]")
-    parser.add_argument("--real-time", action="store_true", help="pace the robot loop at 50 Hz of wall time")
-    parser.add_argument("--inject", default="", metavar="N:KIND,...", help="faults on the actions")
-    parser.add_argument("--inject-obs", default="", metavar="N:KIND,...", help="faults on the observations")
-    parser.add_argument("--seed", type=int, default=None, help="override env.sim.seed")
+    parser.add_argument("--seconds", type=float, default=None,
+                        help="newton: simulated seconds (default 10); mujoco: measured seconds per command (default 4)")
+    parser.add_argument("--deadline-ms", type=float, default=None, help="newton: action deadline [ms] (default 20)")
+    parser.add_argument("--real-time", action="store_true", default=None,
+                        help="newton: pace the robot loop at 50 Hz of wall time")
+    parser.add_argument("--inject", default=None, metavar="N:KIND,...", help="newton: faults on the actions")
+    parser.add_argument("--inject-obs", default=None, metavar="N:KIND,...", help="newton: faults on the observations")
+    parser.add_argument("--seed", type=int, default=None, help="newton: override env.sim.seed")
+    parser.add_argument("--command", type=float, nargs=2, action="append", metavar=("VX", "YAW"), default=None,
+                        dest="command_list",
+                        help="mujoco: a (v_x [m/s], yaw rate [rad/s]) command; repeat for several (default: the 6 of "
+                             "evaluate commands)")
+    parser.add_argument("--out", default=None, metavar="DIR", help="mujoco: write commands.md and commands.json here")
     parser.add_argument("--quiet", action="store_true", help="print the summary only")
-    ns = parser.parse_args(sys.argv[1:] if argv is None else argv)
+    return parser
+
+
+def _refuse(ns: argparse.Namespace, names: tuple[str, ...], sim: str, why: str) -> None:
+    """Raise ValueError naming the first option of ``names`` given on the command line of a ``--sim sim`` run."""
+    for name in names:
+        if getattr(ns, name) is not None:
+            flag = "--command" if name == "command_list" else "--" + name.replace("_", "-")
+            raise ValueError(f"{flag}: not an option of --sim {sim} ({why})")
+
+
+def main(argv: list[str] | None = None, *, env: Any | None = None) -> dict[str, Any]:
+    """Command-line entry point; returns what :func:`run_sim2sim` (``--sim newton``) or
+    :func:`~legged_manip.deploy.sim2sim_mujoco.run_mujoco_commands` (``--sim mujoco``) returns.
+
+    ``env``: an env to reuse for ``--sim newton`` (as :func:`run_sim2sim`'s). Raises SystemExit on a bad option and,
+    for ``--sim newton``, when fewer than :data:`MIN_FRESH_FRACTION` of the steps got a fresh action from the
+    policy (:func:`check_fresh_actions`; after printing the summary).
+    """
+    ns = build_parser().parse_args(sys.argv[1:] if argv is None else argv)
     try:
-        args = Sim2SimArgs(**vars(ns))
+        if ns.sim == "mujoco":
+            return _main_mujoco(ns)
+        _refuse(ns, MUJOCO_ONLY, "newton", "the Newton run steps the run's env for --seconds; use --sim mujoco for "
+                                           "the command table")
+        values = {k: v for k, v in vars(ns).items() if v is not None and k not in (*MUJOCO_ONLY, "sim")}
+        args = Sim2SimArgs(**values)
         if not args.zero and not args.policy_file().is_file():
             raise ValueError(f"--policy: {args.policy_file()} does not exist (export it with legged_manip.export)")
-        result = run_sim2sim(args)
+        result = run_sim2sim(args, env=env)
     except (ValueError, FileNotFoundError) as err:
         raise SystemExit(f"error: {err}") from None
     print(format_summary(result), flush=True)
+    check_fresh_actions(result)
+    return result
+
+
+def _main_mujoco(ns: argparse.Namespace) -> dict[str, Any]:
+    """``--sim mujoco``: the velocity commands of ``evaluate commands`` in MuJoCo; prints (and writes) the table."""
+    from legged_manip.deploy.sim2sim_mujoco import run_mujoco_commands, write_results
+    from legged_manip.evaluate.commands import CommandsEvalCfg
+    from legged_manip.validation import ConfigError
+
+    _refuse(ns, NEWTON_ONLY, "mujoco", "its policy runs in-process, without the UDP bridge, from one deterministic "
+                                       "start")
+    if ns.zero and ns.policy:
+        raise ValueError("--zero and --policy exclude each other")
+    if not Path(ns.run_dir).is_dir():
+        raise ValueError(f"run_dir: {ns.run_dir} is not a directory")
+    policy = None if ns.zero else (Path(ns.policy) if ns.policy else Path(ns.run_dir) / "exported" / "policy.onnx")
+    if policy is not None and not policy.is_file():
+        raise ValueError(f"--policy: {policy} does not exist (export it with legged_manip.export)")
+    changes: dict[str, Any] = {}
+    if ns.seconds is not None:
+        changes["measure_s"] = ns.seconds
+    if ns.command_list:
+        changes["commands"] = tuple(tuple(c) for c in ns.command_list)
+    try:
+        cfg = CommandsEvalCfg(**changes)
+    except ConfigError as err:
+        raise ValueError(str(err)) from None
+    log = (lambda line: None) if ns.quiet else (lambda line: print(line, flush=True))
+    result = run_mujoco_commands(ns.run_dir, policy, cfg, log=log)
+    print(f"\n{result['header']}\n\n{result['table']}\n\n{len(cfg.commands)} commands in {result['wall_s']:.1f} s "
+          f"wall", flush=True)
+    if ns.out is not None:
+        print(f"table: {write_results(result, Path(ns.out), cfg)}", flush=True)
     return result
 
 

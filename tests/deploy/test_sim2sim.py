@@ -14,7 +14,7 @@ import pytest
 import torch
 
 from legged_manip.deploy.runtime import DeployCfg, PolicyRuntime, default_pose_targets
-from legged_manip.deploy.sim2sim import Sim2SimArgs, build_env, read_robot, run_sim2sim
+from legged_manip.deploy.sim2sim import Sim2SimArgs, build_env, check_fresh_actions, main, read_robot, run_sim2sim
 
 RUN_DIR = Path(__file__).resolve().parents[2] / "resources" / "policies" / "widow_go1"
 ONNX = RUN_DIR / "exported" / "policy.onnx"
@@ -57,6 +57,8 @@ def test_zero_action_standing_controller_stays_up_through_the_bridge(env) -> Non
     assert result["steps"] == 20 and result["survived_steps"] == 20 and result["terminations"] == 0
     assert result["min_base_height"] > env.cfg.termination.base_height
     assert result["robot"]["actions_applied"] == 20 and result["robot"]["safe_stop_events"] == []
+    assert result["fresh_actions"] == 20
+    check_fresh_actions(result)  # 100 %: passes
     np.testing.assert_array_equal(result["applied"], np.tile(default_pose_targets(env.robot), (20, 1)))
 
 
@@ -79,3 +81,19 @@ def test_shipped_policy_over_a_faulty_bridge_stays_up_and_applies_only_valid_act
     sent = result["policy_sent"]
     for targets, from_policy, seq in zip(result["applied"], result["from_policy"], result["obs_seq"], strict=True):
         np.testing.assert_array_equal(targets, sent[int(seq)] if from_policy else default_pose_targets(env.robot))
+
+
+def test_main_exits_non_zero_when_too_few_steps_get_a_fresh_action(env, capsys) -> None:
+    """Five of ten actions dropped: the summary counts 5/10 fresh actions, then main exits with an error naming them.
+
+    (The case it guards: with a cold kernel cache the first simulator step took longer than the policy process's
+    idle timeout, 1 of 500 actions arrived and the summary still read "survived 500/500".)
+    """
+    argv = [str(RUN_DIR), "--seconds", "0.2", "--deadline-ms", str(DEADLINE_MS), "--quiet",
+            "--inject", "1:drop,3:drop,5:drop,7:drop,9:drop"]
+    with pytest.raises(SystemExit, match=r"only 5/10 steps \(50.0 %\) got a fresh action from the policy process, "
+                                         r"below 95 %"):
+        main(argv, env=env)
+    out = capsys.readouterr().out
+    assert "fresh actions from the policy: 5/10 steps (50.0 %); the other 5 held the default pose" in out
+    assert "safe-stop events: 5 (5 steps)" in out
