@@ -113,26 +113,8 @@ def warm_up(env: Any) -> float:
     starts (with a cold kernel cache the first step takes minutes, and a policy process started earlier passed its
     idle timeout waiting for the second observation). The env's episode (start state, commands, goals, random
     stream) is left as it was. Returns the wall time [s]."""
-    import torch
-    import warp as wp
-
-    from legged_manip.sim.simulator import ROOT_COORDS, ROOT_DOFS
-
     start = time.monotonic()
-    sim = env.sim
-    n = sim.num_envs
-    joint_q = wp.to_torch(sim.state_0.joint_q).view(n, -1).clone()
-    joint_qd = wp.to_torch(sim.state_0.joint_qd).view(n, -1).clone()
-    sim.step()
-    sim.reset_worlds(torch.ones(n, dtype=torch.bool, device=sim.device), joint_q[:, :ROOT_COORDS],
-                     joint_qd[:, :ROOT_DOFS], joint_q[:, ROOT_COORDS:], joint_qd[:, ROOT_DOFS:])
-    # The constraint solver starts its next step from the accelerations of the last one: start it from zero again,
-    # as after construction, so that the run is the one it would have been without the warm-up
-    solver_data = getattr(sim.solver, "mjw_data", None)
-    for name in ("qacc_warmstart", "cqacc_warmstart"):
-        buffer = getattr(solver_data, name, None)
-        if buffer is not None:
-            buffer.zero_()
+    env.sim.warm_up()
     return time.monotonic() - start
 
 

@@ -439,6 +439,21 @@ class WidowGo1Sim:
             overflow = wp.to_torch(self.observables.overflow)
             self.overflow_count += (overflow != 0).any().long()
 
+    def warm_up(self) -> None:
+        """Step every world once and put the state back as it was: compiles the step's kernels ahead of a timed loop
+        (minutes on a cold kernel cache) without changing what follows. The solver's warm start is cleared as after
+        construction; torques and foot readings read zero until the next step."""
+        n = self.num_envs
+        joint_q, joint_qd = self._joint_q.clone(), self._joint_qd.clone()
+        self.step()
+        self.reset_worlds(torch.ones(n, dtype=torch.bool, device=self.device), joint_q[:, :ROOT_COORDS],
+                          joint_qd[:, :ROOT_DOFS], joint_q[:, ROOT_COORDS:], joint_qd[:, ROOT_DOFS:])
+        data = getattr(self.solver, "mjw_data", None)
+        for name in ("qacc_warmstart", "cqacc_warmstart"):
+            buffer = getattr(data, name, None)
+            if buffer is not None:
+                buffer.zero_()
+
     def reset_worlds(self, mask: torch.Tensor, root_pose: torch.Tensor, root_vel: torch.Tensor,
                      joint_pos: torch.Tensor, joint_vel: torch.Tensor) -> None:
         """Set the state of the worlds selected by ``mask``; the other worlds are untouched.

@@ -261,3 +261,15 @@ def test_a_description_passed_in_builds_the_worlds() -> None:
     with pytest.raises(RuntimeError, match="differs from robot"):
         WidowGo1Sim(SimCfg(num_envs=1, terrain=FLAT),
                     robot=dataclasses.replace(ROBOT, arm_joints=tuple(reversed(ROBOT.arm_joints))))
+
+
+def test_warm_up_leaves_the_state_as_it_was(flat_sim: WidowGo1Sim) -> None:
+    """A warm-up step is undone: positions and velocities after it equal those before; the foot readings restart."""
+    _place(flat_sim, torch.zeros(8, 2))
+    for _ in range(5):
+        flat_sim.step()
+    q, qd = flat_sim._joint_q.clone(), flat_sim._joint_qd.clone()
+    flat_sim.warm_up()
+    torch.testing.assert_close(flat_sim._joint_q, q)
+    torch.testing.assert_close(flat_sim._joint_qd, qd)
+    assert torch.all(flat_sim.foot_sensor_forces == 0.0)
