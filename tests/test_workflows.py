@@ -548,3 +548,12 @@ def test_diagnose_set_reaches_fields_and_reward_entries() -> None:
     assert list(out.rewards.terms) == list(cfg.rewards.terms)  # order (of evaluation and logging) kept
     with pytest.raises(ConfigError, match="no entry 'surviv'"):
         _apply_override(cfg, "rewards.terms.surviv.weight", "0.5")
+
+
+@pytest.mark.parametrize("name", ["advantage_mixing", "walking"])
+def test_shipped_sweep_files_parse(name: str, no_sim: None) -> None:
+    """The sweep files in ``sweeps/`` load and every run's train command line parses (nothing is built)."""
+    cfg = sweep.load_sweep(Path(__file__).resolve().parents[1] / "sweeps" / f"{name}.yaml")
+    iterations = sweep.check_runs(cfg, dry_run=True)
+    assert set(iterations) == {run.name for run in cfg.runs()}
+    assert all(n == 10_000 for n in iterations.values())  # the paper preset
