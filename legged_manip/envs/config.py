@@ -275,15 +275,16 @@ class RewardsCfg:
     """Each stream is divided by this (reference code: 100)."""
     positive_streams: Annotated[tuple[str, ...], Choice(*STREAM_NAMES)] = ("loco",)
     """Streams clipped at 0 per step, after the sum (ours, as legged_gym's ``only_positive_rewards``; reference
-    code: none). With the reference weights, an untrained policy's foot-force and energy penalties make the
-    per-step loco reward negative, so ending an episode early pays; clipped, surviving never costs. Pass ``()``
-    for the literal reference streams (``docs/fidelity.md``)."""
+    code: none). With the reference weights, an untrained policy's energy penalty makes the per-step loco reward
+    negative (Gaussian actions at the initial std, rough ground: energy -0.100 per step, the foot sensor -0.0001,
+    surviving +0.002; the loco sum is positive on 12 % of steps), so ending an episode early pays; clipped,
+    surviving never costs. Pass ``()`` for the literal reference streams (``docs/fidelity.md``)."""
     penalty_ramp_steps: Annotated[int, Range(0, 10**9, integer=True)] = 8000
     """Policy steps of the env over which every negative-weight term ramps in linearly from 0 to its weight (ours:
     200 iterations of the paper preset's 40 steps; 0 gives the reference code's full weights from the start). Under
-    the initial exploration noise the foot-force and energy terms cost about 1.7 per step against a 0.002 survival
-    bonus (``python -m legged_manip.diagnose``), which hides what surviving is worth. ``train --resume`` restores
-    the count from the iteration."""
+    the initial exploration noise the energy term costs about 0.1 per step against a 0.002 survival bonus (``python
+    -m legged_manip.diagnose``; the earlier support-force foot term cost another 0.3-1.6), which hides what
+    surviving is worth. ``train --resume`` restores the count from the iteration."""
 
     def __post_init__(self) -> None:
         """Store sequences as tuples (validated by :class:`EnvCfg`)."""
