@@ -333,23 +333,23 @@ class WidowGo1Env(VecEnv):
         rc = cfg.reset
         # Root: a random spot on the terrain, ``reset.base_height`` above the ground there, identity orientation
         # (reference: yaw 0), small velocity.
+        # All spawn_tries candidate spots of every env are drawn at once (no host sync, one pass of kernels); each
+        # env takes its first spot whose ground under the base and the four feet spans at most
+        # max_footprint_spread, else its last.
         sx, sy = self._spawn_half_span
-        xy = torch.zeros(n, 2, device=dev)
-        ground = torch.zeros(n, self._nominal_feet_xy.shape[0], device=dev)
-        redraw = torch.ones(n, dtype=torch.bool, device=dev)
-        curriculum = cfg.curriculum.enabled
-        if curriculum:  # y on the plateau of the env's row
+        tries = rc.spawn_tries if sx > 0.0 else 1
+        cand = mu.sample_uniform((-sx, -sy), (sx, sy), (tries, n, 2), g, dev)
+        if cfg.curriculum.enabled:  # y on the plateau of the env's row
             row_y = self._level_centre_y[self.terrain_levels]
-            half, limit = self._level_half_span, self._spawn_y_limit
-        for _ in range(rc.spawn_tries if sx > 0.0 else 1):  # a fixed number of draws: no host sync
-            cand = mu.sample_uniform((-sx, -sy), (sx, sy), (n, 2), g, dev)
-            if curriculum:
-                cand[:, 1] = (row_y + mu.sample_uniform(-half, half, (n,), g, dev)).clamp(-limit, limit)
-            cand = cand + mu.sample_uniform(*rc.xy_perturb_range, (n, 2), g, dev)
-            cand_ground = self.sim.terrain_height(cand.unsqueeze(1) + self._nominal_feet_xy)  # base, feet at yaw 0
-            xy = torch.where(redraw.unsqueeze(-1), cand, xy)
-            ground = torch.where(redraw.unsqueeze(-1), cand_ground, ground)
-            redraw = redraw & (ground.amax(-1) - ground.amin(-1) > rc.max_footprint_spread)
+            offset = mu.sample_uniform(-self._level_half_span, self._level_half_span, (tries, n), g, dev)
+            cand[..., 1] = (row_y + offset).clamp(-self._spawn_y_limit, self._spawn_y_limit)
+        cand = cand + mu.sample_uniform(*rc.xy_perturb_range, (tries, n, 2), g, dev)
+        cand_ground = self.sim.terrain_height(cand.unsqueeze(2) + self._nominal_feet_xy)  # (tries, n, 5), yaw 0
+        level = cand_ground.amax(-1) - cand_ground.amin(-1) <= rc.max_footprint_spread  # (tries, n)
+        level[-1] = True  # the last draw is kept when none is level
+        pick = level.to(torch.uint8).argmax(0)  # first level draw of each env
+        xy = cand.gather(0, pick.view(1, n, 1).expand(1, n, 2)).squeeze(0)
+        ground = cand_ground.gather(0, pick.view(1, n, 1).expand(1, n, cand_ground.shape[-1])).squeeze(0)
         pose = torch.zeros(n, 7, device=dev)
         pose[:, :2] = xy
         pose[:, 2] = ground.amax(-1) + rc.base_height

@@ -480,9 +480,11 @@ class WidowGo1Sim:
             # eval_fk's mask selects articulations; there is one articulation per world.
             newton.eval_fk(self.model, self.state_0.joint_q, self.state_0.joint_qd, self.state_0,
                            mask=self._wp_fk_mask)
-        self.torques[mask] = 0.0
-        self._foot_force[mask] = 0.0
-        self._foot_sensor[mask] = 0.0
+        # masked_fill_, not boolean indexing: indexing by a mask syncs with the host on CUDA
+        rows = mask.view(-1, 1)
+        self.torques.masked_fill_(rows, 0.0)
+        self._foot_force.masked_fill_(rows.view(-1, 1, 1), 0.0)
+        self._foot_sensor.masked_fill_(rows.view(-1, 1, 1), 0.0)
 
     # ------------------------------------------------------------------------------------------------------------
     # Randomization (host side, at construction or between episodes; never inside the step)

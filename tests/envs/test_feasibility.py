@@ -42,15 +42,27 @@ def _standing_cfg(task: str, kind: str | None = None, randomize_base: bool = Fal
     return dataclasses.replace(cfg, randomization=rnd, sim=sim)
 
 
+SURVIVAL_ENVS = 64
+"""Envs of the zero-action survival test: enough that its early-termination share is a rate, not a draw."""
+
+
 @pytest.mark.parametrize("task", ["widow_go1", "widow_go1_release"])
 def test_zero_actions_survive_on_the_default_terrain(task: str) -> None:
-    """16 envs, 5 s of zero actions on the task's own terrain, with pushes, friction and motor randomization."""
-    report = rollout(_standing_cfg(task), "zero", STAND_STEPS, std=(1.0,) * ROBOT.num_actuated)
-    assert report.finished["height"] == 0, report.format()
-    assert report.finished["tilt"] == 0, report.format()
+    """64 envs, 5 s of zero actions on the task's own terrain, with pushes, friction and motor randomization: most
+    stand through it.
+
+    Zero actions cannot answer a push (up to 1.25 m/s on a standing command) or a weak leg (motor strength 0.7) on a
+    slope, so a few end early. Measured (2026-12-17, CPU): 8-10 of 64 (height 2, tilt 6-8) at sim seeds 0 and 1 in
+    both tasks; at 16 envs and seeds 0-4, 1-5 of 16 (an earlier version of this test asserted none at one seed, 16
+    envs, which held for that seed's draws only). The bound, a quarter, still fails a termination rule that ends
+    standing robots (a height limit above the stand ended 529 of 1024 within 25 steps).
+    """
+    cfg = _standing_cfg(task)
+    cfg = dataclasses.replace(cfg, sim=dataclasses.replace(cfg.sim, num_envs=SURVIVAL_ENVS))
+    report = rollout(cfg, "zero", STAND_STEPS, std=(1.0,) * ROBOT.num_actuated)
+    assert report.finished["height"] + report.finished["tilt"] <= SURVIVAL_ENVS // 4, report.format()
     assert report.finished["nonfinite"] == 0
     # The stand stays clear of the height rule by about the authors' margin
-    cfg = get_task(task).env_cfg_factory()
     assert report.base_height_mean - cfg.termination.base_height > 0.05
 
 
