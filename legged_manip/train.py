@@ -16,8 +16,11 @@ import dataclasses
 import datetime
 import io
 import os
+import signal
 import sys
+import threading
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -291,11 +294,45 @@ def for_rank(args: TrainArgs) -> TrainArgs:
     return dataclasses.replace(args, device=device, env=dataclasses.replace(args.env, sim=sim), agent=agent)
 
 
-def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None) -> Path:
+INTERRUPT_SIGNALS = {signal.SIGINT: "Ctrl-C (SIGINT)", signal.SIGTERM: "SIGTERM"}
+"""Signals that stop a run after saving a checkpoint; the command then exits with 128 + the signal number."""
+
+
+class Interrupted(KeyboardInterrupt):
+    """Raised inside the training loop by SIGTERM (SIGINT raises Python's own KeyboardInterrupt)."""
+
+    def __init__(self, signum: int) -> None:
+        """The signal that stopped the run."""
+        super().__init__(signum)
+        self.signum = signum
+
+
+@contextlib.contextmanager
+def _stop_on_sigterm() -> Iterator[None]:
+    """While active, SIGTERM (a scheduler's or a container's stop) interrupts the main thread as Ctrl-C does."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def stop(signum: int, frame: Any) -> None:
+        raise Interrupted(signum)
+
+    previous = signal.signal(signal.SIGTERM, stop)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None, exit_on_interrupt: bool = False) -> Path:
     """Build the env and runner, train, save; returns the run directory.
 
     Under ``torchrun`` every rank runs its own envs on its own device; only rank 0 writes logs, metrics and
     checkpoints (rsl-rl's runner synchronizes the parameters and reduces the gradients).
+
+    Ctrl-C or SIGTERM saves a checkpoint of the current iteration and prints how to resume; with
+    ``exit_on_interrupt`` (the command line) the process then exits with 128 + the signal number (130, 143), so a
+    script can tell an interrupted run from a finished one.
     """
     import torch
 
@@ -326,15 +363,23 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None) -> Pa
     if metrics is not None:
         runner.iteration_callbacks.append(metrics)
     remaining = args.agent.max_iterations - start
+    if resume_from is not None:
+        print(f"iterations {start} to {args.agent.max_iterations - 1}: {max(remaining, 0)} more" if remaining > 0
+              else f"already at {start} iterations (--agent.max-iterations {args.agent.max_iterations}): nothing to "
+                   f"train; pass --agent.max-iterations > {start} (a total) to continue")
+    stopped_by: int | None = None
     try:
-        if remaining > 0:
-            runner.learn(num_learning_iterations=remaining, init_at_random_ep_len=resume_from is None)
-    except KeyboardInterrupt:
+        with _stop_on_sigterm():
+            if remaining > 0:
+                runner.learn(num_learning_iterations=remaining, init_at_random_ep_len=resume_from is None)
+    except KeyboardInterrupt as err:
+        stopped_by = err.signum if isinstance(err, Interrupted) else signal.SIGINT
         if is_main:
             it = runner.current_learning_iteration or 0
             path = checkpoint_file(run_dir, it)
             runner.save(str(path))
-            print(f"\ninterrupted: saved {path}; continue with `python -m legged_manip.train --resume {run_dir}`")
+            print(f"\ninterrupted by {INTERRUPT_SIGNALS.get(stopped_by, stopped_by)}: saved {path}; continue with "
+                  f"`python -m legged_manip.train --resume {run_dir}`", flush=True)
     finally:
         if metrics is not None:
             metrics.close()
@@ -344,6 +389,8 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None) -> Pa
         plot_run(run_dir)
     if is_main and metrics is not None:
         print(run_summary(run_dir, metrics.last_row))
+    if exit_on_interrupt and stopped_by is not None:
+        raise SystemExit(128 + int(stopped_by))
     return run_dir
 
 
@@ -386,7 +433,7 @@ def main(argv: list[str] | None = None) -> Path:
             changes = record_resume(run_dir, args, ckpt) if len(parsed) == 3 else {}
             print(f"resuming {run_dir} from {ckpt.name}"
                   + "".join(f"; {_flag(p)}: {a} -> {b}" for p, (a, b) in changes.items()))
-            return train(args, run_dir, resume_from=ckpt)
+            return train(args, run_dir, resume_from=ckpt, exit_on_interrupt=True)
     except (ConfigError, FileNotFoundError) as err:
         raise SystemExit(f"error: {err}") from None
     if distributed_rank()[0] > 1 and not parsed.run_dir:
@@ -398,7 +445,7 @@ def main(argv: list[str] | None = None) -> Path:
         write_configs(run_dir, parsed)
         write_git_state(run_dir)
         print(f"run directory: {run_dir}")
-    return train(parsed, run_dir)
+    return train(parsed, run_dir, exit_on_interrupt=True)
 
 
 if __name__ == "__main__":

@@ -10,12 +10,12 @@ import time
 from pathlib import Path
 
 
-def test_sigint_saves_a_checkpoint_that_resume_continues(tmp_path: Path) -> None:
-    run_dir = tmp_path / "run"
+def _start_and_wait(run_dir: Path, stdout: int = subprocess.DEVNULL) -> subprocess.Popen:
+    """Start a tiny CPU run and return once it has finished 3 iterations."""
     cmd = [sys.executable, "-m", "legged_manip.train", "widow_go1", "--run-dir", str(run_dir),
            "--env.sim.num-envs", "2", "--agent.num-steps-per-env", "4", "--agent.max-iterations", "500",
            "--agent.save-interval", "1000", "--no-plot"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(cmd, stdout=stdout, stderr=subprocess.PIPE, text=True)
     metrics = run_dir / "metrics.csv"
     deadline = time.monotonic() + 300
     while time.monotonic() < deadline and proc.poll() is None:
@@ -23,9 +23,34 @@ def test_sigint_saves_a_checkpoint_that_resume_continues(tmp_path: Path) -> None
             break
         time.sleep(0.5)
     assert proc.poll() is None, proc.stderr.read() if proc.stderr else ""
+    return proc
+
+
+def _checkpoints(run_dir: Path) -> list[Path]:
+    return sorted(run_dir.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
+
+
+def test_sigterm_saves_a_checkpoint_and_exits_non_zero(tmp_path: Path) -> None:
+    """A scheduler's stop (SIGTERM) saves the current iteration, prints the resume command, exits 128 + 15."""
+    run_dir = tmp_path / "run"
+    proc = _start_and_wait(run_dir, stdout=subprocess.PIPE)
+    proc.send_signal(signal.SIGTERM)
+    out, _ = proc.communicate(timeout=120)
+    assert proc.returncode == 128 + signal.SIGTERM, out[-2000:]
+    saved = _checkpoints(run_dir)
+    assert saved and int(saved[-1].stem.split("_")[1]) >= 2, [p.name for p in saved]
+    assert f"interrupted by SIGTERM: saved {saved[-1]}" in out
+    assert f"python -m legged_manip.train --resume {run_dir}" in out
+
+
+def test_sigint_saves_a_checkpoint_that_resume_continues(tmp_path: Path) -> None:
+    run_dir = tmp_path / "run"
+    proc = _start_and_wait(run_dir)
+    metrics = run_dir / "metrics.csv"
     proc.send_signal(signal.SIGINT)
     proc.wait(timeout=120)
-    saved = sorted(run_dir.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
+    assert proc.returncode == 128 + signal.SIGINT  # not 0: a script can tell an interrupted run from a finished one
+    saved = _checkpoints(run_dir)
     assert saved and int(saved[-1].stem.split("_")[1]) >= 2, [p.name for p in saved]
     last = int(saved[-1].stem.split("_")[1])
 
@@ -45,3 +70,9 @@ def test_sigint_saves_a_checkpoint_that_resume_continues(tmp_path: Path) -> None
     with open(metrics) as f:
         iterations = [int(r["iteration"]) for r in csv.DictReader(f)]
     assert iterations[-1] == last + 1
+    assert f"iterations {last + 1} to {last + 1}: 1 more" in done.stdout
+    # A finished run resumed without more iterations says so instead of training nothing silently
+    again = subprocess.run([sys.executable, "-m", "legged_manip.train", "--resume", str(run_dir), "--no-plot"],
+                           capture_output=True, text=True, timeout=300)
+    assert again.returncode == 0, again.stderr[-2000:]
+    assert f"already at {last + 2} iterations" in again.stdout and "--agent.max-iterations >" in again.stdout
