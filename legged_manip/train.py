@@ -42,6 +42,7 @@ from legged_manip.runs import (
     write_configs,
     write_git_state,
 )
+from legged_manip.sim.config import warp_device_error
 from legged_manip.tasks.presets import PRESET_DEVICES, preset_cfgs
 from legged_manip.tasks.registry import get_task, make_env, task_names
 from legged_manip.validation import ConfigError
@@ -92,6 +93,8 @@ def parse_args(argv: list[str], devices: bool = True) -> TrainArgs | tuple[str, 
         if not rest:
             return ("resume", run_dir)
         return ("resume", run_dir, resume_args(run_dir, rest))
+    if len(argv) >= 2 and argv[0] == "--task":  # the task as a flag, as --help lists it
+        argv = [argv[1], *argv[2:]]
     if not argv or argv[0].startswith("-"):
         if argv[:1] in (["--help"], ["-h"]):
             print(__doc__)
@@ -181,6 +184,9 @@ def check_device(device: str, flag: str = "--device") -> None:
 def resolve(args: TrainArgs, devices: bool = True) -> TrainArgs:
     """Apply ``--device`` to the env config and validate the combination (before anything is built); ``devices``:
     also check that the device exists here."""
+    problem = warp_device_error(args.device)
+    if problem:
+        raise ConfigError(f"--device: {problem}")
     if devices:
         check_device(args.device)
     sim = dataclasses.replace(args.env.sim, device=args.device)

@@ -557,3 +557,52 @@ def test_shipped_sweep_files_parse(name: str, no_sim: None) -> None:
     iterations = sweep.check_runs(cfg, dry_run=True)
     assert set(iterations) == {run.name for run in cfg.runs()}
     assert all(n == 10_000 for n in iterations.values())  # the paper preset
+
+
+# ------------------------------------------------------------------------------------------------------------------
+# play and export: outputs of the shipped policy, quiet consoles
+# ------------------------------------------------------------------------------------------------------------------
+MODEL_PRINTOUT = ("Actor Model", "Critic Model", "MLP", "Resolved observation sets")
+"""Lines of rsl-rl's printout of the networks (the runner's constructor prints them)."""
+
+
+def test_play_of_the_shipped_policy_writes_under_logs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """A few steps of the shipped policy: its folder stays as committed, the recording goes under
+    ``<logs-dir>/evaluations/`` (an explicit ``--video`` path is kept), the console has no model printout."""
+    from legged_manip import RESOURCES_DIR
+
+    before = runs.git(["status", "--porcelain", "resources/"])
+    video = tmp_path / "clip.gif"
+    result = play.main([str(RESOURCES_DIR / "policies" / "widow_go1"), "--episode-length-s", "0.1", "--max-steps",
+                        "3", "--record-envs", "1", "--logs-dir", str(tmp_path / "logs"), "--video", str(video)])
+    expected = tmp_path / "logs" / "evaluations" / "resources" / "policies" / "widow_go1" / "play_model_667.rrd"
+    assert Path(result["recording"]) == expected and expected.stat().st_size > 0
+    assert result["video"] == str(video) and video.is_file()
+    assert runs.git(["status", "--porcelain", "resources/"]) == before  # empty in a clean checkout
+    console = capsys.readouterr().out
+    assert f"recording: {expected}" in console
+    for needle in MODEL_PRINTOUT:
+        assert needle not in console, needle
+
+
+def test_export_console_is_quiet(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Export prints the files it wrote and no model printout; ``--verbose`` shows it."""
+    from legged_manip import RESOURCES_DIR, export
+
+    shipped = str(RESOURCES_DIR / "policies" / "widow_go1")
+    (written,) = export.main([shipped, "--out", str(tmp_path)])
+    assert written == tmp_path / "policy.onnx" and written.is_file()
+    console = capsys.readouterr().out
+    assert f"wrote {written}" in console
+    for needle in MODEL_PRINTOUT:
+        assert needle not in console, needle
+    export.main([shipped, "--out", str(tmp_path / "verbose"), "--verbose"])
+    assert "Actor Model" in capsys.readouterr().out
+
+
+def test_train_task_flag_and_device_messages(no_sim: None) -> None:
+    """``--task NAME`` works as the positional task (``--help`` lists it); a bad ``--device`` is named as typed."""
+    args = train.parse_args(["--task", "widow_go1", "--agent.max-iterations", "3"], devices=False)
+    assert isinstance(args, train.TrainArgs) and (args.task, args.agent.max_iterations) == ("widow_go1", 3)
+    with pytest.raises(ConfigError, match=r"^--device: 'banana' is not a Warp device"):
+        train.parse_args(["widow_go1", "--device", "banana"])

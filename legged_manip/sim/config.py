@@ -18,7 +18,7 @@ _GAIN = Range(0.0, 1e4)
 """Bounds of a PD gain or an armature."""
 
 
-def _warp_device(device: str) -> str | None:
+def warp_device_error(device: str) -> str | None:
     """Why ``device`` is not a Warp device name (``cpu``, ``cuda``, ``cuda:<k>``), or None."""
     if device in ("cpu", "cuda") or (device.startswith("cuda:") and device[5:].isdigit()):
         return None
@@ -150,7 +150,7 @@ class SimCfg:
 
     num_envs: Annotated[int, Range(1, 1 << 20, integer=True)] = 8
     """Number of worlds (environments)."""
-    device: Annotated[str, Check(_warp_device)] = "cpu"
+    device: Annotated[str, Check(warp_device_error)] = "cpu"
     """Warp/torch device: ``"cpu"`` or ``"cuda"``/``"cuda:<k>"``."""
     robot: Annotated[str, Check(_registered_robot)] = DEFAULT_ROBOT
     """The registered robot description (:mod:`legged_manip.robot`) every world is built from."""
