@@ -10,7 +10,8 @@ A run directory (``logs/<task>/<timestamp>_<run-name>/``) holds::
 
 Training writes it (:func:`new_run_dir`, :func:`write_configs`, :func:`write_git_state`); every workflow reads it
 through :func:`load_run_args`, :func:`latest_checkpoint` / :func:`checkpoint_path`, :func:`read_metrics` and
-:func:`last_iteration`. Nothing here imports the simulator or torch at import time.
+:func:`last_iteration`. What play and evaluate write about a run goes to :func:`outputs_dir`. Nothing here imports
+the simulator or torch at import time.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from typing import Any
 
 import yaml
 
-from legged_manip import REPO_ROOT
+from legged_manip import LOGS_DIR, REPO_ROOT
 from legged_manip.validation import ConfigError
 
 ARGS_FILE = "params/train_args.pkl"
@@ -37,6 +38,8 @@ CHECKPOINT_GLOB = "model_*.pt"
 """File-name pattern of a run's checkpoints."""
 ROBOTS_MARKER = "resources/robots/"
 """Path component below which a run's robot file lives in any checkout."""
+EVALUATIONS_DIR = "evaluations"
+"""Folder of the logs directory that holds the outputs about read-only runs (:func:`outputs_dir`)."""
 
 
 # ------------------------------------------------------------------------------------------------------------------
@@ -205,6 +208,8 @@ def load_run_args(run_dir: Path) -> Any:
     """The resolved configs (a ``legged_manip.train.TrainArgs``) a run was started with, its robot file found in
     this checkout (:func:`relocate_robot`)."""
     path = Path(run_dir) / ARGS_FILE
+    if not Path(run_dir).exists():
+        raise FileNotFoundError(f"run directory {run_dir} does not exist")
     if not path.is_file():
         raise FileNotFoundError(f"{run_dir} is not a run directory (no {ARGS_FILE})")
     with open(path, "rb") as f:
@@ -222,6 +227,28 @@ def relocate_robot(args: Any) -> Any:
         return args
     sim = dataclasses.replace(args.env.sim, urdf_path=str(local))
     return dataclasses.replace(args, env=dataclasses.replace(args.env, sim=sim))
+
+
+# ------------------------------------------------------------------------------------------------------------------
+# Outputs about a run
+# ------------------------------------------------------------------------------------------------------------------
+def _inside(path: Path, root: Path) -> bool:
+    """Whether the resolved ``path`` lies in the folder ``root``."""
+    return path.is_relative_to(Path(root).resolve())
+
+
+def outputs_dir(folder: str | Path, logs_dir: str | Path = LOGS_DIR) -> Path:
+    """The folder that play's recordings and the evaluations' results about ``folder`` (a run directory, or the
+    folder of an exported policy) go into, unless ``--out`` says otherwise.
+
+    ``folder`` itself when it is a run of one's own: under the repository's ``logs/``, under ``logs_dir``, or
+    outside the repository. A folder of the repository's tracked tree (the shipped
+    ``resources/policies/widow_go1``) is read-only: its outputs go to ``<logs_dir>/evaluations/<its path in the
+    repository>`` (``logs/evaluations/resources/policies/widow_go1``). Nothing is created here."""
+    path = Path(folder).resolve()
+    if _inside(path, LOGS_DIR) or _inside(path, Path(logs_dir)) or not _inside(path, REPO_ROOT):
+        return Path(folder)
+    return Path(logs_dir) / EVALUATIONS_DIR / path.relative_to(REPO_ROOT.resolve())
 
 
 def read_metrics(path: Path) -> dict[str, list[float]]:
