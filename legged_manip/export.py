@@ -3,7 +3,8 @@
     python -m legged_manip.export <run-dir> [--checkpoint N] [--format onnx torchscript] [--out DIR]
 
 Writes ``<out>/policy.onnx`` and/or ``<out>/policy.pt`` (default ``<run-dir>/exported``). The env is built on the
-CPU with one world only to size the networks; nothing is simulated.
+CPU with one world only to size the networks; nothing is simulated. rsl-rl's printout of the networks is shown
+with ``--verbose`` only.
 """
 
 from __future__ import annotations
@@ -17,18 +18,20 @@ from legged_manip.validation import ConfigError
 
 
 def export_run(run_dir: Path, checkpoint: int | None = None, formats: tuple[str, ...] = ("onnx",),
-               out: Path | None = None) -> list[Path]:
-    """Export ``run_dir``'s newest checkpoint (or ``model_<checkpoint>.pt``); returns the written files."""
+               out: Path | None = None, verbose: bool = False) -> list[Path]:
+    """Export ``run_dir``'s newest checkpoint (or ``model_<checkpoint>.pt``); returns the written files.
+
+    ``verbose`` prints rsl-rl's printout of the networks when the runner is built."""
+    from legged_manip.play import make_runner
     from legged_manip.runs import checkpoint_path, load_run_args
     from legged_manip.tasks.registry import make_env
     from rsl_rl_ext.export import PolicyMetadata, export_onnx, export_torchscript
-    from rsl_rl_ext.runner import ROAOnPolicyRunner
 
     args = load_run_args(run_dir)
     ckpt = checkpoint_path(run_dir, checkpoint)
     sim = dataclasses.replace(args.env.sim, num_envs=1, device="cpu")
     env = make_env(dataclasses.replace(args.env, sim=sim), task=args.task)
-    runner = ROAOnPolicyRunner(env, args.agent.to_rsl_rl_dict(), log_dir=None, device="cpu")
+    runner = make_runner(env, args.agent.to_rsl_rl_dict(), "cpu", verbose=verbose)
     runner.load(str(ckpt), map_location="cpu")
     robot, layout = env.robot, env.obs_layouts.policy
     meta = PolicyMetadata(
@@ -56,10 +59,11 @@ def main(argv: list[str] | None = None) -> list[Path]:
     parser.add_argument("run_dir", type=Path)
     parser.add_argument("--checkpoint", type=int, default=None, help="iteration; default: the newest")
     parser.add_argument("--format", nargs="+", default=["onnx"], choices=("onnx", "torchscript"))
-    parser.add_argument("--out", type=Path, default=None)
+    parser.add_argument("--out", type=Path, default=None, help="output folder; default: <run-dir>/exported")
+    parser.add_argument("--verbose", action="store_true", help="print rsl-rl's printout of the networks")
     args = parser.parse_args(argv)
     try:
-        written = export_run(args.run_dir, args.checkpoint, tuple(args.format), args.out)
+        written = export_run(args.run_dir, args.checkpoint, tuple(args.format), args.out, verbose=args.verbose)
     except (ConfigError, FileNotFoundError) as err:
         raise SystemExit(f"error: {err}") from None
     for path in written:

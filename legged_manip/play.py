@@ -12,12 +12,18 @@ checkpoint, through the deploy runtime's backends (``legged_manip.deploy.runtime
 For every finished episode it prints the Vel Error (episode sum of |v_x^cmd - v_x| + |w^cmd - w_z|), the EE error
 (mean over the episode [cm]) and the survival (steps survived / the episode limit, and whether it timed out). The
 recording (``.rrd``, open with ``rerun FILE.rrd``; see ``legged_manip.recorder``) holds the bodies, the EE goal and
-trajectory, the commands and the error curves over time of the first ``--record-envs`` worlds.
+trajectory, the commands and the error curves over time of the first ``--record-envs`` worlds. It goes into the
+run directory when the run is one's own (under ``logs/`` or outside the repository), and under
+``logs/evaluations/`` for a folder of the repository such as the shipped ``resources/policies/widow_go1``
+(``legged_manip.runs.outputs_dir``); ``--out`` sets the file. rsl-rl's printout of the networks is shown with
+``--verbose`` only.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import io
 import math
 import os
 import sys
@@ -29,10 +35,11 @@ from typing import Annotated, Any
 import torch
 import tyro
 
+from legged_manip import LOGS_DIR
 from legged_manip.deploy.runtime import POLICY_SUFFIXES, load_backend
 from legged_manip.envs.config import EnvCfg
 from legged_manip.recorder import Recorder
-from legged_manip.runs import checkpoint_path, load_run_args
+from legged_manip.runs import checkpoint_path, load_run_args, outputs_dir
 from legged_manip.tasks.registry import get_task, make_env
 from legged_manip.train import TrainArgs, check_device
 from legged_manip.validation import ConfigError
@@ -51,7 +58,10 @@ class PlayArgs:
     num_envs: int = 1
     """Number of simulated worlds (``env.sim.num_envs``)."""
     out: str = ""
-    """Recording file (``.rrd``); default: ``play_<checkpoint>.rrd`` in the run directory (or the policy's)."""
+    """Recording file (``.rrd``); default: ``play_<checkpoint>.rrd`` in the run directory (or the policy's folder),
+    or in its folder under ``<logs-dir>/evaluations/`` when that is a folder of the repository (a shipped policy)."""
+    logs_dir: str = str(LOGS_DIR)
+    """Root of the default outputs about the repository's own (read-only) folders: ``<logs-dir>/evaluations/``."""
     spawn: bool = False
     """Stream to a rerun viewer started for the purpose instead of writing a file."""
     device: str = "cpu"
@@ -83,6 +93,8 @@ class PlayArgs:
     """``tags`` mode: detection latency [s]."""
     two_tags: bool = False
     """``tags`` mode: average two tags on the target."""
+    verbose: bool = False
+    """Print rsl-rl's printout of the networks (observation sets, actor and critic) when the checkpoint loads."""
 
 
 def parse_args(argv: list[str]) -> PlayArgs:
@@ -104,6 +116,8 @@ def check_args(args: PlayArgs) -> None:
         raise ConfigError(f"--episode-length-s: {args.episode_length_s} must be a positive number of seconds")
     if not args.run_dir and not args.policy:
         raise ConfigError("give a run directory, or an exported policy with --policy FILE")
+    if args.run_dir and not Path(args.run_dir).exists():
+        raise ConfigError(f"RUN-DIR: run directory {args.run_dir} does not exist")
     check_device(args.device)
     if args.video:
         from legged_manip.video import check_video_path
@@ -197,25 +211,33 @@ def load_policy(args: PlayArgs, env: Any, train_args: TrainArgs | None) -> tuple
         policy = ExportedPolicy(Path(args.policy), int(obs["policy"].shape[-1]),
                                 (int(obs["history"].shape[1]), int(obs["history"].shape[2])), env.device)
         return policy, f"{policy.kind} policy {args.policy}"
-    from rsl_rl_ext.runner import ROAOnPolicyRunner
-
     assert train_args is not None
     ckpt = checkpoint_path(Path(args.run_dir), args.checkpoint)
-    runner = ROAOnPolicyRunner(env, train_args.agent.to_rsl_rl_dict(), log_dir=None, device=args.device)
+    runner = make_runner(env, train_args.agent.to_rsl_rl_dict(), args.device, verbose=args.verbose)
     runner.load(str(ckpt), map_location=args.device)
     actor = runner.get_inference_policy(device=args.device)
     source = getattr(actor, "latent_source", "none")
     return actor, f"checkpoint {ckpt} (latent from {'phi' if source == 'adaptation' else source}, deterministic)"
 
 
+def make_runner(env: Any, agent_cfg: dict[str, Any], device: str, verbose: bool = False) -> Any:
+    """An rsl-rl runner without a log directory (for loading a checkpoint) for ``env``; its constructor's printout
+    of the observation sets and the networks is dropped unless ``verbose``."""
+    from rsl_rl_ext.runner import ROAOnPolicyRunner
+
+    with contextlib.nullcontext() if verbose else contextlib.redirect_stdout(io.StringIO()):
+        return ROAOnPolicyRunner(env, agent_cfg, log_dir=None, device=device)
+
+
 def default_out(args: PlayArgs) -> Path:
-    """Where the recording goes when ``--out`` is not given."""
+    """Where the recording goes when ``--out`` is not given: ``play_<checkpoint>.rrd`` (``play_<name>_<type>.rrd``
+    with ``--policy``) in :func:`~legged_manip.runs.outputs_dir` of the run directory (of the policy's folder)."""
     if args.policy:
         p = Path(args.policy)
-        return p.with_name(f"play_{p.stem}_{p.suffix.lstrip('.')}.rrd")
+        return outputs_dir(p.parent, args.logs_dir) / f"play_{p.stem}_{p.suffix.lstrip('.')}.rrd"
     run_dir = Path(args.run_dir)
     ckpt = checkpoint_path(run_dir, args.checkpoint)
-    return run_dir / f"play_{ckpt.stem}.rrd"
+    return outputs_dir(run_dir, args.logs_dir) / f"play_{ckpt.stem}.rrd"
 
 
 def format_result(r: dict[str, Any]) -> str:
