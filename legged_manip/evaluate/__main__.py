@@ -8,11 +8,17 @@
 ``legged_manip.evaluate.pickup``): the policy of the run directory (its newest checkpoint, or ``--checkpoint``) and,
 unless ``--baseline none``, the legs + IK baseline, on the same goal points, start states and randomization. It
 writes ``trials.jsonl`` (one JSON line per trial), ``table.md`` (the table) and ``config.json`` into ``--out``
-(default: ``<run-dir>/pickup``, or ``logs/pickup/<time>`` without a run) and prints the table.
+(default: ``<outputs>/pickup``, or ``<logs-dir>/pickup/<time>`` without a run) and prints the table.
 
 ``commands`` holds fixed velocity commands on groups of worlds and tables what the base does
 (``legged_manip.evaluate.commands``): measured v_x and yaw rate, the tracking error per step and that of a robot
-standing still. It writes ``commands.md`` and ``commands.json`` into ``--out`` (default ``<run-dir>/commands``).
+standing still. It writes ``commands.md`` and ``commands.json`` into ``--out`` (default ``<outputs>/commands``).
+
+``<outputs>`` is the run directory for a run of one's own (under ``logs/`` or outside the repository) and
+``<logs-dir>/evaluations/<its path in the repository>`` for a folder of the repository, which is never written:
+``resources/policies/widow_go1`` -> ``logs/evaluations/resources/policies/widow_go1``
+(``legged_manip.runs.outputs_dir``). The output folder is printed at the end. rsl-rl's printout of the networks
+is shown with ``--verbose`` only.
 """
 
 from __future__ import annotations
@@ -38,6 +44,26 @@ from legged_manip.evaluate.trials import GripperCfg
 from legged_manip.validation import ConfigError
 
 
+def _add_output_flags(p: argparse.ArgumentParser, evaluation: str) -> None:
+    """The flags both evaluations share: where the results go, and the model printout."""
+    p.add_argument("--out", default="", metavar="DIR",
+                   help=f"output folder (default: <run-dir>/{evaluation} for a run under logs/ or outside the "
+                        f"repository, <logs-dir>/evaluations/<run-dir>/{evaluation} for a folder of the repository "
+                        f"such as resources/policies/widow_go1)")
+    p.add_argument("--logs-dir", default=str(LOGS_DIR), metavar="DIR",
+                   help="root of the default output folders of runs inside the repository: <logs-dir>/evaluations/ "
+                        "(default: the repository's logs/)")
+    p.add_argument("--verbose", action="store_true", help="print rsl-rl's printout of the networks")
+
+
+def _check_run_dir(run_dir: str) -> None:
+    """A ConfigError naming ``run_dir`` when it is given and is not an existing folder."""
+    if run_dir and not Path(run_dir).exists():
+        raise ConfigError(f"run_dir: run directory {run_dir} does not exist")
+    if run_dir and not Path(run_dir).is_dir():
+        raise ConfigError(f"run_dir: {run_dir} is not a directory")
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m legged_manip.evaluate", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -52,7 +78,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--trials", type=int, default=d.trials, help="trials per point")
     p.add_argument("--seed", type=int, default=d.seed, help="seed of start states and randomization")
     p.add_argument("--device", default=d.device, help="cpu or cuda:<k>")
-    p.add_argument("--out", default="", metavar="DIR", help="output folder")
+    _add_output_flags(p, "pickup")
     p.add_argument("--terrain", choices=TERRAINS, default=d.terrain, help="ground of the trials")
     p.add_argument("--no-randomization", action="store_true", help="switch off the dynamics randomization")
     p.add_argument("--time-limit", type=float, default=g.time_limit_s, metavar="SECONDS", help="trial time limit")
@@ -73,7 +99,7 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--device", default=e.device, help="cpu or cuda:<k>")
     c.add_argument("--terrain", choices=TERRAINS, default=e.terrain, help="ground")
     c.add_argument("--randomization", action="store_true", help="keep the task's dynamics randomization")
-    c.add_argument("--out", default="", metavar="DIR", help="output folder")
+    _add_output_flags(c, "commands")
     return parser
 
 
@@ -83,8 +109,7 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, PickupCfg | Command
 
     ns = _parser().parse_args(argv)
     if ns.command == "commands":
-        if not Path(ns.run_dir).is_dir():
-            raise ConfigError(f"run_dir: {ns.run_dir} is not a directory")
+        _check_run_dir(ns.run_dir)
         check_device(ns.device)
         extra = {"commands": tuple(tuple(c) for c in ns.command_list)} if ns.command_list else {}
         return ns, CommandsEvalCfg(worlds_per_command=ns.worlds, measure_s=ns.seconds, seed=ns.seed,
@@ -92,8 +117,7 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, PickupCfg | Command
                                    **extra)
     if not ns.run_dir and ns.baseline == "none":
         raise ConfigError("nothing to evaluate: give a run directory, or --baseline ik")
-    if ns.run_dir and not Path(ns.run_dir).is_dir():
-        raise ConfigError(f"run_dir: {ns.run_dir} is not a directory")
+    _check_run_dir(ns.run_dir)
     check_device(ns.device)
     with deferred_checks():  # one check of the whole tree by PickupCfg, naming the flags (pickup.PICKUP_FLAGS)
         cfg = PickupCfg(
@@ -111,12 +135,25 @@ def _policy_loader(ns: argparse.Namespace, device: str, train_args: Any, describ
     from legged_manip.play import PlayArgs, load_policy
 
     def load(env: Any) -> Any:
-        play_args = PlayArgs(run_dir=ns.run_dir, checkpoint=ns.checkpoint, device=device, num_envs=env.num_envs)
+        play_args = PlayArgs(run_dir=ns.run_dir, checkpoint=ns.checkpoint, device=device, num_envs=env.num_envs,
+                             verbose=ns.verbose)
         policy, description = load_policy(play_args, env, train_args)
         described.append(description)
         return policy
 
     return load
+
+
+def output_folder(ns: argparse.Namespace, evaluation: str) -> Path:
+    """Where an evaluation's files go: ``--out``, else ``<outputs>/<evaluation>`` of the run directory
+    (:func:`legged_manip.runs.outputs_dir`), else ``<logs-dir>/<evaluation>/<time>`` without a run."""
+    from legged_manip.runs import outputs_dir
+
+    if ns.out:
+        return Path(ns.out)
+    if ns.run_dir:
+        return outputs_dir(Path(ns.run_dir), ns.logs_dir) / evaluation
+    return Path(ns.logs_dir) / evaluation / time.strftime("%Y-%m-%d_%H-%M-%S")
 
 
 def pickup(ns: argparse.Namespace, cfg: PickupCfg) -> dict[str, Any]:
@@ -136,8 +173,7 @@ def pickup(ns: argparse.Namespace, cfg: PickupCfg) -> dict[str, Any]:
         except KeyError as err:
             raise ConfigError(f"--task: {err.args[0]}") from None
         source = f"task {ns.task}"
-    out = Path(ns.out) if ns.out else (Path(ns.run_dir) / "pickup" if ns.run_dir else
-                                      LOGS_DIR / "pickup" / time.strftime("%Y-%m-%d_%H-%M-%S"))
+    out = output_folder(ns, "pickup")
     systems = (["policy"] if ns.run_dir else []) + (["ik"] if ns.baseline == "ik" else [])
     policy_description: list[str] = []
     make_policy = _policy_loader(ns, cfg.device, train_args, policy_description)
@@ -150,7 +186,7 @@ def pickup(ns: argparse.Namespace, cfg: PickupCfg) -> dict[str, Any]:
               + (f"; policy: {policy_description[0]}" if policy_description else ""))
     trials_path, table_path = write_results(records, out, cfg, header)
     table = pickup_table(records)
-    print(f"\n{header}\n\n{table}\n\ntrials: {trials_path}\ntable: {table_path}")
+    print(f"\n{header}\n\n{table}\n\ntrials: {trials_path}\ntable: {table_path}\noutput folder: {out}")
     return {"records": records, "table": table, "out": str(out), "config": dataclasses.asdict(cfg)}
 
 
@@ -162,14 +198,14 @@ def commands(ns: argparse.Namespace, cfg: CommandsEvalCfg) -> dict[str, Any]:
     train_args = load_run_args(Path(ns.run_dir))
     described: list[str] = []
     results = run_commands(train_args.env, cfg, _policy_loader(ns, cfg.device, train_args, described))
-    out = Path(ns.out) if ns.out else Path(ns.run_dir) / "commands"
+    out = output_folder(ns, "commands")
     header = (f"Command following (simulation): {ns.run_dir}; {cfg.worlds_per_command} worlds per command, "
               f"{cfg.settle_s} s settling, {cfg.measure_s} s measured, {cfg.terrain} ground, seed {cfg.seed}, "
               f"randomization {'on' if cfg.randomize_dynamics else 'off'}, device {cfg.device}; "
               f"policy: {described[0]}")
     path = write_results(results, out, cfg, header)
     table = commands_table(results)
-    print(f"\n{header}\n\n{table}\n\ntable: {path}")
+    print(f"\n{header}\n\n{table}\n\ntable: {path}\noutput folder: {out}")
     return {"results": results, "table": table, "out": str(out)}
 
 
