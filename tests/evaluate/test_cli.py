@@ -23,7 +23,7 @@ def test_pickup_defaults() -> None:
 @pytest.mark.parametrize(("argv", "message"), [
     (["pickup", "--baseline", "none"], "nothing to evaluate"),
     (["pickup", SHIPPED, "--trials", "0"], "--trials: 0"),
-    (["pickup", "no/such/run"], "is not a directory"),
+    (["pickup", "no/such/run"], "run directory no/such/run does not exist"),
     (["pickup", "--baseline", "ik", "--tolerance", "-1"], r"--tolerance: -1.0 is outside the allowed range \(0.0, 1.0"),
     (["pickup", "--baseline", "ik", "--dwell", "-1"], r"--dwell: -1.0 is outside the allowed range \[0.0, 3600.0\]"),
     (["pickup", "--baseline", "ik", "--time-limit", "0"], r"--time-limit: 0.0 is outside the allowed range \(0.0,"),
