@@ -19,6 +19,8 @@ VIDEO_SUFFIXES = (".mp4", ".gif")
 """File types :class:`VideoRecorder` writes."""
 VIEW_HALF_WIDTH = 0.7
 """Half width of the view around the base [m]."""
+ROBOT_COLOR = (0.25, 0.45, 0.85)
+"""RGB colour of the stick figure's links."""
 
 
 def ffmpeg_path() -> str | None:
@@ -39,6 +41,16 @@ def check_video_path(path: str) -> None:
     if suffix == ".mp4" and ffmpeg_path() is None:
         raise ValueError(f"--video: {path} needs ffmpeg (pip install imageio-ffmpeg, or ffmpeg on the PATH); "
                          f"a .gif needs nothing more")
+
+
+def snapshot(t: torch.Tensor) -> np.ndarray:
+    """A numpy copy of ``t`` that later writes to ``t`` leave alone.
+
+    ``t.cpu().numpy()`` is no copy on the CPU: ``cpu()`` returns the tensor itself and ``numpy()`` shares its
+    memory, so an array taken from a view of the sim state (``root_pos``) or of an env buffer (``vel_commands``)
+    would follow the live state, e.g. jump to the spawn pose when the episode resets.
+    """
+    return t.detach().to("cpu", copy=True).numpy()
 
 
 @dataclass
@@ -63,6 +75,8 @@ class Frame:
     """(G, G) ground heights on the view's grid."""
     time_s: float
     """Episode time [s]."""
+    step: int = -1
+    """Policy step of the replay the frame was taken at."""
 
 
 class VideoRecorder:
@@ -85,26 +99,35 @@ class VideoRecorder:
         from legged_manip.envs import math_utils as mu
 
         env, sim, i = self.env, self.env.sim, self.env_id
-        body = sim.body_pos[i].detach().cpu().numpy()
-        feet = sim.foot_pos()[i].detach().cpu().numpy()
-        ee = sim.ee_pos()[i].detach().cpu().numpy()
+        body = snapshot(sim.body_pos[i])
+        feet = snapshot(sim.foot_pos()[i])
+        ee = snapshot(sim.ee_pos()[i])
         segments = [(body[a], body[b]) for a, b in self._links]
         segments += [(body[c], feet[k]) for k, c in enumerate(sim.body_idx.calves)]
         segments.append((body[sim.body_idx.gripper], ee))
-        base = sim.root_pos[i].detach().cpu().numpy()
+        base = snapshot(sim.root_pos[i])
         _, _, yaw = mu.euler_xyz_from_quat(sim.root_quat[i : i + 1])
         g = torch.linspace(-VIEW_HALF_WIDTH, VIEW_HALF_WIDTH, self.grid)
         gx, gy = torch.meshgrid(g + float(base[0]), g + float(base[1]), indexing="ij")
-        ground = sim.terrain_height(torch.stack((gx, gy), -1).to(sim.device)).detach().cpu().numpy()
+        ground = snapshot(sim.terrain_height(torch.stack((gx, gy), -1).to(sim.device)))
         self.frames.append(Frame(
-            segments=np.asarray(segments), feet=feet, ee=ee, goal=env.ee_goal_world()[i].detach().cpu().numpy(),
-            base=base, command=env.vel_commands[i].detach().cpu().numpy(), heading=float(yaw[0]), ground=ground,
-            time_s=(step - self._episode_start) * float(env.dt)))
+            segments=np.asarray(segments), feet=feet, ee=ee, goal=snapshot(env.ee_goal_world()[i]),
+            base=base, command=snapshot(env.vel_commands[i]), heading=float(yaw[0]), ground=ground,
+            time_s=(step - self._episode_start) * float(env.dt), step=step))
 
     def episode_end(self, env_id: int, step: int) -> None:
-        """Restart the episode clock when the recorded world's episode ends at ``step``."""
-        if env_id == self.env_id:
-            self._episode_start = step
+        """Restart the episode clock when the recorded world's episode ends at ``step``.
+
+        The env resets a world within the step that ends its episode, so a frame already taken at ``step`` shows
+        the new episode's first state: its clock is set to zero.
+        """
+        if env_id != self.env_id:
+            return
+        self._episode_start = step
+        for f in reversed(self.frames):
+            if f.step != step:
+                break
+            f.time_s = 0.0
 
     def close(self) -> Path | None:
         """Render the frames and write the file; returns its path (None when no frame was recorded)."""
@@ -143,7 +166,7 @@ def draw_frame(ax: Any, f: Frame) -> None:
     gx, gy = np.meshgrid(g + f.base[0], g + f.base[1], indexing="ij")
     ax.plot_surface(gx, gy, f.ground, color=(0.62, 0.6, 0.55), alpha=0.6, linewidth=0, shade=True)
     for a, b in f.segments:
-        ax.plot(*zip(a, b, strict=True), color=(0.25, 0.45, 0.85), linewidth=2.5)
+        ax.plot(*zip(a, b, strict=True), color=ROBOT_COLOR, linewidth=2.5)
     ax.scatter(*f.feet.T, color="0.2", s=18)
     ax.scatter(*f.ee, color=(0.1, 0.4, 1.0), s=30, label="EE")
     ax.scatter(*f.goal, color=(0.95, 0.2, 0.2), s=50, marker="*", label="EE goal")
@@ -160,9 +183,14 @@ def draw_frame(ax: Any, f: Frame) -> None:
     ax.set_box_aspect((2 * w, 2 * w, 0.9), zoom=1.6)
     ax.view_init(elev=22.0, azim=np.degrees(f.heading) - 60.0)  # from the front left, turning with the robot
     ax.set_axis_off()
-    ax.set_title(f"t = {f.time_s:5.2f} s   command v_x {f.command[0]:.2f} m/s, yaw rate {f.command[1]:+.2f} rad/s   "
-                 f"EE error {100 * np.linalg.norm(f.ee - f.goal):.0f} cm", fontsize=8)
+    ax.set_title(caption(f), fontsize=8)
     ax.legend(loc="upper left", fontsize=7)
+
+
+def caption(f: Frame) -> str:
+    """The caption of frame ``f``: episode time, velocity command and EE error."""
+    return (f"t = {f.time_s:5.2f} s   command v_x {f.command[0]:.2f} m/s, yaw rate {f.command[1]:+.2f} rad/s   "
+            f"EE error {100 * np.linalg.norm(f.ee - f.goal):.0f} cm")
 
 
 def skeleton_links(sim: Any) -> list[tuple[int, int]]:
