@@ -24,7 +24,7 @@ lint: install
 	$(VENV)/bin/ruff check .
 
 .PHONY: train bench
-# The main job: a small CPU training run (about 2 minutes on 2 cores); leaves logs/<task>/<run>/curves.png.
+# The main job: a small CPU training run (timing: README, "Timing on 2 CPU cores"); leaves logs/<task>/<run>/curves.png.
 train: install
 	$(PY) -m legged_manip.train widow_go1
 

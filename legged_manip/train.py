@@ -4,7 +4,7 @@
     python -m legged_manip.train --resume logs/<task>/<run>
 
 Every field of the env and agent configs is a flag (``--help`` lists them with their docstrings). The default
-preset ``cpu`` is a small run that finishes in a few minutes on 2 cores; ``--preset paper`` sets the paper's
+preset ``cpu`` is a small run for 2 CPU cores (timing: the README); ``--preset paper`` sets the paper's
 5000 envs x 40 steps x 10000 iterations (for a GPU). A run lives in ``logs/<task>/<timestamp>_<run-name>/``.
 """
 
@@ -222,7 +222,7 @@ class MetricsWriter:
         if new:
             self._writer.writeheader()
         self._t = time.perf_counter()
-        self._t0 = self._t
+        self._t_first = self._t
         self._it0: int | None = None
         self.last_row: dict[str, float] = {}
         """The newest row written (for the end-of-run summary)."""
@@ -262,14 +262,19 @@ class MetricsWriter:
         self._writer.writerow(row)
         self._file.flush()
         done = it - self._it0 + 1
-        eta = (now - self._t0) / done * (self.max_iterations - 1 - it) if done else 0.0
+        if done == 1:  # the first iteration also pays for first-use kernel compiles: time from its end on
+            self._t_first = now
+            eta_text = "ETA from the next iteration"
+        else:
+            eta = (now - self._t_first) / (done - 1) * (self.max_iterations - 1 - it)
+            eta_text = f"ETA {eta:,.0f} s"
         nan = float("nan")
         vel, ee = row.get("vel_error_per_step", nan), row.get("ee_error_cm", nan)
         ends = " ".join(f"{c} {100.0 * row.get(f'term_{c}', nan):.0f}%" for c in ("height", "tilt", "time_out"))
         self.last_row = row
         print(f"[it {it}/{self.max_iterations - 1}] {row['samples_per_s']:,.0f} samples/s | "
               f"episode {row.get('episode_steps', nan):.1f} steps | vel error/step {vel:.3f} | EE error {ee:.1f} cm | "
-              f"ends: {ends} | ETA {eta:,.0f} s", flush=True)
+              f"ends: {ends} | {eta_text}", flush=True)
 
     def close(self) -> None:
         """Close the CSV file."""
@@ -369,6 +374,9 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None, exit_
     if metrics is not None:
         runner.iteration_callbacks.append(metrics)
     remaining = args.agent.max_iterations - start
+    if is_main and remaining > 0:
+        print("the first iteration includes Warp's kernel compiles on a cold kernel cache (minutes on a CPU)",
+              flush=True)
     if resume_from is not None:
         print(f"iterations {start} to {args.agent.max_iterations - 1}: {max(remaining, 0)} more" if remaining > 0
               else f"already at {start} iterations (--agent.max-iterations {args.agent.max_iterations}): nothing to "
