@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import torch
 
+from legged_manip.cli import run_main
 from legged_manip.envs.config import EnvCfg
 from legged_manip.tasks.registry import get_task, make_env, task_names
 from legged_manip.validation import ConfigError
@@ -216,4 +217,4 @@ def main(argv: list[str] | None = None) -> list[RolloutReport]:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    run_main(main, sys.argv[1:])

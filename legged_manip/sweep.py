@@ -45,6 +45,7 @@ from typing import Any
 import yaml
 
 from legged_manip import LOGS_DIR
+from legged_manip.cli import RunFailed, run_main
 from legged_manip.runs import has_checkpoint, is_run_dir, last_iteration
 from legged_manip.sweep_report import DONE_FILE, RUN_DIR_RE, SWEEP_COPY, SweepError, aggregate, find_runs
 from legged_manip.validation import ConfigError
@@ -324,7 +325,7 @@ def run_sweep(cfg: SweepCfg, dry_run: bool = False) -> dict[str, str]:
             else:
                 outcome[run.name] = f"failed: stopped at iteration {last} of {max_its[run.name]}"
                 if not parallel:  # an interrupted in-process run (Ctrl-C is caught by train) stops the sweep
-                    raise SystemExit(f"[sweep] {run.name} stopped early; run the sweep again to resume it")
+                    raise RunFailed(f"[sweep] {run.name} stopped early; run the sweep again to resume it")
 
     if parallel:
         threads = [threading.Thread(target=work, args=(d,), daemon=True) for d in cfg.devices]
@@ -365,7 +366,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             result.update(aggregate(cfg.sweep_dir, ns.spread, ns.smooth))
         failed = {k: v for k, v in outcome.items() if v.startswith("failed")}
         if failed:
-            raise SystemExit("[sweep] failed runs: " + "; ".join(f"{k}: {v}" for k, v in failed.items()))
+            raise RunFailed("[sweep] failed runs: " + "; ".join(f"{k}: {v}" for k, v in failed.items()))
         return result
     except (SweepError, ConfigError) as err:
         raise SystemExit(f"error: {err}") from None
@@ -373,4 +374,4 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
 
 if __name__ == "__main__":
     os.environ.setdefault("PYTHONUNBUFFERED", "1")
-    main()
+    run_main(main)

@@ -28,6 +28,7 @@ from typing import Any, Literal
 import yaml
 
 from legged_manip import LOGS_DIR
+from legged_manip.cli import run_main
 from legged_manip.envs.config import EnvCfg
 from legged_manip.runs import (
     ARGS_FILE,
@@ -464,4 +465,4 @@ def main(argv: list[str] | None = None) -> Path:
 
 if __name__ == "__main__":
     os.environ.setdefault("PYTHONUNBUFFERED", "1")
-    main()
+    run_main(main)

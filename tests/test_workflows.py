@@ -608,3 +608,35 @@ def test_train_task_flag_and_device_messages(no_sim: None) -> None:
     assert isinstance(args, train.TrainArgs) and (args.task, args.agent.max_iterations) == ("widow_go1", 3)
     with pytest.raises(ConfigError, match=r"^--device: 'banana' is not a Warp device"):
         train.parse_args(["widow_go1", "--device", "banana"])
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["legged_manip.train", "widow_go1", "--agent.max-iterations", "-5"], "--agent.max-iterations"),
+    (["legged_manip.train", "no_such_task"], "no_such_task"),
+    (["legged_manip.sweep", "no/such/sweep.yaml"], "does not exist"),
+])
+def test_usage_errors_exit_2_with_the_message_on_stderr(argv: list[str], message: str, tmp_path: Path) -> None:
+    """The exit-status rule of ``legged_manip.cli``: a usage or config error exits 2, its message on stderr."""
+    import subprocess
+    import sys
+
+    done = subprocess.run([sys.executable, "-m", *argv], capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert done.returncode == 2, (done.returncode, done.stderr[-2000:])
+    assert message in done.stderr
+
+
+def test_run_main_statuses() -> None:
+    """run_main: a failed run exits 1, a usage error 2, an integer status passes through; messages go to stderr."""
+    from legged_manip.cli import RunFailed, run_main
+
+    def failing(kind: str) -> None:
+        if kind == "run":
+            raise RunFailed("only 1/10 steps got a fresh action")
+        if kind == "usage":
+            raise SystemExit("error: --seconds: -1 is outside (0, 3600]")
+        raise SystemExit(143)
+
+    for kind, status in (("run", 1), ("usage", 2), ("signal", 143)):
+        with pytest.raises(SystemExit) as err:
+            run_main(failing, kind)
+        assert err.value.code == status

@@ -15,6 +15,7 @@ import torch
 
 from legged_manip.bench.env_step import bench_env, bench_training
 from legged_manip.bench.physics import graph_and_eager_trajectories, graph_eager_differences, measure
+from legged_manip.cli import run_main
 
 
 def graph_gap(device: str) -> str:
@@ -81,4 +82,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_main(main)

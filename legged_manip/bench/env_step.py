@@ -20,6 +20,7 @@ import time
 import torch
 
 from legged_manip.bench.physics import sync
+from legged_manip.cli import run_main
 from legged_manip.sim.config import TerrainCfg
 from legged_manip.tasks.registry import get_task, make_env
 
@@ -98,4 +99,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_main(main)

@@ -14,6 +14,7 @@ import time
 
 import torch
 
+from legged_manip.cli import run_main
 from legged_manip.sim.config import SimCfg, TerrainCfg
 from legged_manip.sim.simulator import ROOT_COORDS, ROOT_POS, WidowGo1Sim
 
@@ -125,4 +126,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_main(main)

@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from legged_manip.cli import run_main
 from legged_manip.deploy.layout import deploy_layouts
 from legged_manip.deploy.runtime import DeployCfg, PolicyRuntime, RobotObservation
 from legged_manip.robot import RobotDescription
@@ -158,4 +159,4 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
 
 
 if __name__ == "__main__":
-    main()
+    run_main(main)

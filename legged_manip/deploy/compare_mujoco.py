@@ -19,6 +19,8 @@ from typing import Any
 
 import numpy as np
 
+from legged_manip.cli import run_main
+
 
 def compare(run_dir: str | Path, seconds: float = 6.0, policy: Path | None = None) -> dict[str, Any]:
     """Step the Newton env and the MuJoCo model side by side; returns per controller (``zero``, ``policy``) the
@@ -103,4 +105,4 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
 
 
 if __name__ == "__main__":
-    main()
+    run_main(main)

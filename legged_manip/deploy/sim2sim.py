@@ -42,6 +42,7 @@ from typing import Any
 
 import numpy as np
 
+from legged_manip.cli import RunFailed, run_main
 from legged_manip.deploy.bridge import BridgeCfg, FaultySocket, RobotBridge, parse_faults
 from legged_manip.deploy.policy_node import spawn_policy_process, stop_policy_process
 from legged_manip.deploy.runtime import RobotObservation
@@ -254,7 +255,7 @@ def check_fresh_actions(s: dict[str, Any], minimum: float = MIN_FRESH_FRACTION) 
     Below it the run mostly shows the safe stop (the default pose), not the policy, whatever it survived.
     """
     if fresh_fraction(s) < minimum:
-        raise SystemExit(
+        raise RunFailed(
             f"error: only {s['fresh_actions']}/{s['steps']} steps ({100.0 * fresh_fraction(s):.1f} %) got a fresh "
             f"action from the policy process, below {100.0 * minimum:.0f} %: the other steps held the default pose "
             f"(safe stop), so the errors above are not the policy's. Deadline misses: "
@@ -394,4 +395,4 @@ def _main_mujoco(ns: argparse.Namespace) -> dict[str, Any]:
 
 
 if __name__ == "__main__":
-    main()
+    run_main(main)
