@@ -114,7 +114,8 @@ def parse_args(argv: list[str], devices: bool = True) -> TrainArgs | tuple[str, 
     env, agent = preset_cfgs(task, preset)
     device = PRESET_DEVICES.get(preset, "cpu")
     default = TrainArgs(task=task, preset=preset, device=device, env=env, agent=agent)  # type: ignore[arg-type]
-    args = tyro.cli(TrainArgs, default=default, args=rest, description=__doc__)
+    args = tyro.cli(TrainArgs, default=default, args=rest, description=__doc__,
+                    prog=f"python -m legged_manip.train {task}")
     if args.task != task:
         raise SystemExit("the task is the first positional argument; do not pass --task")
     return resolve(args, devices=devices)
@@ -143,7 +144,8 @@ def resume_args(run_dir: Path, flags: list[str]) -> TrainArgs:
     import tyro
 
     stored = load_run_args(run_dir)
-    changed = tyro.cli(TrainArgs, default=stored, args=flags, description=__doc__)
+    changed = tyro.cli(TrainArgs, default=stored, args=flags, description=__doc__,
+                       prog=f"python -m legged_manip.train --resume {run_dir}")
     before, after = _leaves(stored), _leaves(changed)
     refused = [p for p in after if after[p] != before[p] and p not in RESUME_OVERRIDES and p != "env.sim.device"]
     if refused:

@@ -640,3 +640,17 @@ def test_run_main_statuses() -> None:
         with pytest.raises(SystemExit) as err:
             run_main(failing, kind)
         assert err.value.code == status
+
+
+def test_bad_train_flag_in_a_sweep_points_to_train_help(tmp_path: Path) -> None:
+    """tyro's message for a bad override names the train command, not the sweep's."""
+    import subprocess
+    import sys
+
+    bad = tmp_path / "bad.yaml"
+    bad.write_text('name: bad\ntask: widow_go1\nvariants:\n  a: ["--agent.no-such-flag", "1"]\n')
+    done = subprocess.run([sys.executable, "-m", "legged_manip.sweep", str(bad), "--dry-run"], capture_output=True,
+                          text=True, timeout=120, cwd=tmp_path)
+    assert done.returncode == 2
+    assert "python -m legged_manip.train widow_go1 --help" in done.stdout + done.stderr
+    assert "do not parse" in done.stderr
