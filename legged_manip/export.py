@@ -14,6 +14,7 @@ import dataclasses
 import sys
 from pathlib import Path
 
+from legged_manip.cli import run_main
 from legged_manip.validation import ConfigError
 
 
@@ -72,4 +73,4 @@ def main(argv: list[str] | None = None) -> list[Path]:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    run_main(main, sys.argv[1:])

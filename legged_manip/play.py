@@ -36,6 +36,7 @@ import torch
 import tyro
 
 from legged_manip import LOGS_DIR
+from legged_manip.cli import run_main
 from legged_manip.deploy.runtime import POLICY_SUFFIXES, load_backend
 from legged_manip.envs.config import EnvCfg
 from legged_manip.recorder import Recorder
@@ -368,4 +369,4 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
 
 if __name__ == "__main__":
     os.environ.setdefault("PYTHONUNBUFFERED", "1")
-    main()
+    run_main(main)

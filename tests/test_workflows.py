@@ -614,6 +614,9 @@ def test_train_task_flag_and_device_messages(no_sim: None) -> None:
     (["legged_manip.train", "widow_go1", "--agent.max-iterations", "-5"], "--agent.max-iterations"),
     (["legged_manip.train", "no_such_task"], "no_such_task"),
     (["legged_manip.sweep", "no/such/sweep.yaml"], "does not exist"),
+    (["legged_manip.play", "no/such/run"], "does not exist"),
+    (["legged_manip.evaluate", "commands", "no/such/run"], "does not exist"),
+    (["legged_manip.export", "no/such/run"], "does not exist"),
 ])
 def test_usage_errors_exit_2_with_the_message_on_stderr(argv: list[str], message: str, tmp_path: Path) -> None:
     """The exit-status rule of ``legged_manip.cli``: a usage or config error exits 2, its message on stderr."""

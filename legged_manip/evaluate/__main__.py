@@ -32,6 +32,7 @@ from pathlib import Path
 from typing import Any
 
 from legged_manip import LOGS_DIR
+from legged_manip.cli import run_main
 from legged_manip.evaluate.baseline import IKBaselineCfg
 from legged_manip.evaluate.checks import deferred_checks
 from legged_manip.evaluate.commands import CommandsEvalCfg, run_commands
@@ -223,4 +224,4 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
 
 if __name__ == "__main__":
     os.environ.setdefault("PYTHONUNBUFFERED", "1")
-    main()
+    run_main(main)
