@@ -2,7 +2,9 @@
 
     python -m legged_manip.export <run-dir> [--checkpoint N] [--format onnx torchscript] [--out DIR]
 
-Writes ``<out>/policy.onnx`` and/or ``<out>/policy.pt`` (default ``<run-dir>/exported``). The env is built on the
+Writes ``<out>/policy.onnx`` and/or ``<out>/policy.pt``; the default ``<out>`` is ``<run-dir>/exported`` for a run of
+one's own and ``logs/evaluations/<its path>/exported`` for a folder of the checkout such as the shipped policy, whose
+committed export is not rewritten (``legged_manip.runs.outputs_dir``; ``--out`` wins). The env is built on the
 CPU with one world only to size the networks; nothing is simulated. rsl-rl's printout of the networks is shown
 with ``--verbose`` only.
 """
@@ -24,7 +26,7 @@ def export_run(run_dir: Path, checkpoint: int | None = None, formats: tuple[str,
 
     ``verbose`` prints rsl-rl's printout of the networks when the runner is built."""
     from legged_manip.play import make_runner
-    from legged_manip.runs import checkpoint_path, load_run_args
+    from legged_manip.runs import checkpoint_path, load_run_args, outputs_dir
     from legged_manip.tasks.registry import make_env
     from rsl_rl_ext.export import PolicyMetadata, export_onnx, export_torchscript
 
@@ -41,7 +43,7 @@ def export_run(run_dir: Path, checkpoint: int | None = None, formats: tuple[str,
         extra={"task": args.task, "robot": robot.name, "checkpoint": ckpt.name,
                "history_length": env.cfg.history_length},
     )
-    out = run_dir / "exported" if out is None else out
+    out = outputs_dir(run_dir) / "exported" if out is None else out
     written = []
     for fmt in formats:
         if fmt == "onnx":
@@ -60,7 +62,8 @@ def main(argv: list[str] | None = None) -> list[Path]:
     parser.add_argument("run_dir", type=Path)
     parser.add_argument("--checkpoint", type=int, default=None, help="iteration; default: the newest")
     parser.add_argument("--format", nargs="+", default=["onnx"], choices=("onnx", "torchscript"))
-    parser.add_argument("--out", type=Path, default=None, help="output folder; default: <run-dir>/exported")
+    parser.add_argument("--out", type=Path, default=None, help="output folder; default: <run-dir>/exported "
+                        "(logs/evaluations/<path>/exported for a folder of the checkout)")
     parser.add_argument("--verbose", action="store_true", help="print rsl-rl's printout of the networks")
     args = parser.parse_args(argv)
     try:

@@ -657,3 +657,21 @@ def test_bad_train_flag_in_a_sweep_points_to_train_help(tmp_path: Path) -> None:
     assert done.returncode == 2
     assert "python -m legged_manip.train widow_go1 --help" in done.stdout + done.stderr
     assert "do not parse" in done.stderr
+
+
+def test_export_of_a_checkout_folder_leaves_it_alone() -> None:
+    """Exporting the shipped policy without --out writes under logs/evaluations/, not over its committed ONNX."""
+    import shutil
+
+    from legged_manip import LOGS_DIR, RESOURCES_DIR, export
+    from legged_manip.runs import EVALUATIONS_DIR
+
+    shipped = RESOURCES_DIR / "policies" / "widow_go1"
+    committed = (shipped / "exported" / "policy.onnx").read_bytes()
+    expected = LOGS_DIR / EVALUATIONS_DIR / "resources" / "policies" / "widow_go1" / "exported"
+    try:
+        (written,) = export.export_run(shipped)
+        assert written == expected / "policy.onnx" and written.is_file()
+        assert (shipped / "exported" / "policy.onnx").read_bytes() == committed
+    finally:
+        shutil.rmtree(expected, ignore_errors=True)
