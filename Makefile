@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 TORCH_CPU := torch==2.13.0
 
-.PHONY: install test lint
+.PHONY: install test test-fast lint
 
 install: $(STAMP)
 
@@ -19,6 +19,10 @@ $(STAMP): setup.py
 
 test: install
 	$(PY) -m pytest tests
+
+# The edit loop: unit, maths and contract tests, without the tests marked slow (simulator, training, processes).
+test-fast: install
+	$(PY) -m pytest tests -m "not slow"
 
 lint: install
 	$(VENV)/bin/ruff check .

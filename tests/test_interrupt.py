@@ -9,6 +9,10 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
+
+pytestmark = pytest.mark.slow  # builds the simulator, trains or starts processes (make test-fast skips it)
+
 
 def _start_and_wait(run_dir: Path, stdout: int = subprocess.DEVNULL) -> subprocess.Popen:
     """Start a tiny CPU run and return once it has finished 3 iterations."""

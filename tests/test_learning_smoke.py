@@ -11,8 +11,12 @@ import csv
 import dataclasses
 from pathlib import Path
 
+import pytest
+
 from legged_manip import runs, train
 from legged_manip.tasks.presets import preset_cfgs
+
+pytestmark = pytest.mark.slow  # builds the simulator, trains or starts processes (make test-fast skips it)
 
 ITERATIONS = 60
 

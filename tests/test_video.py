@@ -11,6 +11,8 @@ import torch
 
 from legged_manip import play, video
 
+pytestmark = pytest.mark.slow  # builds the simulator, trains or starts processes (make test-fast skips it)
+
 POLICY = Path(__file__).resolve().parents[1] / "resources" / "policies" / "widow_go1"
 """The shipped policy's run directory."""
 ROBOT_TOLERANCE = 25

@@ -17,6 +17,8 @@ import yaml
 from legged_manip import play, runs, sweep, train
 from legged_manip.validation import ConfigError
 
+pytestmark = pytest.mark.slow  # builds the simulator, trains or starts processes (make test-fast skips it)
+
 TINY = ["--env.sim.num-envs", "4", "--agent.num-steps-per-env", "8"]
 """The smallest useful training sizes."""
 

@@ -16,6 +16,8 @@ import torch
 from legged_manip.deploy.runtime import DeployCfg, PolicyRuntime, default_pose_targets
 from legged_manip.deploy.sim2sim import Sim2SimArgs, build_env, check_fresh_actions, main, read_robot, run_sim2sim
 
+pytestmark = pytest.mark.slow  # builds the simulator, trains or starts processes (make test-fast skips it)
+
 RUN_DIR = Path(__file__).resolve().parents[2] / "resources" / "policies" / "widow_go1"
 ONNX = RUN_DIR / "exported" / "policy.onnx"
 DEADLINE_MS = 300.0

@@ -77,6 +77,7 @@ def test_curriculum_config_checks_name_the_flags() -> None:
         EnvCfg(sim=SimCfg(terrain=TerrainCfg(levels=20, level_blend=3.0)))
 
 
+@pytest.mark.slow  # builds the simulator
 def test_envs_spawn_on_the_row_of_their_level() -> None:
     """With the curriculum on, each env starts on the plateau of its row; the log reports the mean level."""
     base = get_task("widow_go1").env_cfg_factory(num_envs=4, device="cpu")

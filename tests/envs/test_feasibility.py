@@ -18,6 +18,8 @@ from legged_manip.envs.config import RewardsCfg
 from legged_manip.robot import widow_go1
 from legged_manip.tasks.registry import get_task
 
+pytestmark = pytest.mark.slow  # builds the simulator, trains or starts processes (make test-fast skips it)
+
 ROBOT = widow_go1()
 """The robot of the default task."""
 

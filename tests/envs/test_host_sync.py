@@ -18,6 +18,8 @@ from torch.utils._python_dispatch import TorchDispatchMode
 from legged_manip.envs.config import CurriculumCfg
 from legged_manip.tasks.registry import get_task, make_env
 
+pytestmark = pytest.mark.slow  # builds the simulator, trains or starts processes (make test-fast skips it)
+
 SYNCING_OPS = ("aten._local_scalar_dense", "aten.nonzero", "aten.masked_select", "aten._unique", "aten.unique")
 """ATen calls that always read device data on the host."""
 MASK_INDEXED_OPS = ("aten.index.Tensor", "aten.index_put", "aten._index_put_impl")

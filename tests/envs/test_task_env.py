@@ -14,6 +14,8 @@ from legged_manip.robot import widow_go1
 from legged_manip.sim.config import TerrainCfg
 from legged_manip.tasks.widow_go1 import widow_go1_env_cfg, widow_go1_release_env_cfg
 
+pytestmark = pytest.mark.slow  # builds the simulator, trains or starts processes (make test-fast skips it)
+
 ROBOT = widow_go1()
 """The robot of the default task."""
 LAYOUTS = obs_layouts(ROBOT)

@@ -60,6 +60,7 @@ def test_bad_settings_name_the_flag() -> None:
         parse_args(["commands", "no/such/run"])
 
 
+@pytest.mark.slow  # builds the simulator
 def test_shipped_policy_on_two_commands(tmp_path: Path) -> None:
     """A short run writes its table and JSON; on a zero command the robot stands where it is."""
     out = main(["commands", SHIPPED, "--worlds", "1", "--seconds", "0.4", "--command", "0", "0", "--command", "0.5",

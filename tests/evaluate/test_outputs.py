@@ -9,6 +9,8 @@ import pytest
 from legged_manip import LOGS_DIR, REPO_ROOT, RESOURCES_DIR, export, play, runs
 from legged_manip.evaluate.__main__ import main
 
+pytestmark = pytest.mark.slow  # builds the simulator, trains or starts processes (make test-fast skips it)
+
 SHIPPED = RESOURCES_DIR / "policies" / "widow_go1"
 MODEL_PRINTOUT = ("Actor Model", "Critic Model", "MLP", "Resolved observation sets")
 """Lines of rsl-rl's printout of the networks."""

@@ -17,6 +17,8 @@ from legged_manip.evaluate.trials import GripperCfg
 from legged_manip.tasks.registry import make_env
 from legged_manip.tasks.widow_go1 import widow_go1_env_cfg
 
+pytestmark = pytest.mark.slow  # builds the simulator, trains or starts processes (make test-fast skips it)
+
 FOLDED_BACK = (0.0, -1.88, 1.6, 0.0, 0.0, 0.0)
 """Arm leaning back to its shoulder limit with the elbow folded: the upper arm lies on the trunk."""
 

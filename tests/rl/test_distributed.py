@@ -6,6 +6,7 @@ import os
 import socket
 from pathlib import Path
 
+import pytest
 import torch
 import torch.multiprocessing as mp
 
@@ -13,6 +14,8 @@ from rsl_rl_ext.runner import ROAOnPolicyRunner
 
 from .dummy_env import DummyEnv
 from .helpers import small_agent_cfg
+
+pytestmark = pytest.mark.slow  # builds the simulator, trains or starts processes (make test-fast skips it)
 
 
 def _free_port() -> int:

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import onnxruntime as ort
+import pytest
 import torch
 
 from legged_manip.envs.observations import obs_layouts
@@ -16,6 +17,8 @@ from legged_manip.tasks.registry import get_task, make_env
 from rsl_rl_ext.export import PolicyMetadata, export_onnx
 from rsl_rl_ext.layout import OBS_GROUPS, STREAMS
 from rsl_rl_ext.runner import ROAOnPolicyRunner
+
+pytestmark = pytest.mark.slow  # builds the simulator, trains or starts processes (make test-fast skips it)
 
 ROBOT = widow_go1()
 """The robot of the default task."""

@@ -9,6 +9,8 @@ import torch
 
 from legged_manip.bench.physics import graph_eager_differences
 
+pytestmark = pytest.mark.slow  # builds the simulator, trains or starts processes (make test-fast skips it)
+
 # First step: the same inputs through the same kernels, only the float summation order may differ.
 FIRST_STEP_Q_ATOL = 1e-3  # m or rad
 FIRST_STEP_TAU_ATOL = 0.05  # N m (efforts up to 23.7)

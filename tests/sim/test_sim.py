@@ -12,6 +12,8 @@ from legged_manip.sim.config import ContactCfg, PDCfg, SimCfg, TerrainCfg
 from legged_manip.sim.simulator import WidowGo1Sim
 from legged_manip.validation import ConfigError
 
+pytestmark = pytest.mark.slow  # builds the simulator, trains or starts processes (make test-fast skips it)
+
 ROBOT = widow_go1()
 """The robot of the default task."""
 
