@@ -62,8 +62,8 @@ def widow_go1_release_env_cfg(num_envs: int = 8, device: str = "cpu") -> EnvCfg:
     )
     termination = dataclasses.replace(
         cfg.termination,
-        # The code's absolute 0.325 m sat about 7 cm under its robots' stand: the same margin as the paper task
-        # The code's episodes are 500 steps (10 s) instead of the paper's 1000 (20 s)
+        # The code's episodes are 500 steps (10 s) instead of the paper's 1000 (20 s); its absolute 0.325 m height
+        # limit sat about 7 cm under its robots' stand, the margin the paper task's limit keeps, so base_height stays
         episode_length_s=10.0,
     )
     return dataclasses.replace(cfg, control=control, termination=termination)
