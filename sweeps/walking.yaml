@@ -1,5 +1,5 @@
 # Walking on the paper's terrain: which change makes the default task walk (the comparison behind its defaults).
-# Three arms of the paper preset side by side on one GPU (three concurrent runs on cuda:0), 1 seed:
+# Three arms of the paper preset, 300 iterations each, side by side on one GPU (three concurrent runs on cuda:0), 1 seed:
 #   sensor                 the default task: the reference's foot-sensor penalty, rough ground everywhere
 #   curriculum             + the terrain curriculum (10 rows, flat to the paper's amplitude)
 #   curriculum_per_stream  + per-stream advantage normalization
@@ -11,7 +11,7 @@
 # terrain_level, std_leg, term_tilt (docs/fidelity.md).
 name: walking
 task: widow_go1
-base: ["--preset", "paper"]
+base: ["--preset", "paper", "--agent.max-iterations", "300"]
 variants:
   sensor: []
   curriculum: ["--env.curriculum.enabled", "--env.sim.terrain.levels", "10"]
