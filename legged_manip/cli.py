@@ -41,4 +41,21 @@ def run_main(main: Callable[..., Any], *args: Any) -> None:
         raise
 
 
-__all__ = ["RUN_FAILED", "USAGE_ERROR", "RunFailed", "run_main"]
+__all__ = ["RUN_FAILED", "USAGE_ERROR", "RunFailed", "check_device", "run_main"]
+
+
+def check_device(device: str, flag: str = "--device") -> None:
+    """Refuse a CUDA device this machine does not have, before anything is built or written."""
+    if not device.startswith("cuda"):
+        return
+    import torch
+
+    from legged_manip.validation import ConfigError  # not at import: the deploy tools import this module
+
+    if not torch.cuda.is_available():
+        raise ConfigError(f"{flag}: {device!r} but CUDA is not available here (torch {torch.__version__}, "
+                          f"torch.cuda.is_available() is False); use {flag} cpu")
+    index = int(device.split(":")[1]) if ":" in device else 0
+    if index >= torch.cuda.device_count():
+        raise ConfigError(f"{flag}: {device!r} but this machine has {torch.cuda.device_count()} CUDA device(s): "
+                          f"use cuda:0 to cuda:{torch.cuda.device_count() - 1}")

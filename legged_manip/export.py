@@ -25,7 +25,7 @@ def export_run(run_dir: Path, checkpoint: int | None = None, formats: tuple[str,
     """Export ``run_dir``'s newest checkpoint (or ``model_<checkpoint>.pt``); returns the written files.
 
     ``verbose`` prints rsl-rl's printout of the networks when the runner is built."""
-    from legged_manip.play import make_runner
+    from legged_manip.policies import make_runner
     from legged_manip.runs import checkpoint_path, load_run_args, outputs_dir
     from legged_manip.tasks.registry import make_env
     from rsl_rl_ext.export import PolicyMetadata, export_onnx, export_torchscript

@@ -21,9 +21,7 @@ run directory when the run is one's own (under ``logs/`` or outside the reposito
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
-import io
 import math
 import os
 import sys
@@ -35,14 +33,14 @@ from typing import Annotated, Any
 import torch
 import tyro
 
-from legged_manip import LOGS_DIR
-from legged_manip.cli import run_main
-from legged_manip.deploy.runtime import POLICY_SUFFIXES, load_backend
+from legged_manip import LOGS_DIR, policies
+from legged_manip.cli import check_device, run_main
+from legged_manip.deploy.runtime import POLICY_SUFFIXES
 from legged_manip.envs.config import EnvCfg
 from legged_manip.recorder import Recorder
+from legged_manip.run_args import TrainArgs
 from legged_manip.runs import checkpoint_path, load_run_args, outputs_dir
 from legged_manip.tasks.registry import get_task, make_env
-from legged_manip.train import TrainArgs, check_device
 from legged_manip.validation import ConfigError
 
 
@@ -177,57 +175,10 @@ def env_config(args: PlayArgs) -> tuple[EnvCfg, TrainArgs | None]:
     return env_cfg, train_args
 
 
-class ExportedPolicy:
-    """An exported deployable policy (TorchScript or ONNX) called on the env's batched observations.
-
-    The file is loaded by the deploy runtime's backend (:func:`legged_manip.deploy.runtime.load_backend`); this
-    wrapper moves the ``policy`` and ``history`` groups to numpy on the CPU and the actions back to the env device.
-    """
-
-    def __init__(self, path: Path, obs_dim: int, history_shape: tuple[int, int], device: torch.device) -> None:
-        """Load ``path`` and check its input widths against the env's ``(obs_dim, (T, d))``."""
-        self.path = path
-        self.device = device
-        self._backend = load_backend(path, num_threads=torch.get_num_threads())
-        self.kind = self._backend.kind
-        self.meta = self._backend.metadata
-        inputs = self.meta.get("inputs")
-        if inputs:
-            want = {"obs": [-1, obs_dim], "history": [-1, *history_shape]}
-            for name, shape in want.items():
-                if list(inputs.get(name, shape)) != shape:
-                    raise ConfigError(f"--policy: {path} takes {name} of shape {inputs[name]}, the env gives {shape}")
-
-    def __call__(self, obs: Any) -> torch.Tensor:
-        """Actions ``(N, A)`` on the env device from the ``policy`` and ``history`` groups."""
-        state = obs["policy"].detach().float().cpu().numpy()
-        history = obs["history"].detach().float().cpu().numpy()
-        return torch.as_tensor(self._backend(state, history)).to(self.device)
-
-
 def load_policy(args: PlayArgs, env: Any, train_args: TrainArgs | None) -> tuple[Callable[[Any], torch.Tensor], str]:
-    """The deployment-mode policy and a one-line description of where it comes from."""
-    if args.policy:
-        obs = env.get_observations()
-        policy = ExportedPolicy(Path(args.policy), int(obs["policy"].shape[-1]),
-                                (int(obs["history"].shape[1]), int(obs["history"].shape[2])), env.device)
-        return policy, f"{policy.kind} policy {args.policy}"
-    assert train_args is not None
-    ckpt = checkpoint_path(Path(args.run_dir), args.checkpoint)
-    runner = make_runner(env, train_args.agent.to_rsl_rl_dict(), args.device, verbose=args.verbose)
-    runner.load(str(ckpt), map_location=args.device)
-    actor = runner.get_inference_policy(device=args.device)
-    source = getattr(actor, "latent_source", "none")
-    return actor, f"checkpoint {ckpt} (latent from {'phi' if source == 'adaptation' else source}, deterministic)"
-
-
-def make_runner(env: Any, agent_cfg: dict[str, Any], device: str, verbose: bool = False) -> Any:
-    """An rsl-rl runner without a log directory (for loading a checkpoint) for ``env``; its constructor's printout
-    of the observation sets and the networks is dropped unless ``verbose``."""
-    from rsl_rl_ext.runner import ROAOnPolicyRunner
-
-    with contextlib.nullcontext() if verbose else contextlib.redirect_stdout(io.StringIO()):
-        return ROAOnPolicyRunner(env, agent_cfg, log_dir=None, device=device)
+    """The deployment-mode policy of ``args`` (``--policy`` or the run's checkpoint) and where it comes from."""
+    return policies.load_policy(env, run_dir=args.run_dir, checkpoint=args.checkpoint, device=args.device,
+                                policy_file=args.policy, train_args=train_args, verbose=args.verbose)
 
 
 def default_out(args: PlayArgs) -> Path:

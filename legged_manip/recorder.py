@@ -73,7 +73,7 @@ class Recorder:
         """Log the current state of the recorded worlds at ``step`` (``errors``: per-step values per env)."""
         if self.n == 0:
             return
-        from legged_manip.envs import math_utils as mu
+        from legged_manip import math_utils as mu
 
         rr, env, sim, n = self.rr, self.env, self.env.sim, self.n
         self.rec.set_time("step", sequence=step)

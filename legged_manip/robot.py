@@ -3,7 +3,7 @@
 A :class:`RobotDescription` is passed to whatever needs robot facts (the simulator builds from it, the env, the
 rewards, the observation layout, the deploy runtime and the evaluations read it from there); nothing else holds
 robot numbers. Every index used elsewhere derives from its name tuples; there are no magic indices.
-A robot is registered by name (``ROBOTS``), so a config can name it (``--env.sim.robot``) and pickle it.
+A robot is registered by name (``ROBOTS``), so a config can name it (``--env.sim.robot``) and a run record it.
 
 The Go1 + WidowX 250s description (:func:`widow_go1`) takes its numbers from ``robot_facts.md`` (kinematics) and the
 paper's supplementary material (gains, default pose).

@@ -2,8 +2,8 @@
 
 A run directory (``logs/<task>/<timestamp>_<run-name>/``) holds::
 
-    params/env.yaml, agent.yaml, train.yaml   the resolved configs, readable
-    params/train_args.pkl                     the exact configs (ARGS_FILE; read by resume, play, export, ...)
+    params/env.yaml, agent.yaml, train.yaml   the resolved configs (read by resume, play, export, ...)
+    params/rsl_rl.yaml                        the dict handed to rsl-rl's runner, for reading
     git/commit.txt, git/diff.patch            the code the run was started from
     metrics.csv                               one row per iteration (METRICS_FILE)
     model_<it>.pt                             checkpoints
@@ -17,21 +17,27 @@ the simulator or torch at import time.
 from __future__ import annotations
 
 import csv
-import dataclasses
 import datetime
-import pickle
 import subprocess
-import sys
 from pathlib import Path
-from typing import Any
 
 import yaml
 
 from legged_manip import LOGS_DIR, REPO_ROOT
+from legged_manip.run_args import (
+    AGENT_RECORD,
+    ENV_RECORD,
+    TRAIN_RECORD,
+    TrainArgs,
+    args_from_record,
+    args_to_record,
+)
 from legged_manip.validation import ConfigError
 
-ARGS_FILE = "params/train_args.pkl"
-"""The resolved configs of a run (exact, for ``--resume``); ``params/*.yaml`` are the readable copies."""
+ARGS_FILE = "params/train.yaml"
+"""The file whose presence makes a folder a run directory (with ``env.yaml`` and ``agent.yaml`` beside it)."""
+LEGACY_ARGS_FILE = "params/train_args.pkl"
+"""Where runs of older versions kept their configs (pickled); they are no longer read."""
 METRICS_FILE = "metrics.csv"
 """The per-iteration metrics of a run."""
 CHECKPOINT_GLOB = "model_*.pt"
@@ -112,7 +118,7 @@ def checkpoint_path(run_dir: Path, iteration: int | None) -> Path:
 # Writing a run
 # ------------------------------------------------------------------------------------------------------------------
 def is_run_dir(run_dir: Path) -> bool:
-    """Whether ``run_dir`` holds a run (its :data:`ARGS_FILE`)."""
+    """Whether ``run_dir`` holds a run (its :data:`ARGS_FILE`, with the other records beside it)."""
     return (Path(run_dir) / ARGS_FILE).is_file()
 
 
@@ -136,35 +142,14 @@ def new_run_dir(logs_dir: str | Path, task: str, run_name: str = "", run_dir: st
     return path
 
 
-def plain(obj: Any) -> Any:
-    """Tuples to lists and keys to strings, recursively, for YAML."""
-    if isinstance(obj, dict):
-        return {str(k): plain(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [plain(v) for v in obj]
-    return obj
-
-
-def write_configs(run_dir: Path, args: Any) -> None:
-    """A run's resolved configs (``args``: a ``TrainArgs``) as YAML (``params/env.yaml``, ``agent.yaml``,
-    ``train.yaml``) and, exactly, pickled (:data:`ARGS_FILE`).
-
-    The YAML shows what the run does: ``sim.use_cuda_graph`` reads false off CUDA (the pickle keeps the request,
-    so a CPU run resumed with ``--device cuda:0`` still captures the graph), and ``train.yaml`` names the run's
-    directory as ``run_dir`` (the pickle keeps what was typed, often empty)."""
-    params = Path(run_dir) / "params"
-    env = dataclasses.asdict(args.env)
-    env["sim"]["use_cuda_graph"] = bool(env["sim"]["use_cuda_graph"]) and str(env["sim"]["device"]).startswith("cuda")
-    with open(params / "env.yaml", "w") as f:
-        yaml.safe_dump(plain(env), f, sort_keys=False)
-    with open(params / "agent.yaml", "w") as f:
-        yaml.safe_dump(plain(args.agent.to_rsl_rl_dict()), f, sort_keys=False)
-    with open(params / "train.yaml", "w") as f:
-        top = {k: v for k, v in dataclasses.asdict(args).items() if k not in ("env", "agent")}
-        top["run_dir"] = str(run_dir)
-        yaml.safe_dump(plain(top), f, sort_keys=False)
-    with open(Path(run_dir) / ARGS_FILE, "wb") as f:
-        pickle.dump(args, f)
+def write_configs(run_dir: Path, args: TrainArgs) -> None:
+    """A run's resolved configs as its YAML record: ``params/env.yaml``, ``agent.yaml``, ``train.yaml`` (read back by
+    :func:`load_run_args`) and ``rsl_rl.yaml`` (:mod:`legged_manip.run_args`). ``env.yaml`` shows what the run does
+    (``sim.use_cuda_graph`` reads false off CUDA; ``train.yaml`` keeps the request), and ``train.yaml`` names the
+    run's directory as ``run_dir``."""
+    for name, data in args_to_record(args, str(run_dir)).items():
+        with open(Path(run_dir) / "params" / name, "w") as f:
+            yaml.safe_dump(data, f, sort_keys=False)
 
 
 def git(args: list[str]) -> str:
@@ -187,46 +172,43 @@ def write_git_state(run_dir: Path) -> None:
 # ------------------------------------------------------------------------------------------------------------------
 # Reading a run
 # ------------------------------------------------------------------------------------------------------------------
-class _RunArgsUnpickler(pickle.Unpickler):
-    """Resolves ``__main__.TrainArgs`` (pickled by ``python -m legged_manip.train``) to the train module's class."""
-
-    def find_class(self, module: str, name: str) -> Any:
-        """The class ``module.name``; names pickled from ``__main__`` are looked up in the train module."""
-        if module == "__main__":
-            main = sys.modules.get("__main__")
-            spec = getattr(main, "__spec__", None)
-            if spec is not None and spec.name == "legged_manip.train" and hasattr(main, name):
-                return getattr(main, name)  # the running train command's own classes
-            from legged_manip import train
-
-            if hasattr(train, name):
-                return getattr(train, name)
-        return super().find_class(module, name)
-
-
-def load_run_args(run_dir: Path) -> Any:
-    """The resolved configs (a ``legged_manip.train.TrainArgs``) a run was started with, its robot file found in
-    this checkout (:func:`relocate_robot`)."""
-    path = Path(run_dir) / ARGS_FILE
-    if not Path(run_dir).exists():
+def load_run_args(run_dir: Path) -> TrainArgs:
+    """The resolved configs a run was started with, from its YAML record (``params/*.yaml``), its robot file found
+    in this checkout (:func:`local_robot_file`)."""
+    run_dir = Path(run_dir)
+    if not run_dir.exists():
         raise FileNotFoundError(f"run directory {run_dir} does not exist")
-    if not path.is_file():
+    params = run_dir / "params"
+    if not (run_dir / ARGS_FILE).is_file():
+        if (run_dir / LEGACY_ARGS_FILE).is_file():
+            raise ConfigError(f"{run_dir} was made by an older version of legged-manip (its configs are in "
+                              f"{LEGACY_ARGS_FILE}, which is no longer read); train it again, or play its exported "
+                              f"policy (exported/policy.onnx) if it has one")
         raise FileNotFoundError(f"{run_dir} is not a run directory (no {ARGS_FILE})")
-    with open(path, "rb") as f:
-        args = _RunArgsUnpickler(f).load()
-    return relocate_robot(args)
+    records = {}
+    for name in (ENV_RECORD, AGENT_RECORD, TRAIN_RECORD):
+        path = params / name
+        if not path.is_file():
+            raise FileNotFoundError(f"{run_dir}: {path.relative_to(run_dir)} is missing (a run records its configs "
+                                    f"in params/{ENV_RECORD}, {AGENT_RECORD} and {TRAIN_RECORD})")
+        records[name] = yaml.safe_load(path.read_text()) or {}
+    if "network_cfg" in records[AGENT_RECORD].get("actor", {}):
+        raise ConfigError(f"{run_dir} was made by an older version of legged-manip (params/{AGENT_RECORD} holds the "
+                          f"rsl-rl dict, not the agent config); train it again")
+    sim = records[ENV_RECORD].get("sim")
+    if isinstance(sim, dict) and isinstance(sim.get("urdf_path"), str):
+        sim["urdf_path"] = local_robot_file(sim["urdf_path"])
+    return args_from_record(records[ENV_RECORD], records[AGENT_RECORD], records[TRAIN_RECORD], str(params))
 
 
-def relocate_robot(args: Any) -> Any:
-    """A run made in another checkout names that checkout's robot file: use this checkout's copy of it."""
-    urdf = Path(args.env.sim.urdf_path)
-    if urdf.is_file() or ROBOTS_MARKER not in urdf.as_posix():
-        return args
+def local_robot_file(urdf_path: str) -> str:
+    """A run made in another checkout names that checkout's robot file: the path of this checkout's copy of it
+    (``urdf_path`` itself when that file exists or no copy is here)."""
+    urdf = Path(urdf_path)
+    if not urdf_path or urdf.is_file() or ROBOTS_MARKER not in urdf.as_posix():
+        return urdf_path
     local = REPO_ROOT / (ROBOTS_MARKER + urdf.as_posix().split(ROBOTS_MARKER, 1)[1])
-    if not local.is_file():
-        return args
-    sim = dataclasses.replace(args.env.sim, urdf_path=str(local))
-    return dataclasses.replace(args, env=dataclasses.replace(args.env, sim=sim))
+    return str(local) if local.is_file() else urdf_path
 
 
 # ------------------------------------------------------------------------------------------------------------------

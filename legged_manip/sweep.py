@@ -188,7 +188,8 @@ def check_runs(cfg: SweepCfg, dry_run: bool = False) -> dict[str, int]:
 
     A device this machine lacks is an error, or a printed warning with ``dry_run`` (a GPU sweep planned elsewhere).
     """
-    from legged_manip.train import check_device, parse_args
+    from legged_manip.cli import check_device
+    from legged_manip.train import parse_args
 
     iterations = {}
     devices: set[str] = set(cfg.devices)

@@ -21,15 +21,13 @@ import sys
 import threading
 import time
 from collections.abc import Iterator
-from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 import yaml
 
-from legged_manip import LOGS_DIR
-from legged_manip.cli import run_main
-from legged_manip.envs.config import EnvCfg
+from legged_manip.cli import check_device, run_main
+from legged_manip.run_args import TrainArgs, plain
 from legged_manip.runs import (
     ARGS_FILE,
     METRICS_FILE,
@@ -38,7 +36,6 @@ from legged_manip.runs import (
     latest_checkpoint,
     load_run_args,
     new_run_dir,
-    plain,
     readable_checkpoint,
     write_configs,
     write_git_state,
@@ -47,37 +44,9 @@ from legged_manip.sim.config import warp_device_error
 from legged_manip.tasks.presets import PRESET_DEVICES, preset_cfgs
 from legged_manip.tasks.registry import get_task, make_env, task_names
 from legged_manip.validation import ConfigError
-from rsl_rl_ext.config import RunnerCfg
 
 RESUME_OVERRIDES = ("agent.max_iterations", "agent.save_interval", "device", "plot", "rsl_rl_console")
 """Fields that ``--resume RUN`` accepts as flags (the rest of a run's config is fixed by its checkpoint)."""
-
-
-@dataclass(kw_only=True)
-class TrainArgs:
-    """Everything a training run is made of."""
-
-    task: str = "widow_go1"
-    """Registered task (positional on the command line)."""
-    preset: Literal["cpu", "paper"] = "cpu"
-    """``cpu``: a small run for 2 CPU cores. ``paper``: 5000 envs x 40 steps x 10000 iterations."""
-    device: str = "cpu"
-    """Simulation and learning device (``cpu`` or ``cuda:<k>``); overrides ``env.sim.device``."""
-    run_name: str = ""
-    """Suffix of the run directory name."""
-    run_dir: str = ""
-    """Explicit run directory, used instead of ``<logs-dir>/<task>/<timestamp>_<run-name>`` (must not hold a run)."""
-    logs_dir: str = str(LOGS_DIR)
-    """Root of the run directories."""
-    plot: bool = True
-    """Draw ``curves.png`` from ``metrics.csv`` at the end."""
-    rsl_rl_console: bool = False
-    """Also print rsl-rl's per-iteration block (about 46 lines) and the model printout; by default the console gets
-    one line per iteration and the model goes to ``model.txt`` in the run directory."""
-    env: EnvCfg = field(default_factory=EnvCfg)
-    """Environment config."""
-    agent: RunnerCfg = field(default_factory=RunnerCfg)
-    """Learning config (rsl-rl runner)."""
 
 
 def parse_args(argv: list[str], devices: bool = True) -> TrainArgs | tuple[str, Path] | tuple[str, Path, TrainArgs]:
@@ -167,21 +136,6 @@ def record_resume(run_dir: Path, args: TrainArgs, checkpoint: Path) -> dict[str,
     log.write_text(yaml.safe_dump(entries, sort_keys=False))
     write_configs(run_dir, args)
     return changes
-
-
-def check_device(device: str, flag: str = "--device") -> None:
-    """Refuse a CUDA device this machine does not have, before anything is built or written."""
-    if not device.startswith("cuda"):
-        return
-    import torch
-
-    if not torch.cuda.is_available():
-        raise ConfigError(f"{flag}: {device!r} but CUDA is not available here (torch {torch.__version__}, "
-                          f"torch.cuda.is_available() is False); use {flag} cpu")
-    index = int(device.split(":")[1]) if ":" in device else 0
-    if index >= torch.cuda.device_count():
-        raise ConfigError(f"{flag}: {device!r} but this machine has {torch.cuda.device_count()} CUDA device(s): "
-                          f"use cuda:0 to cuda:{torch.cuda.device_count() - 1}")
 
 
 def resolve(args: TrainArgs, devices: bool = True) -> TrainArgs:

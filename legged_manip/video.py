@@ -96,7 +96,7 @@ class VideoRecorder:
         """Snapshot the world at policy step ``step`` (kept if ``step`` is a multiple of ``every``)."""
         if step % self.every:
             return
-        from legged_manip.envs import math_utils as mu
+        from legged_manip import math_utils as mu
 
         env, sim, i = self.env, self.env.sim, self.env_id
         body = snapshot(sim.body_pos[i])

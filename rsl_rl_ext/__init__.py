@@ -8,7 +8,7 @@ configs are in ``legged_manip.tasks.presets``).
 
 from __future__ import annotations
 
-from rsl_rl_ext.algorithm import OBS_SETS, ROA_MODES, MixedAdvantageROAPPO, RewardStreamError
+from rsl_rl_ext.algorithm import MixedAdvantageROAPPO, RewardStreamError
 from rsl_rl_ext.config import (
     ActorCfg,
     AlgorithmCfg,
@@ -23,7 +23,7 @@ from rsl_rl_ext.export import (
     read_onnx_metadata,
     read_torchscript_metadata,
 )
-from rsl_rl_ext.layout import HEAD_SIZES, HEAD_SLICES, HEADS, NUM_ACTIONS, STREAMS
+from rsl_rl_ext.layout import HEAD_SIZES, HEAD_SLICES, HEADS, NUM_ACTIONS, OBS_SETS, ROA_MODES, STREAMS
 from rsl_rl_ext.models import DeployablePolicy, ROAActorModel
 from rsl_rl_ext.networks import AdaptationModule, PrivilegedEncoder, TwoHeadMLP
 from rsl_rl_ext.runner import ROAOnPolicyRunner

@@ -20,8 +20,9 @@ from rsl_rl.models import MLPModel
 from rsl_rl.utils import reduce_gradients_in_buckets, resolve_class, resolve_obs_groups, resolve_optimizer
 from tensordict import TensorDict
 
+from rsl_rl_ext.config import AlgorithmCfg
 from rsl_rl_ext.distributions import HeadwiseGaussian
-from rsl_rl_ext.layout import HEADS, STREAMS
+from rsl_rl_ext.layout import HEADS, STREAMS, needed_obs_sets
 from rsl_rl_ext.losses import (
     adaptation_loss,
     bootstrap_time_outs,
@@ -36,28 +37,6 @@ from rsl_rl_ext.models import ROAActorModel
 from rsl_rl_ext.schedules import LinearSchedule, beta_ramp, paper_roa_lambda
 from rsl_rl_ext.storage import MultiStreamRolloutStorage
 from rsl_rl_ext.validation import validate_fields
-
-ROA_MODES: tuple[str, ...] = ("roa", "rma", "expert")
-"""Training modes.
-
-* ``roa``: Algorithm 1 as above, lambda from ``roa_lambda_schedule``.
-* ``rma``: the same alternation with lambda fixed at 0. Every H-th update rolls out with phi's latent and updates
-  only phi on ``|| sg[z_mu] - z_phi ||_2``; the other updates roll out with mu's latent and train the policy, mu and
-  the critic by PPO alone, so mu is never pulled toward phi. This is RMA's objective run online, in one phase, with
-  phi fitted on the states its own latent visits; it is not RMA's two-phase protocol (train the expert to the end,
-  then fit phi with the policy frozen).
-* ``expert``: no phi at all; every update is a PPO update with mu's latent (the privileged teacher).
-"""
-
-OBS_SETS: tuple[str, ...] = ("actor", "critic", "encoder", "adaptation")
-"""Observation sets the runner config's ``obs_groups`` must name (``adaptation`` is not needed in expert mode)."""
-
-
-def needed_obs_sets(mode: str) -> list[str]:
-    """The observation sets (:data:`OBS_SETS`) a runner of ``mode`` must map to groups: all but ``adaptation`` in
-    expert mode."""
-    return [s for s in OBS_SETS if not (s == "adaptation" and mode == "expert")]
-
 
 ALGORITHM_PATH = "agent.algorithm"
 """Where the algorithm's settings sit in the typed config (``--agent.algorithm.*``); its bounds are declared there
@@ -144,7 +123,6 @@ class MixedAdvantageROAPPO(PPO):
                 "MixedAdvantageROAPPO does not support the RND or symmetry extensions: remove 'rnd_cfg' and"
                 " 'symmetry_cfg' from the algorithm config."
             )
-        from rsl_rl_ext.config import AlgorithmCfg  # the declared bounds (config imports this module)
 
         validate_fields(AlgorithmCfg, {"mode": mode, "adaptation_interval": adaptation_interval,
                                        "advantage_normalization": advantage_normalization}, ALGORITHM_PATH)
@@ -541,7 +519,6 @@ class MixedAdvantageROAPPO(PPO):
                     f"MixedAdvantageROAPPO does not support '{key}'; remove it from the algorithm config."
                 )
             alg_cfg.pop(key, None)
-        from rsl_rl_ext.config import AlgorithmCfg  # the declared bounds (config imports this module)
 
         mode = alg_cfg.get("mode", "roa")
         validate_fields(AlgorithmCfg, {"mode": mode}, ALGORITHM_PATH)

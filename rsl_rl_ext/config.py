@@ -17,8 +17,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Annotated, Any
 
-from rsl_rl_ext.algorithm import ROA_MODES, needed_obs_sets
-from rsl_rl_ext.layout import HEAD_SIZES, HEADS, REFERENCE_INIT_STD, STREAMS
+from rsl_rl_ext.layout import HEAD_SIZES, HEADS, REFERENCE_INIT_STD, ROA_MODES, STREAMS, needed_obs_sets
 from rsl_rl_ext.losses import ADVANTAGE_NORMALIZATIONS
 from rsl_rl_ext.schedules import LinearSchedule, beta_ramp, paper_roa_lambda
 from rsl_rl_ext.validation import Choice, ConfigError, Fields, Length, Range, check_number, flag, join, validate

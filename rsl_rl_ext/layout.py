@@ -64,6 +64,28 @@ HEAD_SLICES: dict[str, slice] = dict(zip(HEADS, head_slices([HEAD_SIZES[h] for h
 """Where each head's actions sit inside the default action vector (policy order)."""
 
 
+ROA_MODES: tuple[str, ...] = ("roa", "rma", "expert")
+"""Training modes.
+
+* ``roa``: Algorithm 1 as above, lambda from ``roa_lambda_schedule``.
+* ``rma``: the same alternation with lambda fixed at 0. Every H-th update rolls out with phi's latent and updates
+  only phi on ``|| sg[z_mu] - z_phi ||_2``; the other updates roll out with mu's latent and train the policy, mu and
+  the critic by PPO alone, so mu is never pulled toward phi. This is RMA's objective run online, in one phase, with
+  phi fitted on the states its own latent visits; it is not RMA's two-phase protocol (train the expert to the end,
+  then fit phi with the policy frozen).
+* ``expert``: no phi at all; every update is a PPO update with mu's latent (the privileged teacher).
+"""
+
+OBS_SETS: tuple[str, ...] = ("actor", "critic", "encoder", "adaptation")
+"""Observation sets the runner config's ``obs_groups`` must name (``adaptation`` is not needed in expert mode)."""
+
+
+def needed_obs_sets(mode: str) -> list[str]:
+    """The observation sets (:data:`OBS_SETS`) a runner of ``mode`` must map to groups: all but ``adaptation`` in
+    expert mode."""
+    return [s for s in OBS_SETS if not (s == "adaptation" and mode == "expert")]
+
+
 def _check_layout() -> None:
     """Fail at import if the named constants disagree with each other."""
     if set(HEAD_PRIMARY_STREAM) != set(HEADS) or not set(HEAD_PRIMARY_STREAM.values()) <= set(STREAMS):

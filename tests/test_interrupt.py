@@ -60,14 +60,11 @@ def test_sigint_saves_a_checkpoint_that_resume_continues(tmp_path: Path) -> None
 
     # Resume with fewer iterations left: lower max_iterations in the saved args so the test stays short.
     import dataclasses
-    import pickle
 
-    from legged_manip.runs import ARGS_FILE, load_run_args
+    from legged_manip.runs import load_run_args, write_configs
 
     args = load_run_args(run_dir)
-    args = dataclasses.replace(args, agent=dataclasses.replace(args.agent, max_iterations=last + 2))
-    with open(run_dir / ARGS_FILE, "wb") as f:
-        pickle.dump(args, f)
+    write_configs(run_dir, dataclasses.replace(args, agent=dataclasses.replace(args.agent, max_iterations=last + 2)))
     done = subprocess.run([sys.executable, "-m", "legged_manip.train", "--resume", str(run_dir)],
                           capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-2000:]

@@ -2,10 +2,8 @@
 
 from __future__ import annotations
 
-import copy
 import csv
 import dataclasses
-import pickle
 import shutil
 import time
 from pathlib import Path
@@ -15,6 +13,7 @@ import pytest
 import yaml
 
 from legged_manip import play, runs, sweep, train
+from legged_manip.run_args import plain
 from legged_manip.validation import ConfigError
 
 pytestmark = pytest.mark.slow  # builds the simulator, trains or starts processes (make test-fast skips it)
@@ -108,9 +107,10 @@ def trained_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_train_run_directory(trained_run: Path) -> None:
     """The run directory holds the configs, git state, tensorboard events, metrics, checkpoints and curves."""
     assert trained_run.parent.name == "widow_go1" and trained_run.name.endswith("_tiny")
-    for rel in ("params/env.yaml", "params/agent.yaml", "params/train.yaml", runs.ARGS_FILE, "git/commit.txt",
+    for rel in ("params/env.yaml", "params/agent.yaml", "params/train.yaml", "params/rsl_rl.yaml", "git/commit.txt",
                 "curves.png", "model_0.pt", "model_1.pt"):
         assert (trained_run / rel).is_file(), rel
+    assert not (trained_run / "params" / "train_args.pkl").exists()  # the YAML record is the only one
     # One record of the code: the commit, and a patch only where tracked files differ from it (no empty file,
     # no second diff by rsl-rl's logger).
     dirty = bool(runs.git(["diff", "HEAD"]))
@@ -156,9 +156,7 @@ def test_train_resume_continues(trained_run: Path, tmp_path: Path, monkeypatch: 
     run = tmp_path / trained_run.name
     shutil.copytree(trained_run, run)
     args = runs.load_run_args(run)
-    args = dataclasses.replace(args, agent=dataclasses.replace(args.agent, max_iterations=3))
-    with open(run / runs.ARGS_FILE, "wb") as f:
-        pickle.dump(args, f)
+    runs.write_configs(run, dataclasses.replace(args, agent=dataclasses.replace(args.agent, max_iterations=3)))
     assert train.main(["--resume", str(run)]) == run
     assert "cpu" in loads and None not in loads
     assert [int(r["iteration"]) for r in _rows(run / "metrics.csv")] == [0, 1, 2]
@@ -391,13 +389,11 @@ def test_run_from_another_checkout_uses_this_robot_file(trained_run: Path, tmp_p
     run = tmp_path / trained_run.name
     shutil.copytree(trained_run, run)
     args = runs.load_run_args(run)
-    # Frozen configs naming a file that is not on this machine, built as unpickling builds them (not validated)
-    moved = copy.copy(args.env.sim)
-    object.__setattr__(moved, "urdf_path", "/elsewhere/repo/resources/robots/widow_go1/widow_go1.urdf")
-    env = copy.copy(args.env)
-    object.__setattr__(env, "sim", moved)
-    with open(run / runs.ARGS_FILE, "wb") as f:
-        pickle.dump(dataclasses.replace(args, env=env), f)
+    # The record names a file that is not on this machine
+    env_yaml = run / "params" / "env.yaml"
+    record = yaml.safe_load(env_yaml.read_text())
+    record["sim"]["urdf_path"] = "/elsewhere/repo/resources/robots/widow_go1/widow_go1.urdf"
+    env_yaml.write_text(yaml.safe_dump(record, sort_keys=False))
     assert runs.load_run_args(run).env.sim.urdf_path == args.env.sim.resolved_urdf_path  # this checkout's file
 
 
@@ -491,13 +487,52 @@ def test_run_directory_module_is_the_one_reader(trained_run: Path, tmp_path: Pat
     assert made != again and made.name.endswith("_x") and (made / "params").is_dir() and (made / "git").is_dir()
 
 
-def test_run_args_pickled_by_the_train_command_load(tmp_path: Path) -> None:
-    """Args pickled by ``python -m legged_manip.train`` name ``__main__.TrainArgs``; they load as the train
-    module's class (the shipped policy's pickle is one of them)."""
+def test_the_shipped_policy_loads_from_its_yaml_record() -> None:
+    """The shipped folder's configs are its ``params/*.yaml``; no pickle is left in ``resources/``."""
     from legged_manip import RESOURCES_DIR
 
     shipped = runs.load_run_args(RESOURCES_DIR / "policies" / "widow_go1")
     assert isinstance(shipped, train.TrainArgs) and Path(shipped.env.sim.urdf_path).is_file()
+    assert (shipped.task, shipped.preset, shipped.env.sim.num_envs) == ("widow_go1", "paper", 5000)
+    assert not list(RESOURCES_DIR.rglob("*.pkl"))
+
+
+@pytest.mark.parametrize("task", ["widow_go1", "widow_go1_release"])
+@pytest.mark.parametrize("preset", ["cpu", "paper"])
+def test_the_yaml_record_gives_back_the_same_args(tmp_path: Path, task: str, preset: str) -> None:
+    """Written and read back, a run's record is the same ``TrainArgs``, every field; the CUDA-graph request survives
+    a CPU run's record (whose ``env.yaml`` shows the graph off)."""
+    from legged_manip.tasks.presets import preset_cfgs
+
+    env, agent = preset_cfgs(task, preset)
+    env = env.replace(sim=dataclasses.replace(env.sim, device="cpu", use_cuda_graph=True))
+    args = train.TrainArgs(task=task, preset=preset, device="cpu", env=env, agent=agent, run_dir=str(tmp_path))
+    (tmp_path / "params").mkdir()
+    runs.write_configs(tmp_path, args)
+    assert yaml.safe_load((tmp_path / "params" / "env.yaml").read_text())["sim"]["use_cuda_graph"] is False
+    assert runs.load_run_args(tmp_path) == args
+    assert yaml.safe_load((tmp_path / "params" / "rsl_rl.yaml").read_text()) == yaml.safe_load(
+        yaml.safe_dump(plain(agent.to_rsl_rl_dict())))
+
+
+def test_a_record_with_an_unknown_field_or_an_old_pickle_is_refused(tmp_path: Path) -> None:
+    """A field the configs do not have is named; a run of an older version (a pickle only) gets a clear message."""
+    from legged_manip.tasks.presets import preset_cfgs
+
+    env, agent = preset_cfgs("widow_go1", "cpu")
+    (tmp_path / "params").mkdir()
+    runs.write_configs(tmp_path, train.TrainArgs(env=env, agent=agent))
+    env_yaml = tmp_path / "params" / "env.yaml"
+    record = yaml.safe_load(env_yaml.read_text())
+    record["sim"]["terrain"]["roughness"] = 1.0
+    env_yaml.write_text(yaml.safe_dump(record))
+    with pytest.raises(ConfigError, match=r"env\.yaml: sim\.terrain: TerrainCfg has no field 'roughness'"):
+        runs.load_run_args(tmp_path)
+    old = tmp_path / "old"
+    (old / "params").mkdir(parents=True)
+    (old / "params" / "train_args.pkl").write_bytes(b"")
+    with pytest.raises(ConfigError, match=r"older version.*train_args\.pkl"):
+        runs.load_run_args(old)
 
 
 def test_play_flags_parse_with_tyro(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -560,7 +595,8 @@ def test_shipped_sweep_files_parse(name: str, no_sim: None) -> None:
     cfg = sweep.load_sweep(Path(__file__).resolve().parents[1] / "sweeps" / f"{name}.yaml")
     iterations = sweep.check_runs(cfg, dry_run=True)
     assert set(iterations) == {run.name for run in cfg.runs()}
-    assert all(n == 10_000 for n in iterations.values())  # the paper preset
+    expected = 300 if name == "walking" else 10_000  # the walking comparison's arms; else the paper preset's
+    assert all(n == expected for n in iterations.values())
 
 
 # ------------------------------------------------------------------------------------------------------------------

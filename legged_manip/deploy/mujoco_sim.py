@@ -23,7 +23,7 @@ generalized force. :meth:`MujocoRobot.read_robot` gives the readings the Newton 
 (:class:`~legged_manip.deploy.runtime.RobotObservation`). The URDF of this project is primitive-only (boxes,
 cylinders, spheres; no mesh files), so nothing else has to be found on disk.
 
-Imports mujoco, numpy and torch (``legged_manip.envs.math_utils`` for the rotations); not the Newton simulator.
+Imports mujoco, numpy and torch (``legged_manip.math_utils`` for the rotations); not the Newton simulator.
 """
 
 from __future__ import annotations
@@ -36,8 +36,8 @@ import mujoco
 import numpy as np
 import torch
 
+from legged_manip import math_utils as mu
 from legged_manip.deploy.runtime import RobotObservation
-from legged_manip.envs import math_utils as mu
 from legged_manip.robot import RobotDescription
 
 ROOT_JOINT = "root"

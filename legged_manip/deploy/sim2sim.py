@@ -121,7 +121,7 @@ def warm_up(env: Any) -> float:
 
 def read_robot(env: Any) -> RobotObservation:
     """World 0's sensor readings and commands, as a real robot would report them, in the layout of ``env.robot``."""
-    from legged_manip.envs import math_utils as mu
+    from legged_manip import math_utils as mu
 
     sim = env.sim
     quat = sim.root_quat

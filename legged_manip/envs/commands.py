@@ -10,7 +10,7 @@ from __future__ import annotations
 import torch
 
 from legged_manip.envs.config import EEGoalCfg, VelocityCommandCfg
-from legged_manip.envs.math_utils import sample_uniform, sphere_to_cart
+from legged_manip.math_utils import sample_uniform, sphere_to_cart
 
 VEL_CMD_DIM = 2
 """Width of the velocity command: (v_x [m/s], yaw rate [rad/s])."""

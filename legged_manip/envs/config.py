@@ -12,14 +12,13 @@ the authors' public implementation (``MarkFzp/Deep-Whole-Body-Control``); "ours"
 from __future__ import annotations
 
 import dataclasses
-import importlib
 import math
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Annotated, Any
 
 import tyro
 
+from legged_manip.funcref import FuncRefError, TermFunc, resolve_func
 from legged_manip.sim.config import SimCfg
 from legged_manip.validation import (
     Check,
@@ -159,39 +158,11 @@ class CommandsCfg:
     """End-effector position goal (manipulation)."""
 
 
-TermFunc = str | Callable[..., Any]
-"""A reward term's function: a ``"package.module:function"`` reference (serialisable, as rsl_rl's class names) or
-the function itself."""
-
-
-def func_ref(func: Callable[..., Any]) -> str:
-    """The ``"package.module:function"`` reference of a module-level function."""
-    return f"{func.__module__}:{func.__qualname__}"
-
-
-def resolve_func(func: TermFunc) -> Callable[..., Any]:
-    """The function a :data:`TermFunc` names (a callable is returned as it is); raises ConfigError if none."""
-    if callable(func):
-        return func
-    module_name, sep, name = str(func).partition(":")
-    if not sep or not module_name or not name:
-        raise ConfigError(f"{func!r} is not a 'package.module:function' reference")
-    try:
-        target: Any = importlib.import_module(module_name)
-    except ImportError as err:
-        raise ConfigError(f"{func!r}: cannot import {module_name!r} ({err})") from None
-    for part in name.split("."):
-        target = getattr(target, part, None)
-    if not callable(target):
-        raise ConfigError(f"{func!r}: {module_name} has no function {name!r}")
-    return target
-
-
 def _resolvable(value: Any) -> str | None:
     """Why ``value`` names no function, or None."""
     try:
         resolve_func(value)
-    except ConfigError as err:
+    except FuncRefError as err:
         return str(err)
     return None
 
@@ -216,51 +187,6 @@ class RewardTermCfg:
         validate_params(resolve_func(self.func), self.params, join(path, "params"))
 
 
-def reward_terms() -> dict[str, RewardTermCfg]:
-    """The reward terms of both streams with the reference code's weights (the paper's reward table is unavailable).
-
-    The manipulation terms come first; the order is the order of evaluation and of the logged terms.
-    """
-    from legged_manip.envs import rewards as rw  # the term functions import this module's configs
-
-    return {
-        # exp(-sum_k w_k |ee_k - goal_k|) in spherical coordinates (reference code: 0.55); the weights of the
-        # (l [1/m], p [1/rad], y [1/rad]) errors: reference code 1 / (0.7 - 0.2), 1 / (3 pi/5), 1 / (6 pi/5)
-        "tracking_ee_sphere": RewardTermCfg(
-            func=func_ref(rw.tracking_ee_sphere), weight=0.55, stream="manip",
-            params={"weights": (2.0, 1.0 / (3.0 * math.pi / 5.0), 1.0 / (6.0 * math.pi / 5.0))},
-        ),
-        # sum over the 6 arm joints of |tau q_dot| [W] (reference code: -0.004)
-        "arm_energy_abs_sum": RewardTermCfg(func=func_ref(rw.arm_energy_abs_sum), weight=-0.004, stream="manip"),
-        # |v_x^cmd| - |v_x^cmd - v_x| (reference code: 0.5)
-        "tracking_lin_vel_x_l1": RewardTermCfg(func=func_ref(rw.tracking_lin_vel_x_l1), weight=0.5, stream="loco"),
-        # exp(-|w^cmd - w_z| / sigma) (reference code: 0.15, ``tracking_sigma`` 1 [rad/s])
-        "tracking_ang_vel_yaw_exp": RewardTermCfg(
-            func=func_ref(rw.tracking_ang_vel_yaw_exp), weight=0.15, stream="loco", params={"sigma": 1.0},
-        ),
-        # 1 per step (reference code: 0.2)
-        "survive": RewardTermCfg(func=func_ref(rw.survive), weight=0.2, stream="loco"),
-        # sum over the 12 leg joints of (tau q_dot)^2 [W^2] (reference code: -6e-5)
-        "energy_square": RewardTermCfg(func=func_ref(rw.energy_square), weight=-6e-5, stream="loco"),
-        # sum of the squared applied actions of the 4 hip joints (reference code: -0.01)
-        "hip_action_l2": RewardTermCfg(func=func_ref(rw.hip_action_l2), weight=-0.01, stream="loco"),
-        # sum over the 4 feet of the squared foot-frame force-sensor z [N^2]: the net force on the foot, as the
-        # reference's default-option sensors read it (reference code: -1e-4)
-        "foot_contacts_z": RewardTermCfg(func=func_ref(rw.foot_contacts_z), weight=-1e-4, stream="loco"),
-        # the same on the support force instead of the sensor (ours, for comparison: off)
-        "foot_support_z": RewardTermCfg(func=func_ref(rw.foot_support_z), weight=0.0, stream="loco"),
-        # sum over the 12 leg joints of the squared change of the policy's action (legged_gym's action_rate; off)
-        "leg_action_rate": RewardTermCfg(func=func_ref(rw.leg_action_rate), weight=0.0, stream="loco"),
-    }
-
-
-_OLD_WEIGHT_FIELDS: tuple[str, ...] = (
-    "tracking_ee_sphere", "arm_energy_abs_sum", "tracking_lin_vel_x_l1", "tracking_ang_vel_yaw_exp", "survive",
-    "energy_square", "hip_action_l2", "foot_contacts_z",
-)
-"""Weight fields of the :class:`RewardsCfg` of older runs (one per term, named as the term)."""
-
-
 @dataclass(kw_only=True, frozen=True)
 class RewardsCfg:
     """The reward terms of the two streams and how the streams are formed.
@@ -269,8 +195,10 @@ class RewardsCfg:
     (function, weight, stream, parameters); a zero weight drops it.
     """
 
-    terms: dict[str, RewardTermCfg] = field(default_factory=reward_terms)
-    """Term name (the logging key) -> term; see :func:`reward_terms` for the defaults and their sources."""
+    terms: dict[str, RewardTermCfg] = field(default_factory=dict)
+    """Term name (the logging key) -> term, in the order of evaluation and of the logged terms. The schema has no
+    terms of its own: a task factory fills them (``widow_go1``'s: :func:`legged_manip.tasks.widow_go1.reward_terms`,
+    with their sources)."""
     divisor: Annotated[float, _POSITIVE] = 100.0
     """Each stream is divided by this (reference code: 100)."""
     positive_streams: Annotated[tuple[str, ...], Choice(*STREAM_NAMES)] = ("loco",)
@@ -296,27 +224,6 @@ class RewardsCfg:
             raise ConfigError(f"rewards: no term {name!r}; terms: {list(self.terms)}")
         terms = {**self.terms, name: dataclasses.replace(self.terms[name], **changes)}
         return dataclasses.replace(self, terms=terms)
-
-    def __setstate__(self, state: dict[str, Any]) -> None:
-        """Unpickle, also the configs of older runs: one weight field per term, ``yaw_tracking_sigma`` and
-        ``sphere_error_weights``, become the entries of ``terms``."""
-        state = dict(state)
-        if "terms" not in state:
-            terms = reward_terms()
-            for name in _OLD_WEIGHT_FIELDS:
-                if name in state:
-                    terms[name] = dataclasses.replace(terms[name], weight=state.pop(name))
-            if "yaw_tracking_sigma" in state:
-                yaw = terms["tracking_ang_vel_yaw_exp"]
-                terms["tracking_ang_vel_yaw_exp"] = dataclasses.replace(
-                    yaw, params={**yaw.params, "sigma": state.pop("yaw_tracking_sigma")})
-            if "sphere_error_weights" in state:
-                ee = terms["tracking_ee_sphere"]
-                terms["tracking_ee_sphere"] = dataclasses.replace(
-                    ee, params={**ee.params, "weights": tuple(state.pop("sphere_error_weights"))})
-            state["terms"] = terms
-        for key, value in state.items():
-            object.__setattr__(self, key, value)
 
 
 @dataclass(kw_only=True, frozen=True)
@@ -456,12 +363,6 @@ class EnvCfg:
     def __post_init__(self) -> None:
         """Validate the whole tree (flags ``--env.*``)."""
         validate(self, ENV_PATH)
-
-    def __setstate__(self, state: dict[str, Any]) -> None:
-        """Unpickle, also the configs of runs from before the curriculum existed (no curriculum)."""
-        state = {"curriculum": CurriculumCfg(), **state}
-        for key, value in state.items():
-            object.__setattr__(self, key, value)
 
     def cross_checks(self, path: str) -> None:
         """One action scale per leg and per arm joint of the robot; a curriculum has rows to move between."""

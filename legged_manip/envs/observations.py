@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import torch
 
-from legged_manip.envs.math_utils import wrap_to_pi
+from legged_manip.math_utils import wrap_to_pi
 from legged_manip.obs_layout import (  # noqa: F401  (the scales are part of this module's interface)
     ANG_VEL_SCALE,
     JOINT_VEL_SCALE,

@@ -12,8 +12,8 @@ from dataclasses import dataclass
 import torch
 
 from legged_manip.envs.config import RandomizationCfg
-from legged_manip.envs.math_utils import sample_uniform
 from legged_manip.envs.observations import Layout
+from legged_manip.math_utils import sample_uniform
 
 PUSH_DIM = 2
 """Components set by a push: base v_x and v_y in the world [m/s]."""

@@ -3,10 +3,10 @@
 Each term is a pure function ``f(state, **params) -> (N,)`` of a :class:`RewardState` and its own keyword
 parameters, whose bounds it declares (``sigma: Annotated[float, Range(...)]``). A term is used through one config
 entry, ``RewardsCfg.terms[name] = RewardTermCfg(func, weight, stream, params)`` (defaults in
-:func:`legged_manip.envs.config.reward_terms`), so a term can be tested alone and grep finds its definition. Each
-stream is sum(weight x term) / divisor, with no dt factor (reference code).
+:func:`legged_manip.tasks.widow_go1.reward_terms`), so a term can be tested alone and grep finds its definition.
+Each stream is sum(weight x term) / divisor, with no dt factor (reference code).
 
-Adding a term: write its function here, add its entry to ``reward_terms`` (or to a task factory).
+Adding a term: write its function here, add its entry to a task factory's table (``reward_terms``).
 """
 
 from __future__ import annotations
@@ -18,8 +18,9 @@ from typing import Annotated, Any
 import torch
 
 from legged_manip.envs.commands import SPHERE_L, SPHERE_P, SPHERE_Y, VEL_CMD_LIN_X, VEL_CMD_YAW
-from legged_manip.envs.config import STREAM_NAMES, RewardsCfg, resolve_func
-from legged_manip.envs.math_utils import sphere_to_cart
+from legged_manip.envs.config import STREAM_NAMES, RewardsCfg
+from legged_manip.funcref import resolve_func
+from legged_manip.math_utils import sphere_to_cart
 from legged_manip.robot import RobotDescription
 from legged_manip.validation import Range
 

@@ -18,8 +18,8 @@ import numpy as np
 import torch
 from tensordict import TensorDict
 
+from legged_manip import math_utils as mu
 from legged_manip.envs import commands as cmd
-from legged_manip.envs import math_utils as mu
 from legged_manip.envs import terminations as term
 from legged_manip.envs.config import EnvCfg
 from legged_manip.envs.curriculum import initial_levels, update_levels

@@ -106,7 +106,7 @@ def _parser() -> argparse.ArgumentParser:
 
 def parse_args(argv: list[str]) -> tuple[argparse.Namespace, PickupCfg | CommandsEvalCfg]:
     """Parse and check the command line; returns the namespace and the evaluation config."""
-    from legged_manip.train import check_device
+    from legged_manip.cli import check_device
 
     ns = _parser().parse_args(argv)
     if ns.command == "commands":
@@ -133,12 +133,11 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, PickupCfg | Command
 def _policy_loader(ns: argparse.Namespace, device: str, train_args: Any, described: list[str]) -> Any:
     """``load(env) -> policy`` for the run ``ns.run_dir`` (checkpoint ``ns.checkpoint``); appends the policy's
     description to ``described``."""
-    from legged_manip.play import PlayArgs, load_policy
+    from legged_manip.policies import load_policy
 
     def load(env: Any) -> Any:
-        play_args = PlayArgs(run_dir=ns.run_dir, checkpoint=ns.checkpoint, device=device, num_envs=env.num_envs,
-                             verbose=ns.verbose)
-        policy, description = load_policy(play_args, env, train_args)
+        policy, description = load_policy(env, run_dir=ns.run_dir, checkpoint=ns.checkpoint, device=device,
+                                          train_args=train_args, verbose=ns.verbose)
         described.append(description)
         return policy
 

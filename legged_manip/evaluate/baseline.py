@@ -20,7 +20,7 @@ from typing import Annotated, Any
 
 import torch
 
-from legged_manip.envs import math_utils as mu
+from legged_manip import math_utils as mu
 from legged_manip.evaluate.checks import check_config
 from legged_manip.evaluate.kinematics import ArmKinematics, IKCfg, solve_ik
 from legged_manip.validation import Range

@@ -166,7 +166,7 @@ def run_commands(env_cfg: EnvCfg, cfg: CommandsEvalCfg, load_policy: Callable[[A
         load_policy: ``policy = load_policy(env)``, the deployment-mode policy on the env's observations.
         log: Progress lines.
     """
-    from legged_manip.envs import math_utils as mu
+    from legged_manip import math_utils as mu
     from legged_manip.tasks.registry import make_env
 
     n = len(cfg.commands) * cfg.worlds_per_command

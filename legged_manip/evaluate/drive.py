@@ -12,7 +12,7 @@ from typing import Any
 
 import torch
 
-from legged_manip.envs import math_utils as mu
+from legged_manip import math_utils as mu
 from legged_manip.envs.config import CurriculumCfg, EnvCfg
 from legged_manip.validation import ConfigError
 

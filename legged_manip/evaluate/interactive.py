@@ -125,7 +125,7 @@ class TagMode(InteractiveMode):
 
     def target_at(self, t: float) -> torch.Tensor:
         """(N, 3) world target positions at tracking time ``t`` [s]."""
-        from legged_manip.envs import math_utils as mu
+        from legged_manip import math_utils as mu
 
         local = torch.tensor(target_offset(self.path_cfg, t), device=self.env.device).expand(self.env.num_envs, 3)
         return mu.goal_frame_to_world(local, self._start_pos, self._start_yaw, self.driver.frame_height)

@@ -181,7 +181,7 @@ def run_trials(env: Any, controller: Callable[[Any, torch.Tensor], torch.Tensor]
         log(f"{int(fell_settling.sum())} world(s) fell while settling: their trials count as failed (fell)")
 
     # The trials: a fixed world target per world, the command ramped from home to it.
-    from legged_manip.envs import math_utils as mu
+    from legged_manip import math_utils as mu
 
     targets_world = mu.goal_frame_to_world(mu.sphere_to_cart(target_sphere), sim.root_pos, driver.base_yaw(),
                                            driver.frame_height).clone()

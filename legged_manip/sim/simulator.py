@@ -54,7 +54,7 @@ init_warp()
 import newton  # noqa: E402
 from newton.sensors import SensorContact  # noqa: E402
 
-from legged_manip.envs.math_utils import quat_rotate  # noqa: E402
+from legged_manip.math_utils import quat_rotate  # noqa: E402
 from legged_manip.robot import RobotDescription  # noqa: E402
 from legged_manip.sim.config import SimCfg  # noqa: E402
 from legged_manip.sim.terrain import TerrainSampler, fractal_heights  # noqa: E402

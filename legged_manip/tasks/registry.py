@@ -7,7 +7,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from legged_manip.envs.config import EnvCfg
-from legged_manip.tasks.presets import paper_agent_cfg, release_agent_cfg
 from rsl_rl_ext.config import RunnerCfg
 
 
@@ -59,7 +58,12 @@ def make_env(env_cfg: EnvCfg, task: str = "widow_go1"):
 
 
 def _register_builtin() -> None:
-    from legged_manip.tasks.widow_go1 import widow_go1_env_cfg, widow_go1_release_env_cfg
+    from legged_manip.tasks.widow_go1 import (
+        paper_agent_cfg,
+        release_agent_cfg,
+        widow_go1_env_cfg,
+        widow_go1_release_env_cfg,
+    )
 
     register_task(TaskSpec("widow_go1", widow_go1_env_cfg, paper_agent_cfg,
                            "the paper's values (supplementary material); the default"))

@@ -7,10 +7,15 @@ from it and changes exactly the fields where the authors' public code differs (s
 from __future__ import annotations
 
 import dataclasses
+import math
 
-from legged_manip.envs.config import EnvCfg, TerminationCfg
+from legged_manip.envs import rewards as rw
+from legged_manip.envs.config import EnvCfg, RewardsCfg, RewardTermCfg, TerminationCfg
+from legged_manip.funcref import func_ref
 from legged_manip.robot import get_robot
 from legged_manip.sim.config import PDCfg, SimCfg
+from rsl_rl_ext.config import PAPER_MIN_STD, RELEASE_MIN_STD, ActorCfg, AlgorithmCfg, RunnerCfg
+from rsl_rl_ext.schedules import beta_ramp, paper_roa_lambda, release_roa_lambda
 
 ROBOT = get_robot("widow_go1")
 """The robot of both tasks (:func:`legged_manip.robot.widow_go1`)."""
@@ -30,6 +35,50 @@ BASE_HEIGHT_TERMINATION = round(SETTLED_STAND_HEIGHT - REFERENCE_HEIGHT_MARGIN, 
 settled stand (0.23 m). The paper's literal 0.28 m ends standing robots (``--env.termination.base-height 0.28``)."""
 
 
+def reward_terms() -> dict[str, RewardTermCfg]:
+    """The reward terms of both tasks: both streams with the reference code's weights (the paper's reward table is
+    unavailable).
+
+    The manipulation terms come first; the order is the order of evaluation and of the logged terms.
+    """
+    return {
+        # exp(-sum_k w_k |ee_k - goal_k|) in spherical coordinates (reference code: 0.55); the weights of the
+        # (l [1/m], p [1/rad], y [1/rad]) errors: reference code 1 / (0.7 - 0.2), 1 / (3 pi/5), 1 / (6 pi/5)
+        "tracking_ee_sphere": RewardTermCfg(
+            func=func_ref(rw.tracking_ee_sphere), weight=0.55, stream="manip",
+            params={"weights": (2.0, 1.0 / (3.0 * math.pi / 5.0), 1.0 / (6.0 * math.pi / 5.0))},
+        ),
+        # sum over the 6 arm joints of |tau q_dot| [W] (reference code: -0.004)
+        "arm_energy_abs_sum": RewardTermCfg(func=func_ref(rw.arm_energy_abs_sum), weight=-0.004, stream="manip"),
+        # |v_x^cmd| - |v_x^cmd - v_x| (reference code: 0.5)
+        "tracking_lin_vel_x_l1": RewardTermCfg(func=func_ref(rw.tracking_lin_vel_x_l1), weight=0.5, stream="loco"),
+        # exp(-|w^cmd - w_z| / sigma) (reference code: 0.15, ``tracking_sigma`` 1 [rad/s])
+        "tracking_ang_vel_yaw_exp": RewardTermCfg(
+            func=func_ref(rw.tracking_ang_vel_yaw_exp), weight=0.15, stream="loco", params={"sigma": 1.0},
+        ),
+        # 1 per step (reference code: 0.2)
+        "survive": RewardTermCfg(func=func_ref(rw.survive), weight=0.2, stream="loco"),
+        # sum over the 12 leg joints of (tau q_dot)^2 [W^2] (reference code: -6e-5)
+        "energy_square": RewardTermCfg(func=func_ref(rw.energy_square), weight=-6e-5, stream="loco"),
+        # sum of the squared applied actions of the 4 hip joints (reference code: -0.01)
+        "hip_action_l2": RewardTermCfg(func=func_ref(rw.hip_action_l2), weight=-0.01, stream="loco"),
+        # sum over the 4 feet of the squared foot-frame force-sensor z [N^2]: the net force on the foot, as the
+        # reference's default-option sensors read it (reference code: -1e-4)
+        "foot_contacts_z": RewardTermCfg(func=func_ref(rw.foot_contacts_z), weight=-1e-4, stream="loco"),
+        # the same on the support force instead of the sensor (ours, for comparison: off)
+        "foot_support_z": RewardTermCfg(func=func_ref(rw.foot_support_z), weight=0.0, stream="loco"),
+        # sum over the 12 leg joints of the squared change of the policy's action (legged_gym's action_rate; off)
+        "leg_action_rate": RewardTermCfg(func=func_ref(rw.leg_action_rate), weight=0.0, stream="loco"),
+    }
+
+
+_OLD_WEIGHT_FIELDS: tuple[str, ...] = (
+    "tracking_ee_sphere", "arm_energy_abs_sum", "tracking_lin_vel_x_l1", "tracking_ang_vel_yaw_exp", "survive",
+    "energy_square", "hip_action_l2", "foot_contacts_z",
+)
+"""Weight fields of the :class:`RewardsCfg` of older runs (one per term, named as the term)."""
+
+
 def widow_go1_env_cfg(num_envs: int = 8, device: str = "cpu") -> EnvCfg:
     """The paper's task: the config defaults (0.45 leg deltas, all six arm joints driven, 20 s episodes, the
     supplementary's values), with the one task-level choice: the height termination keeps the authors' margin
@@ -41,6 +90,7 @@ def widow_go1_env_cfg(num_envs: int = 8, device: str = "cpu") -> EnvCfg:
     """
     return EnvCfg(
         sim=SimCfg(num_envs=num_envs, device=device, robot=ROBOT.name, pd=PDCfg.for_robot(ROBOT)),
+        rewards=RewardsCfg(terms=reward_terms()),
         termination=TerminationCfg(base_height=BASE_HEIGHT_TERMINATION),
     )
 
@@ -67,3 +117,25 @@ def widow_go1_release_env_cfg(num_envs: int = 8, device: str = "cpu") -> EnvCfg:
         episode_length_s=10.0,
     )
     return dataclasses.replace(cfg, control=control, termination=termination)
+
+
+def paper_agent_cfg() -> RunnerCfg:
+    """The paper's agent (task ``widow_go1``): lambda = min(max((itr - 5000) / 5000, 0), 1), minimum std 0.2 on every
+    action, 10000 iterations (supplementary sections 2, 4 and Table 1); beta as the reference code."""
+    return RunnerCfg(
+        max_iterations=10_000,
+        experiment_name="widow_go1",
+        algorithm=AlgorithmCfg(roa_lambda_schedule=paper_roa_lambda(), beta_schedule=beta_ramp()),
+        actor=ActorCfg(min_std=PAPER_MIN_STD),
+    )
+
+
+def release_agent_cfg() -> RunnerCfg:
+    """The reference code's agent (task ``widow_go1_release``): lambda 0 until 3000 then to 0.1 at 10000, the
+    per-joint minimum std, 40000 iterations."""
+    return RunnerCfg(
+        max_iterations=40_000,
+        experiment_name="widow_go1_release",
+        algorithm=AlgorithmCfg(roa_lambda_schedule=release_roa_lambda(), beta_schedule=beta_ramp()),
+        actor=ActorCfg(min_std=RELEASE_MIN_STD),
+    )

@@ -9,7 +9,7 @@ import torch
 
 from legged_manip.envs import commands as cmd
 from legged_manip.envs.config import EEGoalCfg, VelocityCommandCfg
-from legged_manip.envs.math_utils import sphere_to_cart
+from legged_manip.math_utils import sphere_to_cart
 
 DT = 0.02
 

@@ -18,9 +18,8 @@ from legged_manip.envs.config import (
     RewardsCfg,
     TerminationCfg,
     VelocityCommandCfg,
-    reward_terms,
 )
-from legged_manip.tasks.widow_go1 import widow_go1_env_cfg, widow_go1_release_env_cfg
+from legged_manip.tasks.widow_go1 import reward_terms, widow_go1_env_cfg, widow_go1_release_env_cfg
 from legged_manip.validation import ConfigError
 
 
@@ -93,7 +92,7 @@ def test_reward_terms_are_set_from_the_command_line(sim_urdf: str) -> None:
 
     from legged_manip.train import TrainArgs
 
-    args = tyro.cli(TrainArgs, default=TrainArgs(), args=[
+    args = tyro.cli(TrainArgs, default=TrainArgs(env=widow_go1_env_cfg()), args=[
         "--env.rewards.terms.survive.weight", "0.5",
         "--env.rewards.terms.tracking-ang-vel-yaw-exp.params.sigma", "0.25",
         "--env.rewards.terms.tracking-ee-sphere.params.weights", "1", "2", "3",
@@ -101,7 +100,7 @@ def test_reward_terms_are_set_from_the_command_line(sim_urdf: str) -> None:
     terms = args.env.rewards.terms
     assert terms["survive"].weight == 0.5 and terms["tracking_ang_vel_yaw_exp"].params == {"sigma": 0.25}
     assert terms["tracking_ee_sphere"].params["weights"] == (1.0, 2.0, 3.0)
-    assert terms["energy_square"] == EnvCfg().rewards.terms["energy_square"]
+    assert terms["energy_square"] == reward_terms()["energy_square"]
     with pytest.raises(SystemExit):
         tyro.cli(TrainArgs, default=TrainArgs(), args=["--env.rewards.terms.survive.func", "x:y"])
 
@@ -128,7 +127,7 @@ def test_messages_name_the_flag_the_user_typed(flag: str, value: str, capsys: py
     from legged_manip.train import TrainArgs
 
     with pytest.raises(SystemExit):  # tyro prints the config's ValueError in a box and exits
-        tyro.cli(TrainArgs, default=TrainArgs(), args=[flag, value])
+        tyro.cli(TrainArgs, default=TrainArgs(env=widow_go1_env_cfg()), args=[flag, value])
     text = "".join(capsys.readouterr().err.split()).replace("\u2502", "")
     assert f"{flag}:" in text, text
 
@@ -143,7 +142,7 @@ def test_env_cfg_fields(sim_urdf: str) -> None:
 
 def test_configs_are_frozen(sim_urdf: str) -> None:
     """Assigning to any config raises; lists are stored as tuples."""
-    cfg = EnvCfg()
+    cfg = widow_go1_env_cfg()
     with pytest.raises(dataclasses.FrozenInstanceError):
         cfg.history_length = 5  # type: ignore[misc]
     with pytest.raises(dataclasses.FrozenInstanceError):
@@ -158,7 +157,7 @@ def test_configs_are_frozen(sim_urdf: str) -> None:
 
 def test_episode_length_in_steps(sim_urdf: str) -> None:
     """20 s at 50 Hz is 1000 steps, 10 s is 500; 3 s periods are 150 steps."""
-    cfg = EnvCfg()
+    cfg = widow_go1_env_cfg()
     assert cfg.policy_dt == pytest.approx(0.02)
     assert cfg.max_episode_length == 1000
     assert cfg.replace(termination=TerminationCfg(episode_length_s=10.0)).max_episode_length == 500
@@ -168,12 +167,12 @@ def test_episode_length_in_steps(sim_urdf: str) -> None:
 
 def test_defaults_follow_the_documented_values(sim_urdf: str) -> None:
     """Spot checks of the defaults against the spec."""
-    cfg = EnvCfg()
+    cfg = EnvCfg()  # the schema's defaults (the task changes the height limit)
     assert cfg.control.action_scale == (0.45,) * 12 + (2.1, 1.0, 1.0, 2.1, 1.7, 2.1)
     assert cfg.control.action_delay == 2
     assert cfg.commands.ee.frame_height == 0.53
     assert cfg.commands.ee.p_range == pytest.approx((-2 * math.pi / 5, math.pi / 5))
-    assert cfg.rewards.terms["tracking_ee_sphere"].params["weights"] == pytest.approx((2.0, 0.5305, 0.2653), abs=1e-4)
+    assert reward_terms()["tracking_ee_sphere"].params["weights"] == pytest.approx((2.0, 0.5305, 0.2653), abs=1e-4)
     assert cfg.termination.base_height == 0.28
     assert cfg.reset.base_height > cfg.termination.base_height  # a fresh episode does not start terminated
     assert cfg.history_length == 10

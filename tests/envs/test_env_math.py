@@ -6,7 +6,7 @@ import math
 
 import torch
 
-from legged_manip.envs import math_utils as mu
+from legged_manip import math_utils as mu
 
 
 def quat_mul(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:

@@ -8,8 +8,10 @@ import pytest
 import torch
 
 from legged_manip.envs import rewards as rw
-from legged_manip.envs.config import EnvCfg, RewardsCfg, RewardTermCfg, resolve_func, reward_terms
+from legged_manip.envs.config import EnvCfg, RewardsCfg, RewardTermCfg
+from legged_manip.funcref import resolve_func
 from legged_manip.robot import widow_go1
+from legged_manip.tasks.widow_go1 import reward_terms
 from legged_manip.validation import ConfigError
 
 
@@ -99,7 +101,7 @@ def test_streams_order_and_assignment() -> None:
     assert (rw.MANIP, rw.LOCO) == (0, 1)
     assert {name: term.stream for name, term in reward_terms().items()} == STREAM_OF
     assert list(reward_terms())[:2] == ["tracking_ee_sphere", "arm_energy_abs_sum"]
-    terms = rw.build_reward_terms(RewardsCfg())
+    terms = rw.build_reward_terms(RewardsCfg(terms=reward_terms()))
     off = {"foot_support_z", "leg_action_rate"}  # selectable, weight 0 by default
     assert {t.name: t.stream for t in terms} == {k: v for k, v in STREAM_OF.items() if k not in off}
     assert {t.name: t.weight for t in terms} == {
@@ -116,7 +118,8 @@ def test_streams_order_and_assignment() -> None:
 
 def test_zero_weights_are_dropped() -> None:
     """A zero weight removes its term from the list."""
-    cfg = RewardsCfg().replace_term("survive", weight=0.0).replace_term("arm_energy_abs_sum", weight=0.0)
+    cfg = RewardsCfg(terms=reward_terms()).replace_term("survive", weight=0.0)
+    cfg = cfg.replace_term("arm_energy_abs_sum", weight=0.0)
     terms = rw.build_reward_terms(cfg)
     names = {t.name for t in terms}
     assert "survive" not in names and "arm_energy_abs_sum" not in names
@@ -151,7 +154,7 @@ def test_a_term_is_one_function_plus_one_entry() -> None:
 
 def test_term_parameters_are_checked_against_their_declared_bounds() -> None:
     """The bounds a term function declares on its keyword parameters hold for the config's params."""
-    cfg = RewardsCfg()
+    cfg = RewardsCfg(terms=reward_terms())
     with pytest.raises(ConfigError, match=r"--env\.rewards\.terms\.tracking-ang-vel-yaw-exp\.params\.sigma"):
         EnvCfg(rewards=cfg.replace_term("tracking_ang_vel_yaw_exp", params={"sigma": -1.0}))
     with pytest.raises(ConfigError, match=r"--env\.rewards\.terms\.tracking-ee-sphere\.params\.weights"):
@@ -164,7 +167,7 @@ def test_term_parameters_are_checked_against_their_declared_bounds() -> None:
 
 def test_compute_rewards_two_streams_and_divisor() -> None:
     """Each stream is sum(weight x term) / 100, no dt; contributions add up to their stream."""
-    cfg = RewardsCfg()
+    cfg = RewardsCfg(terms=reward_terms())
     terms = rw.build_reward_terms(cfg)
     streams, contributions = rw.compute_rewards(fabricated_state(), terms, cfg.divisor, cfg.positive_streams)
     # loco, env 0: (0.5 x 0.5 + 0.15 exp(-0.3) + 0.2 - 6e-5 x 12 - 0.01 x 6.25 - 1e-4 x 525) / 100
@@ -196,7 +199,7 @@ def test_metrics_hand_computed() -> None:
 
 def test_logger_sums_means_and_zeroing() -> None:
     """Episode sums over steps, means over the finished envs, and zeroed sums afterwards."""
-    cfg = RewardsCfg()
+    cfg = RewardsCfg(terms=reward_terms())
     terms = rw.build_reward_terms(cfg)
     logger = rw.RewardLogger(terms, num_envs=2, device="cpu")
     state = fabricated_state()
@@ -254,10 +257,10 @@ def test_positive_streams_clip_after_the_sum() -> None:
     state.foot_sensor_z[1] = torch.tensor([100.0, 0.0, 0.0, 0.0])  # env 1: foot_contacts_z = 10000
     # loco, env 1: (0.5 x -0.2 + 0.15 exp(-0.4) + 0.2 - 0.01 x 0.04 - 1e-4 x 10000) / 100 = -0.0089945
     raw_1 = (-0.1 + 0.15 * math.exp(-0.4) + 0.2 - 4e-4 - 1.0) / 100.0
-    literal = RewardsCfg(positive_streams=())
+    literal = RewardsCfg(terms=reward_terms(), positive_streams=())
     streams, _ = rw.compute_rewards(state, rw.build_reward_terms(literal), literal.divisor, literal.positive_streams)
     assert float(streams[1, rw.LOCO]) == pytest.approx(raw_1)
-    clipped_cfg = RewardsCfg(positive_streams=("loco",))
+    clipped_cfg = RewardsCfg(terms=reward_terms(), positive_streams=("loco",))
     clipped, contributions = rw.compute_rewards(state, rw.build_reward_terms(clipped_cfg), 100.0,
                                                 clipped_cfg.positive_streams)
     assert float(clipped[1, rw.LOCO]) == 0.0
@@ -266,7 +269,7 @@ def test_positive_streams_clip_after_the_sum() -> None:
     loco_sum = sum(v for name, v in contributions.items() if STREAM_OF[name] == "loco")
     assert float(loco_sum[1]) == pytest.approx(raw_1)
     with pytest.raises(ConfigError, match=r"--env\.rewards\.positive-streams\[0\]"):
-        EnvCfg(rewards=RewardsCfg(positive_streams=("arm",)))
+        EnvCfg(rewards=RewardsCfg(terms=reward_terms(), positive_streams=("arm",)))
 
 
 def test_penalty_ramp() -> None:
@@ -275,7 +278,7 @@ def test_penalty_ramp() -> None:
     assert rw.penalty_scale(2000, 8000) == 0.25
     assert rw.penalty_scale(9000, 8000) == 1.0
     assert rw.penalty_scale(0, 0) == 1.0
-    cfg = RewardsCfg()
+    cfg = RewardsCfg(terms=reward_terms())
     terms = rw.build_reward_terms(cfg)
     _, full = rw.compute_rewards(fabricated_state(), terms, 100.0, cfg.positive_streams)
     _, half = rw.compute_rewards(fabricated_state(), terms, 100.0, cfg.positive_streams, penalty_factor=0.5)

@@ -17,6 +17,7 @@ from legged_manip.envs import rewards as rw
 from legged_manip.envs.config import RewardsCfg
 from legged_manip.robot import widow_go1
 from legged_manip.tasks.registry import get_task
+from legged_manip.tasks.widow_go1 import reward_terms
 
 pytestmark = pytest.mark.slow  # builds the simulator, trains or starts processes (make test-fast skips it)
 
@@ -90,7 +91,7 @@ def test_standing_loco_reward_is_positive_by_hand() -> None:
         ee_sphere=torch.tensor([[0.5, 0.0, 0.0]]), ee_goal_sphere=torch.tensor([[0.5, 0.0, 0.0]]),
         joints=rw.joint_slices(ROBOT),
     )
-    cfg = RewardsCfg(positive_streams=())  # the sum of the terms, unclipped
+    cfg = RewardsCfg(terms=reward_terms(), positive_streams=())  # the sum of the terms, unclipped
     streams, _ = rw.compute_rewards(state, rw.build_reward_terms(cfg), cfg.divisor, cfg.positive_streams)
     assert float(streams[0, rw.LOCO]) == pytest.approx(0.0035, abs=1e-7)
     support = cfg.replace_term("foot_contacts_z", weight=0.0).replace_term("foot_support_z", weight=-1e-4)

@@ -7,7 +7,7 @@ import dataclasses
 import torch
 from rsl_rl.runners import OnPolicyRunner
 
-from legged_manip.tasks.presets import paper_agent_cfg
+from legged_manip.tasks.widow_go1 import paper_agent_cfg
 from rsl_rl_ext.config import RunnerCfg
 from rsl_rl_ext.schedules import LinearSchedule
 

@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from legged_manip.tasks.presets import paper_agent_cfg, release_agent_cfg
+from legged_manip.tasks.widow_go1 import paper_agent_cfg, release_agent_cfg
 from legged_manip.validation import ConfigError
 from rsl_rl_ext.config import (
     RELEASE_MIN_STD,

@@ -54,83 +54,56 @@ algorithm:
 actor:
   class_name: rsl_rl_ext.models:ROAActorModel
   latent_dim: 20
+  trunk_dims:
+  - 128
+  head_dims:
+  - 128
+  - 128
+  head_sizes:
+  - 12
+  - 6
   activation: elu
+  output_activation: tanh
   obs_normalization: false
-  encoder_obs_set: encoder
-  adaptation_obs_set: adaptation
-  network_cfg:
-    class_name: rsl_rl_ext.networks:TwoHeadMLP
-    trunk_dims:
-    - 128
-    head_dims:
-    - 128
-    - 128
-    head_sizes:
-    - 12
-    - 6
-    head_names:
-    - leg
-    - arm
-    activation: elu
-    output_activation: tanh
-  distribution_cfg:
-    class_name: rsl_rl_ext.distributions:HeadwiseGaussian
-    head_sizes:
-    - 12
-    - 6
-    init_std:
-    - 0.8
-    - 1.0
-    - 1.0
-    - 0.8
-    - 1.0
-    - 1.0
-    - 0.8
-    - 1.0
-    - 1.0
-    - 0.8
-    - 1.0
-    - 1.0
-    - 1.0
-    - 1.0
-    - 1.0
-    - 1.0
-    - 1.0
-    - 1.0
-    min_std: 0.2
-    std_type: scalar
-  encoder_cfg:
-    hidden_dims:
-    - 64
-    activation: elu
-  adaptation_cfg:
-    frame_embed_dim: 30
-    conv_channels:
-    - 20
-    - 10
-    kernel_sizes:
-    - 4
-    - 2
-    strides:
-    - 2
-    - 1
-    activation: elu
+  encoder_hidden_dims:
+  - 64
+  adaptation_frame_embed_dim: 30
+  adaptation_conv_channels:
+  - 20
+  - 10
+  adaptation_kernel_sizes:
+  - 4
+  - 2
+  adaptation_strides:
+  - 2
+  - 1
+  init_std:
+  - 0.8
+  - 1.0
+  - 1.0
+  - 0.8
+  - 1.0
+  - 1.0
+  - 0.8
+  - 1.0
+  - 1.0
+  - 0.8
+  - 1.0
+  - 1.0
+  - 1.0
+  - 1.0
+  - 1.0
+  - 1.0
+  - 1.0
+  - 1.0
+  min_std: 0.2
+  std_type: scalar
 critic:
   class_name: rsl_rl.models:MLPModel
+  trunk_dims:
+  - 128
+  head_dims:
+  - 128
+  - 128
   activation: elu
   obs_normalization: false
-  network_cfg:
-    class_name: rsl_rl_ext.networks:TwoHeadMLP
-    trunk_dims:
-    - 128
-    head_dims:
-    - 128
-    - 128
-    head_sizes:
-    - 1
-    - 1
-    head_names:
-    - manip
-    - loco
-    activation: elu
-    output_activation: null

@@ -1,6 +1,7 @@
 sim:
   num_envs: 5000
   device: cuda:0
+  robot: widow_go1
   urdf_path: resources/robots/widow_go1/widow_go1.urdf
   physics_dt: 0.005
   substeps: 4
@@ -20,6 +21,8 @@ sim:
     amplitude: 0.15
     seed: 0
     friction: 1.0
+    levels: 1
+    level_blend: 0.5
   pd:
     leg_kp: 50.0
     leg_kd: 1.0
@@ -102,20 +105,53 @@ commands:
     - 0.0
     - 0.0
 rewards:
-  tracking_lin_vel_x_l1: 0.5
-  tracking_ang_vel_yaw_exp: 0.15
-  survive: 0.2
-  energy_square: -6.0e-05
-  hip_action_l2: -0.01
-  foot_contacts_z: -0.0001
-  tracking_ee_sphere: 0.55
-  arm_energy_abs_sum: -0.004
+  terms:
+    tracking_ee_sphere:
+      func: legged_manip.envs.rewards:tracking_ee_sphere
+      weight: 0.55
+      stream: manip
+      params:
+        weights:
+        - 2.0
+        - 0.5305164769729844
+        - 0.2652582384864922
+    arm_energy_abs_sum:
+      func: legged_manip.envs.rewards:arm_energy_abs_sum
+      weight: -0.004
+      stream: manip
+      params: {}
+    tracking_lin_vel_x_l1:
+      func: legged_manip.envs.rewards:tracking_lin_vel_x_l1
+      weight: 0.5
+      stream: loco
+      params: {}
+    tracking_ang_vel_yaw_exp:
+      func: legged_manip.envs.rewards:tracking_ang_vel_yaw_exp
+      weight: 0.15
+      stream: loco
+      params:
+        sigma: 1.0
+    survive:
+      func: legged_manip.envs.rewards:survive
+      weight: 0.2
+      stream: loco
+      params: {}
+    energy_square:
+      func: legged_manip.envs.rewards:energy_square
+      weight: -6.0e-05
+      stream: loco
+      params: {}
+    hip_action_l2:
+      func: legged_manip.envs.rewards:hip_action_l2
+      weight: -0.01
+      stream: loco
+      params: {}
+    foot_contacts_z:
+      func: legged_manip.envs.rewards:foot_support_z
+      weight: -0.0001
+      stream: loco
+      params: {}
   divisor: 100.0
-  yaw_tracking_sigma: 1.0
-  sphere_error_weights:
-  - 2.0
-  - 0.5305164769729844
-  - 0.2652582384864922
   positive_streams:
   - loco
   penalty_ramp_steps: 8000
@@ -166,3 +202,9 @@ reset:
   spawn_tries: 10
   base_height: 0.33
 history_length: 10
+curriculum:
+  enabled: false
+  initial_max_level: 0
+  promote_ratio: 0.5
+  demote_ratio: 0.25
+  min_commanded_distance: 1.0

@@ -5,3 +5,5 @@ run_name: ''
 run_dir: logs/gpu/C
 logs_dir: logs
 plot: true
+rsl_rl_console: false
+requested_use_cuda_graph: true

@@ -1,4 +1,4 @@
-"""Batched rotation, angle and coordinate helpers of the task, in torch.
+"""Batched rotation, angle and coordinate helpers in torch, shared by the simulator, the task and the tools.
 
 Conventions:
 - quaternions are ``(x, y, z, w)`` (the Warp/Newton order), unit length, shape ``(..., 4)``;
