@@ -87,6 +87,10 @@ class RobotDescription:
     """Finger PD stiffness [N/m]."""
     finger_kd: float
     """Finger PD damping [N·s/m]."""
+    armature_leg: float
+    """Reflected rotor inertia of each leg joint [kg·m²]."""
+    armature_arm: float
+    """Reflected rotor inertia of each arm joint [kg·m²]."""
     effort_limits: Mapping[str, float]
     """Effort limit of every joint [N·m] or [N]; the URDF is authored with the same values."""
     init_base_height: float
@@ -244,8 +248,12 @@ def widow_go1() -> RobotDescription:
         leg_kd=1.0,
         arm_kp=5.0,
         arm_kd=0.5,
-        finger_kp=200.0,
+        finger_kp=200.0,  # ours: a stiff hold at the commanded opening (the fingers are not in the policy)
         finger_kd=5.0,
+        armature_leg=0.01,  # MuJoCo Menagerie's Go1
+        # Keeps the explicit 200 Hz PD stable on the light wrist (explicit damping needs Kd dt / I < 2); the reference
+        # asset got the same effect from 1e-3 kg·m² dummy links
+        armature_arm=0.01,
         effort_limits={
             **{f"{leg}_{kind}_joint": 23.7 for leg in legs for kind in kinds},
             "widow_waist": 10.0,

@@ -23,7 +23,7 @@ from rsl_rl_ext.export import (
     read_onnx_metadata,
     read_torchscript_metadata,
 )
-from rsl_rl_ext.layout import HEAD_SIZES, HEAD_SLICES, HEADS, NUM_ACTIONS, OBS_SETS, ROA_MODES, STREAMS
+from rsl_rl_ext.layout import HEADS, OBS_SETS, ROA_MODES, STREAMS, head_slices
 from rsl_rl_ext.models import DeployablePolicy, ROAActorModel
 from rsl_rl_ext.networks import AdaptationModule, PrivilegedEncoder, TwoHeadMLP
 from rsl_rl_ext.runner import ROAOnPolicyRunner
@@ -32,9 +32,6 @@ from rsl_rl_ext.storage import MultiStreamRolloutStorage
 
 __all__ = [
     "HEADS",
-    "HEAD_SIZES",
-    "HEAD_SLICES",
-    "NUM_ACTIONS",
     "OBS_SETS",
     "ROA_MODES",
     "STREAMS",
@@ -57,6 +54,7 @@ __all__ = [
     "beta_ramp",
     "export_onnx",
     "export_torchscript",
+    "head_slices",
     "paper_roa_lambda",
     "read_onnx_metadata",
     "read_torchscript_metadata",

@@ -17,13 +17,15 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Annotated, Any
 
-from rsl_rl_ext.layout import HEAD_SIZES, HEADS, REFERENCE_INIT_STD, ROA_MODES, STREAMS, needed_obs_sets
+from rsl_rl_ext.layout import HEADS, ROA_MODES, STREAMS, needed_obs_sets
 from rsl_rl_ext.losses import ADVANTAGE_NORMALIZATIONS
 from rsl_rl_ext.schedules import LinearSchedule, beta_ramp, paper_roa_lambda
 from rsl_rl_ext.validation import Choice, ConfigError, Fields, Length, Range, check_number, flag, join, validate
 
 AGENT_PATH = "agent"
 """Flag prefix of :class:`RunnerCfg` on a training command line (``--agent.*``): the root of its messages."""
+ACTOR_PATH = "agent.actor"
+"""Where the actor's settings sit in the typed config (``--agent.actor.*``)."""
 
 ALGORITHM_CLASS = "rsl_rl_ext.algorithm:MixedAdvantageROAPPO"
 ACTOR_CLASS = "rsl_rl_ext.models:ROAActorModel"
@@ -41,10 +43,6 @@ OPTIMIZERS: tuple[str, ...] = ("adam", "adamw", "sgd", "rmsprop")
 
 PAPER_MIN_STD: float = 0.2
 """Minimum policy std of the paper (supplementary Table 1)."""
-
-RELEASE_MIN_STD: tuple[float, ...] = (0.15, 0.25, 0.25) * 4 + (0.2,) * 3 + (0.05,) * 3
-"""Per-joint minimum std of the reference code (``min_policy_std``): hip/thigh/calf per leg, then waist, shoulder,
-elbow and the three wrist joints."""
 
 
 def default_obs_groups() -> dict[str, tuple[str, ...]]:
@@ -147,8 +145,9 @@ class ActorCfg:
     """Shared policy layers (supplementary section 4: one layer of 128)."""
     head_dims: Annotated[tuple[int, ...], _DIM] = (128, 128)
     """Hidden layers of each policy head (supplementary section 4: two layers of 128)."""
-    head_sizes: Annotated[tuple[int, ...], Length(len(HEADS)), _DIM] = tuple(HEAD_SIZES[h] for h in HEADS)
-    """Actions per head in output order: 12 leg, 6 arm (supplementary section 4)."""
+    head_sizes: Annotated[tuple[int, ...], _DIM] = ()
+    """Actions per head in output order (one per head of ``rsl_rl_ext.layout.HEADS``), set by the task's agent factory
+    from its robot (widow_go1: 12 leg, 6 arm; supplementary section 4). Empty: not set (a runner refuses it)."""
     activation: Annotated[str, Choice(*ACTIVATIONS)] = "elu"
     """Hidden activation of every network (reference code: ELU)."""
     output_activation: Annotated[str | None, Choice(*ACTIVATIONS)] = "tanh"
@@ -165,8 +164,9 @@ class ActorCfg:
     """Kernel sizes of phi's convolutions (reference code: 4, 2)."""
     adaptation_strides: Annotated[tuple[int, ...], _NON_EMPTY, _DIM] = (2, 1)
     """Strides of phi's convolutions (reference code: 2, 1)."""
-    init_std: Annotated[tuple[float, ...], Range(0.0, 100.0, low_open=True)] = REFERENCE_INIT_STD
-    """Initial action std per action (reference code: [0.8, 1, 1] x 4 legs + [1] x 6 arm)."""
+    init_std: Annotated[tuple[float, ...], Range(0.0, 100.0, low_open=True)] = ()
+    """Initial action std per action, set by the task's agent factory (widow_go1, reference code: [0.8, 1, 1] per leg's
+    hip, thigh, calf + [1] per arm joint). Empty: not set."""
     min_std: float | tuple[float, ...] = PAPER_MIN_STD
     """Std floor, a scalar or one per action (supplementary Table 1: 0.2; reference code: per joint)."""
     std_type: Annotated[str, Choice("scalar", "log")] = "scalar"
@@ -180,6 +180,13 @@ class ActorCfg:
                 f"{flag(join(path, 'adaptation_conv_channels'))}/kernel-sizes/strides: need one entry per convolution,"
                 f" got {self.adaptation_conv_channels}, {self.adaptation_kernel_sizes}, {self.adaptation_strides}"
             )
+        if not self.head_sizes:
+            if self.init_std:
+                raise ConfigError(f"{flag(join(path, 'init_std'))}: given without --agent.actor.head-sizes")
+            return  # not set yet: the task's factory sets both
+        if len(self.head_sizes) != len(HEADS):
+            raise ConfigError(f"{flag(join(path, 'head_sizes'))}: expected {len(HEADS)} values (one per head of "
+                              f"{HEADS}), got {self.head_sizes!r}")
         num_actions = sum(self.head_sizes)
         if len(self.init_std) != num_actions:
             raise ConfigError(f"{flag(join(path, 'init_std'))}: expected {num_actions} values (one per action), got "
@@ -192,7 +199,11 @@ class ActorCfg:
             check_number(flag(join(join(path, "min_std"), i)), floor, low=0.0, low_inclusive=False, high=s)
 
     def to_dict(self) -> dict[str, Any]:
-        """The ``actor`` node of the runner dict."""
+        """The ``actor`` node of the runner dict; raises ConfigError while the head sizes are not set."""
+        if not self.head_sizes or not self.init_std:
+            raise ConfigError(f"{flag(join(ACTOR_PATH, 'head_sizes'))} and {flag(join(ACTOR_PATH, 'init_std'))}: not "
+                              f"set; the task's agent factory sets them from its robot (e.g. --agent.actor.head-sizes "
+                              f"12 6 --agent.actor.init-std ...)")
         return {
             "class_name": self.class_name,
             "latent_dim": self.latent_dim,

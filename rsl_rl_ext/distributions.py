@@ -8,7 +8,7 @@ from collections.abc import Sequence
 import torch
 from rsl_rl.modules.distribution import GaussianDistribution
 
-from rsl_rl_ext.layout import HEAD_SIZES, HEADS, REFERENCE_INIT_STD, head_slices
+from rsl_rl_ext.layout import head_slices
 
 
 def _as_vector(name: str, value: float | Sequence[float], length: int) -> torch.Tensor:
@@ -38,8 +38,8 @@ class HeadwiseGaussian(GaussianDistribution):
     def __init__(
         self,
         output_dim: int,
-        head_sizes: Sequence[int] = tuple(HEAD_SIZES[h] for h in HEADS),
-        init_std: float | Sequence[float] | None = None,
+        head_sizes: Sequence[int],
+        init_std: float | Sequence[float] = 1.0,
         min_std: float | Sequence[float] = 0.2,
         std_type: str = "scalar",
         learn_std: bool = True,
@@ -49,21 +49,13 @@ class HeadwiseGaussian(GaussianDistribution):
         Args:
             output_dim: Number of actions.
             head_sizes: Actions per head, in output order; must sum to ``output_dim``.
-            init_std: Initial std, a scalar or one value per action. ``None`` takes the reference code's
-                ``[0.8, 1, 1] x 4 + [1] x 6`` (only valid for 18 actions).
+            init_std: Initial std, a scalar or one value per action.
             min_std: Std floor, a scalar or one value per action.
             std_type: ``"scalar"`` (a raw std parameter, as the reference code) or ``"log"``.
             learn_std: Whether the std is a learnable parameter.
         """
         if sum(int(s) for s in head_sizes) != int(output_dim):
             raise ValueError(f"head_sizes {list(head_sizes)} sum to {sum(head_sizes)}, expected {output_dim} actions.")
-        if init_std is None:
-            if int(output_dim) != len(REFERENCE_INIT_STD):
-                raise ValueError(
-                    f"The reference init_std has {len(REFERENCE_INIT_STD)} entries but the model has {output_dim}"
-                    " actions; pass init_std explicitly."
-                )
-            init_std = REFERENCE_INIT_STD
         init_vector = _as_vector("init_std", init_std, int(output_dim))
         min_vector = _as_vector("min_std", min_std, int(output_dim))
         below = (init_vector < min_vector).nonzero().flatten().tolist()

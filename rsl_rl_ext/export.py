@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 import math
 import warnings
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -19,7 +19,7 @@ from typing import Any
 import onnx
 import torch
 
-from rsl_rl_ext.layout import HEAD_SIZES, HEADS, STREAMS
+from rsl_rl_ext.layout import HEADS, STREAMS
 from rsl_rl_ext.models import DeployablePolicy, ROAActorModel
 
 EXPORT_FORMAT_VERSION = 1
@@ -95,13 +95,15 @@ def _deployable(actor: ROAActorModel) -> DeployablePolicy:
 
 
 def build_metadata(
-    wrapper: DeployablePolicy, metadata: PolicyMetadata | Mapping[str, Any] | None
+    wrapper: DeployablePolicy, metadata: PolicyMetadata | Mapping[str, Any] | None,
+    head_sizes: Sequence[int] = (),
 ) -> dict[str, Any]:
     """Merge the caller's metadata with the export's own description of the inputs and outputs.
 
     Args:
         wrapper: The deployable policy being exported.
         metadata: The caller's metadata, checked against the policy when it is a :class:`PolicyMetadata`.
+        head_sizes: Actions per head of the policy (``action_heads``; none listed when empty).
 
     Returns:
         A JSON-serialisable dict.
@@ -123,7 +125,8 @@ def build_metadata(
         "inputs": {"obs": [-1, wrapper.obs_dim], "history": [-1, wrapper.history_length, wrapper.frame_dim]},
         "outputs": {"actions": [-1, num_actions]},
         "history_order": "oldest frame first",
-        "action_heads": {h: HEAD_SIZES[h] for h in HEADS} if num_actions == sum(HEAD_SIZES.values()) else {},
+        "action_heads": dict(zip(HEADS, (int(s) for s in head_sizes), strict=True))
+        if len(head_sizes) == len(HEADS) and sum(head_sizes) == num_actions else {},
         "reward_streams": list(STREAMS),
     }
     clash = set(own) & set(caller)
@@ -185,7 +188,7 @@ def _prepare(actor: ROAActorModel, path: str | Path,
              metadata: PolicyMetadata | Mapping[str, Any] | None) -> tuple[Any, dict[str, Any], Path]:
     """The deployable wrapper, its full metadata, and the output path with its folder created."""
     wrapper = _deployable(actor)
-    meta = build_metadata(wrapper, metadata)
+    meta = build_metadata(wrapper, metadata, getattr(actor.mlp, "head_sizes", ()))
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     return wrapper, meta, path

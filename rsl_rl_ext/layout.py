@@ -2,9 +2,10 @@
 
 Every stream, head and action index used in ``rsl_rl_ext`` derives from the constants here; there are no magic
 indices. The task side (``legged_manip``) imports the same names, and ``tests/test_contract.py`` checks that the env
-and the robot description agree with them; ``rsl_rl_ext`` itself imports nothing from ``legged_manip``. The head
-split is the paper's legged manipulator (supplementary section 4): 12 leg joints, then 6 arm joints, in policy order.
-Another robot passes its own sizes through ``PolicyCfg.head_sizes`` and ``init_std``.
+and the robot description agree with them; ``rsl_rl_ext`` itself imports nothing from ``legged_manip``. How many
+actions each head has, and their initial std, are the robot's: the task's agent factory sets them
+(``ActorCfg.head_sizes``, ``ActorCfg.init_std``; for the paper's legged manipulator 12 leg joints, then 6 arm joints,
+supplementary section 4).
 """
 
 from __future__ import annotations
@@ -17,12 +18,6 @@ STREAMS: tuple[str, ...] = ("manip", "loco")
 
 HEADS: tuple[str, ...] = ("leg", "arm")
 """Policy heads in the order of the actor's outputs and of every ``(..., H)`` log-probability tensor."""
-
-HEAD_SIZES: dict[str, int] = {"leg": 12, "arm": 6}
-"""Default number of actions per head (12 leg joints, 6 arm joints; supplementary section 4)."""
-
-NUM_ACTIONS: int = sum(HEAD_SIZES.values())
-"""Width of the default action vector: 18."""
 
 OBS_GROUPS: tuple[str, ...] = ("policy", "privileged", "history", "critic")
 """Observation groups the env returns (its TensorDict keys): proprioception s_t, privileged extrinsics e_t, the
@@ -37,11 +32,6 @@ HEAD_INDEX: dict[str, int] = {name: i for i, name in enumerate(HEADS)}
 HEAD_PRIMARY_STREAM: dict[str, str] = {"leg": "loco", "arm": "manip"}
 """The stream each head is mainly credited with under advantage mixing (supplementary section 5): the arm head
 weights ``A_manip + beta A_loco``, the leg head ``beta A_manip + A_loco``."""
-
-REFERENCE_INIT_STD: tuple[float, ...] = (0.8, 1.0, 1.0) * 4 + (1.0,) * 6
-"""Initial action std in policy order: [0.8, 1, 1] per leg (hip, thigh, calf), 1 per arm joint (reference code
-``init_std``)."""
-
 
 def head_slices(head_sizes: Sequence[int]) -> tuple[slice, ...]:
     """Return the contiguous slices of consecutive heads of the given sizes.
@@ -58,10 +48,6 @@ def head_slices(head_sizes: Sequence[int]) -> tuple[slice, ...]:
         slices.append(slice(start, start + int(size)))
         start += int(size)
     return tuple(slices)
-
-
-HEAD_SLICES: dict[str, slice] = dict(zip(HEADS, head_slices([HEAD_SIZES[h] for h in HEADS]), strict=True))
-"""Where each head's actions sit inside the default action vector (policy order)."""
 
 
 ROA_MODES: tuple[str, ...] = ("roa", "rma", "expert")
@@ -90,10 +76,6 @@ def _check_layout() -> None:
     """Fail at import if the named constants disagree with each other."""
     if set(HEAD_PRIMARY_STREAM) != set(HEADS) or not set(HEAD_PRIMARY_STREAM.values()) <= set(STREAMS):
         raise RuntimeError(f"HEAD_PRIMARY_STREAM {HEAD_PRIMARY_STREAM} must map every head of {HEADS} to a stream.")
-    if set(HEAD_SIZES) != set(HEADS):
-        raise RuntimeError(f"HEAD_SIZES {HEAD_SIZES} must give a size for every head of {HEADS}.")
-    if len(REFERENCE_INIT_STD) != NUM_ACTIONS:
-        raise RuntimeError(f"REFERENCE_INIT_STD has {len(REFERENCE_INIT_STD)} entries, expected {NUM_ACTIONS}.")
 
 
 _check_layout()

@@ -14,7 +14,7 @@ import torch
 import torch.nn as nn
 from rsl_rl.utils import resolve_nn_activation
 
-from rsl_rl_ext.layout import HEAD_SIZES, HEADS
+from rsl_rl_ext.layout import HEADS
 
 
 def _mlp_layers(input_dim: int, hidden_dims: Sequence[int], activation: str) -> tuple[list[nn.Module], int]:
@@ -40,9 +40,10 @@ class TwoHeadMLP(nn.Module):
         self,
         input_dim: int,
         output_dim: int,
+        *,
+        head_sizes: Sequence[int],
         trunk_dims: Sequence[int] = (128,),
         head_dims: Sequence[int] = (128, 128),
-        head_sizes: Sequence[int] = tuple(HEAD_SIZES[h] for h in HEADS),
         head_names: Sequence[str] = HEADS,
         activation: str = "elu",
         output_activation: str | None = "tanh",
@@ -52,9 +53,9 @@ class TwoHeadMLP(nn.Module):
         Args:
             input_dim: Width of the input.
             output_dim: Width of the output; must equal ``sum(head_sizes)``.
+            head_sizes: Outputs of each head, in output order.
             trunk_dims: Hidden widths of the shared trunk (at least one layer).
             head_dims: Hidden widths of each head.
-            head_sizes: Outputs of each head, in output order.
             head_names: Name of each head (module names in the state dict), in output order.
             activation: Hidden activation (an rsl_rl activation name).
             output_activation: Activation on each head's output, or ``None`` for a linear output.

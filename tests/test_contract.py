@@ -47,12 +47,17 @@ def test_the_learner_imports_nothing_from_the_task_package() -> None:
 
 
 def test_the_robot_description_matches_the_head_split() -> None:
-    """The default heads are this robot's: legs then arm in policy order, [0.8, 1, 1] per leg's hip, thigh, calf."""
-    assert {"leg": ROBOT.leg_slice, "arm": ROBOT.arm_slice} == layout.HEAD_SLICES
-    assert layout.NUM_ACTIONS == ROBOT.num_actuated == 18
+    """The task's heads are its robot's: legs then arm in policy order, [0.8, 1, 1] per leg's hip, thigh, calf."""
+    from legged_manip.tasks import widow_go1 as task
+
+    slices = dict(zip(layout.HEADS, layout.head_slices(task.HEAD_SIZES), strict=True))
+    assert {"leg": ROBOT.leg_slice, "arm": ROBOT.arm_slice} == slices
+    assert sum(task.HEAD_SIZES) == ROBOT.num_actuated == 18
     assert ROBOT.leg_joint_kinds == ("hip", "thigh", "calf")
-    assert layout.REFERENCE_INIT_STD[ROBOT.leg_slice] == (0.8, 1.0, 1.0) * len(ROBOT.legs)
-    assert layout.REFERENCE_INIT_STD[ROBOT.arm_slice] == (1.0,) * ROBOT.num_arm_joints
+    assert task.REFERENCE_INIT_STD[ROBOT.leg_slice] == (0.8, 1.0, 1.0) * len(ROBOT.legs)
+    assert task.REFERENCE_INIT_STD[ROBOT.arm_slice] == (1.0,) * ROBOT.num_arm_joints
+    actor = task.paper_agent_cfg().actor
+    assert (actor.head_sizes, actor.init_std) == (task.HEAD_SIZES, task.REFERENCE_INIT_STD)
 
 
 def test_the_task_side_uses_the_contract_names() -> None:

@@ -43,7 +43,7 @@ def compare(run_dir: str | Path, seconds: float = 6.0, policy: Path | None = Non
     driver = CommandDriver(env)
     mj = MujocoRobot(env.robot, MujocoSimCfg.from_env_cfg(cfg))
     home = np.asarray(CommandsEvalCfg().home_sphere, dtype=np.float32)
-    deploy = DeployCfg(action_clip=cfg.control.action_clip, finger_opening=cfg.sim.pd.finger_opening)
+    deploy = DeployCfg(action_clip=cfg.control.action_clip, finger_opening=cfg.sim.resolved_pd.finger_opening)
     policy = policy or Path(run_dir) / "exported" / "policy.onnx"
     steps = round(seconds / env.dt)
     out: dict[str, Any] = {"mass_newton": env.sim.total_mass, "mass_mujoco": mj.total_mass}

@@ -123,7 +123,7 @@ class MujocoSimCfg:
     @classmethod
     def from_env_cfg(cls, env_cfg: Any) -> MujocoSimCfg:
         """The settings of a task's env config (``legged_manip.envs.config.EnvCfg``, e.g. a run's)."""
-        sim, pd = env_cfg.sim, env_cfg.sim.pd
+        sim, pd = env_cfg.sim, env_cfg.sim.resolved_pd
         return cls(physics_dt=sim.physics_dt, substeps=sim.substeps, action_delay=env_cfg.control.action_delay,
                    action_scale=tuple(env_cfg.control.action_scale), leg_kp=pd.leg_kp, leg_kd=pd.leg_kd,
                    arm_kp=pd.arm_kp, arm_kd=pd.arm_kd, finger_kp=pd.finger_kp, finger_kd=pd.finger_kd,

@@ -198,7 +198,8 @@ def run_mujoco_commands(run_dir: str | Path, policy: Path | None, cfg: Any,
     env_cfg = load_run_args(Path(run_dir)).env
     robot = env_cfg.sim.description
     sim = MujocoRobot(robot, MujocoSimCfg.from_env_cfg(env_cfg))
-    controller, described = load_controller(policy, robot, env_cfg.control.action_clip, env_cfg.sim.pd.finger_opening)
+    controller, described = load_controller(policy, robot, env_cfg.control.action_clip,
+                                            env_cfg.sim.resolved_pd.finger_opening)
     termination = dataclasses.replace(env_cfg.termination, roll_limit=cfg.fall_tilt, pitch_limit=cfg.fall_tilt)
     settle = math.ceil(cfg.settle_s / sim.dt - 1e-6)
     measure = math.ceil(cfg.measure_s / sim.dt - 1e-6)

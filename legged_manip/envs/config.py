@@ -24,7 +24,6 @@ from legged_manip.validation import (
     Check,
     Choice,
     ConfigError,
-    Length,
     Pair,
     Range,
     flag,
@@ -63,12 +62,14 @@ _DELTA = Range(0.0, 10.0)
 class ControlCfg:
     """Action interface: joint target = default + action x delta range (x motor strength), delayed and clipped."""
 
-    leg_delta_range: Annotated[tuple[float, ...], Length(min=1), _DELTA] = (0.45,) * 12
+    leg_delta_range: Annotated[tuple[float, ...], _DELTA] = ()
     """Leg action scale [rad per unit action], one per leg joint of the robot in policy order (checked by
-    :class:`EnvCfg`); the Go1's 12, FR, FL, RR, RL x (hip, thigh, calf): 0.45 each (paper supplementary section 3)."""
-    arm_delta_range: Annotated[tuple[float, ...], Length(min=1), _DELTA] = (2.1, 1.0, 1.0, 2.1, 1.7, 2.1)
-    """Arm action scale [rad per unit action], one per arm joint of the robot; the WidowX's waist, shoulder, elbow,
-    forearm_roll, wrist_angle, wrist_rotate (paper supplementary section 3)."""
+    :class:`EnvCfg`), set by the task factory (widow_go1: 0.45 on each of the Go1's 12 joints, paper supplementary
+    section 3). Empty: not set (the env refuses it)."""
+    arm_delta_range: Annotated[tuple[float, ...], _DELTA] = ()
+    """Arm action scale [rad per unit action], one per arm joint of the robot, set by the task factory (widow_go1:
+    the WidowX's waist, shoulder, elbow, forearm_roll, wrist_angle, wrist_rotate, 2.1, 1, 1, 2.1, 1.7, 2.1, paper
+    supplementary section 3). Empty: not set."""
     action_delay: Annotated[int, Range(0, 100, integer=True)] = 2
     """Policy steps between a policy output and the step it is applied in (reference code: 2, i.e. 40 ms)."""
     action_clip: Annotated[float, _POSITIVE] = 100.0
@@ -80,7 +81,7 @@ class ControlCfg:
 
     @property
     def action_scale(self) -> tuple[float, ...]:
-        """The 18 action scales [rad per unit action] in policy order: legs, then arm."""
+        """The action scales [rad per unit action] in policy order: legs, then arm."""
         return self.leg_delta_range + self.arm_delta_range
 
 
@@ -379,7 +380,7 @@ class EnvCfg:
         control = join(path, "control")
         for name, joints in (("leg_delta_range", r.num_leg_joints), ("arm_delta_range", r.num_arm_joints)):
             n = len(getattr(self.control, name))
-            if n != joints:
+            if n and n != joints:  # empty: not set yet (a task factory sets it; the env refuses an empty one)
                 raise ConfigError(f"{flag(join(control, name))}: {n} values; robot {r.name!r} has {joints} "
                                   f"{name.split('_')[0]} joints, one value each")
 

@@ -41,6 +41,7 @@ from legged_manip.envs.rewards import (
 from legged_manip.robot import RobotDescription
 from legged_manip.sim.simulator import WidowGo1Sim
 from legged_manip.sim.terrain import level_centre_y
+from legged_manip.validation import ConfigError
 
 try:  # rsl-rl's abstract interface; the env works without it (e.g. for scripted evaluation)
     from rsl_rl.env import VecEnv
@@ -57,7 +58,11 @@ class WidowGo1Env(VecEnv):
 
     def __init__(self, cfg: EnvCfg, robot: RobotDescription | None = None) -> None:
         """Build the simulation of ``robot`` (default: the one ``cfg.sim.robot`` names), sample the per-env
-        randomization, and reset every env."""
+        randomization, and reset every env. Raises ConfigError when the task left the action scales unset."""
+        for name in ("leg_delta_range", "arm_delta_range"):
+            if not getattr(cfg.control, name):
+                raise ConfigError(f"--env.control.{name.replace('_', '-')}: not set; a task factory sets one action "
+                                  f"scale per joint of its robot (legged_manip.tasks.widow_go1)")
         self.cfg = cfg
         self.sim = WidowGo1Sim(cfg.sim, robot)
         self.robot = self.sim.robot
@@ -89,9 +94,9 @@ class WidowGo1Env(VecEnv):
         # Actions: scale, delay line (index 0 is the newest), last undelayed action.
         self.action_scale = torch.tensor(cfg.control.action_scale, device=dev)
         self.default_q = self.sim.default_q
+        fingers = self.cfg.sim.resolved_pd.finger_opening
         self.default_joint_pos = torch.cat(
-            (self.default_q, torch.tensor([self.cfg.sim.pd.finger_opening, -self.cfg.sim.pd.finger_opening],
-                                          device=dev)))
+            (self.default_q, torch.tensor([fingers, -fingers], device=dev)))
         self._delay = cfg.control.action_delay
         self.action_buffer = torch.zeros(self._delay + 1, n, self.num_actions, device=dev)
         self.last_actions = torch.zeros(n, self.num_actions, device=dev)

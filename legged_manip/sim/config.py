@@ -35,11 +35,6 @@ def _registered_robot(name: str) -> str | None:
     return None if name in ROBOTS else f"{name!r} is not a registered robot; registered: {sorted(ROBOTS)}"
 
 
-_DEFAULT = get_robot(DEFAULT_ROBOT)
-"""The default robot: its gains and finger opening are the PD defaults (a task of another robot sets them from its
-description with :meth:`PDCfg.for_robot`)."""
-
-
 @dataclass(kw_only=True, frozen=True)
 class TerrainCfg:
     """Ground of every world: a flat plane or the paper's fractal-noise rough ground (a heightfield mesh)."""
@@ -95,38 +90,54 @@ class TerrainCfg:
                               f"and drops that octave)")
 
 
+_PD_FROM_ROBOT: dict[str, str] = {
+    "leg_kp": "leg_kp", "leg_kd": "leg_kd", "arm_kp": "arm_kp", "arm_kd": "arm_kd", "finger_kp": "finger_kp",
+    "finger_kd": "finger_kd", "finger_opening": "finger_open", "armature_leg": "armature_leg",
+    "armature_arm": "armature_arm",
+}
+"""Each PD field -> the :class:`~legged_manip.robot.RobotDescription` field it defaults to."""
+
+
 @dataclass(kw_only=True, frozen=True)
 class PDCfg:
-    """Explicit joint PD: tau = Kp (q_target - q) - Kd qd, per physics substep, clipped to URDF effort limits."""
+    """Explicit joint PD: tau = Kp (q_target - q) - Kd qd, per physics substep, clipped to URDF effort limits.
 
-    leg_kp: Annotated[float, _GAIN] = _DEFAULT.leg_kp
-    """Leg stiffness [N·m/rad] (supplementary section 3: 50)."""
-    leg_kd: Annotated[float, _GAIN] = _DEFAULT.leg_kd
-    """Leg damping [N·m·s/rad] (supplementary section 3: 1)."""
-    arm_kp: Annotated[float, _GAIN] = _DEFAULT.arm_kp
-    """Arm stiffness [N·m/rad] (supplementary section 3: 5)."""
-    arm_kd: Annotated[float, _GAIN] = _DEFAULT.arm_kd
-    """Arm damping [N·m·s/rad] (supplementary section 3: 0.5)."""
-    finger_kp: Annotated[float, _GAIN] = _DEFAULT.finger_kp
-    """Finger stiffness [N/m]: a stiff hold at the commanded opening (ours; the fingers are not in the policy)."""
-    finger_kd: Annotated[float, _GAIN] = _DEFAULT.finger_kd
-    """Finger damping [N·s/m]."""
-    finger_opening: Annotated[float, Range(0.0, 1.0)] = _DEFAULT.finger_open
-    """Default commanded finger slide [m] (left finger; right mirrored): fully open. It must lie in the robot's
-    finger range (widow_go1: 0.015-0.037, the URDF's), checked by :class:`SimCfg`."""
+    Every field defaults to ``None``: the value of the robot the simulation is built from (its
+    :class:`~legged_manip.robot.RobotDescription`; :attr:`SimCfg.resolved_pd` fills them in), so a task of another
+    robot gets that robot's gains. A number overrides it (``--env.sim.pd.leg-kp 40``)."""
 
-    armature_leg: Annotated[float, _GAIN] = 0.01
-    """Reflected rotor inertia of each leg joint [kg·m²] (MuJoCo Menagerie's Go1 uses 0.01)."""
-    armature_arm: Annotated[float, _GAIN] = 0.01
-    """Reflected rotor inertia of each arm joint [kg·m²]. Keeps the explicit 200 Hz PD stable on the light wrist
-    (explicit damping needs Kd·dt/I < 2); the reference asset got the same effect from 1e-3 kg·m² dummy links."""
+    leg_kp: Annotated[float | None, _GAIN] = None
+    """Leg stiffness [N·m/rad]; widow_go1: 50 (supplementary section 3)."""
+    leg_kd: Annotated[float | None, _GAIN] = None
+    """Leg damping [N·m·s/rad]; widow_go1: 1 (supplementary section 3)."""
+    arm_kp: Annotated[float | None, _GAIN] = None
+    """Arm stiffness [N·m/rad]; widow_go1: 5 (supplementary section 3)."""
+    arm_kd: Annotated[float | None, _GAIN] = None
+    """Arm damping [N·m·s/rad]; widow_go1: 0.5 (supplementary section 3)."""
+    finger_kp: Annotated[float | None, _GAIN] = None
+    """Finger stiffness [N/m]; widow_go1: 200, a stiff hold at the commanded opening (ours)."""
+    finger_kd: Annotated[float | None, _GAIN] = None
+    """Finger damping [N·s/m]; widow_go1: 5."""
+    finger_opening: Annotated[float | None, Range(0.0, 1.0)] = None
+    """Default commanded finger slide [m] (left finger; right mirrored); the robot's fully open position (widow_go1:
+    0.037). It must lie in the robot's finger range (widow_go1: 0.015-0.037, the URDF's), checked by
+    :class:`SimCfg`."""
+    armature_leg: Annotated[float | None, _GAIN] = None
+    """Reflected rotor inertia of each leg joint [kg·m²]; widow_go1: 0.01 (MuJoCo Menagerie's Go1)."""
+    armature_arm: Annotated[float | None, _GAIN] = None
+    """Reflected rotor inertia of each arm joint [kg·m²]; widow_go1: 0.01, which keeps the explicit 200 Hz PD stable on
+    the light wrist (explicit damping needs Kd·dt/I < 2)."""
+
+    def resolved(self, robot: RobotDescription) -> PDCfg:
+        """A copy with every ``None`` replaced by ``robot``'s value."""
+        values = {name: getattr(robot, source) if getattr(self, name) is None else getattr(self, name)
+                  for name, source in _PD_FROM_ROBOT.items()}
+        return dataclasses.replace(self, **{k: float(v) for k, v in values.items()})
 
     @classmethod
     def for_robot(cls, robot: RobotDescription, **changes: float) -> PDCfg:
-        """The PD of ``robot``: its gains, its fingers fully open; ``changes`` override fields."""
-        values = dict(leg_kp=robot.leg_kp, leg_kd=robot.leg_kd, arm_kp=robot.arm_kp, arm_kd=robot.arm_kd,
-                      finger_kp=robot.finger_kp, finger_kd=robot.finger_kd, finger_opening=robot.finger_open)
-        return cls(**{**values, **changes})
+        """The PD of ``robot`` with every value filled in; ``changes`` override fields."""
+        return cls(**changes).resolved(robot)
 
 
 @dataclass(kw_only=True, frozen=True)
@@ -169,7 +180,7 @@ class SimCfg:
     terrain: TerrainCfg = field(default_factory=TerrainCfg)
     """The ground."""
     pd: PDCfg = field(default_factory=PDCfg)
-    """Joint PD control."""
+    """Joint PD control (the robot's gains unless set; read :attr:`resolved_pd`)."""
     contact: ContactCfg = field(default_factory=ContactCfg)
     """Contact generation."""
 
@@ -180,15 +191,21 @@ class SimCfg:
     def cross_checks(self, path: str) -> None:
         """The finger opening lies in the robot's finger range."""
         r = self.description
-        if not r.finger_closed <= self.pd.finger_opening <= r.finger_open:
+        opening = self.resolved_pd.finger_opening
+        if not r.finger_closed <= opening <= r.finger_open:
             name = flag(join(join(path, "pd"), "finger_opening"))
-            raise ConfigError(f"{name}: {self.pd.finger_opening} is outside [{r.finger_closed}, {r.finger_open}] m, "
+            raise ConfigError(f"{name}: {opening} is outside [{r.finger_closed}, {r.finger_open}] m, "
                               f"the finger range of robot {r.name!r}")
 
     @property
     def description(self) -> RobotDescription:
         """The robot description ``robot`` names."""
         return get_robot(self.robot)
+
+    @property
+    def resolved_pd(self) -> PDCfg:
+        """The joint PD with the robot's values where ``pd`` leaves them ``None``."""
+        return self.pd.resolved(self.description)
 
     @property
     def resolved_urdf_path(self) -> str:

@@ -189,6 +189,8 @@ class WidowGo1Sim:
         self.device = torch.device(str(self.wp_device) if self.wp_device.is_cuda else "cpu")
         self.robot = cfg.description if robot is None else robot
         """The robot description every world is built from."""
+        self.pd = cfg.pd.resolved(self.robot)
+        """The joint PD: ``cfg.pd`` with this robot's values where it leaves them ``None``."""
         self.num_actuated = self.robot.num_actuated
         self.num_joints = self.robot.num_joints
 
@@ -221,17 +223,17 @@ class WidowGo1Sim:
         if tuple(labels[1:]) != r.all_joints:
             raise RuntimeError(f"URDF joint order {labels[1:]} differs from robot {r.name!r}'s {r.all_joints}")
         # Default pose, armature, and the finger servos; legs and arm are driven by explicit torques.
-        default_q = (*r.default_actuated_pos, cfg.pd.finger_opening, -cfg.pd.finger_opening)
+        default_q = (*r.default_actuated_pos, self.pd.finger_opening, -self.pd.finger_opening)
         for j, value in enumerate(default_q):
             rb.joint_q[ROOT_COORDS + j] = value
             dof = ROOT_DOFS + j
             is_finger = j >= r.num_actuated
             rb.joint_armature[dof] = 0.0 if is_finger else (
-                cfg.pd.armature_leg if j < r.num_leg_joints else cfg.pd.armature_arm)
+                self.pd.armature_leg if j < r.num_leg_joints else self.pd.armature_arm)
             rb.joint_target_mode[dof] = int(
                 newton.JointTargetMode.POSITION if is_finger else newton.JointTargetMode.NONE)
-            rb.joint_target_ke[dof] = cfg.pd.finger_kp if is_finger else 0.0
-            rb.joint_target_kd[dof] = cfg.pd.finger_kd if is_finger else 0.0
+            rb.joint_target_ke[dof] = self.pd.finger_kp if is_finger else 0.0
+            rb.joint_target_kd[dof] = self.pd.finger_kd if is_finger else 0.0
             rb.joint_target_q[ROOT_COORDS + j] = value if is_finger else 0.0
         # Robot shapes win MuJoCo's contact-parameter priority over the ground: a contact takes the robot's
         # friction, so the per-world friction randomization is the effective coefficient.
@@ -313,7 +315,7 @@ class WidowGo1Sim:
         self.observables = self.solver.observables(kinds=kinds, contacts=self.contacts)
 
     def _build_buffers(self) -> None:
-        cfg, n = self.cfg, self.num_envs
+        n = self.num_envs
         self.state_0 = self.model.state()
         self.state_1 = self.model.state()
         self.control = self.model.control()
@@ -346,8 +348,8 @@ class WidowGo1Sim:
         # Control inputs: joint targets (policy order), per-world gains, effort limits, finger targets.
         na = self.num_actuated
         r = self.robot
-        kp = [cfg.pd.leg_kp] * r.num_leg_joints + [cfg.pd.arm_kp] * r.num_arm_joints
-        kd = [cfg.pd.leg_kd] * r.num_leg_joints + [cfg.pd.arm_kd] * r.num_arm_joints
+        kp = [self.pd.leg_kp] * r.num_leg_joints + [self.pd.arm_kp] * r.num_arm_joints
+        kd = [self.pd.leg_kd] * r.num_leg_joints + [self.pd.arm_kd] * r.num_arm_joints
         self.nominal_kp = torch.tensor(kp, device=self.device)
         self.nominal_kd = torch.tensor(kd, device=self.device)
         self.effort_limit = torch.tensor([r.effort_limits[j] for j in r.actuated_joints], device=self.device)
@@ -365,8 +367,8 @@ class WidowGo1Sim:
         self._wp_torques = wp.from_torch(self.torques)
         self._finger_target = wp.to_torch(self.control.joint_target_q).view(n, self._coords_per_world)[
             :, ROOT_COORDS + r.num_actuated:]
-        self._finger_target[:, 0] = cfg.pd.finger_opening
-        self._finger_target[:, 1] = -cfg.pd.finger_opening
+        self._finger_target[:, 0] = self.pd.finger_opening
+        self._finger_target[:, 1] = -self.pd.finger_opening
 
         # Constant offsets and indices, kept on the device (no host-to-device copies per step).
         self._ee_offset = torch.tensor(r.ee_offset_in_gripper, device=self.device)

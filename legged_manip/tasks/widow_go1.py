@@ -10,16 +10,21 @@ import dataclasses
 import math
 
 from legged_manip.envs import rewards as rw
-from legged_manip.envs.config import EnvCfg, RewardsCfg, RewardTermCfg, TerminationCfg
+from legged_manip.envs.config import ControlCfg, EnvCfg, RewardsCfg, RewardTermCfg, TerminationCfg
 from legged_manip.funcref import func_ref
 from legged_manip.robot import get_robot
-from legged_manip.sim.config import PDCfg, SimCfg
-from rsl_rl_ext.config import PAPER_MIN_STD, RELEASE_MIN_STD, ActorCfg, AlgorithmCfg, RunnerCfg
+from legged_manip.sim.config import SimCfg
+from rsl_rl_ext.config import PAPER_MIN_STD, ActorCfg, AlgorithmCfg, RunnerCfg
 from rsl_rl_ext.schedules import beta_ramp, paper_roa_lambda, release_roa_lambda
 
 ROBOT = get_robot("widow_go1")
 """The robot of both tasks (:func:`legged_manip.robot.widow_go1`)."""
 
+PAPER_LEG_DELTA = 0.45
+"""Leg action scale [rad per unit action] of every leg joint (paper supplementary section 3)."""
+PAPER_ARM_DELTA: tuple[float, ...] = (2.1, 1.0, 1.0, 2.1, 1.7, 2.1)
+"""Arm action scales [rad per unit action]: waist, shoulder, elbow, forearm_roll, wrist_angle, wrist_rotate (paper
+supplementary section 3)."""
 RELEASE_LEG_DELTA_PER_LEG: tuple[float, float, float] = (0.4, 0.45, 0.45)
 """Leg action scales [rad] of the reference code: hip, thigh, calf, the same on every leg."""
 RELEASE_ARM_DELTA: tuple[float, ...] = (2.1, 0.6, 0.6, 0.0, 0.0, 0.0)
@@ -80,16 +85,18 @@ _OLD_WEIGHT_FIELDS: tuple[str, ...] = (
 
 
 def widow_go1_env_cfg(num_envs: int = 8, device: str = "cpu") -> EnvCfg:
-    """The paper's task: the config defaults (0.45 leg deltas, all six arm joints driven, 20 s episodes, the
-    supplementary's values), with the one task-level choice: the height termination keeps the authors' margin
-    below the stand (:data:`BASE_HEIGHT_TERMINATION`).
+    """The paper's task: the robot's action scales (0.45 on every leg joint, all six arm joints driven) and the
+    reference weights of the reward terms (:func:`reward_terms`) on the config defaults (20 s episodes, the
+    supplementary's values), with one task-level choice: the height termination keeps the authors' margin below the
+    stand (:data:`BASE_HEIGHT_TERMINATION`).
 
     Args:
         num_envs: Number of parallel envs.
         device: ``"cpu"`` or a CUDA device.
     """
     return EnvCfg(
-        sim=SimCfg(num_envs=num_envs, device=device, robot=ROBOT.name, pd=PDCfg.for_robot(ROBOT)),
+        sim=SimCfg(num_envs=num_envs, device=device, robot=ROBOT.name),  # the PD gains: the robot's
+        control=ControlCfg(leg_delta_range=(PAPER_LEG_DELTA,) * ROBOT.num_leg_joints, arm_delta_range=PAPER_ARM_DELTA),
         rewards=RewardsCfg(terms=reward_terms()),
         termination=TerminationCfg(base_height=BASE_HEIGHT_TERMINATION),
     )
@@ -119,23 +126,45 @@ def widow_go1_release_env_cfg(num_envs: int = 8, device: str = "cpu") -> EnvCfg:
     return dataclasses.replace(cfg, control=control, termination=termination)
 
 
+HEAD_SIZES: tuple[int, int] = (ROBOT.num_leg_joints, ROBOT.num_arm_joints)
+"""Actions of the policy's leg and arm heads (``rsl_rl_ext.layout.HEADS``): 12 and 6 (supplementary section 4)."""
+REFERENCE_LEG_INIT_STD: dict[str, float] = {"hip": 0.8, "thigh": 1.0, "calf": 1.0}
+"""Initial action std of each leg joint kind (reference code ``init_std``); every arm joint starts at 1."""
+RELEASE_LEG_MIN_STD: dict[str, float] = {"hip": 0.15, "thigh": 0.25, "calf": 0.25}
+"""Minimum std of each leg joint kind (reference code ``min_policy_std``)."""
+RELEASE_ARM_MIN_STD: tuple[float, ...] = (0.2, 0.2, 0.2, 0.05, 0.05, 0.05)
+"""Minimum std of the arm joints (reference code): waist, shoulder, elbow, then the three wrist joints."""
+
+
+def per_leg_joint(values: dict[str, float]) -> tuple[float, ...]:
+    """One value per leg joint in policy order, from a value per joint kind (hip, thigh, calf)."""
+    return tuple(values[kind] for _ in ROBOT.legs for kind in ROBOT.leg_joint_kinds)
+
+
+REFERENCE_INIT_STD: tuple[float, ...] = per_leg_joint(REFERENCE_LEG_INIT_STD) + (1.0,) * ROBOT.num_arm_joints
+"""Initial action std in policy order: [0.8, 1, 1] per leg, 1 per arm joint (reference code)."""
+RELEASE_MIN_STD: tuple[float, ...] = per_leg_joint(RELEASE_LEG_MIN_STD) + RELEASE_ARM_MIN_STD
+"""Per-joint minimum std of the reference code, in policy order."""
+
+
 def paper_agent_cfg() -> RunnerCfg:
     """The paper's agent (task ``widow_go1``): lambda = min(max((itr - 5000) / 5000, 0), 1), minimum std 0.2 on every
-    action, 10000 iterations (supplementary sections 2, 4 and Table 1); beta as the reference code."""
+    action, 10000 iterations (supplementary sections 2, 4 and Table 1); beta and the initial std as the reference
+    code; the heads sized by the robot."""
     return RunnerCfg(
         max_iterations=10_000,
         experiment_name="widow_go1",
         algorithm=AlgorithmCfg(roa_lambda_schedule=paper_roa_lambda(), beta_schedule=beta_ramp()),
-        actor=ActorCfg(min_std=PAPER_MIN_STD),
+        actor=ActorCfg(head_sizes=HEAD_SIZES, init_std=REFERENCE_INIT_STD, min_std=PAPER_MIN_STD),
     )
 
 
 def release_agent_cfg() -> RunnerCfg:
     """The reference code's agent (task ``widow_go1_release``): lambda 0 until 3000 then to 0.1 at 10000, the
-    per-joint minimum std, 40000 iterations."""
+    per-joint minimum std. The reference trained 40000 iterations (``--agent.max-iterations 40000``); the presets set
+    the length of a run."""
     return RunnerCfg(
-        max_iterations=40_000,
         experiment_name="widow_go1_release",
         algorithm=AlgorithmCfg(roa_lambda_schedule=release_roa_lambda(), beta_schedule=beta_ramp()),
-        actor=ActorCfg(min_std=RELEASE_MIN_STD),
+        actor=ActorCfg(head_sizes=HEAD_SIZES, init_std=REFERENCE_INIT_STD, min_std=RELEASE_MIN_STD),
     )

@@ -39,7 +39,7 @@ def test_robot_observation_covers_every_block_but_the_policy_side_ones() -> None
 def test_deploy_defaults_equal_the_task_defaults() -> None:
     """Action clip and finger opening default to the task's values."""
     assert DeployCfg().action_clip == ControlCfg().action_clip == EnvCfg().control.action_clip
-    assert DeployCfg().finger_opening_for(ROBOT) == PDCfg().finger_opening == PDCfg.for_robot(ROBOT).finger_opening
+    assert DeployCfg().finger_opening_for(ROBOT) == PDCfg.for_robot(ROBOT).finger_opening == ROBOT.finger_open
 
 
 def test_policy_state_equals_the_env_assembly() -> None:

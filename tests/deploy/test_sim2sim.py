@@ -35,7 +35,7 @@ def test_runtime_sees_what_the_env_gives_its_policy(env) -> None:
     import onnxruntime as ort
 
     env.reset()
-    cfg = DeployCfg(action_clip=env.cfg.control.action_clip, finger_opening=env.cfg.sim.pd.finger_opening)
+    cfg = DeployCfg(action_clip=env.cfg.control.action_clip, finger_opening=env.cfg.sim.resolved_pd.finger_opening)
     runtime = PolicyRuntime.from_file(ONNX, cfg)
     assert runtime.robot.name == env.robot.name == env.sim.robot.name
     session = ort.InferenceSession(str(ONNX), providers=["CPUExecutionProvider"])

@@ -168,7 +168,8 @@ def test_episode_length_in_steps(sim_urdf: str) -> None:
 def test_defaults_follow_the_documented_values(sim_urdf: str) -> None:
     """Spot checks of the defaults against the spec."""
     cfg = EnvCfg()  # the schema's defaults (the task changes the height limit)
-    assert cfg.control.action_scale == (0.45,) * 12 + (2.1, 1.0, 1.0, 2.1, 1.7, 2.1)
+    assert cfg.control.action_scale == ()  # the schema holds no robot numbers: the task sets them
+    assert widow_go1_env_cfg().control.action_scale == (0.45,) * 12 + (2.1, 1.0, 1.0, 2.1, 1.7, 2.1)
     assert cfg.control.action_delay == 2
     assert cfg.commands.ee.frame_height == 0.53
     assert cfg.commands.ee.p_range == pytest.approx((-2 * math.pi / 5, math.pi / 5))
@@ -214,3 +215,22 @@ def test_factories(sim_urdf: str) -> None:
     # Fresh objects each call, equal in value
     assert widow_go1_env_cfg(num_envs=16) == paper
     assert widow_go1_env_cfg(num_envs=16) is not paper
+
+
+def test_the_pd_gains_come_from_the_robot_unless_set() -> None:
+    """``SimCfg.pd`` leaves every value to the robot description: another robot's description gives its own gains
+    (not the Go1's), and a value set on the command line wins."""
+    import dataclasses
+
+    from legged_manip.robot import get_robot
+    from legged_manip.sim.config import PDCfg, SimCfg
+
+    robot = get_robot("widow_go1")
+    resolved = SimCfg().resolved_pd
+    assert (resolved.leg_kp, resolved.leg_kd, resolved.arm_kp, resolved.arm_kd) == (50.0, 1.0, 5.0, 0.5)
+    assert (resolved.finger_opening, resolved.armature_leg) == (robot.finger_open, robot.armature_leg)
+    other = dataclasses.replace(robot, name="other", leg_kp=30.0, arm_kd=0.2, armature_arm=0.02)
+    pd = PDCfg().resolved(other)
+    assert (pd.leg_kp, pd.arm_kd, pd.armature_arm, pd.arm_kp) == (30.0, 0.2, 0.02, 5.0)
+    assert PDCfg(leg_kp=40.0).resolved(other).leg_kp == 40.0
+    assert PDCfg.for_robot(other) == pd

@@ -6,7 +6,16 @@ import torch
 from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
-from rsl_rl_ext.layout import HEAD_SLICES, NUM_ACTIONS, STREAMS
+from rsl_rl_ext.layout import HEADS, STREAMS, head_slices
+
+HEAD_SIZES: tuple[int, int] = (12, 6)
+"""Actions of the leg and arm heads in these tests (the paper robot's split)."""
+NUM_ACTIONS: int = sum(HEAD_SIZES)
+"""Width of the test action vector."""
+HEAD_SLICES: dict[str, slice] = dict(zip(HEADS, head_slices(HEAD_SIZES), strict=True))
+"""Where each head's actions sit in the test action vector."""
+INIT_STD: tuple[float, ...] = (0.8, 1.0, 1.0) * 4 + (1.0,) * 6
+"""Initial std of the test actor (the reference code's)."""
 
 
 class DummyEnv(VecEnv):

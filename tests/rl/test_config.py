@@ -7,17 +7,27 @@ import json
 
 import pytest
 
-from legged_manip.tasks.widow_go1 import paper_agent_cfg, release_agent_cfg
+from legged_manip.robot import get_robot
+from legged_manip.tasks.widow_go1 import REFERENCE_INIT_STD, RELEASE_MIN_STD, paper_agent_cfg, release_agent_cfg
 from legged_manip.validation import ConfigError
 from rsl_rl_ext.config import (
-    RELEASE_MIN_STD,
     ActorCfg,
     AlgorithmCfg,
     CriticCfg,
     RunnerCfg,
 )
-from rsl_rl_ext.layout import HEAD_SLICES, REFERENCE_INIT_STD
 from rsl_rl_ext.schedules import LinearSchedule
+
+
+SIZED = {"head_sizes": (12, 6), "init_std": REFERENCE_INIT_STD}
+"""An actor with the paper robot's heads."""
+
+
+def test_an_actor_without_head_sizes_is_refused_when_a_runner_needs_it() -> None:
+    """The learner holds no robot numbers: an unset actor builds (for the command line's defaults) but its runner dict
+    names the flags to set."""
+    with pytest.raises(ConfigError, match=r"--agent\.actor\.head-sizes and --agent\.actor\.init-std: not set"):
+        RunnerCfg().to_rsl_rl_dict()
 
 
 def test_factories_hold_the_paper_and_release_values() -> None:
@@ -31,13 +41,14 @@ def test_factories_hold_the_paper_and_release_values() -> None:
         assert alg.adaptation_interval == 20 and alg.schedule == "fixed" and alg.desired_kl is None
         assert alg.beta_schedule == LinearSchedule(start=0.0, end=1.0, begin_step=0, duration=3000)
         assert cfg.actor.init_std == REFERENCE_INIT_STD
-    assert paper.max_iterations == 10_000 and release.max_iterations == 40_000
+    assert paper.max_iterations == release.max_iterations == 10_000  # the presets set a run's length
     assert paper.algorithm.roa_lambda_schedule == LinearSchedule(start=0.0, end=1.0, begin_step=5000, duration=5000)
     assert release.algorithm.roa_lambda_schedule == LinearSchedule(start=0.0, end=0.1, begin_step=3000, duration=7000)
     assert paper.actor.min_std == 0.2
     assert release.actor.min_std == RELEASE_MIN_STD
-    assert RELEASE_MIN_STD[HEAD_SLICES["leg"]] == (0.15, 0.25, 0.25) * 4
-    assert RELEASE_MIN_STD[HEAD_SLICES["arm"]] == (0.2, 0.2, 0.2, 0.05, 0.05, 0.05)
+    robot = get_robot("widow_go1")
+    assert RELEASE_MIN_STD[robot.leg_slice] == (0.15, 0.25, 0.25) * 4
+    assert RELEASE_MIN_STD[robot.arm_slice] == (0.2, 0.2, 0.2, 0.05, 0.05, 0.05)
 
 
 def test_runner_dict_shape() -> None:
@@ -80,9 +91,11 @@ def test_runner_dict_shape() -> None:
          "--agent.algorithm.roa-lambda-schedule"),
         (lambda: RunnerCfg(algorithm=AlgorithmCfg(advantage_normalization="batch")),
          "--agent.algorithm.advantage-normalization"),
-        (lambda: RunnerCfg(actor=ActorCfg(min_std=(0.2,) * 17)), "--agent.actor.min-std"),
-        (lambda: RunnerCfg(actor=ActorCfg(min_std=2.0)), "--agent.actor.min-std[0]"),
-        (lambda: RunnerCfg(actor=ActorCfg(init_std=(1.0,) * 3)), "--agent.actor.init-std"),
+        (lambda: RunnerCfg(actor=ActorCfg(**SIZED, min_std=(0.2,) * 17)), "--agent.actor.min-std"),
+        (lambda: RunnerCfg(actor=ActorCfg(**SIZED, min_std=2.0)), "--agent.actor.min-std[0]"),
+        (lambda: RunnerCfg(actor=ActorCfg(head_sizes=(12, 6), init_std=(1.0,) * 3)), "--agent.actor.init-std"),
+        (lambda: RunnerCfg(actor=ActorCfg(head_sizes=(18,), init_std=(1.0,) * 18)), "--agent.actor.head-sizes"),
+        (lambda: RunnerCfg(actor=ActorCfg(init_std=(1.0,) * 18)), "--agent.actor.init-std"),
         (lambda: RunnerCfg(actor=ActorCfg(trunk_dims=())), "--agent.actor.trunk-dims"),
         (lambda: RunnerCfg(actor=ActorCfg(head_dims=(128, -1))), "--agent.actor.head-dims[1]"),
         (lambda: RunnerCfg(actor=ActorCfg(activation="sine")), "--agent.actor.activation"),
@@ -107,7 +120,7 @@ def test_negative_schedule_duration_and_expert_obs_groups() -> None:
     with pytest.raises(ConfigError, match=r"--agent\.algorithm\.beta-schedule\.duration"):
         RunnerCfg(algorithm=AlgorithmCfg(beta_schedule=LinearSchedule(start=0.0, end=1.0, begin_step=10, duration=-5)))
     groups = {k: v for k, v in paper_agent_cfg().obs_groups.items() if k != "adaptation"}
-    expert = RunnerCfg(obs_groups=groups, algorithm=AlgorithmCfg(mode="expert"))
+    expert = RunnerCfg(obs_groups=groups, algorithm=AlgorithmCfg(mode="expert"), actor=ActorCfg(**SIZED))
     assert "adaptation" not in expert.to_rsl_rl_dict()["obs_groups"]
 
 

@@ -8,7 +8,8 @@ import pytest
 import torch
 
 from rsl_rl_ext.distributions import HeadwiseGaussian
-from rsl_rl_ext.layout import HEAD_SLICES, NUM_ACTIONS, REFERENCE_INIT_STD
+
+from .dummy_env import HEAD_SIZES, HEAD_SLICES, INIT_STD, NUM_ACTIONS
 
 HALF_LOG_2PI = 0.5 * math.log(2.0 * math.pi)
 
@@ -30,8 +31,8 @@ def test_head_log_probs_by_hand() -> None:
 def test_head_log_probs_sum_to_full_log_prob_for_the_robot_layout() -> None:
     """With the 12 + 6 layout and the reference init std, per-head log-probs and entropies sum to the stock ones."""
     torch.manual_seed(0)
-    dist = HeadwiseGaussian(NUM_ACTIONS)
-    torch.testing.assert_close(dist.current_std, torch.tensor(REFERENCE_INIT_STD))
+    dist = HeadwiseGaussian(NUM_ACTIONS, head_sizes=HEAD_SIZES, init_std=INIT_STD)
+    torch.testing.assert_close(dist.current_std, torch.tensor(INIT_STD))
     mean = torch.randn(64, NUM_ACTIONS)
     dist.update(mean)
     actions = dist.sample()
@@ -40,7 +41,7 @@ def test_head_log_probs_sum_to_full_log_prob_for_the_robot_layout() -> None:
     torch.testing.assert_close(per_head.sum(dim=-1), dist.log_prob(actions))
     torch.testing.assert_close(dist.head_entropies().sum(dim=-1), dist.entropy)
     # the leg head is exactly the sum over the 12 leg dimensions
-    normal = torch.distributions.Normal(mean, torch.tensor(REFERENCE_INIT_STD))
+    normal = torch.distributions.Normal(mean, torch.tensor(INIT_STD))
     torch.testing.assert_close(per_head[:, 0], normal.log_prob(actions)[:, HEAD_SLICES["leg"]].sum(dim=-1))
 
 
@@ -79,5 +80,4 @@ def test_floor_is_not_checkpoint_state_and_bad_values_raise() -> None:
         HeadwiseGaussian(3, head_sizes=(2, 1), init_std=(1.0, 0.1, 1.0), min_std=0.2)
     with pytest.raises(ValueError, match="sum to 4"):
         HeadwiseGaussian(3, head_sizes=(2, 2), init_std=1.0)
-    with pytest.raises(ValueError, match="pass init_std explicitly"):
-        HeadwiseGaussian(3, head_sizes=(2, 1))
+    torch.testing.assert_close(HeadwiseGaussian(3, head_sizes=(2, 1)).current_std, torch.ones(3))  # std 1 unless given

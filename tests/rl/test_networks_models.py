@@ -7,18 +7,17 @@ import torch
 from rsl_rl.storage import RolloutStorage
 
 from rsl_rl_ext.config import ActorCfg
-from rsl_rl_ext.layout import HEAD_SLICES, NUM_ACTIONS
 from rsl_rl_ext.models import ROAActorModel
 from rsl_rl_ext.networks import AdaptationModule, PrivilegedEncoder, TwoHeadMLP
 from rsl_rl_ext.storage import MultiStreamRolloutStorage
 
-from .dummy_env import DummyEnv
+from .dummy_env import HEAD_SIZES, HEAD_SLICES, INIT_STD, NUM_ACTIONS, DummyEnv
 
 OBS_GROUPS = {"actor": ["policy"], "critic": ["critic"], "encoder": ["privileged"], "adaptation": ["history"]}
 
 
 def _actor(env: DummyEnv, **overrides: object) -> ROAActorModel:
-    cfg = ActorCfg().to_dict()
+    cfg = ActorCfg(head_sizes=HEAD_SIZES, init_std=INIT_STD).to_dict()
     cfg.pop("class_name")
     cfg.update(overrides)
     return ROAActorModel(env.get_observations(), OBS_GROUPS, "actor", env.num_actions, **cfg)
@@ -26,7 +25,7 @@ def _actor(env: DummyEnv, **overrides: object) -> ROAActorModel:
 
 def test_two_head_mlp_layout_and_tanh() -> None:
     """Trunk [128], heads 2 x 128 -> 12 and 6, tanh outputs in head order; a head's output depends on its head only."""
-    net = TwoHeadMLP(95, NUM_ACTIONS)
+    net = TwoHeadMLP(95, NUM_ACTIONS, head_sizes=HEAD_SIZES)
     assert [m.out_features for m in net.trunk if isinstance(m, torch.nn.Linear)] == [128]
     assert list(net.heads.keys()) == ["leg", "arm"]
     assert [m.out_features for m in net.heads["arm"] if isinstance(m, torch.nn.Linear)] == [128, 128, 6]
@@ -40,7 +39,7 @@ def test_two_head_mlp_layout_and_tanh() -> None:
     torch.testing.assert_close(perturbed[:, HEAD_SLICES["leg"]], out[:, HEAD_SLICES["leg"]])
     assert not torch.allclose(perturbed[:, HEAD_SLICES["arm"]], out[:, HEAD_SLICES["arm"]])
     with pytest.raises(ValueError, match="sum to 18"):
-        TwoHeadMLP(95, 17)
+        TwoHeadMLP(95, 17, head_sizes=HEAD_SIZES)
 
 
 def test_encoder_and_adaptation_module_shapes() -> None:
@@ -87,7 +86,7 @@ def test_actor_without_adaptation_and_bad_groups() -> None:
         expert.latent_source = "adaptation"
     with pytest.raises(ValueError, match="latent_source must be one of"):
         expert.latent_source = "phi"
-    cfg = ActorCfg().to_dict()
+    cfg = ActorCfg(head_sizes=HEAD_SIZES, init_std=INIT_STD).to_dict()
     cfg.pop("class_name")
     bad_groups = {**OBS_GROUPS, "adaptation": ["policy"]}
     with pytest.raises(ValueError, match="one history group of shape"):
