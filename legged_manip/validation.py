@@ -8,7 +8,6 @@ Configs declare bounds on their fields (``Annotated[float, Range(0.0, 1.0)]``) a
 from __future__ import annotations
 
 from rsl_rl_ext.validation import (
-    MARKERS,
     Check,
     Choice,
     ConfigError,
@@ -16,10 +15,7 @@ from rsl_rl_ext.validation import (
     Length,
     Pair,
     Range,
-    check_choice,
     check_number,
-    check_range,
-    check_vector,
     flag,
     join,
     validate,
@@ -27,7 +23,6 @@ from rsl_rl_ext.validation import (
 )
 
 __all__ = [
-    "MARKERS",
     "Check",
     "Choice",
     "ConfigError",
@@ -35,10 +30,7 @@ __all__ = [
     "Length",
     "Pair",
     "Range",
-    "check_choice",
     "check_number",
-    "check_range",
-    "check_vector",
     "flag",
     "join",
     "validate",

@@ -2,61 +2,41 @@
 
 Two reward streams (manip, loco) with two value heads, advantage mixing over two policy heads (leg, arm), and
 Regularized Online Adaptation (supplementary Algorithm 1), plugged into the stock ``OnPolicyRunner`` through
-``class_name`` strings. See :meth:`rsl_rl_ext.config.RunnerCfg.to_rsl_rl_dict` for the runner dict (the tasks' agent
-configs are in ``legged_manip.tasks.presets``).
+``class_name`` strings. See :meth:`rsl_rl_ext.config.RunnerCfg.to_rsl_rl_dict` for the runner dict (the widow_go1
+tasks' agent configs are in ``legged_manip.tasks.widow_go1``).
+
+The names below load their module on first use, so ``import rsl_rl_ext.validation`` or ``rsl_rl_ext.layout``
+(what a config needs) does not import torch and rsl-rl.
 """
 
 from __future__ import annotations
 
-from rsl_rl_ext.algorithm import MixedAdvantageROAPPO, RewardStreamError
-from rsl_rl_ext.config import (
-    ActorCfg,
-    AlgorithmCfg,
-    CriticCfg,
-    RunnerCfg,
-)
-from rsl_rl_ext.distributions import HeadwiseGaussian
-from rsl_rl_ext.export import (
-    PolicyMetadata,
-    export_onnx,
-    export_torchscript,
-    read_onnx_metadata,
-    read_torchscript_metadata,
-)
-from rsl_rl_ext.layout import HEADS, OBS_SETS, ROA_MODES, STREAMS, head_slices
-from rsl_rl_ext.models import DeployablePolicy, ROAActorModel
-from rsl_rl_ext.networks import AdaptationModule, PrivilegedEncoder, TwoHeadMLP
-from rsl_rl_ext.runner import ROAOnPolicyRunner
-from rsl_rl_ext.schedules import LinearSchedule, beta_ramp, paper_roa_lambda, release_roa_lambda
-from rsl_rl_ext.storage import MultiStreamRolloutStorage
+import importlib
+from typing import Any
 
-__all__ = [
-    "HEADS",
-    "OBS_SETS",
-    "ROA_MODES",
-    "STREAMS",
-    "ActorCfg",
-    "AdaptationModule",
-    "AlgorithmCfg",
-    "CriticCfg",
-    "DeployablePolicy",
-    "HeadwiseGaussian",
-    "LinearSchedule",
-    "MixedAdvantageROAPPO",
-    "MultiStreamRolloutStorage",
-    "PolicyMetadata",
-    "PrivilegedEncoder",
-    "ROAActorModel",
-    "ROAOnPolicyRunner",
-    "RewardStreamError",
-    "RunnerCfg",
-    "TwoHeadMLP",
-    "beta_ramp",
-    "export_onnx",
-    "export_torchscript",
-    "head_slices",
-    "paper_roa_lambda",
-    "read_onnx_metadata",
-    "read_torchscript_metadata",
-    "release_roa_lambda",
-]
+_EXPORTS: dict[str, str] = {
+    "MixedAdvantageROAPPO": "algorithm", "RewardStreamError": "algorithm",
+    "ActorCfg": "config", "AlgorithmCfg": "config", "CriticCfg": "config", "RunnerCfg": "config",
+    "HeadwiseGaussian": "distributions",
+    "PolicyMetadata": "export", "export_onnx": "export", "export_torchscript": "export",
+    "read_onnx_metadata": "export", "read_torchscript_metadata": "export",
+    "HEADS": "layout", "OBS_SETS": "layout", "ROA_MODES": "layout", "STREAMS": "layout", "head_slices": "layout",
+    "DeployablePolicy": "models", "ROAActorModel": "models",
+    "AdaptationModule": "networks", "PrivilegedEncoder": "networks", "TwoHeadMLP": "networks",
+    "ROAOnPolicyRunner": "runner",
+    "LinearSchedule": "schedules", "beta_ramp": "schedules", "paper_roa_lambda": "schedules",
+    "release_roa_lambda": "schedules",
+    "MultiStreamRolloutStorage": "storage",
+}
+"""Public name -> the submodule that defines it."""
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    """Load ``name`` from its submodule on first access (PEP 562)."""
+    if name not in _EXPORTS:
+        raise AttributeError(f"module 'rsl_rl_ext' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"rsl_rl_ext.{_EXPORTS[name]}"), name)
+    globals()[name] = value
+    return value

@@ -115,7 +115,7 @@ class MixedAdvantageROAPPO(PPO):
             roa_lambda_schedule: ROA lambda over ``num_updates`` (default: the paper's; ignored unless
                 ``mode == "roa"``).
             mixing: ``False`` trains both heads on the plain summed advantage.
-            advantage_normalization: One of :data:`rsl_rl_ext.losses.ADVANTAGE_NORMALIZATIONS`.
+            advantage_normalization: One of :data:`rsl_rl_ext.layout.ADVANTAGE_NORMALIZATIONS`.
         """
         # Validate what PPO does not check
         if rnd_cfg is not None or symmetry_cfg is not None:

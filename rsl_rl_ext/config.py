@@ -17,8 +17,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Annotated, Any
 
-from rsl_rl_ext.layout import HEADS, ROA_MODES, STREAMS, needed_obs_sets
-from rsl_rl_ext.losses import ADVANTAGE_NORMALIZATIONS
+from rsl_rl_ext.layout import ADVANTAGE_NORMALIZATIONS, HEADS, ROA_MODES, STREAMS, needed_obs_sets
 from rsl_rl_ext.schedules import LinearSchedule, beta_ramp, paper_roa_lambda
 from rsl_rl_ext.validation import Choice, ConfigError, Fields, Length, Range, check_number, flag, join, validate
 

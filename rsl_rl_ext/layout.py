@@ -62,6 +62,10 @@ ROA_MODES: tuple[str, ...] = ("roa", "rma", "expert")
 * ``expert``: no phi at all; every update is a PPO update with mu's latent (the privileged teacher).
 """
 
+ADVANTAGE_NORMALIZATIONS: tuple[str, ...] = ("joint", "per_stream", "none")
+"""``joint``: one mean/std over every entry of every stream (reference code); ``per_stream``: one per stream;
+``none``: raw advantages."""
+
 OBS_SETS: tuple[str, ...] = ("actor", "critic", "encoder", "adaptation")
 """Observation sets the runner config's ``obs_groups`` must name (``adaptation`` is not needed in expert mode)."""
 

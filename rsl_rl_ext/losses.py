@@ -8,11 +8,7 @@ from __future__ import annotations
 
 import torch
 
-from rsl_rl_ext.layout import HEAD_PRIMARY_STREAM, HEADS, STREAMS
-
-ADVANTAGE_NORMALIZATIONS: tuple[str, ...] = ("joint", "per_stream", "none")
-"""``joint``: one mean/std over every entry of every stream (reference code); ``per_stream``: one per stream;
-``none``: raw advantages."""
+from rsl_rl_ext.layout import ADVANTAGE_NORMALIZATIONS, HEAD_PRIMARY_STREAM, HEADS, STREAMS
 
 
 def bootstrap_time_outs(
@@ -74,7 +70,7 @@ def normalize_advantages(advantages: torch.Tensor, mode: str = "joint", eps: flo
 
     Args:
         advantages: Advantages with the streams on the last axis.
-        mode: One of :data:`ADVANTAGE_NORMALIZATIONS`.
+        mode: One of :data:`rsl_rl_ext.layout.ADVANTAGE_NORMALIZATIONS`.
         eps: Added to the std.
 
     Returns:

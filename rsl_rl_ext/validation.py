@@ -121,19 +121,6 @@ def check_choice(name: str, value: Any, choices: Sequence[Any]) -> None:
         raise ConfigError(f"{name}: {value!r} is not one of {list(choices)}")
 
 
-def check_vector(name: str, value: Any, length: int, *, low: float | None = None, high: float | None = None) -> None:
-    """Check a sequence of ``length`` finite numbers, each inside [low, high]."""
-    if not isinstance(value, Sequence) or isinstance(value, str) or len(value) != length:
-        raise ConfigError(f"{name}: expected {length} numbers, got {value!r}")
-    for i, v in enumerate(value):
-        check_number(f"{name}[{i}]", v, low=low, high=high)
-
-
-# ---------------------------------------------------------------------------------------------------------------------
-# Field markers
-# ---------------------------------------------------------------------------------------------------------------------
-
-
 def _is_sequence(value: Any) -> bool:
     """Whether ``value`` is a tuple or a list."""
     return isinstance(value, tuple | list)

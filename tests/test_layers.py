@@ -169,3 +169,18 @@ def test_every_module_is_seen(package: str) -> None:
     assert len(mods) > 10
     for mod in mods:
         layer_of(mod)
+
+
+def test_the_configs_load_without_torch_or_the_simulator() -> None:
+    """The config schemas, the task factories' configs and the validation load no torch, rsl-rl or Warp: the
+    learner's package loads its modules on first use."""
+    import json
+    import subprocess
+    import sys
+
+    code = ("import json, sys\n"
+            "import legged_manip.envs.config, legged_manip.sim.config, rsl_rl_ext.config, legged_manip.validation\n"
+            "print(json.dumps(sorted(m for m in ('torch', 'rsl_rl', 'warp', 'newton') if m in sys.modules)))")
+    out = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, timeout=120,
+                         check=True)
+    assert json.loads(out.stdout.strip().splitlines()[-1]) == []

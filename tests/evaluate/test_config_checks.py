@@ -16,7 +16,8 @@ from legged_manip.evaluate.pickup import PICKUP_FLAGS, PickupCfg
 from legged_manip.evaluate.tags import TagCfg, TargetPathCfg
 from legged_manip.evaluate.teleop import TeleopCfg
 from legged_manip.evaluate.trials import GripperCfg
-from legged_manip.validation import MARKERS, ConfigError
+from legged_manip.validation import ConfigError
+from rsl_rl_ext.validation import MARKERS
 
 CONFIGS = (GripperCfg, IKCfg, IKBaselineCfg, PickupCfg, TagCfg, TargetPathCfg, TeleopCfg)
 

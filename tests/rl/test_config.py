@@ -18,7 +18,6 @@ from rsl_rl_ext.config import (
 )
 from rsl_rl_ext.schedules import LinearSchedule
 
-
 SIZED = {"head_sizes": (12, 6), "init_std": REFERENCE_INIT_STD}
 """An actor with the paper robot's heads."""
 
