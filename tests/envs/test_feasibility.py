@@ -49,10 +49,10 @@ SURVIVAL_ENVS = 64
 """Envs of the zero-action survival test: enough that its early-termination share is a rate, not a draw."""
 
 
-@pytest.mark.parametrize("task", ["widow_go1", "widow_go1_release"])
-def test_zero_actions_survive_on_the_default_terrain(task: str) -> None:
+def test_zero_actions_survive_on_the_default_terrain() -> None:
     """64 envs, 5 s of zero actions on the task's own terrain, with pushes, friction and motor randomization: most
-    stand through it.
+    stand through it. The task ``widow_go1_release`` is the same rollout (zero actions make the action scales moot, and
+    its 10 s episodes outlast the 5 s), so one task is run.
 
     Zero actions cannot answer a push (up to 1.25 m/s on a standing command) or a weak leg (motor strength 0.7) on a
     slope, so a few end early. Measured (2026-12-17, CPU): 8-10 of 64 (height 2, tilt 6-8) at sim seeds 0 and 1 in
@@ -60,7 +60,7 @@ def test_zero_actions_survive_on_the_default_terrain(task: str) -> None:
     envs, which held for that seed's draws only). The bound, a quarter, still fails a termination rule that ends
     standing robots (a height limit above the stand ended 529 of 1024 within 25 steps).
     """
-    cfg = _standing_cfg(task)
+    cfg = _standing_cfg("widow_go1")
     cfg = dataclasses.replace(cfg, sim=dataclasses.replace(cfg.sim, num_envs=SURVIVAL_ENVS))
     report = rollout(cfg, "zero", STAND_STEPS, std=(1.0,) * ROBOT.num_actuated)
     assert report.finished["height"] + report.finished["tilt"] <= SURVIVAL_ENVS // 4, report.format()
