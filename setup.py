@@ -18,7 +18,7 @@ setup(
     version="0.1.0",
     description="Unified whole-body policy for a legged manipulator (Go1 + WidowX 250s) on Newton and rsl-rl.",
     python_requires=">=3.11",
-    packages=find_packages(include=["legged_manip", "legged_manip.*", "rsl_rl_ext", "rsl_rl_ext.*"]),
+    packages=find_packages(include=["legged_manip", "legged_manip.*", "rsl_rl_ext", "rsl_rl_ext.*", "confcheck"]),
     include_package_data=True,
     install_requires=[
         *SIM_STACK,

@@ -16,6 +16,8 @@ import sys
 from collections.abc import Callable
 from typing import Any
 
+from confcheck import ConfigError
+
 USAGE_ERROR = 2
 """Exit status of a usage or config error."""
 RUN_FAILED = 1
@@ -49,8 +51,6 @@ def check_device(device: str, flag: str = "--device") -> None:
     if not device.startswith("cuda"):
         return
     import torch
-
-    from legged_manip.validation import ConfigError  # not at import: the deploy tools import this module
 
     if not torch.cuda.is_available():
         raise ConfigError(f"{flag}: {device!r} but CUDA is not available here (torch {torch.__version__}, "

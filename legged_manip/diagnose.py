@@ -25,10 +25,10 @@ from dataclasses import dataclass
 
 import torch
 
+from confcheck import ConfigError
 from legged_manip.cli import run_main
 from legged_manip.envs.config import EnvCfg
 from legged_manip.tasks.registry import get_task, make_env, task_names
-from legged_manip.validation import ConfigError
 
 ACTION_SOURCES = ("zero", "gaussian")
 

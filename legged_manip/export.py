@@ -16,8 +16,8 @@ import dataclasses
 import sys
 from pathlib import Path
 
+from confcheck import ConfigError
 from legged_manip.cli import run_main
-from legged_manip.validation import ConfigError
 
 
 def export_run(run_dir: Path, checkpoint: int | None = None, formats: tuple[str, ...] = ("onnx",),

@@ -33,6 +33,7 @@ from typing import Annotated, Any
 import torch
 import tyro
 
+from confcheck import ConfigError
 from legged_manip import LOGS_DIR, policies
 from legged_manip.cli import check_device, run_main
 from legged_manip.deploy.runtime import POLICY_SUFFIXES
@@ -41,7 +42,6 @@ from legged_manip.recorder import Recorder
 from legged_manip.run_args import TrainArgs
 from legged_manip.runs import checkpoint_path, load_run_args, outputs_dir
 from legged_manip.tasks.registry import get_task, make_env
-from legged_manip.validation import ConfigError
 
 
 @dataclass(kw_only=True)

@@ -12,10 +12,10 @@ from typing import Any
 
 import torch
 
+from confcheck import ConfigError
 from legged_manip.deploy.runtime import load_backend
 from legged_manip.run_args import TrainArgs
 from legged_manip.runs import checkpoint_path
-from legged_manip.validation import ConfigError
 
 
 class ExportedPolicy:

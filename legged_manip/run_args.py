@@ -21,9 +21,9 @@ import typing
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
+from confcheck import ConfigError
 from legged_manip import LOGS_DIR
 from legged_manip.envs.config import EnvCfg
-from legged_manip.validation import ConfigError
 from rsl_rl_ext.config import RunnerCfg
 
 ENV_RECORD, AGENT_RECORD, TRAIN_RECORD, RSL_RL_RECORD = "env.yaml", "agent.yaml", "train.yaml", "rsl_rl.yaml"

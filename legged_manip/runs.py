@@ -23,6 +23,7 @@ from pathlib import Path
 
 import yaml
 
+from confcheck import ConfigError
 from legged_manip import LOGS_DIR, REPO_ROOT
 from legged_manip.run_args import (
     AGENT_RECORD,
@@ -32,7 +33,6 @@ from legged_manip.run_args import (
     args_from_record,
     args_to_record,
 )
-from legged_manip.validation import ConfigError
 
 ARGS_FILE = "params/train.yaml"
 """The file whose presence makes a folder a run directory (with ``env.yaml`` and ``agent.yaml`` beside it)."""

@@ -44,11 +44,11 @@ from typing import Any
 
 import yaml
 
+from confcheck import ConfigError
 from legged_manip import LOGS_DIR
 from legged_manip.cli import RunFailed, run_main
 from legged_manip.runs import has_checkpoint, is_run_dir, last_iteration
 from legged_manip.sweep_report import DONE_FILE, RUN_DIR_RE, SWEEP_COPY, SweepError, aggregate, find_runs
-from legged_manip.validation import ConfigError
 
 NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 """Allowed sweep and variant names (they become directory names)."""

@@ -17,8 +17,8 @@ from typing import Any
 
 import yaml
 
+from confcheck import ConfigError
 from legged_manip.runs import METRICS_FILE, read_metrics
-from legged_manip.validation import ConfigError
 
 DONE_FILE = "done"
 """Marker written into a run directory once its training finished every iteration."""

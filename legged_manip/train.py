@@ -26,6 +26,7 @@ from typing import Any
 
 import yaml
 
+from confcheck import ConfigError
 from legged_manip.cli import check_device, run_main
 from legged_manip.run_args import TrainArgs, plain
 from legged_manip.runs import (
@@ -43,7 +44,6 @@ from legged_manip.runs import (
 from legged_manip.sim.config import warp_device_error
 from legged_manip.tasks.presets import PRESET_DEVICES, preset_cfgs
 from legged_manip.tasks.registry import get_task, make_env, task_names
-from legged_manip.validation import ConfigError
 
 RESUME_OVERRIDES = ("agent.max_iterations", "agent.save_interval", "device", "plot", "rsl_rl_console")
 """Fields that ``--resume RUN`` accepts as flags (the rest of a run's config is fixed by its checkpoint)."""

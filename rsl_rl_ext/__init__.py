@@ -5,7 +5,7 @@ Regularized Online Adaptation (supplementary Algorithm 1), plugged into the stoc
 ``class_name`` strings. See :meth:`rsl_rl_ext.config.RunnerCfg.to_rsl_rl_dict` for the runner dict (the widow_go1
 tasks' agent configs are in ``legged_manip.tasks.widow_go1``).
 
-The names below load their module on first use, so ``import rsl_rl_ext.validation`` or ``rsl_rl_ext.layout``
+The names below load their module on first use, so ``import confcheck`` or ``rsl_rl_ext.layout``
 (what a config needs) does not import torch and rsl-rl.
 """
 

@@ -20,6 +20,7 @@ from rsl_rl.models import MLPModel
 from rsl_rl.utils import reduce_gradients_in_buckets, resolve_class, resolve_obs_groups, resolve_optimizer
 from tensordict import TensorDict
 
+from confcheck import validate_fields
 from rsl_rl_ext.config import AlgorithmCfg
 from rsl_rl_ext.distributions import HeadwiseGaussian
 from rsl_rl_ext.layout import HEADS, STREAMS, needed_obs_sets
@@ -36,7 +37,6 @@ from rsl_rl_ext.losses import (
 from rsl_rl_ext.models import ROAActorModel
 from rsl_rl_ext.schedules import LinearSchedule, beta_ramp, paper_roa_lambda
 from rsl_rl_ext.storage import MultiStreamRolloutStorage
-from rsl_rl_ext.validation import validate_fields
 
 ALGORITHM_PATH = "agent.algorithm"
 """Where the algorithm's settings sit in the typed config (``--agent.algorithm.*``); its bounds are declared there

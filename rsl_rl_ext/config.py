@@ -7,7 +7,7 @@ code (``WidowGo1RoughCfgPPO``). ``to_rsl_rl_dict()`` produces the fresh nested d
 ``dataclasses.replace``.
 
 Fields declare their bounds (``Annotated[int, Range(1, 1000, integer=True)]``, markers of
-:mod:`rsl_rl_ext.validation`); :class:`RunnerCfg` walks its whole tree at construction, so a bad value raises a
+:mod:`confcheck`); :class:`RunnerCfg` walks its whole tree at construction, so a bad value raises a
 ``ConfigError`` naming the flag (``--agent.algorithm.gamma``).
 """
 
@@ -17,9 +17,9 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Annotated, Any
 
+from confcheck import Choice, ConfigError, Fields, Length, Range, check_number, flag, join, validate
 from rsl_rl_ext.layout import ADVANTAGE_NORMALIZATIONS, HEADS, ROA_MODES, STREAMS, needed_obs_sets
 from rsl_rl_ext.schedules import LinearSchedule, beta_ramp, paper_roa_lambda
-from rsl_rl_ext.validation import Choice, ConfigError, Fields, Length, Range, check_number, flag, join, validate
 
 AGENT_PATH = "agent"
 """Flag prefix of :class:`RunnerCfg` on a training command line (``--agent.*``): the root of its messages."""

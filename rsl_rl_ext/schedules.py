@@ -6,7 +6,7 @@ import dataclasses
 from dataclasses import dataclass
 from typing import Annotated, Any
 
-from rsl_rl_ext.validation import ConfigError, Range, validate
+from confcheck import ConfigError, Range, validate
 
 _STEP = Range(0, None, integer=True)
 """An update count >= 0."""

@@ -1,4 +1,4 @@
-"""The import graph of both packages (an AST walk, imports inside functions included) has no circle, and no module
+"""The import graph of the three packages (an AST walk, imports inside functions included) has no circle, and no module
 imports from a layer above its own (the layers of ``docs/architecture.md``)."""
 
 from __future__ import annotations
@@ -9,12 +9,13 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
-PACKAGES = ("legged_manip", "rsl_rl_ext")
+PACKAGES = ("confcheck", "legged_manip", "rsl_rl_ext")
 
 LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
+    ("checks", ("confcheck",)),
     ("learner", ("rsl_rl_ext", "rsl_rl_ext.*")),
-    ("base", ("legged_manip", "legged_manip.validation", "legged_manip.funcref", "legged_manip.math_utils",
-              "legged_manip.robot", "legged_manip.obs_layout")),
+    ("base", ("legged_manip", "legged_manip.funcref", "legged_manip.math_utils", "legged_manip.robot",
+              "legged_manip.obs_layout")),
     ("deploy runtime", ("legged_manip.deploy", "legged_manip.deploy.runtime", "legged_manip.deploy.layout",
                         "legged_manip.deploy.protocol", "legged_manip.deploy.bridge",
                         "legged_manip.deploy.policy_node")),
@@ -27,7 +28,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
 
 
 def module_files() -> dict[str, Path]:
-    """Dotted module name -> file, for every module of both packages."""
+    """Dotted module name -> file, for every module of the packages."""
     mods = {}
     for pkg in PACKAGES:
         for path in sorted((REPO / pkg).rglob("*.py")):
@@ -138,6 +139,7 @@ def test_the_graph_walk_sees_imports_inside_functions_and_relative_ones(tmp_path
 def test_layers_are_assigned_by_the_longest_name() -> None:
     """Modules land in the documented layers."""
     names = [name for name, _ in LAYERS]
+    assert names[layer_of("confcheck")] == "checks"
     assert names[layer_of("rsl_rl_ext.algorithm")] == "learner"
     assert names[layer_of("legged_manip")] == "base"
     assert names[layer_of("legged_manip.robot")] == "base"
@@ -166,7 +168,7 @@ def test_no_import_from_a_higher_layer() -> None:
 def test_every_module_is_seen(package: str) -> None:
     """The walk covers the package (its files parse, and each belongs to a layer)."""
     mods = [m for m in module_files() if m.split(".")[0] == package]
-    assert len(mods) > 10
+    assert len(mods) >= (1 if package == "confcheck" else 10)
     for mod in mods:
         layer_of(mod)
 
@@ -179,7 +181,7 @@ def test_the_configs_load_without_torch_or_the_simulator() -> None:
     import sys
 
     code = ("import json, sys\n"
-            "import legged_manip.envs.config, legged_manip.sim.config, rsl_rl_ext.config, legged_manip.validation\n"
+            "import legged_manip.envs.config, legged_manip.sim.config, rsl_rl_ext.config, confcheck\n"
             "print(json.dumps(sorted(m for m in ('torch', 'rsl_rl', 'warp', 'newton') if m in sys.modules)))")
     out = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, timeout=120,
                          check=True)

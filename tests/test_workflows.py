@@ -12,9 +12,9 @@ from typing import Any
 import pytest
 import yaml
 
+from confcheck import ConfigError
 from legged_manip import play, runs, sweep, train
 from legged_manip.run_args import plain
-from legged_manip.validation import ConfigError
 
 pytestmark = pytest.mark.slow  # builds the simulator, trains or starts processes (make test-fast skips it)
 
@@ -575,9 +575,9 @@ def test_presets_live_with_the_tasks() -> None:
 
 def test_diagnose_set_reaches_fields_and_reward_entries() -> None:
     """``diagnose --set`` sets a nested field and a reward term's weight inside the ``terms`` dict; a typo is named."""
+    from confcheck import ConfigError
     from legged_manip.diagnose import _apply_override
     from legged_manip.tasks.registry import get_task
-    from legged_manip.validation import ConfigError
 
     cfg = get_task("widow_go1").env_cfg_factory(num_envs=2, device="cpu")
     out = _apply_override(cfg, "termination.base_height", "0.25")

@@ -364,9 +364,9 @@ def main(argv: list[str] | None = None, *, env: Any | None = None) -> dict[str, 
 
 def _main_mujoco(ns: argparse.Namespace) -> dict[str, Any]:
     """``--sim mujoco``: the velocity commands of ``evaluate commands`` in MuJoCo; prints (and writes) the table."""
+    from confcheck import ConfigError
     from legged_manip.deploy.sim2sim_mujoco import run_mujoco_commands, write_results
     from legged_manip.evaluate.commands import CommandsEvalCfg
-    from legged_manip.validation import ConfigError
 
     _refuse(ns, NEWTON_ONLY, "mujoco", "its policy runs in-process, without the UDP bridge, from one deterministic "
                                        "start")

@@ -1,7 +1,7 @@
 """Configuration of the whole-body task: control, commands, rewards, termination, randomization and resets.
 
 Every config is a frozen, keyword-only dataclass whose fields declare their bounds (``Annotated[float, Range(...)]``,
-markers of :mod:`legged_manip.validation`). :class:`EnvCfg` walks the whole tree at construction: a bad value raises
+markers of :mod:`confcheck`). :class:`EnvCfg` walks the whole tree at construction: a bad value raises
 ``ConfigError`` naming the flag a user types (for example ``--env.commands.ee.l-range``). Variants are built with
 ``dataclasses.replace`` in the task factories (``legged_manip/tasks``), never by mutation.
 
@@ -18,9 +18,7 @@ from typing import Annotated, Any
 
 import tyro
 
-from legged_manip.funcref import FuncRefError, TermFunc, resolve_func
-from legged_manip.sim.config import SimCfg
-from legged_manip.validation import (
+from confcheck import (
     Check,
     Choice,
     ConfigError,
@@ -31,6 +29,8 @@ from legged_manip.validation import (
     validate,
     validate_params,
 )
+from legged_manip.funcref import FuncRefError, TermFunc, resolve_func
+from legged_manip.sim.config import SimCfg
 from rsl_rl_ext.layout import STREAMS
 
 ENV_PATH = "env"

@@ -17,12 +17,12 @@ from typing import Annotated, Any
 
 import torch
 
+from confcheck import Range
 from legged_manip.envs.commands import SPHERE_L, SPHERE_P, SPHERE_Y, VEL_CMD_LIN_X, VEL_CMD_YAW
 from legged_manip.envs.config import STREAM_NAMES, RewardsCfg
 from legged_manip.funcref import resolve_func
 from legged_manip.math_utils import sphere_to_cart
 from legged_manip.robot import RobotDescription
-from legged_manip.validation import Range
 
 STREAMS: tuple[str, ...] = STREAM_NAMES  # rsl_rl_ext.layout.STREAMS
 """Reward streams, in the order of the columns of the stream tensor (and of ``extras["reward_streams"]``)."""

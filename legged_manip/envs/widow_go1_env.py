@@ -18,6 +18,7 @@ import numpy as np
 import torch
 from tensordict import TensorDict
 
+from confcheck import ConfigError
 from legged_manip import math_utils as mu
 from legged_manip.envs import commands as cmd
 from legged_manip.envs import terminations as term
@@ -41,7 +42,6 @@ from legged_manip.envs.rewards import (
 from legged_manip.robot import RobotDescription
 from legged_manip.sim.simulator import WidowGo1Sim
 from legged_manip.sim.terrain import level_centre_y
-from legged_manip.validation import ConfigError
 
 try:  # rsl-rl's abstract interface; the env works without it (e.g. for scripted evaluation)
     from rsl_rl.env import VecEnv

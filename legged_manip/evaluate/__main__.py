@@ -31,6 +31,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from confcheck import ConfigError
 from legged_manip import LOGS_DIR
 from legged_manip.cli import run_main
 from legged_manip.evaluate.baseline import IKBaselineCfg
@@ -42,7 +43,6 @@ from legged_manip.evaluate.pickup import DEFAULT_POINTS, PickupCfg, evaluate_sys
 from legged_manip.evaluate.points import read_points
 from legged_manip.evaluate.report import pickup_table
 from legged_manip.evaluate.trials import GripperCfg
-from legged_manip.validation import ConfigError
 
 
 def _add_output_flags(p: argparse.ArgumentParser, evaluation: str) -> None:

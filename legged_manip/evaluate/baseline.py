@@ -20,10 +20,10 @@ from typing import Annotated, Any
 
 import torch
 
+from confcheck import Range
 from legged_manip import math_utils as mu
 from legged_manip.evaluate.checks import check_config
 from legged_manip.evaluate.kinematics import ArmKinematics, IKCfg, solve_ik
-from legged_manip.validation import Range
 
 BASELINE_PATH = "baseline"
 """Name of an :class:`IKBaselineCfg` built alone in messages (``baseline.integral_gain``)."""

@@ -1,8 +1,8 @@
 """The config check of the evaluation settings: declared field bounds walked once, messages naming what a user types.
 
 The configs of this package declare their bounds on the fields (``tolerance: Annotated[float, Range(...)]``, the
-markers of :mod:`legged_manip.validation`) and call :func:`check_config` in ``__post_init__``. It runs the project's
-walker (:func:`legged_manip.validation.validate`), whose messages name training-style flags by default
+markers of :mod:`confcheck`) and call :func:`check_config` in ``__post_init__``. It runs the project's
+walker (:func:`confcheck.validate`), whose messages name training-style flags by default
 (``--gripper.tolerance``); these configs are no tyro configs, so the walk is given :func:`field_names` and its
 messages name what a user types instead: the dotted field path (``pickup.gripper.tolerance``) or, for a field that
 a command line sets through a flag of its own, that flag (``--tolerance``).
@@ -20,7 +20,7 @@ import dataclasses
 from collections.abc import Callable, Iterator, Mapping
 from typing import Any
 
-from legged_manip.validation import join, validate
+from confcheck import join, validate
 
 _DEFERRED: contextvars.ContextVar[bool] = contextvars.ContextVar("evaluate_deferred_checks", default=False)
 """Whether part configs skip their own check (inside :func:`deferred_checks`)."""

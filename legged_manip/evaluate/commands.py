@@ -23,10 +23,10 @@ from typing import Annotated, Any
 
 import torch
 
+from confcheck import Check, Length, Range
 from legged_manip.envs.config import EnvCfg
 from legged_manip.evaluate.checks import check_config
 from legged_manip.evaluate.drive import TERRAINS, CommandDriver, evaluation_env_cfg
-from legged_manip.validation import Check, Length, Range
 
 COMMANDS_PATH = "commands"
 """Name of a :class:`CommandsEvalCfg` in messages of fields without a flag (``commands.home_sphere``)."""

@@ -12,9 +12,9 @@ from typing import Any
 
 import torch
 
+from confcheck import ConfigError
 from legged_manip import math_utils as mu
 from legged_manip.envs.config import CurriculumCfg, EnvCfg
-from legged_manip.validation import ConfigError
 
 NEVER_S = 1.0e6
 """A resampling period longer than any episode [s]."""

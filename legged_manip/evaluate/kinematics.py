@@ -17,9 +17,9 @@ from typing import Annotated
 
 import torch
 
+from confcheck import Range
 from legged_manip.evaluate.checks import check_config
 from legged_manip.robot import RobotDescription
-from legged_manip.validation import Range
 
 
 @dataclass(frozen=True)

@@ -31,6 +31,7 @@ from typing import Annotated, Any
 
 import torch
 
+from confcheck import ConfigError, Range, join
 from legged_manip.envs.config import EnvCfg
 from legged_manip.evaluate.baseline import IKBaseline, IKBaselineCfg
 from legged_manip.evaluate.checks import check_config
@@ -40,7 +41,6 @@ from legged_manip.evaluate.points import TABLE3_POINTS, GoalPoint
 from legged_manip.evaluate.report import pickup_table
 from legged_manip.evaluate.trials import END_SUCCESS, GripperCfg, TrialTracker, check_gripper_for_robot
 from legged_manip.robot import RobotDescription, get_robot
-from legged_manip.validation import ConfigError, Range, join
 
 MEASURED_FINGER = 0
 """Column of the finger the gripper rule reads in the finger block of the joint vector: the first of

@@ -17,7 +17,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from legged_manip.validation import ConfigError
+from confcheck import ConfigError
 
 
 @dataclass(frozen=True)

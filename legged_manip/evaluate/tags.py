@@ -24,8 +24,8 @@ from typing import Annotated
 
 import torch
 
+from confcheck import Range
 from legged_manip.evaluate.checks import check_config
-from legged_manip.validation import Range
 
 TABLE2_RATE_HZ = 10.0
 """Camera rate of the supplementary's Table 2 [Hz]."""

@@ -29,8 +29,8 @@ import sys
 from dataclasses import dataclass
 from typing import Annotated, Any, TextIO
 
+from confcheck import Pair, Range
 from legged_manip.evaluate.checks import check_config
-from legged_manip.validation import Pair, Range
 
 ARROWS: dict[str, str] = {"\x1b[A": "up", "\x1b[B": "down", "\x1b[C": "right", "\x1b[D": "left",
                           "\x1bOA": "up", "\x1bOB": "down", "\x1bOC": "right", "\x1bOD": "left"}

@@ -17,9 +17,9 @@ from typing import Annotated
 
 import torch
 
+from confcheck import ConfigError, Range
 from legged_manip.evaluate.checks import check_config
 from legged_manip.robot import RobotDescription
-from legged_manip.validation import ConfigError, Range
 
 END_RUNNING, END_SUCCESS, END_TIME_LIMIT, END_FELL = 0, 1, 2, 3
 """Values of :attr:`TrialTracker.end`: still running, succeeded, ran out of time, fell (the env reset it)."""

@@ -7,8 +7,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated
 
+from confcheck import Check, Choice, ConfigError, Range, flag, join, validate
 from legged_manip.robot import DEFAULT_ROBOT, ROBOTS, RobotDescription, get_robot
-from legged_manip.validation import Check, Choice, ConfigError, Range, flag, join, validate
 
 SIM_PATH = "env.sim"
 """Flag prefix of :class:`SimCfg` on the training command line (``--env.sim.*``); a SimCfg validates itself at

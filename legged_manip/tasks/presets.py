@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import dataclasses
 
+from confcheck import ConfigError
 from legged_manip.envs.config import EnvCfg
 from legged_manip.tasks.registry import get_task
-from legged_manip.validation import ConfigError
 from rsl_rl_ext.config import RunnerCfg
 
 PRESETS = ("cpu", "paper")

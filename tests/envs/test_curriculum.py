@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 import torch
 
+from confcheck import ConfigError
 from legged_manip.envs.config import CurriculumCfg, EnvCfg
 from legged_manip.envs.curriculum import update_levels
 from legged_manip.sim.config import SimCfg, TerrainCfg
 from legged_manip.sim.terrain import fractal_heights, level_centre_y, level_scale
 from legged_manip.tasks.registry import get_task
-from legged_manip.validation import ConfigError
 
 FIVE_ROWS = TerrainCfg(kind="rough", size=(10.0, 20.0), levels=5, level_blend=1.0)
 """Rows of 4 m along y: centres -8, -4, 0, 4, 8 m; plateaus 3 m wide, 1 m blends."""

@@ -8,6 +8,7 @@ from typing import Any
 
 import pytest
 
+from confcheck import ConfigError
 from legged_manip.envs.config import (
     CommandsCfg,
     ControlCfg,
@@ -20,7 +21,6 @@ from legged_manip.envs.config import (
     VelocityCommandCfg,
 )
 from legged_manip.tasks.widow_go1 import reward_terms, widow_go1_env_cfg, widow_go1_release_env_cfg
-from legged_manip.validation import ConfigError
 
 
 def _term(name: str, **changes: Any) -> dict[str, Any]:

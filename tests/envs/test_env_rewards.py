@@ -7,12 +7,12 @@ import math
 import pytest
 import torch
 
+from confcheck import ConfigError
 from legged_manip.envs import rewards as rw
 from legged_manip.envs.config import EnvCfg, RewardsCfg, RewardTermCfg
 from legged_manip.funcref import resolve_func
 from legged_manip.robot import widow_go1
 from legged_manip.tasks.widow_go1 import reward_terms
-from legged_manip.validation import ConfigError
 
 
 def fabricated_state() -> rw.RewardState:

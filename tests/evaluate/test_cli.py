@@ -6,9 +6,9 @@ from pathlib import Path
 
 import pytest
 
+from confcheck import ConfigError
 from legged_manip import RESOURCES_DIR, play
 from legged_manip.evaluate.__main__ import main, parse_args
-from legged_manip.validation import ConfigError
 
 SHIPPED = str(RESOURCES_DIR / "policies" / "widow_go1")
 

@@ -9,10 +9,10 @@ from pathlib import Path
 import pytest
 import torch
 
+from confcheck import ConfigError
 from legged_manip import RESOURCES_DIR
 from legged_manip.evaluate.__main__ import main, parse_args
 from legged_manip.evaluate.commands import CommandsEvalCfg, commands_table, summarize
-from legged_manip.validation import ConfigError
 
 SHIPPED = str(RESOURCES_DIR / "policies" / "widow_go1")
 

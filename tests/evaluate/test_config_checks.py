@@ -9,6 +9,7 @@ from typing import Any
 
 import pytest
 
+from confcheck import MARKERS, ConfigError
 from legged_manip.evaluate.baseline import IKBaselineCfg
 from legged_manip.evaluate.checks import deferred_checks, field_names, field_paths
 from legged_manip.evaluate.kinematics import IKCfg
@@ -16,8 +17,6 @@ from legged_manip.evaluate.pickup import PICKUP_FLAGS, PickupCfg
 from legged_manip.evaluate.tags import TagCfg, TargetPathCfg
 from legged_manip.evaluate.teleop import TeleopCfg
 from legged_manip.evaluate.trials import GripperCfg
-from legged_manip.validation import ConfigError
-from rsl_rl_ext.validation import MARKERS
 
 CONFIGS = (GripperCfg, IKCfg, IKBaselineCfg, PickupCfg, TagCfg, TargetPathCfg, TeleopCfg)
 

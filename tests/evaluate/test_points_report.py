@@ -6,9 +6,9 @@ from pathlib import Path
 
 import pytest
 
+from confcheck import ConfigError
 from legged_manip.evaluate.points import TABLE3_POINTS, read_points
 from legged_manip.evaluate.report import pickup_table, summarize
-from legged_manip.validation import ConfigError
 
 
 def test_table3_points() -> None:

@@ -121,7 +121,7 @@ def test_target_path_is_a_circle() -> None:
 
 
 def test_bad_tag_config_names_the_field() -> None:
-    from legged_manip.validation import ConfigError
+    from confcheck import ConfigError
 
     with pytest.raises(ConfigError, match=r"tags\.rate_hz"):
         TagCfg(rate_hz=0.0)

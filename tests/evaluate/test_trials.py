@@ -8,6 +8,7 @@ import math
 import pytest
 import torch
 
+from confcheck import ConfigError
 from legged_manip.evaluate.trials import (
     END_FELL,
     END_RUNNING,
@@ -18,7 +19,6 @@ from legged_manip.evaluate.trials import (
     check_gripper_for_robot,
 )
 from legged_manip.robot import get_robot
-from legged_manip.validation import ConfigError
 
 DT = 0.02  # 50 Hz
 ROBOT = get_robot("widow_go1")

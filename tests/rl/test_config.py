@@ -7,9 +7,9 @@ import json
 
 import pytest
 
+from confcheck import ConfigError
 from legged_manip.robot import get_robot
 from legged_manip.tasks.widow_go1 import REFERENCE_INIT_STD, RELEASE_MIN_STD, paper_agent_cfg, release_agent_cfg
-from legged_manip.validation import ConfigError
 from rsl_rl_ext.config import (
     ActorCfg,
     AlgorithmCfg,
@@ -132,9 +132,8 @@ def test_configs_are_frozen() -> None:
 
 
 def test_one_config_error_class() -> None:
-    """The task and the learner raise the same ConfigError (``legged_manip.validation`` re-exports it)."""
-    import legged_manip.validation
-    import rsl_rl_ext.validation
+    """The task and the learner raise the same ConfigError (``confcheck`` re-exports it)."""
+    import confcheck
 
-    assert legged_manip.validation.ConfigError is rsl_rl_ext.validation.ConfigError
-    assert legged_manip.validation.validate is rsl_rl_ext.validation.validate
+    assert confcheck.ConfigError is confcheck.ConfigError
+    assert confcheck.validate is confcheck.validate

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
+from confcheck import ConfigError
 from rsl_rl_ext.schedules import LinearSchedule, beta_ramp, paper_roa_lambda, release_roa_lambda
-from rsl_rl_ext.validation import ConfigError
 
 
 @pytest.mark.parametrize(

@@ -7,10 +7,10 @@ import math
 import pytest
 import torch
 
+from confcheck import ConfigError
 from legged_manip.robot import widow_go1
 from legged_manip.sim.config import ContactCfg, PDCfg, SimCfg, TerrainCfg
 from legged_manip.sim.simulator import WidowGo1Sim
-from legged_manip.validation import ConfigError
 
 pytestmark = pytest.mark.slow  # builds the simulator, trains or starts processes (make test-fast skips it)
 

@@ -7,9 +7,9 @@ import dataclasses
 import numpy as np
 import pytest
 
+from confcheck import ConfigError
 from legged_manip.sim.config import SimCfg, TerrainCfg
 from legged_manip.sim.terrain import fractal_heights
-from legged_manip.validation import ConfigError
 
 
 def test_finest_octave_is_present() -> None:

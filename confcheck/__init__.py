@@ -1,4 +1,5 @@
-"""Config validation declared on the fields and walked once.
+"""Config validation declared on the fields and walked once, for both packages (``legged_manip`` and ``rsl_rl_ext``
+import it; it imports neither, so the task and the learner share one :class:`ConfigError`).
 
 A config dataclass declares the bounds of a field in its annotation, ``x: Annotated[float, Range(0.0, 1.0)] = 0.5``,
 with the markers of this module (:class:`Range`, :class:`Pair`, :class:`Length`, :class:`Choice`, :class:`Fields`,
