@@ -182,8 +182,9 @@ def load_run_args(run_dir: Path) -> TrainArgs:
     if not (run_dir / ARGS_FILE).is_file():
         if (run_dir / LEGACY_ARGS_FILE).is_file():
             raise ConfigError(f"{run_dir} was made by an older version of legged-manip (its configs are in "
-                              f"{LEGACY_ARGS_FILE}, which is no longer read); train it again, or play its exported "
-                              f"policy (exported/policy.onnx) if it has one")
+                              f"{LEGACY_ARGS_FILE}, which is no longer read); train it again, or replay its exported "
+                              f"policy if it has one: python -m legged_manip.play --policy "
+                              f"{run_dir / 'exported' / 'policy.onnx'}")
         raise FileNotFoundError(f"{run_dir} is not a run directory (no {ARGS_FILE})")
     records = {}
     for name in (ENV_RECORD, AGENT_RECORD, TRAIN_RECORD):
