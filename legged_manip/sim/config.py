@@ -107,26 +107,27 @@ class PDCfg:
     robot gets that robot's gains. A number overrides it (``--env.sim.pd.leg-kp 40``)."""
 
     leg_kp: Annotated[float | None, _GAIN] = None
-    """Leg stiffness [N·m/rad]; widow_go1: 50 (supplementary section 3)."""
+    """Leg stiffness [N·m/rad]; None: the robot's (widow_go1: 50, supplementary section 3)."""
     leg_kd: Annotated[float | None, _GAIN] = None
-    """Leg damping [N·m·s/rad]; widow_go1: 1 (supplementary section 3)."""
+    """Leg damping [N·m·s/rad]; None: the robot's (widow_go1: 1, supplementary section 3)."""
     arm_kp: Annotated[float | None, _GAIN] = None
-    """Arm stiffness [N·m/rad]; widow_go1: 5 (supplementary section 3)."""
+    """Arm stiffness [N·m/rad]; None: the robot's (widow_go1: 5, supplementary section 3)."""
     arm_kd: Annotated[float | None, _GAIN] = None
-    """Arm damping [N·m·s/rad]; widow_go1: 0.5 (supplementary section 3)."""
+    """Arm damping [N·m·s/rad]; None: the robot's (widow_go1: 0.5, supplementary section 3)."""
     finger_kp: Annotated[float | None, _GAIN] = None
-    """Finger stiffness [N/m]; widow_go1: 200, a stiff hold at the commanded opening (ours)."""
+    """Finger stiffness [N/m]; None: the robot's (widow_go1: 200, ours: a stiff hold at the commanded opening)."""
     finger_kd: Annotated[float | None, _GAIN] = None
-    """Finger damping [N·s/m]; widow_go1: 5."""
+    """Finger damping [N·s/m]; None: the robot's (widow_go1: 5)."""
     finger_opening: Annotated[float | None, Range(0.0, 1.0)] = None
-    """Default commanded finger slide [m] (left finger; right mirrored); the robot's fully open position (widow_go1:
-    0.037). It must lie in the robot's finger range (widow_go1: 0.015-0.037, the URDF's), checked by
+    """Default commanded finger slide [m] (left finger; right mirrored); None: the robot's fully open position
+    (widow_go1: 0.037). It must lie in the robot's finger range (widow_go1: 0.015-0.037, the URDF's), checked by
     :class:`SimCfg`."""
     armature_leg: Annotated[float | None, _GAIN] = None
-    """Reflected rotor inertia of each leg joint [kg·m²]; widow_go1: 0.01 (MuJoCo Menagerie's Go1)."""
+    """Reflected rotor inertia of each leg joint [kg·m²]; None: the robot's (widow_go1: 0.01, MuJoCo Menagerie's
+    Go1)."""
     armature_arm: Annotated[float | None, _GAIN] = None
-    """Reflected rotor inertia of each arm joint [kg·m²]; widow_go1: 0.01, which keeps the explicit 200 Hz PD stable on
-    the light wrist (explicit damping needs Kd·dt/I < 2)."""
+    """Reflected rotor inertia of each arm joint [kg·m²]; None: the robot's (widow_go1: 0.01, which keeps the explicit
+    200 Hz PD stable on the light wrist: explicit damping needs Kd·dt/I < 2)."""
 
     def resolved(self, robot: RobotDescription) -> PDCfg:
         """A copy with every ``None`` replaced by ``robot``'s value."""
