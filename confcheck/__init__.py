@@ -14,14 +14,12 @@ The small ``check_*`` functions check one value under a given name, for cross ch
 
 from __future__ import annotations
 
-import contextlib
-import contextvars
 import dataclasses
 import inspect
 import math
 import types
 import typing
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -41,26 +39,6 @@ def join(path: str, name: str | int) -> str:
     if isinstance(name, int):
         return f"{path}[{name}]"
     return f"{path}.{name}" if path else str(name)
-
-
-_NAMER: contextvars.ContextVar[Callable[[str], str]] = contextvars.ContextVar("validation_namer", default=flag)
-"""How messages name a field path (:func:`flag` unless a :func:`validate` call passes ``names``)."""
-
-
-def shown(path: str) -> str:
-    """The name of the field at dotted ``path`` in a message: its flag, or what the running walk's ``names`` gives
-    (for configs that are set by other means than training-style flags)."""
-    return _NAMER.get()(path)
-
-
-@contextlib.contextmanager
-def naming(names: Callable[[str], str] | None) -> Iterator[None]:
-    """Messages raised inside name field paths by ``names`` (``None``: by their flag)."""
-    token = _NAMER.set(names or flag)
-    try:
-        yield
-    finally:
-        _NAMER.reset(token)
 
 
 # ---------------------------------------------------------------------------------------------------------------------
@@ -140,11 +118,11 @@ class Range:
     integer: bool = False
     """Require an int."""
 
-    def check(self, path: str, value: Any) -> None:
+    def check(self, path: str, value: Any, names: Callable[[str], str] = flag) -> None:
         """Raise a ConfigError naming ``path``'s flag unless ``value`` (or each element of it) is inside."""
         items = enumerate(value) if _is_sequence(value) else [(None, value)]
         for i, v in items:
-            name = shown(path if i is None else join(path, i))
+            name = names(path if i is None else join(path, i))
             check_number(name, v, low=self.low, high=self.high, low_inclusive=not self.low_open, integer=self.integer)
 
 
@@ -160,9 +138,9 @@ class Pair:
     allow_empty: bool = True
     """Allow min == max (a fixed value)."""
 
-    def check(self, path: str, value: Any) -> None:
+    def check(self, path: str, value: Any, names: Callable[[str], str] = flag) -> None:
         """Raise a ConfigError naming ``path``'s flag unless ``value`` is such a pair."""
-        check_range(shown(path), value, low=self.low, high=self.high, allow_empty=self.allow_empty)
+        check_range(names(path), value, low=self.low, high=self.high, allow_empty=self.allow_empty)
 
 
 @dataclass(frozen=True)
@@ -174,14 +152,14 @@ class Length:
     min: int = 0
     """Smallest length allowed."""
 
-    def check(self, path: str, value: Any) -> None:
+    def check(self, path: str, value: Any, names: Callable[[str], str] = flag) -> None:
         """Raise a ConfigError naming ``path``'s flag unless ``value`` has the required length."""
         if not _is_sequence(value):
             return  # a scalar where a scalar is allowed (e.g. ``float | tuple[float, ...]``)
         if self.n is not None and len(value) != self.n:
-            raise ConfigError(f"{shown(path)}: expected {self.n} values, got {len(value)}: {value!r}")
+            raise ConfigError(f"{names(path)}: expected {self.n} values, got {len(value)}: {value!r}")
         if len(value) < self.min:
-            raise ConfigError(f"{shown(path)}: needs at least {self.min} entries, got {value!r}")
+            raise ConfigError(f"{names(path)}: needs at least {self.min} entries, got {value!r}")
 
 
 class Choice:
@@ -196,11 +174,11 @@ class Choice:
         """``Choice('a', 'b')``."""
         return f"Choice{self.options!r}"
 
-    def check(self, path: str, value: Any) -> None:
+    def check(self, path: str, value: Any, names: Callable[[str], str] = flag) -> None:
         """Raise a ConfigError naming ``path``'s flag unless ``value`` (or each element of it) is an option."""
         items = enumerate(value) if _is_sequence(value) else [(None, value)]
         for i, v in items:
-            check_choice(shown(path if i is None else join(path, i)), v, self.options)
+            check_choice(names(path if i is None else join(path, i)), v, self.options)
 
 
 class Fields:
@@ -218,11 +196,11 @@ class Fields:
         """``Fields(start=..., end=...)``."""
         return f"Fields({self.markers!r})"
 
-    def check(self, path: str, value: Any) -> None:
+    def check(self, path: str, value: Any, names: Callable[[str], str] = flag) -> None:
         """Check each named sub-field of ``value`` against its markers."""
         for name, markers in self.markers.items():
             for marker in markers:
-                marker.check(join(path, name), getattr(value, name))
+                marker.check(join(path, name), getattr(value, name), names)
 
 
 class Check:
@@ -237,11 +215,11 @@ class Check:
         """``Check(<name>)``."""
         return f"Check({getattr(self.func, '__name__', self.func)!r})"
 
-    def check(self, path: str, value: Any) -> None:
+    def check(self, path: str, value: Any, names: Callable[[str], str] = flag) -> None:
         """Raise a ConfigError naming ``path``'s flag with ``func``'s text if it returns one."""
         problem = self.func(value)
         if problem is not None:
-            raise ConfigError(f"{shown(path)}: {problem}")
+            raise ConfigError(f"{names(path)}: {problem}")
 
 
 MARKERS = (Range, Pair, Length, Choice, Fields, Check)
@@ -271,35 +249,32 @@ def validate(cfg: Any, path: str = "", names: Callable[[str], str] | None = None
         cfg: A dataclass instance.
         path: The dotted path of ``cfg`` on the command line (``"env"``, ``"agent"``, ``"env.sim"``).
         names: How messages name a dotted field path (e.g. ``pickup.trials`` -> ``--trials``); default :func:`flag`.
-            Cross checks name fields with :func:`shown` to follow it.
+            The declared markers follow it; ``cross_checks`` methods name their fields themselves.
     """
-    if names is not None:
-        with naming(names):
-            validate(cfg, path)
-        return
+    names = names or flag
     hints = typing.get_type_hints(type(cfg), include_extras=True)
     for field in dataclasses.fields(cfg):
         sub = join(path, field.name)
         value = getattr(cfg, field.name)
-        _check_value(sub, value, hints[field.name])
+        _check_value(sub, value, hints[field.name], names)
         if dataclasses.is_dataclass(value) and not isinstance(value, type):
-            validate(value, sub)
+            validate(value, sub, names)
         elif isinstance(value, dict):
             for key, item in value.items():
                 if dataclasses.is_dataclass(item) and not isinstance(item, type):
-                    validate(item, join(sub, str(key)))
+                    validate(item, join(sub, str(key)), names)
     cross = getattr(cfg, "cross_checks", None)
     if cross is not None:
         cross(path)
 
 
-def _check_value(path: str, value: Any, annotation: Any) -> None:
+def _check_value(path: str, value: Any, annotation: Any, names: Callable[[str], str] = flag) -> None:
     """Check one value against its annotation: the type, then the declared markers (not on None)."""
     hint, markers = _split_annotated(annotation)
-    _check_type(path, value, hint)
+    _check_type(path, value, hint, names)
     if value is not None:
         for marker in markers:
-            marker.check(path, value)
+            marker.check(path, value, names)
 
 
 _SCALARS: dict[type, tuple[str, type | types.UnionType]] = {
@@ -308,15 +283,15 @@ _SCALARS: dict[type, tuple[str, type | types.UnionType]] = {
 int or a float here)."""
 
 
-def _check_type(path: str, value: Any, hint: Any) -> None:
+def _check_type(path: str, value: Any, hint: Any, names: Callable[[str], str] = flag) -> None:
     """Check ``value`` against a simple annotation (bool, int, float, str, tuples, unions, configs, Literal)."""
-    name = shown(path)
+    name = names(path)
     hint, _ = _split_annotated(hint)
     origin = typing.get_origin(hint)
     if origin in (typing.Union, types.UnionType):
         for option in typing.get_args(hint):
             try:
-                _check_type(path, value, option)
+                _check_type(path, value, option, names)
                 return
             except ConfigError:
                 pass
@@ -336,12 +311,12 @@ def _check_type(path: str, value: Any, hint: Any) -> None:
         args = typing.get_args(hint)
         if len(args) == 2 and args[1] is Ellipsis:
             for i, v in enumerate(value):
-                _check_type(join(path, i), v, args[0])
+                _check_type(join(path, i), v, args[0], names)
         elif args:
             if len(value) != len(args):
                 raise ConfigError(f"{name}: expected {len(args)} values, got {len(value)}: {value!r}")
             for i, (v, a) in enumerate(zip(value, args, strict=True)):
-                _check_type(join(path, i), v, a)
+                _check_type(join(path, i), v, a, names)
         return
     if origin is dict:
         if not isinstance(value, dict):
@@ -349,7 +324,7 @@ def _check_type(path: str, value: Any, hint: Any) -> None:
         args = typing.get_args(hint)
         if len(args) == 2:
             for key, item in value.items():
-                _check_type(join(path, str(key)), item, args[1])
+                _check_type(join(path, str(key)), item, args[1], names)
         return
     if dataclasses.is_dataclass(hint) and not isinstance(value, hint):
         raise ConfigError(f"{name}: expected a {hint.__name__}, got {type(value).__name__}")
@@ -372,7 +347,8 @@ def validate_fields(cls: type, values: dict[str, Any], path: str) -> None:
         _check_value(join(path, name), value, hints[name])
 
 
-def validate_params(func: Callable[..., Any], params: dict[str, Any], path: str) -> None:
+def validate_params(func: Callable[..., Any], params: dict[str, Any], path: str,
+                    names: Callable[[str], str] = flag) -> None:
     """Check keyword arguments for ``func``: each names a keyword parameter of it, every parameter without a
     default is given, and each value matches the parameter's annotation and its declared markers
     (``sigma: Annotated[float, Range(0.0, None, low_open=True)]``).
@@ -381,6 +357,7 @@ def validate_params(func: Callable[..., Any], params: dict[str, Any], path: str)
         func: The function the parameters are passed to (its first parameter is not a keyword argument).
         params: Parameter name -> value.
         path: The dotted path of ``params`` on the command line.
+        names: How messages name a dotted field path (default: its flag).
     """
     signature = inspect.signature(func)
     keywords = {
@@ -389,11 +366,11 @@ def validate_params(func: Callable[..., Any], params: dict[str, Any], path: str)
     }
     unknown = sorted(set(params) - set(keywords))
     if unknown:
-        raise ConfigError(f"{shown(path)}: {unknown} are not parameters of {func.__name__}; it takes {list(keywords)}")
+        raise ConfigError(f"{names(path)}: {unknown} are not parameters of {func.__name__}; it takes {list(keywords)}")
     missing = [n for n, p in keywords.items() if p.default is inspect.Parameter.empty and n not in params]
     if missing:
-        raise ConfigError(f"{shown(path)}: {func.__name__} needs the parameters {missing}")
+        raise ConfigError(f"{names(path)}: {func.__name__} needs the parameters {missing}")
     hints = typing.get_type_hints(func, include_extras=True)
     for name, value in params.items():
         if name in hints:
-            _check_value(join(path, name), value, hints[name])
+            _check_value(join(path, name), value, hints[name], names)
