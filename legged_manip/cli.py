@@ -18,6 +18,8 @@ from typing import Any
 
 from confcheck import ConfigError
 
+__all__ = ["RUN_FAILED", "USAGE_ERROR", "RunFailed", "check_device", "run_main"]
+
 USAGE_ERROR = 2
 """Exit status of a usage or config error."""
 RUN_FAILED = 1
@@ -41,9 +43,6 @@ def run_main(main: Callable[..., Any], *args: Any) -> None:
             print(err.code, file=sys.stderr, flush=True)
             raise SystemExit(USAGE_ERROR) from None
         raise
-
-
-__all__ = ["RUN_FAILED", "USAGE_ERROR", "RunFailed", "check_device", "run_main"]
 
 
 def check_device(device: str, flag: str = "--device") -> None:

@@ -24,6 +24,7 @@ from typing import Any, Literal
 from confcheck import ConfigError
 from legged_manip import LOGS_DIR
 from legged_manip.envs.config import EnvCfg
+from legged_manip.funcref import func_ref
 from rsl_rl_ext.config import RunnerCfg
 
 ENV_RECORD, AGENT_RECORD, TRAIN_RECORD, RSL_RL_RECORD = "env.yaml", "agent.yaml", "train.yaml", "rsl_rl.yaml"
@@ -69,8 +70,8 @@ def plain(obj: Any) -> Any:
         return {str(k): plain(v) for k, v in obj.items()}
     if isinstance(obj, list | tuple):
         return [plain(v) for v in obj]
-    if callable(obj) and hasattr(obj, "__qualname__"):
-        return f"{obj.__module__}:{obj.__qualname__}"
+    if callable(obj):
+        return func_ref(obj)
     return obj
 
 
@@ -98,12 +99,12 @@ def args_from_record(env: dict[str, Any], agent: dict[str, Any], top: dict[str, 
         sim = dataclasses.replace(env_cfg.sim, use_cuda_graph=bool(requested))
         env_cfg = dataclasses.replace(env_cfg, sim=sim)
     agent_cfg = from_plain(RunnerCfg, agent, f"{where}{AGENT_RECORD}")
-    fields = {f.name: f for f in dataclasses.fields(TrainArgs)}
+    hints = _hints(TrainArgs)
     values: dict[str, Any] = {}
     for key, value in top.items():
-        if key not in fields or key in ("env", "agent"):
+        if key not in hints or key in ("env", "agent"):
             raise ConfigError(f"{where}{TRAIN_RECORD}: no field {key!r} in TrainArgs")
-        values[key] = _convert(_hints(TrainArgs)[key], value, _child(f"{where}{TRAIN_RECORD}", key))
+        values[key] = _convert(hints[key], value, _child(f"{where}{TRAIN_RECORD}", key))
     return TrainArgs(**values, env=env_cfg, agent=agent_cfg)
 
 

@@ -1,5 +1,5 @@
 """Typed configs of the agent (algorithm, actor, critic, runner); the task variants' factories that build them live
-with the tasks (``legged_manip/tasks/presets.py``).
+with the tasks (``legged_manip/tasks/widow_go1.py``).
 
 Defaults follow the paper's supplementary material (Table 1, sections 2 and 4) and, where it is silent, the reference
 code (``WidowGo1RoughCfgPPO``). ``to_rsl_rl_dict()`` produces the fresh nested dict rsl_rl's runner consumes, with

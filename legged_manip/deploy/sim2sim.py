@@ -168,7 +168,7 @@ def run_sim2sim(args: Sim2SimArgs, env: Any | None = None) -> dict[str, Any]:
         record = Path(tmp) / "sent.npz"
         proc, port = spawn_policy_process(None if args.zero else args.policy_file(), inject=args.inject,
                                           record=record, action_clip=float(env.cfg.control.action_clip),
-                                          finger_opening=float(env.cfg.sim.resolved_pd.finger_opening),
+                                          finger_opening=float(env.sim.pd.finger_opening),
                                           robot=robot.name)
         sock: Any = None
         if args.inject_obs:

@@ -94,7 +94,7 @@ class WidowGo1Env(VecEnv):
         # Actions: scale, delay line (index 0 is the newest), last undelayed action.
         self.action_scale = torch.tensor(cfg.control.action_scale, device=dev)
         self.default_q = self.sim.default_q
-        fingers = self.cfg.sim.resolved_pd.finger_opening
+        fingers = self.sim.pd.finger_opening
         self.default_joint_pos = torch.cat(
             (self.default_q, torch.tensor([fingers, -fingers], device=dev)))
         self._delay = cfg.control.action_delay

@@ -77,13 +77,6 @@ def reward_terms() -> dict[str, RewardTermCfg]:
     }
 
 
-_OLD_WEIGHT_FIELDS: tuple[str, ...] = (
-    "tracking_ee_sphere", "arm_energy_abs_sum", "tracking_lin_vel_x_l1", "tracking_ang_vel_yaw_exp", "survive",
-    "energy_square", "hip_action_l2", "foot_contacts_z",
-)
-"""Weight fields of the :class:`RewardsCfg` of older runs (one per term, named as the term)."""
-
-
 def widow_go1_env_cfg(num_envs: int = 8, device: str = "cpu") -> EnvCfg:
     """The paper's task: the robot's action scales (0.45 on every leg joint, all six arm joints driven) and the
     reference weights of the reward terms (:func:`reward_terms`) on the config defaults (20 s episodes, the
