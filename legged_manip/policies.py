@@ -46,10 +46,16 @@ class ExportedPolicy:
         return torch.as_tensor(self._backend(state, history)).to(self.device)
 
 
+LATENTS: tuple[str, ...] = ("phi", "mu")
+"""Where a checkpoint's actor takes its latent z_t from when it is evaluated: ``phi`` (the adaptation module on the
+proprio history, what a robot deploys) or ``mu`` (the privileged encoder on the simulator's extrinsics e_t, which only
+a simulation can give: the expert's latent, the upper bound that ROA closes the gap to)."""
+
+
 def load_policy(env: Any, *, run_dir: str | Path = "", checkpoint: int | None = None, device: str = "cpu",
-                policy_file: str = "", train_args: TrainArgs | None = None,
-                verbose: bool = False) -> tuple[Callable[[Any], torch.Tensor], str]:
-    """The deployment-mode policy for ``env`` and a one-line description of where it comes from.
+                policy_file: str = "", train_args: TrainArgs | None = None, verbose: bool = False,
+                latent: str | None = None) -> tuple[Callable[[Any], torch.Tensor], str]:
+    """The deployment-mode policy (the mean action) for ``env`` and a one-line description of where it comes from.
 
     Args:
         env: The env the policy acts in (its observation widths are checked against an exported file).
@@ -59,8 +65,15 @@ def load_policy(env: Any, *, run_dir: str | Path = "", checkpoint: int | None = 
         policy_file: An exported ``.onnx`` / ``.pt`` file to run instead of a checkpoint.
         train_args: The run's args (:func:`legged_manip.runs.load_run_args`), needed for a checkpoint.
         verbose: Show rsl-rl's printout of the networks.
+        latent: One of :data:`LATENTS`: ``phi`` (deployment) or ``mu`` (the privileged encoder; checkpoints only).
+            ``None``: phi, or mu for an expert-mode run (which has no phi; ``phi`` is refused for one).
     """
+    if latent is not None and latent not in LATENTS:
+        raise ConfigError(f"--latent: {latent!r} is not one of {list(LATENTS)}")
     if policy_file:
+        if latent == "mu":
+            raise ConfigError(f"--latent: an exported policy holds phi only (its inputs are the proprio state and "
+                              f"history); --latent {latent} needs a run's checkpoint")
         obs = env.get_observations()
         policy = ExportedPolicy(Path(policy_file), int(obs["policy"].shape[-1]),
                                 (int(obs["history"].shape[1]), int(obs["history"].shape[2])), env.device)
@@ -71,8 +84,16 @@ def load_policy(env: Any, *, run_dir: str | Path = "", checkpoint: int | None = 
     runner = make_runner(env, train_args.agent.to_rsl_rl_dict(), device, verbose=verbose)
     runner.load(str(ckpt), map_location=device)
     actor = runner.get_inference_policy(device=device)
+    has_phi = bool(getattr(actor, "has_adaptation", False))
+    if latent is None:
+        latent = "phi" if has_phi else "mu"
+    if latent == "phi" and not has_phi:
+        raise ConfigError(f"--latent: the run {run_dir} was trained in expert mode and has no adaptation module phi; "
+                          f"evaluate it with --latent mu")
+    if latent == "mu":
+        actor.latent_source = "encoder"
     source = getattr(actor, "latent_source", "none")
-    return actor, f"checkpoint {ckpt} (latent from {'phi' if source == 'adaptation' else source}, deterministic)"
+    return actor, f"checkpoint {ckpt} (latent from {'phi' if source == 'adaptation' else 'mu'}, deterministic)"
 
 
 def make_runner(env: Any, agent_cfg: dict[str, Any], device: str, verbose: bool = False) -> Any:

@@ -45,8 +45,13 @@ from legged_manip.sim.config import warp_device_error
 from legged_manip.tasks.presets import PRESET_DEVICES, preset_cfgs
 from legged_manip.tasks.registry import get_task, make_env, task_names
 
-RESUME_OVERRIDES = ("agent.max_iterations", "agent.save_interval", "device", "plot", "rsl_rl_console")
-"""Fields that ``--resume RUN`` accepts as flags (the rest of a run's config is fixed by its checkpoint)."""
+RESUME_OVERRIDES = ("agent.max_iterations", "agent.save_interval", "agent.algorithm.adaptation_interval", "device",
+                    "plot", "rsl_rl_console")
+"""Fields that ``--resume RUN`` accepts as flags (the rest of a run's config is fixed by its checkpoint).
+
+``--agent.algorithm.adaptation-interval 1`` on a resume makes every further iteration an adaptation iteration: the
+policy, mu and the critic stay frozen and phi is fitted to mu's latent on the rollouts of its own latent, which is
+RMA's second phase after an ``--agent.algorithm.mode rma`` run (``docs/workflows.md``)."""
 
 
 def parse_args(argv: list[str], devices: bool = True) -> TrainArgs | tuple[str, Path] | tuple[str, Path, TrainArgs]:

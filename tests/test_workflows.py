@@ -362,6 +362,32 @@ def test_train_resume_takes_allowed_overrides_and_refuses_the_rest(trained_run: 
     assert entries[-1]["changes"] == {"agent.max_iterations": [2, 3]}
 
 
+def test_resume_with_adaptation_interval_1_fits_phi_alone(trained_run: Path, tmp_path: Path) -> None:
+    """RMA's second phase: resumed with H = 1 every iteration fits phi; the policy, mu and the critic stay as
+    they were, the observation normalisers included."""
+    import torch
+
+    run = tmp_path / trained_run.name
+    shutil.copytree(trained_run, run)
+    assert train.main(["--resume", str(run), "--agent.algorithm.adaptation-interval", "1",
+                       "--agent.max-iterations", "4"]) == run
+    before = torch.load(run / "model_1.pt", map_location="cpu", weights_only=False)
+    after = torch.load(run / "model_3.pt", map_location="cpu", weights_only=False)
+    actor0, actor1 = before["actor_state_dict"], after["actor_state_dict"]
+    phi = [k for k in actor0 if k.startswith("adaptation_module.")]
+    assert phi and len(phi) < len(actor0)
+    assert any(not torch.equal(actor0[k], actor1[k]) for k in phi)  # phi was fitted
+    for k in actor0:
+        if k not in phi:
+            assert torch.equal(actor0[k], actor1[k]), k  # the policy, its std, mu and the normaliser did not move
+    for k, v in before["critic_state_dict"].items():
+        assert torch.equal(v, after["critic_state_dict"][k]), k
+    rows = _rows(run / "metrics.csv")
+    assert [float(r["adaptation_phase"]) for r in rows[2:]] == [1.0, 1.0]
+    entries = yaml.safe_load((run / "params" / "resumes.yaml").read_text())
+    assert entries[-1]["changes"]["agent.algorithm.adaptation_interval"][1] == 1
+
+
 def test_unavailable_device_fails_before_a_run_directory(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """``--device cuda:0`` without CUDA is a one-line error, and no run directory is left behind."""
     import torch

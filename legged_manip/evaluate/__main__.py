@@ -3,6 +3,7 @@
     python -m legged_manip.evaluate pickup <run-dir> [--baseline ik|none] [--points FILE] [--trials K] [--seed S]
     python -m legged_manip.evaluate pickup --baseline ik            # the legs + IK baseline alone
     python -m legged_manip.evaluate commands <run-dir> [--worlds K] [--seconds S] [--command VX YAW ...]
+    python -m legged_manip.evaluate latents <run-dir> [<run-dir> ...] [--worlds K] [--seconds S]
 
 ``pickup`` runs the pick-up experiment of the supplementary's Table 3 in simulation (see
 ``legged_manip.evaluate.pickup``): the policy of the run directory (its newest checkpoint, or ``--checkpoint``) and,
@@ -13,6 +14,13 @@ writes ``trials.jsonl`` (one JSON line per trial), ``table.md`` (the table) and 
 ``commands`` holds fixed velocity commands on groups of worlds and tables what the base does
 (``legged_manip.evaluate.commands``): measured v_x and yaw rate, the tracking error per step and that of a robot
 standing still. It writes ``commands.md`` and ``commands.json`` into ``--out`` (default ``<outputs>/commands``).
+
+``latents`` plays one episode per world of the task as trained, once with the latent of the adaptation module phi
+and once with that of the privileged encoder mu, for each run given (``legged_manip.evaluate.latents``), and tables
+both and their gap: what deployment loses against the expert's latent. It writes ``latents.md`` and
+``latents.json`` into ``--out`` (default ``<outputs>/latents`` of the first run).
+
+``pickup`` and ``commands`` use the deployable latent (phi) unless ``--latent mu`` is given.
 
 ``<outputs>`` is the run directory for a run of one's own (under ``logs/`` or outside the repository) and
 ``<logs-dir>/evaluations/<its path in the repository>`` for a folder of the repository, which is never written:
@@ -39,10 +47,12 @@ from legged_manip.evaluate.checks import deferred_checks
 from legged_manip.evaluate.commands import CommandsEvalCfg, run_commands
 from legged_manip.evaluate.drive import TERRAINS
 from legged_manip.evaluate.kinematics import IKCfg
+from legged_manip.evaluate.latents import LatentsEvalCfg, evaluate_run, latents_table
 from legged_manip.evaluate.pickup import DEFAULT_POINTS, PickupCfg, evaluate_system, write_results
 from legged_manip.evaluate.points import read_points
 from legged_manip.evaluate.report import pickup_table
 from legged_manip.evaluate.trials import GripperCfg
+from legged_manip.policies import LATENTS
 
 
 def _add_output_flags(p: argparse.ArgumentParser, evaluation: str) -> None:
@@ -55,6 +65,13 @@ def _add_output_flags(p: argparse.ArgumentParser, evaluation: str) -> None:
                    help="root of the default output folders of runs inside the repository: <logs-dir>/evaluations/ "
                         "(default: the repository's logs/)")
     p.add_argument("--verbose", action="store_true", help="print rsl-rl's printout of the networks")
+
+
+def _add_latent_flag(p: argparse.ArgumentParser) -> None:
+    """``--latent phi|mu``: where a checkpoint's actor takes z_t from (``legged_manip.policies.LATENTS``)."""
+    p.add_argument("--latent", choices=LATENTS, default=None,
+                   help="z_t from the adaptation module phi (deployment; the default) or the privileged encoder mu "
+                        "(the expert's latent, simulation only; the default of an expert-mode run)")
 
 
 def _check_run_dir(run_dir: str) -> None:
@@ -80,6 +97,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=d.seed, help="seed of start states and randomization")
     p.add_argument("--device", default=d.device, help="cpu or cuda:<k>")
     _add_output_flags(p, "pickup")
+    _add_latent_flag(p)
     p.add_argument("--terrain", choices=TERRAINS, default=d.terrain, help="ground of the trials")
     p.add_argument("--no-randomization", action="store_true", help="switch off the dynamics randomization")
     p.add_argument("--time-limit", type=float, default=g.time_limit_s, metavar="SECONDS", help="trial time limit")
@@ -101,14 +119,31 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--terrain", choices=TERRAINS, default=e.terrain, help="ground")
     c.add_argument("--randomization", action="store_true", help="keep the task's dynamics randomization")
     _add_output_flags(c, "commands")
+    _add_latent_flag(c)
+    lt = sub.add_parser("latents", help="deployment with phi against the privileged encoder mu (the ROA gap)")
+    le = LatentsEvalCfg()
+    lt.add_argument("run_dirs", nargs="+", metavar="run_dir", help="run directories (e.g. an ROA, RMA and expert run)")
+    lt.add_argument("--checkpoint", type=int, default=None, metavar="N", help="load model_<N>.pt (default: newest)")
+    lt.add_argument("--worlds", type=int, default=le.worlds, metavar="K", help="worlds, one episode each per latent")
+    lt.add_argument("--seconds", type=float, default=le.seconds, metavar="S",
+                    help="episode length [s] (default: the run's)")
+    lt.add_argument("--seed", type=int, default=le.seed, help="seed of start states, commands and randomization")
+    lt.add_argument("--device", default=le.device, help="cpu or cuda:<k>")
+    _add_output_flags(lt, "latents")
     return parser
 
 
-def parse_args(argv: list[str]) -> tuple[argparse.Namespace, PickupCfg | CommandsEvalCfg]:
+def parse_args(argv: list[str]) -> tuple[argparse.Namespace, PickupCfg | CommandsEvalCfg | LatentsEvalCfg]:
     """Parse and check the command line; returns the namespace and the evaluation config."""
     from legged_manip.cli import check_device
 
     ns = _parser().parse_args(argv)
+    if ns.command == "latents":
+        for run_dir in ns.run_dirs:
+            _check_run_dir(run_dir)
+        check_device(ns.device)
+        ns.run_dir = ns.run_dirs[0]  # the default output folder's run
+        return ns, LatentsEvalCfg(worlds=ns.worlds, seconds=ns.seconds, seed=ns.seed, device=ns.device)
     if ns.command == "commands":
         _check_run_dir(ns.run_dir)
         check_device(ns.device)
@@ -137,7 +172,7 @@ def _policy_loader(ns: argparse.Namespace, device: str, train_args: Any, describ
 
     def load(env: Any) -> Any:
         policy, description = load_policy(env, run_dir=ns.run_dir, checkpoint=ns.checkpoint, device=device,
-                                          train_args=train_args, verbose=ns.verbose)
+                                          train_args=train_args, verbose=ns.verbose, latent=ns.latent)
         described.append(description)
         return policy
 
@@ -209,11 +244,42 @@ def commands(ns: argparse.Namespace, cfg: CommandsEvalCfg) -> dict[str, Any]:
     return {"results": results, "table": table, "out": str(out)}
 
 
+def latents(ns: argparse.Namespace, cfg: LatentsEvalCfg) -> dict[str, Any]:
+    """Run the phi-against-mu evaluation over ``ns.run_dirs``; returns ``{"results": [...], "table": str,
+    "out": folder}``."""
+    from legged_manip.evaluate.latents import write_results
+    from legged_manip.policies import load_policy
+    from legged_manip.runs import load_run_args
+
+    described: list[str] = []
+    results = []
+    for run_dir in ns.run_dirs:
+        train_args = load_run_args(Path(run_dir))
+
+        def load(env: Any, latent: str, run_dir: str = run_dir, train_args: Any = train_args) -> Any:
+            policy, description = load_policy(env, run_dir=run_dir, checkpoint=ns.checkpoint, device=cfg.device,
+                                              train_args=train_args, verbose=ns.verbose, latent=latent)
+            described.append(description)
+            return policy
+
+        results += evaluate_run(run_dir, train_args.env, train_args.agent.algorithm.mode, cfg, load)
+    out = output_folder(ns, "latents")
+    length = "the runs' episode length" if cfg.seconds is None else f"{cfg.seconds} s episodes"
+    header = (f"phi against mu (simulation, each task as trained): {cfg.worlds} worlds, one episode each per "
+              f"latent, {length}, seed {cfg.seed}, device {cfg.device}; policies: " + "; ".join(described))
+    path = write_results(results, out, cfg, header)
+    table = latents_table(results)
+    print(f"\n{header}\n\n{table}\n\ntable: {path}\noutput folder: {out}")
+    return {"results": results, "table": table, "out": str(out)}
+
+
 def main(argv: list[str] | None = None) -> dict[str, Any]:
     """Command-line entry point."""
     argv = sys.argv[1:] if argv is None else argv
     try:
         ns, cfg = parse_args(argv)
+        if isinstance(cfg, LatentsEvalCfg):
+            return latents(ns, cfg)
         if isinstance(cfg, CommandsEvalCfg):
             return commands(ns, cfg)
         return pickup(ns, cfg)
