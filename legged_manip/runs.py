@@ -4,6 +4,7 @@ A run directory (``logs/<task>/<timestamp>_<run-name>/``) holds::
 
     params/env.yaml, agent.yaml, train.yaml   the resolved configs (read by resume, play, export, ...)
     params/rsl_rl.yaml                        the dict handed to rsl-rl's runner, for reading
+    params/sessions.yaml                      one entry per start or resume: time, command, device, versions
     git/commit.txt, git/diff.patch            the code the run was started from
     metrics.csv                               one row per iteration (METRICS_FILE)
     model_<it>.pt                             checkpoints
@@ -34,6 +35,10 @@ from legged_manip.run_args import (
     args_to_record,
 )
 
+SESSIONS_FILE = "params/sessions.yaml"
+"""Where each training session of a run (its start, every resume) is recorded (:func:`record_session`)."""
+SESSION_PACKAGES = ("torch", "warp-lang", "newton", "mujoco", "mujoco-warp", "rsl-rl-lib")
+"""Packages whose versions a session records."""
 ARGS_FILE = "params/train.yaml"
 """The file whose presence makes a folder a run directory (with ``env.yaml`` and ``agent.yaml`` beside it)."""
 LEGACY_ARGS_FILE = "params/train_args.pkl"
@@ -150,6 +155,46 @@ def write_configs(run_dir: Path, args: TrainArgs) -> None:
     for name, data in args_to_record(args, str(run_dir)).items():
         with open(Path(run_dir) / "params" / name, "w") as f:
             yaml.safe_dump(data, f, sort_keys=False)
+
+
+def device_name(device: str) -> str:
+    """What ``device`` is: the GPU's name for ``cuda:<k>`` (``torch.cuda.get_device_name``), else ``cpu``."""
+    if device.startswith("cuda"):
+        import torch
+
+        index = int(device.split(":")[1]) if ":" in device else 0
+        return torch.cuda.get_device_name(index)
+    return "cpu"
+
+
+def record_session(run_dir: Path, argv: list[str], device: str) -> dict:
+    """Append this training session (UTC start time, the command, the device and its name, the package versions)
+    to ``params/sessions.yaml``; returns the entry."""
+    from importlib import metadata
+
+    versions = {}
+    for name in SESSION_PACKAGES:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = None
+    entry = {"started": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+             "command": "python -m legged_manip.train " + " ".join(argv), "device": device,
+             "device_name": device_name(device), "versions": versions}
+    path = Path(run_dir) / SESSIONS_FILE
+    entries = read_sessions(run_dir)
+    entries.append(entry)
+    path.write_text(yaml.safe_dump(entries, sort_keys=False))
+    return entry
+
+
+def read_sessions(run_dir: Path) -> list[dict]:
+    """The entries of ``params/sessions.yaml`` (empty for a run without one, e.g. of an older version)."""
+    path = Path(run_dir) / SESSIONS_FILE
+    if not path.is_file():
+        return []
+    data = yaml.safe_load(path.read_text())
+    return data if isinstance(data, list) else []
 
 
 def git(args: list[str]) -> str:

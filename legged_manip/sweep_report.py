@@ -18,7 +18,7 @@ from typing import Any
 import yaml
 
 from confcheck import ConfigError
-from legged_manip.runs import METRICS_FILE, read_metrics
+from legged_manip.runs import METRICS_FILE, read_metrics, read_sessions
 
 DONE_FILE = "done"
 """Marker written into a run directory once its training finished every iteration."""
@@ -32,6 +32,7 @@ SUMMARY_COLUMNS = (
     ("episode_vel_error", "Episode Vel Error", 2),
     ("episode_ee_error", "Episode EE Error [m]", 2),
     ("ee_error_cm", "EE error [cm]", 1),
+    ("vel_error_per_step", "Vel error per step", 3),
     ("episode_steps", "Episode steps", 0),
     ("reward_loco", "Loco reward", 3),
     ("reward_manip", "Manip reward", 3),
@@ -158,9 +159,10 @@ def summary_markdown(sweep_dir: Path, runs: dict[str, dict[int, Path]]) -> tuple
     lines = [f"# {sweep_dir.name}: final values", "",
              "Mean ± sample std over seeds of each run's last iteration in `metrics.csv`.", "",
              "| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
-    per_run = ["", "## Runs", "", "| run | done | last iteration | env steps | "
+    per_run = ["", "## Runs", "", "| run | done | last iteration | env steps | training [min] | device | "
                + " | ".join(h for _, h, _ in SUMMARY_COLUMNS) + " |",
-               "|" + "|".join("---" for _ in range(4 + len(SUMMARY_COLUMNS))) + "|"]
+               "|" + "|".join("---" for _ in range(6 + len(SUMMARY_COLUMNS))) + "|"]
+    commands = ["", "## Commands", ""]
     numbers: dict[str, Any] = {}
     stale = False
     for variant, seeds in runs.items():
@@ -179,8 +181,11 @@ def summary_markdown(sweep_dir: Path, runs: dict[str, dict[int, Path]]) -> tuple
                 finals[col].append(value)
                 cells.append(_fmt(value, dec) + ("" if current or not math.isfinite(value) else "*"))
             done = "yes" if (d / DONE_FILE).is_file() else "no"
-            per_run.append(f"| {variant} seed {seed} | {done} | {its[-1]} | {steps[-1]:,.0f} | "
-                           + " | ".join(cells) + " |")
+            minutes = training_wall_s(s) / 60.0
+            per_run.append(f"| {variant} seed {seed} | {done} | {its[-1]} | {steps[-1]:,.0f} | {_fmt(minutes, 1)} | "
+                           f"{run_devices(d)} | " + " | ".join(cells) + " |")
+            commands += [f"- {variant} seed {seed}: `{e['command']}` ({e.get('started', '?')}, "
+                         f"{e.get('device_name', '?')})" for e in read_sessions(d) if "command" in e]
         if not its:
             continue
         row = [variant, str(len(its)), _span([float(i) for i in its], 0), _span(steps, 0)]
@@ -192,7 +197,24 @@ def summary_markdown(sweep_dir: Path, runs: dict[str, dict[int, Path]]) -> tuple
         lines.append("| " + " | ".join(row) + " |")
     if stale:
         per_run += ["", "\\* the last iteration had no finished episode; the last iteration that had one is shown."]
-    return "\n".join(lines + per_run) + "\n", numbers
+    return "\n".join(lines + per_run + (commands if len(commands) > 3 else [])) + "\n", numbers
+
+
+def training_wall_s(series: dict[str, list[float]]) -> float:
+    """Training time [s] of a run: the sum over its iterations of the batch (env steps per iteration) over
+    ``samples_per_s`` (the time between iteration ends; start-up and kernel compiles left out). NaN without data."""
+    its, steps, rates = series.get("iteration", []), series.get("env_steps", []), series.get("samples_per_s", [])
+    if not its or not rates:
+        return float("nan")
+    batch = steps[-1] / (its[-1] + 1)
+    return sum(batch / r for r in rates if math.isfinite(r) and r > 0)
+
+
+def run_devices(run_dir: Path) -> str:
+    """The devices of a run's training sessions (``params/sessions.yaml``), e.g. ``NVIDIA H100 80GB HBM3``;
+    ``?`` for a run without the record."""
+    names = list(dict.fromkeys(str(e.get("device_name", "?")) for e in read_sessions(run_dir)))
+    return ", ".join(names) if names else "?"
 
 
 def _fmt(value: float, decimals: int) -> str:

@@ -38,6 +38,7 @@ from legged_manip.runs import (
     load_run_args,
     new_run_dir,
     readable_checkpoint,
+    record_session,
     write_configs,
     write_git_state,
 )
@@ -407,6 +408,8 @@ def main(argv: list[str] | None = None) -> Path:
             check_device(args.device)
             ckpt = readable_checkpoint(latest_checkpoint(run_dir))
             changes = record_resume(run_dir, args, ckpt) if len(parsed) == 3 else {}
+            if distributed_rank()[1] == 0:
+                record_session(run_dir, argv, args.device)
             print(f"resuming {run_dir} from {ckpt.name}"
                   + "".join(f"; {_flag(p)}: {a} -> {b}" for p, (a, b) in changes.items()))
             return train(args, run_dir, resume_from=ckpt, exit_on_interrupt=True)
@@ -420,6 +423,7 @@ def main(argv: list[str] | None = None) -> Path:
     if is_main:
         write_configs(run_dir, parsed)
         write_git_state(run_dir)
+        record_session(run_dir, argv, parsed.device)
         print(f"run directory: {run_dir}")
     return train(parsed, run_dir, exit_on_interrupt=True)
 

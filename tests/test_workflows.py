@@ -130,6 +130,10 @@ def test_train_run_directory(trained_run: Path) -> None:
     assert [int(r["env_steps"]) for r in rows] == [32, 64]
     assert runs.latest_checkpoint(trained_run).name == "model_1.pt"
     assert runs.load_run_args(trained_run).agent.max_iterations == 2
+    (session,) = runs.read_sessions(trained_run)  # where and how it ran
+    assert session["command"].startswith("python -m legged_manip.train widow_go1 ") and "--run-name tiny" in session[
+        "command"]
+    assert (session["device"], session["device_name"]) == ("cpu", "cpu") and session["versions"]["torch"]
 
 
 def test_train_run_dir_refuses_an_existing_run(no_sim: None, trained_run: Path) -> None:
@@ -261,6 +265,8 @@ def test_sweep_runs_resumes_and_aggregates(tmp_path: Path) -> None:
         assert (sweep_dir / name).is_file() and (sweep_dir / name).stat().st_size > 0, name
     table = (sweep_dir / "summary.md").read_text()
     assert "| mixing | 1 |" in table and "| no_mixing | 1 |" in table and "Episode Vel Error" in table
+    assert "| mixing seed 3 | yes | 0 |" in table and "| cpu |" in table  # the run's row names its device
+    assert "- mixing seed 3: `python -m legged_manip.train widow_go1 " in table  # and its command
     assert set(result["variants"]) == {"mixing", "no_mixing"}
 
     mtime = (sweep_dir / "mixing_seed3" / "metrics.csv").stat().st_mtime
@@ -317,6 +323,16 @@ def test_sweep_dry_run_changes_nothing(tmp_path: Path, capsys: pytest.CaptureFix
     assert not (tmp_path / "logs").exists()
 
 
+def test_training_time_by_hand() -> None:
+    """Iterations of 100 env steps at 50 and 200 samples/s take 2 s and 0.5 s; a missing rate counts nothing."""
+    from legged_manip.sweep_report import training_wall_s
+
+    series = {"iteration": [0.0, 1.0, 2.0], "env_steps": [100.0, 200.0, 300.0],
+              "samples_per_s": [50.0, 200.0, float("nan")]}
+    assert training_wall_s(series) == pytest.approx(2.5)
+    assert training_wall_s({}) != training_wall_s({})  # NaN without data
+
+
 def test_aggregate_statistics(tmp_path: Path) -> None:
     """Mean and sample std over seeds of the last iteration; a resumed run's repeated iterations count once."""
     columns = train.MetricsWriter.COLUMNS
@@ -360,6 +376,8 @@ def test_train_resume_takes_allowed_overrides_and_refuses_the_rest(trained_run: 
     assert runs.load_run_args(run).agent.max_iterations == 3  # a later resume keeps it
     entries = yaml.safe_load((run / "params" / "resumes.yaml").read_text())
     assert entries[-1]["changes"] == {"agent.max_iterations": [2, 3]}
+    assert runs.read_sessions(run)[-1]["command"] == \
+        f"python -m legged_manip.train --resume {run} --agent.max-iterations 3"  # the resume is a session of its own
 
 
 def test_resume_with_adaptation_interval_1_fits_phi_alone(trained_run: Path, tmp_path: Path) -> None:
