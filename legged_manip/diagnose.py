@@ -1,13 +1,15 @@
 """Why episodes end: termination causes, episode lengths and per-step reward terms under scripted actions.
 
     python -m legged_manip.diagnose <task> [--envs 16] [--seconds 5] [--terrain rough|flat] [--device cpu]
-                                           [--actions zero gaussian] [--seed 0] [--set field=value ...]
+                                           [--actions zero gaussian trot] [--seed 0] [--set field=value ...]
 
 For each action source it rolls the task's env out for ``--seconds`` and prints:
 
 - ``zero``: all actions 0 (every joint held at its default target: the standing controller);
 - ``gaussian``: actions drawn from N(0, std) with the task's initial policy std (``agent.actor.init_std``), i.e.
   the exploration noise of an untrained policy around a zero mean;
+- ``trot``: the scripted open-loop trot of :mod:`legged_manip.gaits` (2 Hz, about 0.6 m/s forward on flat ground),
+  the arm held at its default: what the reward pays a gait, against ``zero``'s standing still;
 
 the number of finished episodes by cause (height, tilt split into roll and pitch, time-out, non-finite), their
 mean length, the base height above the ground, and the mean per step of every reward term's contribution
@@ -30,7 +32,7 @@ from legged_manip.cli import run_main
 from legged_manip.envs.config import EnvCfg
 from legged_manip.tasks.registry import get_task, make_env, task_names
 
-ACTION_SOURCES = ("zero", "gaussian")
+ACTION_SOURCES = ("zero", "gaussian", "trot")
 
 
 @dataclass
@@ -38,7 +40,7 @@ class RolloutReport:
     """What one scripted rollout measured."""
 
     actions: str
-    """Action source (``zero`` or ``gaussian``)."""
+    """Action source (one of :data:`ACTION_SOURCES`)."""
     env_steps: int
     """Env steps simulated (envs x policy steps)."""
     finished: dict[str, int]
@@ -87,7 +89,7 @@ def rollout(env_cfg: EnvCfg, actions: str, steps: int, std: tuple[float, ...], s
 
     Args:
         env_cfg: The task's env config (number of envs, device and terrain included).
-        actions: ``"zero"`` or ``"gaussian"``.
+        actions: One of :data:`ACTION_SOURCES`.
         steps: Policy steps to run.
         std: Per-action std of the Gaussian actions (18 values).
         seed: Seed of the Gaussian actions.
@@ -110,10 +112,17 @@ def rollout(env_cfg: EnvCfg, actions: str, steps: int, std: tuple[float, ...], s
     from legged_manip.envs.rewards import STREAMS
 
     term_stream = {t.name: STREAMS.index(t.stream) for t in env.reward_terms}
+    legs = env.robot.leg_slice
+    leg_scale = torch.tensor(env_cfg.control.leg_delta_range, device=dev)
 
     for t in range(1, steps + 1):
         if actions == "zero":
             a = torch.zeros(n, env.num_actions, device=dev)
+        elif actions == "trot":
+            from legged_manip.gaits import trot_offsets
+
+            a = torch.zeros(n, env.num_actions, device=dev)
+            a[:, legs] = (trot_offsets((t - 1) * env.dt, env.robot).to(dev) / leg_scale).expand(n, -1)
         else:
             a = torch.randn(n, env.num_actions, generator=gen, device=dev) * std_t
         lengths_before = env.episode_length_buf.clone() + 1
