@@ -161,3 +161,22 @@ def test_cli_mujoco_run_writes_the_table_and_json(tmp_path) -> None:
     data = json.loads((tmp_path / "commands.json").read_text())
     assert data["sim"] == "mujoco" and data["results"][0]["leg_action_change"] == pytest.approx(r.leg_action_change)
     assert "| leg-action change |" in (tmp_path / "commands.md").read_text()
+
+
+def test_the_scripted_trot_walks_in_mujoco_c_as_in_newton(robot) -> None:
+    """The open-loop trot of legged_manip.gaits (tests/envs/test_feasibility.py: over 0.3 m/s in Newton) walks
+    forward here too without falling: the two simulators agree that this robot can walk with these gains."""
+    from legged_manip.gaits import trot_offsets
+
+    robot.reset()
+    legs = robot.robot.leg_slice
+    v_x = []
+    for k in range(200):  # 4 s
+        action = np.zeros(robot.robot.num_actuated)
+        action[legs] = trot_offsets(k * robot.dt, robot.robot).numpy() / robot.action_scale[legs]
+        robot.step(action)
+        if k * robot.dt >= 2.0:
+            v_x.append(robot.base_lin_vel_b[0])
+        roll, pitch, _ = robot.roll_pitch_yaw()
+        assert max(abs(roll), abs(pitch)) < 1.0 and robot.base_pos[2] > 0.15, k
+    assert np.mean(v_x) > 0.3, np.mean(v_x)
