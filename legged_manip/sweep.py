@@ -1,7 +1,7 @@
 """Seeds x variants of a training run, and their aggregate curves (the paper's Figure 2) and final-value table.
 
     python -m legged_manip.sweep <sweep.yaml> [--logs-dir DIR] [--dry-run] [--no-aggregate]
-    python -m legged_manip.sweep aggregate <sweep-dir> [--spread minmax|std] [--smooth N]
+    python -m legged_manip.sweep aggregate <sweep-dir> [--spread minmax|std] [--smooth N] [--publish DIR]
 
 A sweep file (YAML)::
 
@@ -48,7 +48,7 @@ from confcheck import ConfigError
 from legged_manip import LOGS_DIR
 from legged_manip.cli import RunFailed, run_main
 from legged_manip.runs import has_checkpoint, is_run_dir, last_iteration
-from legged_manip.sweep_report import DONE_FILE, RUN_DIR_RE, SWEEP_COPY, SweepError, aggregate, find_runs
+from legged_manip.sweep_report import DONE_FILE, RUN_DIR_RE, SWEEP_COPY, SweepError, aggregate, find_runs, publish
 
 NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 """Allowed sweep and variant names (they become directory names)."""
@@ -349,8 +349,16 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             p.add_argument("sweep_dir", help="logs/sweeps/<name>")
             p.add_argument("--spread", choices=("minmax", "std"), default="minmax", help="shaded band across seeds")
             p.add_argument("--smooth", type=int, default=1, help="moving mean over this many iterations")
+            p.add_argument("--publish", default="", metavar="DIR",
+                           help="then copy the report and each run's metrics and configs (no checkpoints) into DIR, "
+                                "e.g. resources/results/<sweep>")
             ns = p.parse_args(argv[1:])
-            return aggregate(Path(ns.sweep_dir), ns.spread, ns.smooth)
+            result = aggregate(Path(ns.sweep_dir), ns.spread, ns.smooth)
+            if ns.publish:
+                files = publish(Path(ns.sweep_dir), Path(ns.publish))
+                print(f"[sweep] published {len(files)} files into {ns.publish}")
+                result["published"] = files
+            return result
         p = argparse.ArgumentParser(prog="python -m legged_manip.sweep", description=__doc__,
                                     formatter_class=argparse.RawDescriptionHelpFormatter)
         p.add_argument("sweep_file", help="sweep YAML (see sweeps/)")

@@ -1,17 +1,19 @@
 """The report of a sweep: its curves (the paper's Figure 2) and final-value table, from the runs' ``metrics.csv``.
 
-    python -m legged_manip.sweep aggregate <sweep-dir> [--spread minmax|std] [--smooth N]
+    python -m legged_manip.sweep aggregate <sweep-dir> [--spread minmax|std] [--smooth N] [--publish DIR]
 
 :func:`aggregate` finds the run directories ``<variant>_seed<S>/`` of a sweep directory, draws ``curves.png`` and
 ``curves.svg`` (mean over seeds and a min-max or +-1 std band against environment steps) and writes ``summary.md``
 (each run's last iteration, mean +- std over seeds per variant). It reads only the run directories; the scheduler
-(:mod:`legged_manip.sweep`) calls it at the end of a sweep.
+(:mod:`legged_manip.sweep`) calls it at the end of a sweep. :func:`publish` copies the report and every run's
+metrics and configs (no checkpoints) into a folder of the repository, e.g. ``resources/results/<sweep>/``.
 """
 
 from __future__ import annotations
 
 import math
 import re
+import shutil
 from pathlib import Path
 from typing import Any
 
@@ -224,6 +226,38 @@ def _fmt(value: float, decimals: int) -> str:
 def _span(values: list[float], decimals: int) -> str:
     lo, hi = min(values), max(values)
     return _fmt(lo, decimals) if lo == hi else f"{_fmt(lo, decimals)}–{_fmt(hi, decimals)}"
+
+
+PUBLISHED_RUN_FILES = (METRICS_FILE, DONE_FILE, "params/env.yaml", "params/agent.yaml", "params/train.yaml",
+                       "params/sessions.yaml", "params/resumes.yaml", "git/commit.txt")
+"""What :func:`publish` copies of each run (when present): its metrics, configs, sessions and code state; no
+checkpoints, events or recordings."""
+PUBLISHED_REPORT_FILES = ("summary.md", "curves.png", "curves.svg", SWEEP_COPY)
+"""What :func:`publish` copies of the sweep directory itself."""
+
+
+def publish(sweep_dir: Path, target: Path) -> list[Path]:
+    """Copy the sweep's report (:data:`PUBLISHED_REPORT_FILES`) and each run's :data:`PUBLISHED_RUN_FILES` into
+    ``target`` (``target/<variant>_seed<S>/...``), replacing what an earlier publish put there; returns the files
+    written. Run :func:`aggregate` first."""
+    runs = find_runs(sweep_dir)
+    if not (sweep_dir / "summary.md").is_file():
+        raise SweepError(f"--publish: {sweep_dir} has no summary.md yet; aggregate it first")
+    written = []
+    for name in PUBLISHED_REPORT_FILES:
+        if (sweep_dir / name).is_file():
+            target.mkdir(parents=True, exist_ok=True)
+            written.append(Path(shutil.copy2(sweep_dir / name, target / name)))
+    for seeds in runs.values():
+        for run_dir in seeds.values():
+            out = target / run_dir.name
+            if out.exists():
+                shutil.rmtree(out)
+            for rel in PUBLISHED_RUN_FILES:
+                if (run_dir / rel).is_file():
+                    (out / rel).parent.mkdir(parents=True, exist_ok=True)
+                    written.append(Path(shutil.copy2(run_dir / rel, out / rel)))
+    return written
 
 
 def aggregate(sweep_dir: Path, spread: str = "minmax", smooth: int = 1) -> dict[str, Any]:

@@ -362,6 +362,26 @@ def test_aggregate_statistics(tmp_path: Path) -> None:
     assert result["png"].is_file() and result["svg"].is_file()
 
 
+def test_aggregate_publish_copies_the_report_and_the_runs_metrics_without_checkpoints(tmp_path: Path) -> None:
+    sweep_dir = tmp_path / "s"
+    run = sweep_dir / "a_seed1"
+    (run / "params").mkdir(parents=True)
+    with open(run / "metrics.csv", "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=train.MetricsWriter.COLUMNS)
+        writer.writeheader()
+        writer.writerow({"iteration": 0, "env_steps": 10, "episode_vel_error": 1.0, "episode_ee_error": 0.1})
+    (run / "params" / "env.yaml").write_text("sim: {}\n")
+    (run / "model_0.pt").write_bytes(b"checkpoint")
+    target = tmp_path / "resources" / "results" / "s"
+    (target / "a_seed1").mkdir(parents=True)
+    (target / "a_seed1" / "stale.csv").write_text("from an earlier publish")
+    result = sweep.main(["aggregate", str(sweep_dir), "--publish", str(target)])
+    assert sorted(str(p.relative_to(target)) for p in target.rglob("*") if p.is_file()) == [
+        "a_seed1/metrics.csv", "a_seed1/params/env.yaml", "curves.png", "curves.svg", "summary.md"]
+    assert len(result["published"]) == 5
+    assert (target / "a_seed1" / "metrics.csv").read_text() == (run / "metrics.csv").read_text()
+
+
 def test_train_resume_takes_allowed_overrides_and_refuses_the_rest(trained_run: Path, tmp_path: Path) -> None:
     """``--resume RUN --agent.max-iterations N`` extends the run and records it; other fields are refused by name."""
     run = tmp_path / trained_run.name
