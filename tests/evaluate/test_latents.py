@@ -3,6 +3,7 @@ policy with each latent."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -71,3 +72,27 @@ def test_shipped_policy_with_each_latent(tmp_path: Path) -> None:
     saved = json.loads((tmp_path / "latents.json").read_text())
     assert [r["latent"] for r in saved["results"]] == ["phi", "mu"] and len(saved["gaps"]) == 1
     assert "latent from mu" in (tmp_path / "latents.md").read_text()
+
+
+@pytest.mark.slow  # trains one tiny iteration
+def test_an_expert_run_has_the_mu_row_only_and_refuses_phi(tmp_path: Path) -> None:
+    """An expert-mode run has no phi: ``latents`` gives it the mu row and no gap, ``--latent phi`` is refused by
+    name, and its default latent is mu."""
+    from legged_manip import train
+    from legged_manip.policies import load_policy
+    from legged_manip.runs import load_run_args
+    from legged_manip.tasks.registry import make_env
+
+    run = train.main(["widow_go1", "--env.sim.num-envs", "2", "--agent.num-steps-per-env", "4",
+                      "--agent.max-iterations", "1", "--agent.algorithm.mode", "expert", "--no-plot",
+                      "--run-dir", str(tmp_path / "expert")])
+    out = main(["latents", str(run), "--worlds", "1", "--seconds", "0.1", "--out", str(tmp_path / "lat")])
+    (row,) = out["results"]
+    assert (row.mode, row.latent) == ("expert", "mu")
+    assert "gap phi - mu" not in out["table"]
+    args = load_run_args(run)
+    env = make_env(dataclasses.replace(args.env, sim=dataclasses.replace(args.env.sim, num_envs=1)))
+    with pytest.raises(ConfigError, match=r"^--latent: .*expert mode.*--latent mu"):
+        load_policy(env, run_dir=run, train_args=args, latent="phi")
+    _, description = load_policy(env, run_dir=run, train_args=args)
+    assert "latent from mu" in description
