@@ -7,6 +7,10 @@
 # train one after the other; list one device per GPU (e.g. ["cuda:0", "cuda:1", "cuda:2"]) to train that many at
 # once, each in its own process.
 #
+# On a smaller budget, e.g. 1000 iterations (2e8 samples), the mixing weight beta (0 -> 1 over 3000 updates, the
+# reference code's ramp) would stop at 0.33; compress it with the budget: add to `base`
+# "--agent.max-iterations", "1000", "--agent.algorithm.beta-schedule.duration", "300".
+#
 # To make it small (a CPU check, a few minutes per run on 2 cores): set `base` to ["--preset", "cpu"] and remove
 # `devices`; shorter still with e.g. ["--preset", "cpu", "--agent.max-iterations", "5"].
 name: advantage_mixing
