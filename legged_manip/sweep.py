@@ -2,6 +2,7 @@
 
     python -m legged_manip.sweep <sweep.yaml> [--logs-dir DIR] [--dry-run] [--no-aggregate]
     python -m legged_manip.sweep aggregate <sweep-dir> [--spread minmax|std] [--smooth N] [--publish DIR]
+    python -m legged_manip.sweep evaluate <sweep-dir> [--worlds K] [--seconds S] [--device cuda:0]
 
 A sweep file (YAML)::
 
@@ -339,10 +340,37 @@ def run_sweep(cfg: SweepCfg, dry_run: bool = False) -> dict[str, str]:
     return outcome
 
 
+def evaluate_sweep(sweep_dir: Path, worlds: int, seconds: float | None, seed: int, device: str) -> dict[str, Any]:
+    """``python -m legged_manip.evaluate latents`` over every run of ``sweep_dir`` (newest checkpoints), written to
+    ``<sweep-dir>/latents/`` (:data:`legged_manip.sweep_report.LATENTS_DIR`), which :func:`aggregate` reads."""
+    from legged_manip.evaluate.__main__ import main as evaluate_main
+    from legged_manip.sweep_report import LATENTS_DIR
+
+    run_dirs = [str(d) for seeds in find_runs(sweep_dir).values() for d in seeds.values()]
+    if not run_dirs:
+        raise SweepError(f"{sweep_dir} holds no run directories <variant>_seed<S>/ with a metrics.csv")
+    argv = ["latents", *run_dirs, "--worlds", str(worlds), "--seed", str(seed), "--device", device,
+            "--out", str(sweep_dir / LATENTS_DIR)]
+    return evaluate_main(argv + ([] if seconds is None else ["--seconds", str(seconds)]))
+
+
 def main(argv: list[str] | None = None) -> dict[str, Any]:
-    """Command-line entry point: run a sweep file (then aggregate), or ``aggregate`` a sweep directory."""
+    """Command-line entry point: run a sweep file (then aggregate), ``aggregate`` or ``evaluate`` a sweep
+    directory."""
     argv = sys.argv[1:] if argv is None else argv
     try:
+        if argv[:1] == ["evaluate"]:
+            p = argparse.ArgumentParser(prog="python -m legged_manip.sweep evaluate",
+                                        description="Every run of a sweep in deployment mode (phi) and with mu "
+                                                    "(python -m legged_manip.evaluate latents) into "
+                                                    "<sweep-dir>/latents/; aggregate's summary then shows it.")
+            p.add_argument("sweep_dir", help="logs/sweeps/<name>")
+            p.add_argument("--worlds", type=int, default=64, help="worlds, one episode each per run and latent")
+            p.add_argument("--seconds", type=float, default=None, help="episode length [s] (default: the runs')")
+            p.add_argument("--seed", type=int, default=0, help="seed of the evaluation envs")
+            p.add_argument("--device", default="cpu", help="cpu or cuda:<k>")
+            ns = p.parse_args(argv[1:])
+            return evaluate_sweep(Path(ns.sweep_dir), ns.worlds, ns.seconds, ns.seed, ns.device)
         if argv[:1] == ["aggregate"]:
             p = argparse.ArgumentParser(prog="python -m legged_manip.sweep aggregate",
                                         description="Curves and final-value table of a sweep directory.")

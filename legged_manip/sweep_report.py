@@ -11,6 +11,7 @@ metrics and configs (no checkpoints) into a folder of the repository, e.g. ``res
 
 from __future__ import annotations
 
+import json
 import math
 import re
 import shutil
@@ -199,7 +200,8 @@ def summary_markdown(sweep_dir: Path, runs: dict[str, dict[int, Path]]) -> tuple
         lines.append("| " + " | ".join(row) + " |")
     if stale:
         per_run += ["", "\\* the last iteration had no finished episode; the last iteration that had one is shown."]
-    return "\n".join(lines + per_run + (commands if len(commands) > 3 else [])) + "\n", numbers
+    return "\n".join(lines + per_run + deployment_lines(sweep_dir)
+                     + (commands if len(commands) > 3 else [])) + "\n", numbers
 
 
 def training_wall_s(series: dict[str, list[float]]) -> float:
@@ -228,11 +230,41 @@ def _span(values: list[float], decimals: int) -> str:
     return _fmt(lo, decimals) if lo == hi else f"{_fmt(lo, decimals)}–{_fmt(hi, decimals)}"
 
 
+LATENTS_DIR = "latents"
+"""Folder of a sweep directory where ``python -m legged_manip.sweep evaluate`` writes ``latents.md`` / ``.json``."""
+
+
+def deployment_lines(sweep_dir: Path) -> list[str]:
+    """The summary's section on the runs in deployment mode, from ``<sweep-dir>/latents/latents.json`` (empty when
+    the sweep was not evaluated): per run, its deployable latent's row (phi; mu for an expert run) and the gap."""
+    path = sweep_dir / LATENTS_DIR / "latents.json"
+    if not path.is_file():
+        return []
+    data = json.loads(path.read_text())
+    gaps = {g["run"]: g for g in data.get("gaps", [])}
+    cfg = data.get("config", {})
+    lines = ["", "## Deployment mode", "",
+             f"`python -m legged_manip.sweep evaluate`: {cfg.get('worlds', '?')} episodes per run, the task as "
+             "trained, deterministic actions; latent from phi (mu for an expert run). Gap: phi's value minus mu's.", "",
+             "| run | latent | vel error per step | EE error [cm] | episode steps | timed out | gap: vel error | "
+             "gap: EE error [cm] |", "|---|---|---|---|---|---|---|---|"]
+    for r in data.get("results", []):
+        if r["latent"] != ("mu" if r["mode"] == "expert" else "phi"):
+            continue
+        g = gaps.get(r["run"])
+        gap = (f"{g['vel_error_per_step']:+.3f} | {g['ee_error_cm']:+.1f}" if g else "- | -")
+        lines.append(f"| {Path(r['run']).name} | {r['latent']} | {r['vel_error_per_step']:.3f} | "
+                     f"{r['ee_error_cm']:.1f} | {r['episode_steps']:.0f} / {r['max_steps']} | "
+                     f"{100 * r['timed_out']:.0f} % | {gap} |")
+    return lines
+
+
 PUBLISHED_RUN_FILES = (METRICS_FILE, DONE_FILE, "params/env.yaml", "params/agent.yaml", "params/train.yaml",
                        "params/sessions.yaml", "params/resumes.yaml", "git/commit.txt")
 """What :func:`publish` copies of each run (when present): its metrics, configs, sessions and code state; no
 checkpoints, events or recordings."""
-PUBLISHED_REPORT_FILES = ("summary.md", "curves.png", "curves.svg", SWEEP_COPY)
+PUBLISHED_REPORT_FILES = ("summary.md", "curves.png", "curves.svg", SWEEP_COPY, f"{LATENTS_DIR}/latents.md",
+                          f"{LATENTS_DIR}/latents.json")
 """What :func:`publish` copies of the sweep directory itself."""
 
 
@@ -246,7 +278,7 @@ def publish(sweep_dir: Path, target: Path) -> list[Path]:
     written = []
     for name in PUBLISHED_REPORT_FILES:
         if (sweep_dir / name).is_file():
-            target.mkdir(parents=True, exist_ok=True)
+            (target / name).parent.mkdir(parents=True, exist_ok=True)
             written.append(Path(shutil.copy2(sweep_dir / name, target / name)))
     for seeds in runs.values():
         for run_dir in seeds.values():

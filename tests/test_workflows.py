@@ -269,6 +269,15 @@ def test_sweep_runs_resumes_and_aggregates(tmp_path: Path) -> None:
     assert "- mixing seed 3: `python -m legged_manip.train widow_go1 " in table  # and its command
     assert set(result["variants"]) == {"mixing", "no_mixing"}
 
+    # Deployment mode: every run evaluated with phi and mu, then shown in the summary
+    evaluated = sweep.main(["evaluate", str(sweep_dir), "--worlds", "1", "--seconds", "0.1"])
+    assert [(Path(r.run).name, r.latent) for r in evaluated["results"]] == [
+        ("mixing_seed3", "phi"), ("mixing_seed3", "mu"), ("no_mixing_seed3", "phi"), ("no_mixing_seed3", "mu")]
+    sweep.main(["aggregate", str(sweep_dir)])
+    table = (sweep_dir / "summary.md").read_text()
+    assert "## Deployment mode" in table and "| mixing_seed3 | phi |" in table and "| no_mixing_seed3 | phi |" in table
+    assert sorted(sweep.find_runs(sweep_dir)) == ["mixing", "no_mixing"]  # the latents folder is not a run
+
     mtime = (sweep_dir / "mixing_seed3" / "metrics.csv").stat().st_mtime
     again = sweep.main([str(_sweep_file(tmp_path))])
     assert again["runs"] == {"mixing_seed3": "skipped", "no_mixing_seed3": "skipped"}
