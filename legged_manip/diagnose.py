@@ -110,6 +110,7 @@ def rollout(env_cfg: EnvCfg, actions: str, steps: int, std: tuple[float, ...], s
     first_term = torch.full((n,), float("nan"), device=dev)
     height_sum, height_min = 0.0, float("inf")
     from legged_manip.envs.rewards import STREAMS
+    from legged_manip.gaits import trot_offsets
 
     term_stream = {t.name: STREAMS.index(t.stream) for t in env.reward_terms}
     legs = env.robot.leg_slice
@@ -119,8 +120,6 @@ def rollout(env_cfg: EnvCfg, actions: str, steps: int, std: tuple[float, ...], s
         if actions == "zero":
             a = torch.zeros(n, env.num_actions, device=dev)
         elif actions == "trot":
-            from legged_manip.gaits import trot_offsets
-
             a = torch.zeros(n, env.num_actions, device=dev)
             a[:, legs] = (trot_offsets((t - 1) * env.dt, env.robot).to(dev) / leg_scale).expand(n, -1)
         else:

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import csv
 import datetime
+import shlex
 import subprocess
 from pathlib import Path
 
@@ -179,7 +180,7 @@ def record_session(run_dir: Path, argv: list[str], device: str) -> dict:
         except metadata.PackageNotFoundError:
             versions[name] = None
     entry = {"started": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
-             "command": "python -m legged_manip.train " + " ".join(argv), "device": device,
+             "command": shlex.join(["python", "-m", "legged_manip.train", *argv]), "device": device,
              "device_name": device_name(device), "versions": versions}
     path = Path(run_dir) / SESSIONS_FILE
     entries = read_sessions(run_dir)

@@ -185,10 +185,11 @@ def summary_markdown(sweep_dir: Path, runs: dict[str, dict[int, Path]]) -> tuple
                 cells.append(_fmt(value, dec) + ("" if current or not math.isfinite(value) else "*"))
             done = "yes" if (d / DONE_FILE).is_file() else "no"
             minutes = training_wall_s(s) / 60.0
+            sessions = read_sessions(d)
             per_run.append(f"| {variant} seed {seed} | {done} | {its[-1]} | {steps[-1]:,.0f} | {_fmt(minutes, 1)} | "
-                           f"{run_devices(d)} | " + " | ".join(cells) + " |")
+                           f"{session_devices(sessions)} | " + " | ".join(cells) + " |")
             commands += [f"- {variant} seed {seed}: `{e['command']}` ({e.get('started', '?')}, "
-                         f"{e.get('device_name', '?')})" for e in read_sessions(d) if "command" in e]
+                         f"{e.get('device_name', '?')})" for e in sessions if "command" in e]
         if not its:
             continue
         row = [variant, str(len(its)), _span([float(i) for i in its], 0), _span(steps, 0)]
@@ -206,7 +207,9 @@ def summary_markdown(sweep_dir: Path, runs: dict[str, dict[int, Path]]) -> tuple
 
 def training_wall_s(series: dict[str, list[float]]) -> float:
     """Training time [s] of a run: the sum over its iterations of the batch (env steps per iteration) over
-    ``samples_per_s`` (the time between iteration ends; start-up and kernel compiles left out). NaN without data."""
+    ``samples_per_s``, i.e. the time from the built env and runner to the last iteration's end in every session
+    (building them is left out; each session's first iteration includes Warp's kernel compiles on a cold cache).
+    NaN without data."""
     its, steps, rates = series.get("iteration", []), series.get("env_steps", []), series.get("samples_per_s", [])
     if not its or not rates:
         return float("nan")
@@ -214,10 +217,10 @@ def training_wall_s(series: dict[str, list[float]]) -> float:
     return sum(batch / r for r in rates if math.isfinite(r) and r > 0)
 
 
-def run_devices(run_dir: Path) -> str:
-    """The devices of a run's training sessions (``params/sessions.yaml``), e.g. ``NVIDIA H100 80GB HBM3``;
-    ``?`` for a run without the record."""
-    names = list(dict.fromkeys(str(e.get("device_name", "?")) for e in read_sessions(run_dir)))
+def session_devices(sessions: list[dict]) -> str:
+    """The devices of a run's training sessions (:func:`legged_manip.runs.read_sessions`), e.g.
+    ``NVIDIA H100 80GB HBM3``; ``?`` for a run without the record."""
+    names = list(dict.fromkeys(str(e.get("device_name", "?")) for e in sessions))
     return ", ".join(names) if names else "?"
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import math
 import shutil
 import time
 from pathlib import Path
@@ -339,7 +340,7 @@ def test_training_time_by_hand() -> None:
     series = {"iteration": [0.0, 1.0, 2.0], "env_steps": [100.0, 200.0, 300.0],
               "samples_per_s": [50.0, 200.0, float("nan")]}
     assert training_wall_s(series) == pytest.approx(2.5)
-    assert training_wall_s({}) != training_wall_s({})  # NaN without data
+    assert math.isnan(training_wall_s({}))  # no data
 
 
 def test_aggregate_statistics(tmp_path: Path) -> None:

@@ -165,14 +165,19 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, PickupCfg | Command
     return ns, cfg
 
 
-def _policy_loader(ns: argparse.Namespace, device: str, train_args: Any, described: list[str]) -> Any:
-    """``load(env) -> policy`` for the run ``ns.run_dir`` (checkpoint ``ns.checkpoint``); appends the policy's
-    description to ``described``."""
+def _policy_loader(ns: argparse.Namespace, device: str, train_args: Any, described: list[str],
+                   run_dir: str | None = None) -> Any:
+    """``load(env, latent=None) -> policy`` for the run ``run_dir`` (default ``ns.run_dir``; checkpoint
+    ``ns.checkpoint``, latent ``ns.latent`` unless ``latent`` is given); appends each policy's description to
+    ``described``."""
     from legged_manip.policies import load_policy
 
-    def load(env: Any) -> Any:
-        policy, description = load_policy(env, run_dir=ns.run_dir, checkpoint=ns.checkpoint, device=device,
-                                          train_args=train_args, verbose=ns.verbose, latent=ns.latent)
+    run = ns.run_dir if run_dir is None else run_dir
+
+    def load(env: Any, latent: str | None = None) -> Any:
+        policy, description = load_policy(env, run_dir=run, checkpoint=ns.checkpoint, device=device,
+                                          train_args=train_args, verbose=ns.verbose,
+                                          latent=latent or getattr(ns, "latent", None))
         described.append(description)
         return policy
 
@@ -248,20 +253,13 @@ def latents(ns: argparse.Namespace, cfg: LatentsEvalCfg) -> dict[str, Any]:
     """Run the phi-against-mu evaluation over ``ns.run_dirs``; returns ``{"results": [...], "table": str,
     "out": folder}``."""
     from legged_manip.evaluate.latents import write_results
-    from legged_manip.policies import load_policy
     from legged_manip.runs import load_run_args
 
     described: list[str] = []
     results = []
     for run_dir in ns.run_dirs:
         train_args = load_run_args(Path(run_dir))
-
-        def load(env: Any, latent: str, run_dir: str = run_dir, train_args: Any = train_args) -> Any:
-            policy, description = load_policy(env, run_dir=run_dir, checkpoint=ns.checkpoint, device=cfg.device,
-                                              train_args=train_args, verbose=ns.verbose, latent=latent)
-            described.append(description)
-            return policy
-
+        load = _policy_loader(ns, cfg.device, train_args, described, run_dir=run_dir)
         results += evaluate_run(run_dir, train_args.env, train_args.agent.algorithm.mode, cfg, load)
     out = output_folder(ns, "latents")
     length = "the runs' episode length" if cfg.seconds is None else f"{cfg.seconds} s episodes"
