@@ -31,3 +31,15 @@ def test_offsets_by_hand() -> None:
     assert torch.allclose(legs[:, 2], torch.zeros(4), atol=1e-6)  # cos = 0 at the swing's end
     half = trot_offsets(0.5, ROBOT, TrotCfg(ramp_s=1.0)).reshape(4, 3)  # half the ramp: half the amplitudes
     assert torch.allclose(half[:, 2], torch.tensor([-0.3, 0.0, 0.0, -0.3]), atol=1e-6)
+
+
+def test_cli_mujoco_table_and_a_bad_gait(capsys: pytest.CaptureFixture[str]) -> None:
+    """``python -m legged_manip.gaits --sim mujoco``: one row per gait, the trot walking forward; an out-of-range
+    gait is refused by name before anything runs."""
+    from legged_manip.gaits import main
+
+    (row,) = main(["--sim", "mujoco", "--gait", "2", "0.3", "0.6"])
+    assert row["gait"] == (2.0, 0.3, 0.6) and row["v_x"] > 0.3 and row["yaw_rate"] > 0.0
+    assert "| trot 2 Hz, thigh 0.3, calf 0.6 |" in capsys.readouterr().out
+    with pytest.raises(SystemExit, match=r"--gait\.frequency-hz"):
+        main(["--gait", "0", "0.3", "0.6"])
