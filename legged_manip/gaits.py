@@ -71,13 +71,15 @@ SETTLE_S = 2.0
 """Time before the measured window [s] (the ramp and the first strides)."""
 MEASURE_S = 4.0
 """Measured time [s]."""
+FALL_HEIGHT = 0.15
+"""Base height [m] under which a MuJoCo C robot counts as fallen."""
 
 
 def newton_rows(gaits: tuple[tuple[float, float, float], ...], terrain: str, command: float) -> list[dict[str, Any]]:
     """Standing still and each gait in the default task's env (one world each, no randomization or pushes, the
     velocity command ``(command, 0)`` held, the penalties at full weight, falls only beyond 1 rad): per row the mean
     v_x [m/s], the largest roll or pitch [rad] and the mean per step of each loco term and of their sum, in
-    pre-divisor units (x100), over the measured window."""
+    pre-divisor units (x100), over the measured window, and whether the world fell (was reset) at any time."""
     from legged_manip import math_utils as mu
     from legged_manip.evaluate.drive import CommandDriver, evaluation_env_cfg
     from legged_manip.tasks.registry import get_task, make_env
@@ -94,6 +96,7 @@ def newton_rows(gaits: tuple[tuple[float, float, float], ...], terrain: str, com
     home = torch.tensor((0.5, 0.35, 0.0)).expand(n, 3)
     sums = {name: torch.zeros(n) for name in loco}
     v_x, tilt, count = torch.zeros(n), torch.zeros(n), 0
+    fell = torch.zeros(n, dtype=torch.bool)
     with torch.inference_mode():
         for k in range(round((SETTLE_S + MEASURE_S) / env.dt)):
             t = k * env.dt
@@ -103,7 +106,8 @@ def newton_rows(gaits: tuple[tuple[float, float, float], ...], terrain: str, com
             for i, (hz, thigh, calf) in enumerate(gaits, start=1):  # world 0 stands
                 offsets = trot_offsets(t, env.robot, TrotCfg(frequency_hz=hz, thigh_amplitude=thigh, calf_lift=calf))
                 a[i, env.robot.leg_slice] = offsets / scale
-            env.step(a)
+            _, _, dones, _ = env.step(a)
+            fell |= dones
             if t >= SETTLE_S:
                 for name in loco:
                     sums[name] += env.step_info["contributions"][name]
@@ -115,13 +119,14 @@ def newton_rows(gaits: tuple[tuple[float, float, float], ...], terrain: str, com
     for i, gait in enumerate((None, *gaits)):
         terms = {name: 100.0 * float(sums[name][i]) / count for name in loco}
         rows.append({"gait": gait, "v_x": float(v_x[i]) / count, "tilt": float(tilt[i]), "terms": terms,
-                     "loco": sum(terms.values())})
+                     "loco": sum(terms.values()), "fell": bool(fell[i])})
     return rows
 
 
 def mujoco_rows(gaits: tuple[tuple[float, float, float], ...], arm_kp: float, arm_kd: float) -> list[dict[str, Any]]:
     """Each gait in MuJoCo C (flat ground, the default robot, the arm's PD gains given): mean v_x [m/s] and mean
-    |yaw rate| [rad/s] over the measured window."""
+    |yaw rate| [rad/s] over the measured window, and whether it fell at any time (roll or pitch beyond 1 rad, or
+    the base below :data:`FALL_HEIGHT`)."""
     import numpy as np
 
     from legged_manip.deploy.mujoco_sim import MujocoRobot, MujocoSimCfg
@@ -133,15 +138,18 @@ def mujoco_rows(gaits: tuple[tuple[float, float, float], ...], arm_kp: float, ar
         robot.reset()
         legs = robot.robot.leg_slice
         trot = TrotCfg(frequency_hz=hz, thigh_amplitude=thigh, calf_lift=calf)
-        v_x, yaw = [], []
+        v_x, yaw, fell = [], [], False
         for k in range(round((SETTLE_S + MEASURE_S) / robot.dt)):
             action = np.zeros(robot.robot.num_actuated)
             action[legs] = trot_offsets(k * robot.dt, robot.robot, trot).numpy() / robot.action_scale[legs]
             robot.step(action)
+            roll, pitch, _ = robot.roll_pitch_yaw()
+            fell |= max(abs(roll), abs(pitch)) > 1.0 or robot.base_pos[2] < FALL_HEIGHT
             if k * robot.dt >= SETTLE_S:
                 v_x.append(robot.base_lin_vel_b[0])
                 yaw.append(abs(robot.base_ang_vel_b[2]))
-        rows.append({"gait": (hz, thigh, calf), "v_x": float(np.mean(v_x)), "yaw_rate": float(np.mean(yaw))})
+        rows.append({"gait": (hz, thigh, calf), "v_x": float(np.mean(v_x)), "yaw_rate": float(np.mean(yaw)),
+                     "fell": bool(fell)})
     return rows
 
 

@@ -166,17 +166,7 @@ def test_cli_mujoco_run_writes_the_table_and_json(tmp_path) -> None:
 def test_the_scripted_trot_walks_in_mujoco_c_as_in_newton(robot) -> None:
     """The open-loop trot of legged_manip.gaits (tests/envs/test_feasibility.py: over 0.3 m/s in Newton) walks
     forward here too without falling: the two simulators agree that this robot can walk with these gains."""
-    from legged_manip.gaits import trot_offsets
+    from legged_manip.gaits import mujoco_rows
 
-    robot.reset()
-    legs = robot.robot.leg_slice
-    v_x = []
-    for k in range(200):  # 4 s
-        action = np.zeros(robot.robot.num_actuated)
-        action[legs] = trot_offsets(k * robot.dt, robot.robot).numpy() / robot.action_scale[legs]
-        robot.step(action)
-        if k * robot.dt >= 2.0:
-            v_x.append(robot.base_lin_vel_b[0])
-        roll, pitch, _ = robot.roll_pitch_yaw()
-        assert max(abs(roll), abs(pitch)) < 1.0 and robot.base_pos[2] > 0.15, k
-    assert np.mean(v_x) > 0.3, np.mean(v_x)
+    (row,) = mujoco_rows(((2.0, 0.3, 0.6),), arm_kp=robot.cfg.arm_kp, arm_kd=robot.cfg.arm_kd)
+    assert not row["fell"] and row["v_x"] > 0.3, row

@@ -132,36 +132,9 @@ def test_an_open_loop_trot_walks_and_pays_more_than_standing_at_a_fast_command()
     forward at 0.3 m/s or more on flat ground with the task's gains and action scales, and nobody falls; at a
     0.9 m/s command it earns more loco reward per step than standing still (at 0.5 m/s the two were within 10 %,
     measured 2026-12-17: the yaw term and the energy penalty eat the tracking gain of a crude gait)."""
-    from legged_manip import math_utils as mu
-    from legged_manip.evaluate.drive import CommandDriver, evaluation_env_cfg
-    from legged_manip.gaits import trot_offsets
+    from legged_manip.gaits import newton_rows
 
-    base = get_task("widow_go1").env_cfg_factory(num_envs=2, device="cpu")
-    base = dataclasses.replace(base, rewards=dataclasses.replace(base.rewards, penalty_ramp_steps=0))
-    cfg = evaluation_env_cfg(base, num_envs=2, device="cpu", seed=0, terrain="flat", randomize_dynamics=False,
-                             episode_length_s=30.0, fall_tilt=1.0)
-    from legged_manip.tasks.registry import make_env
-
-    env = make_env(cfg)
-    driver = CommandDriver(env)
-    scale = torch.tensor(cfg.control.leg_delta_range)
-    loco_terms = [t.name for t in env.reward_terms if t.stream == "loco"]
-    home = torch.tensor((0.5, 0.35, 0.0)).expand(2, 3)
-    v_x, reward, fell = [], [], torch.zeros(2, dtype=torch.bool)
-    with torch.inference_mode():
-        for k in range(int(4.0 / env.dt)):
-            driver.set_goal_sphere(home)
-            driver.set_velocity(torch.tensor([0.9, 0.0]))
-            a = torch.zeros(2, env.num_actions)
-            a[1, env.robot.leg_slice] = trot_offsets(k * env.dt, env.robot) / scale  # world 0 stands
-            _, _, dones, _ = env.step(a)
-            fell |= dones
-            if k * env.dt >= 2.0:  # after the ramp and the first strides
-                v_x.append(mu.quat_rotate_inverse(env.sim.root_quat, env.sim.root_lin_vel_w)[:, 0].clone())
-                contributions = env.step_info["contributions"]
-                reward.append(sum(contributions[name] for name in loco_terms).clone())
-    stand_v, trot_v = torch.stack(v_x).mean(0).tolist()
-    stand_r, trot_r = torch.stack(reward).mean(0).tolist()
-    assert not bool(fell.any())
-    assert abs(stand_v) < 0.05 and trot_v > 0.3, (stand_v, trot_v)
-    assert trot_r > stand_r > 0.0, (stand_r, trot_r)
+    stand, trot = newton_rows(((2.0, 0.3, 0.6),), "flat", 0.9)
+    assert not stand["fell"] and not trot["fell"]
+    assert abs(stand["v_x"]) < 0.05 and trot["v_x"] > 0.3, (stand["v_x"], trot["v_x"])
+    assert trot["loco"] > stand["loco"] > 0.0, (stand["loco"], trot["loco"])
