@@ -162,6 +162,13 @@ class SimCfg:
 
     num_envs: Annotated[int, Range(1, 1 << 20, integer=True)] = 8
     """Number of worlds (environments)."""
+    backend: Annotated[str, Choice("newton", "mujoco")] = "newton"
+    """Physics backend: ``"newton"`` (Newton's MuJoCo-Warp solver on a Warp device, CPU or GPU) or ``"mujoco"``
+    (MuJoCo C worlds stepped by CPU threads, :mod:`legged_manip.sim.mujoco_backend`: the same robot, PD, sensors and
+    ground, tens of times faster than Warp's CPU device; for learning without a GPU). ``device`` must be ``cpu`` for
+    ``"mujoco"``."""
+    num_threads: Annotated[int, Range(0, 1024, integer=True)] = 0
+    """CPU threads stepping the MuJoCo C worlds (``backend mujoco``); 0: one per available core."""
     device: Annotated[str, Check(warp_device_error)] = "cpu"
     """Warp/torch device: ``"cpu"`` or ``"cuda"``/``"cuda:<k>"``."""
     robot: Annotated[str, Check(_registered_robot)] = DEFAULT_ROBOT
@@ -190,7 +197,10 @@ class SimCfg:
         validate(self, SIM_PATH)
 
     def cross_checks(self, path: str) -> None:
-        """The finger opening lies in the robot's finger range."""
+        """The finger opening lies in the robot's finger range; the ``mujoco`` backend runs on the CPU."""
+        if self.backend == "mujoco" and self.device != "cpu":
+            raise ConfigError(f"{flag(join(path, 'device'))}: {self.device!r}; the 'mujoco' backend steps MuJoCo C "
+                              f"worlds on CPU threads and needs device 'cpu' (or use --env.sim.backend newton)")
         r = self.description
         opening = self.resolved_pd.finger_opening
         if not r.finger_closed <= opening <= r.finger_open:
