@@ -54,20 +54,11 @@ init_warp()
 import newton  # noqa: E402
 from newton.sensors import SensorContact  # noqa: E402
 
-from legged_manip.math_utils import quat_rotate  # noqa: E402
 from legged_manip.robot import RobotDescription  # noqa: E402
 from legged_manip.sim.config import SimCfg  # noqa: E402
+from legged_manip.sim.inertia import add_point_masses  # noqa: E402
 from legged_manip.sim.terrain import TerrainSampler, fractal_heights  # noqa: E402
-
-ROOT_COORDS = 7
-"""Coordinates of the free root joint in ``joint_q``: position xyz, then quaternion xyzw."""
-ROOT_DOFS = 6
-"""Degrees of freedom of the free root joint in ``joint_qd``: linear xyz, then angular xyz (world frame)."""
-ROOT_POS = slice(0, 3)
-ROOT_QUAT = slice(3, 7)
-ROOT_LIN = slice(0, 3)
-ROOT_ANG = slice(3, 6)
-
+from legged_manip.sim.views import ROOT_COORDS, ROOT_DOFS, ROOT_POS, ROOT_QUAT, StateViews  # noqa: E402
 
 
 @wp.kernel
@@ -169,7 +160,7 @@ class BodyIndices:
     gripper: int
 
 
-class WidowGo1Sim:
+class WidowGo1Sim(StateViews):
     """N worlds of the Go1 + WidowX 250s on flat or rough ground, stepped at the policy rate.
 
     Usage: write joint targets into :attr:`q_target` (policy order, 18 joints), call :meth:`step`, read the torch
@@ -526,12 +517,12 @@ class WidowGo1Sim:
             if self.robot.arm_base_mass + add[w] <= 0.0:
                 raise ValueError(f"added_base_mass[{w}] = {add[w]} leaves the arm base link without mass")
             b = w * nb + bi.base
-            mass[b], com_arr[b], inertia[b] = _add_point_masses(
+            mass[b], com_arr[b], inertia[b] = add_point_masses(
                 mass[b], com_arr[b], inertia[b],
                 [(add[w], p_ab), (self.robot.arm_base_mass + add[w], off[w])], shift_only_second=True)
             if pay[w] > 0.0:
                 g = w * nb + bi.gripper
-                mass[g], com_arr[g], inertia[g] = _add_point_masses(mass[g], com_arr[g], inertia[g], [(pay[w], ee)])
+                mass[g], com_arr[g], inertia[g] = add_point_masses(mass[g], com_arr[g], inertia[g], [(pay[w], ee)])
         self.model.body_mass.assign(mass.astype(np.float32))
         self.model.body_com.assign(com_arr.astype(np.float32))
         self.model.body_inertia.assign(inertia.astype(np.float32))
@@ -550,95 +541,6 @@ class WidowGo1Sim:
         o = opening.clamp(self.robot.finger_closed, self.robot.finger_open)
         self._finger_target[:, 0] = o
         self._finger_target[:, 1] = -o
-
-    # ------------------------------------------------------------------------------------------------------------
-    # Views of the state (torch, zero-copy, on the sim device)
-    # ------------------------------------------------------------------------------------------------------------
-    @property
-    def root_pos(self) -> torch.Tensor:
-        """(N, 3) trunk origin position [m], world frame."""
-        return self._joint_q[:, ROOT_POS]
-
-    @property
-    def root_quat(self) -> torch.Tensor:
-        """(N, 4) trunk orientation, quaternion xyzw."""
-        return self._joint_q[:, ROOT_QUAT]
-
-    @property
-    def root_ang_vel_w(self) -> torch.Tensor:
-        """(N, 3) trunk angular velocity [rad/s], world frame."""
-        return self._body_qd[:, self.body_idx.base, 3:6]
-
-    @property
-    def root_lin_vel_w(self) -> torch.Tensor:
-        """(N, 3) velocity of the trunk origin [m/s], world frame (from the COM velocity: v_o = v_c + w x (o - c))."""
-        b = self.body_idx.base
-        v_com = self._body_qd[:, b, 0:3]
-        w = self._body_qd[:, b, 3:6]
-        q = self._body_q[:, b, 3:7]
-        com_w = quat_rotate(q, self._body_com[:, b])
-        return v_com - torch.cross(w, com_w, dim=-1)
-
-    @property
-    def joint_pos(self) -> torch.Tensor:
-        """(N, 20) joint positions, policy order (18 actuated [rad], then the 2 finger slides [m])."""
-        return self._joint_q[:, ROOT_COORDS:]
-
-    @property
-    def joint_vel(self) -> torch.Tensor:
-        """(N, 20) joint velocities, policy order."""
-        return self._joint_qd[:, ROOT_DOFS:]
-
-    @property
-    def body_pos(self) -> torch.Tensor:
-        """(N, B, 3) positions of every body's origin [m], world frame; names in :attr:`body_names`."""
-        return self._body_q[..., 0:3]
-
-    @property
-    def body_quat(self) -> torch.Tensor:
-        """(N, B, 4) orientations of every body, quaternion xyzw."""
-        return self._body_q[..., 3:7]
-
-    def ee_pos(self) -> torch.Tensor:
-        """(N, 3) position of ``ee_gripper_link`` [m], world frame."""
-        g = self.body_idx.gripper
-        offset = self._ee_offset.expand(self.num_envs, 3)
-        return self._body_q[:, g, 0:3] + quat_rotate(self._body_q[:, g, 3:7], offset)
-
-    def ee_quat(self) -> torch.Tensor:
-        """(N, 4) orientation of ``ee_gripper_link`` (that of the gripper body), quaternion xyzw."""
-        return self._body_q[:, self.body_idx.gripper, 3:7]
-
-    def foot_pos(self) -> torch.Tensor:
-        """(N, 4, 3) foot centres [m], world frame, legs FR, FL, RR, RL."""
-        calves = self._body_q[:, self._calf_idx]  # (N, 4, 7)
-        offset = self._foot_offset.expand(self.num_envs, self.robot.num_legs, 3)
-        return calves[..., 0:3] + quat_rotate(calves[..., 3:7], offset)
-
-    def foot_quat(self) -> torch.Tensor:
-        """(N, 4, 4) foot orientations (those of the calves), quaternion xyzw, legs FR, FL, RR, RL."""
-        return self._body_q[:, self._calf_idx, 3:7]
-
-    @property
-    def foot_forces(self) -> torch.Tensor:
-        """(N, 4, 3) total contact force on each foot sphere [N], world frame, after the last substep."""
-        return self._foot_force
-
-    @property
-    def foot_sensor_forces(self) -> torch.Tensor:
-        """(N, 4, 3) emulated foot force sensor [N], each foot's calf frame, legs FR, FL, RR, RL.
-
-        The net force on the foot link, as the reference's simulator reports it with default sensor options: the foot
-        mass (``robot.foot_mass``) times the foot centre's acceleration over the last physics substep, i.e. contact,
-        joint-constraint and gravity forces together. A resting foot reads about zero whatever it carries; impacts
-        and swing accelerations read large. (The foot's rotational inertia, ~1e-5 kg m^2, and its torque are left
-        out.) The support force is :attr:`foot_forces`.
-        """
-        return self._foot_sensor
-
-    def foot_contact(self) -> torch.Tensor:
-        """(N, 4) bool: the norm of the foot's contact force exceeds ``contact.foot_contact_threshold``."""
-        return self._foot_force.norm(dim=-1) > self.cfg.contact.foot_contact_threshold
 
     def contact_count(self) -> torch.Tensor:
         """Number of active contacts in the last step over all worlds (a 0-dim tensor)."""
@@ -672,48 +574,7 @@ class WidowGo1Sim:
         hits = torch.zeros(self.num_envs, device=self.device).index_add_(0, body0.clamp(min=0) // nb, hit.float())
         return hits > 0
 
-    def terrain_height(self, xy: torch.Tensor) -> torch.Tensor:
-        """Ground height [m] under world positions ``xy`` (..., 2)."""
-        return self.terrain.height_at(xy)
-
-    @property
-    def policy_dt(self) -> float:
-        """Duration of one :meth:`step` [s]."""
-        return self.cfg.policy_dt
 
 
-def _add_point_masses(mass: float, com: np.ndarray, inertia: np.ndarray, points: list[tuple[float, np.ndarray]],
-                      shift_only_second: bool = False) -> tuple[float, np.ndarray, np.ndarray]:
-    """Add point masses to a body (mass, COM, inertia about the COM), in the body frame.
 
-    ``points`` are ``(m, p)`` pairs. With ``shift_only_second``, the second pair ``(m, d)`` is not a new mass but
-    moves mass ``m`` already in the body by ``d`` (its COM moves by m d / total; inertia is kept).
-    """
-    total, moment = mass, mass * com
-    new_inertia = inertia.copy()
-    added = points[:1] if shift_only_second else points
-    for m, p in added:
-        total += m
-        moment = moment + m * p
-    new_com = moment / total
-    if shift_only_second:
-        m_moved, d = points[1]
-        new_com = new_com + m_moved * d / total
-    # Parallel-axis terms of the original body and of every added point about the new COM.
-    d0 = com - new_com
-    new_inertia = inertia + mass * _parallel_axis(d0)
-    for m, p in added:
-        if m != 0.0:
-            new_inertia = new_inertia + m * _parallel_axis(p - new_com)
-    w = np.linalg.eigvalsh(new_inertia)
-    if w.min() <= 0.0:  # a negative added mass can leave a tensor that is no inertia; keep the original then
-        new_inertia = inertia
-    return total, new_com, new_inertia
-
-
-def _parallel_axis(d: np.ndarray) -> np.ndarray:
-    """Inertia of a unit point mass at offset ``d`` from the reference point: |d|^2 I - d d^T."""
-    return d @ d * np.eye(3) - np.outer(d, d)
-
-
-__all__ = ["ROOT_COORDS", "ROOT_DOFS", "WidowGo1Sim"]
+__all__ = ["ROOT_COORDS", "ROOT_DOFS", "ROOT_POS", "ROOT_QUAT", "WidowGo1Sim"]
