@@ -35,14 +35,24 @@ def _registered_robot(name: str) -> str | None:
     return None if name in ROBOTS else f"{name!r} is not a registered robot; registered: {sorted(ROBOTS)}"
 
 
+TERRAIN_KINDS: tuple[str, ...] = ("flat", "rough", "reference")
+"""The grounds :attr:`TerrainCfg.kind` names (also the ``--terrain`` choices of the evaluation tools)."""
+
+
 @dataclass(kw_only=True, frozen=True)
 class TerrainCfg:
-    """Ground of every world: a flat plane or the paper's fractal-noise rough ground (a heightfield mesh)."""
+    """Ground of every world: a flat plane, the paper's fractal-noise rough ground, or the authors' released field
+    (a rough strip behind a ledge, flat ahead; both heightfield meshes)."""
 
-    kind: Annotated[str, Choice("flat", "rough")] = "rough"
-    """``"flat"`` (a plane) or ``"rough"`` (fractal noise; supplementary section 3)."""
+    kind: Annotated[str, Choice(*TERRAIN_KINDS)] = "rough"
+    """``"flat"`` (a plane), ``"rough"`` (zero-mean fractal noise over the whole field; supplementary section 3) or
+    ``"reference"`` (the field of the authors' released code, reference_impl section 6.1: the raw, non-negative
+    noise on a strip of ``strip_length`` along x at the field's back edge, exactly 0 ahead of it, so a ledge down
+    of up to the noise's height stands at :meth:`ledge_x`; robots start on the strip just before the ledge and
+    forward commands walk them onto the flat ground)."""
     size: Annotated[tuple[float, float], Range(0.5, 1000.0)] = (40.0, 40.0)
-    """Extent of the rough patch [m] in x and y, centred on the world origin (20 s at 0.9 m/s is 18 m)."""
+    """Extent of the heightfield [m] in x and y, centred on the world origin (20 s at 0.9 m/s is 18 m). The authors'
+    field is (15, 250) (``kind reference`` with this size and ``strip_length 5`` is their layout exactly)."""
     horizontal_scale: Annotated[float, Range(0.005, 1.0)] = 0.05
     """Grid spacing of the heightfield [m] (reference code: 0.025). It must resolve the finest octave: Perlin noise is
     0 on its lattice points, so a grid as coarse as the finest noise cell samples only zeros of that octave (the
@@ -72,13 +82,32 @@ class TerrainCfg:
     amplitude everywhere (the paper's ground)."""
     level_blend: Annotated[float, Range(0.0, 100.0)] = 0.5
     """Width [m] over which the roughness scale changes from one band to the next."""
+    strip_length: Annotated[float, Range(0.0, 1000.0, low_open=True)] = 5.0
+    """``kind reference``: length [m] along x of the rough strip, from the field's back edge ``-size[0] / 2`` to the
+    ledge; the rest of the field, ahead of the ledge, is flat at z = 0. The authors' field is 15 m long with its
+    strip over its first 5 m (x in [-7.5, -2.5]; the rest is flat through an int16 overflow, whose effect this
+    reproduces), so 5 m keeps their strip and the room behind their robots (an env that comes within 1 m of the
+    back edge ends its episode; their field ended there). On the default 40 m field the strip is x in [-20, -15]
+    and the flat ground runs 35 m ahead of the ledge at x = -15."""
 
     def band_width(self) -> float:
         """Width [m] of one row of the curriculum along y (the whole field for one level)."""
         return self.size[1] / self.levels
 
+    def ledge_x(self) -> float:
+        """World x [m] of the ledge of ``kind reference``: the flat ground starts here (``-size[0] / 2 +
+        strip_length``; the authors' -2.5)."""
+        return -0.5 * self.size[0] + self.strip_length
+
     def cross_checks(self, path: str) -> None:
-        """The grid resolves the finest octave: at most half its noise cell; a blend fits inside a band."""
+        """The grid resolves the finest octave: at most half its noise cell; a blend fits inside a band; the
+        reference field has one roughness and flat ground ahead of its strip."""
+        if self.kind == "reference" and self.levels != 1:
+            raise ConfigError(f"{flag(join(path, 'levels'))}: {self.levels!r}; kind 'reference' is the authors' "
+                              f"field, one rough strip without curriculum rows (use levels 1, or kind rough)")
+        if self.kind == "reference" and self.strip_length >= self.size[0]:
+            raise ConfigError(f"{flag(join(path, 'strip_length'))}: {self.strip_length!r} must be < the field's "
+                              f"{self.size[0]:g} m along x (size[0]), so that flat ground lies ahead of the ledge")
         if self.levels > 1 and self.level_blend > self.band_width():
             raise ConfigError(f"{flag(join(path, 'level_blend'))}: {self.level_blend!r} must be <= the "
                               f"{self.band_width():g} m width of one of the {self.levels} bands (size[1] / levels)")

@@ -1,13 +1,20 @@
-"""The paper's rough ground: fractal (multi-octave Perlin) noise sampled on a regular grid.
+"""The ground's heightfields: fractal (multi-octave Perlin) noise sampled on a regular grid.
 
 Supplementary section 3: 2 octaves, lacunarity 2.0, gain 0.25, frequency 10, amplitude 0.15 m. Octave ``k`` has
 ``frequency * lacunarity**k`` noise cells per metre and amplitude ``amplitude * gain**k``; each octave's Perlin value
-is remapped from [-1, 1] to [0, 1] before scaling, as the authors' terrain does. The field is shifted to zero mean so
-the robot stands, on average, where it would on flat ground (the EE-goal frame sits at a fixed world height).
+is remapped from [-1, 1] to [0, 1] before scaling, as the authors' terrain does, so the raw noise lies in
+[0, amplitude * sum_k gain**k] (mean about half of that).
+
+- ``kind rough`` (the paper's ground): the noise over the whole field, shifted to zero mean so the robot stands, on
+  average, where it would on flat ground (the EE-goal frame sits at a fixed world height).
+- ``kind reference`` (the authors' released field, reference_impl section 6.1): the raw noise, not shifted, on a
+  strip at the field's back edge, exactly 0 ahead of it; the strip stands above the flat ground, a ledge at
+  :meth:`~legged_manip.sim.config.TerrainCfg.ledge_x`.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -68,11 +75,12 @@ def level_centre_y(cfg: TerrainCfg, level: int) -> float:
     return -0.5 * cfg.size[1] + (level + 0.5) * cfg.band_width()
 
 
-def fractal_heights(cfg: TerrainCfg) -> np.ndarray:
-    """Heights [m] of the rough ground on its grid, indexed ``[iy, ix]`` (rows along y, columns along x).
+def fractal_noise(cfg: TerrainCfg) -> np.ndarray:
+    """Raw fractal noise [m] on the field's grid, indexed ``[iy, ix]`` (rows along y, columns along x), float64.
 
-    The grid spans ``[-size_x/2, size_x/2] x [-size_y/2, size_y/2]`` with ``horizontal_scale`` spacing. With
-    ``cfg.levels > 1`` the zero-mean noise is scaled row by row (:func:`level_scale`).
+    The grid spans ``[-size_x/2, size_x/2] x [-size_y/2, size_y/2]`` with ``horizontal_scale`` spacing. Each octave
+    adds ``amp_k * (noise + 1) / 2``, so the values lie in [0, amplitude * sum_k gain**k]; nothing is shifted or
+    scaled by rows.
     """
     rng = np.random.default_rng(cfg.seed)
     ncol = round(cfg.size[0] / cfg.horizontal_scale) + 1
@@ -86,8 +94,42 @@ def fractal_heights(cfg: TerrainCfg) -> np.ndarray:
         amp = cfg.amplitude * cfg.gain**octave
         noise = perlin_2d(xx * freq, yy * freq, rng)
         heights += amp * 0.5 * (noise + 1.0)
+    return heights
+
+
+def ledge_column(cfg: TerrainCfg) -> int:
+    """Index of the first grid column at or past the ledge (world x >= ``cfg.ledge_x()``): the columns before it
+    are the rough strip of ``kind reference``, it and the ones after it the flat ground."""
+    return math.ceil(cfg.strip_length / cfg.horizontal_scale - 1e-6)
+
+
+def reference_heights(cfg: TerrainCfg) -> np.ndarray:
+    """Heights [m] of the authors' released field on the grid of :func:`fractal_noise`, indexed ``[iy, ix]``.
+
+    The columns before :func:`ledge_column` (the strip, ``strip_length`` from the field's back edge) keep the raw
+    noise, non-negative and not shifted (with the paper's two octaves: 0.02-0.17 m, mean about 0.094 m, the
+    authors' measured values); every column from the ledge on is exactly 0. Going forward (+x), the ground drops
+    at the ledge by the noise's height there.
+    """
+    heights = fractal_noise(cfg)
+    heights[:, ledge_column(cfg):] = 0.0
+    return heights.astype(np.float32)
+
+
+def fractal_heights(cfg: TerrainCfg) -> np.ndarray:
+    """Heights [m] of the ground of ``cfg.kind`` (``rough`` or ``reference``) on its grid, indexed ``[iy, ix]``
+    (rows along y, columns along x), float32.
+
+    The grid spans ``[-size_x/2, size_x/2] x [-size_y/2, size_y/2]`` with ``horizontal_scale`` spacing. ``rough``:
+    the noise of :func:`fractal_noise` shifted to zero mean; with ``cfg.levels > 1`` it is then scaled row by row
+    (:func:`level_scale`). ``reference``: :func:`reference_heights`.
+    """
+    if cfg.kind == "reference":
+        return reference_heights(cfg)
+    heights = fractal_noise(cfg)
     heights = heights - heights.mean()
     if cfg.levels > 1:
+        ys = np.linspace(0.0, cfg.size[1], heights.shape[0])
         heights = heights * level_scale(cfg, ys - 0.5 * cfg.size[1])[:, None]
     return heights.astype(np.float32)
 
