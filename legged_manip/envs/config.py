@@ -38,6 +38,9 @@ ENV_PATH = "env"
 
 STREAM_NAMES: tuple[str, ...] = STREAMS
 """The reward streams a term can add to: the learner's (``rsl_rl_ext.layout.STREAMS``, the one definition)."""
+FIELD_EDGE_MARGIN = 1.0
+"""An env whose base comes this close [m] to the edge of a heightfield ground ends its episode (a time-out: it
+would walk off the field)."""
 
 
 def _freeze_sequences(cfg: Any) -> None:
@@ -294,6 +297,10 @@ class ResetCfg:
     """Each of the 6 root velocity components starts at U[min, max] [m/s, rad/s] (reference code)."""
     xy_perturb_range: Annotated[tuple[float, float], Pair(-100.0, 100.0)] = (-0.5, 0.5)
     """The base starts at the env origin plus U[min, max] in x and in y [m] (reference code)."""
+    ledge_distance_range: Annotated[tuple[float, float], Pair(0.0, 1000.0)] = (0.5, 1.25)
+    """With ``sim.terrain.kind reference``: the env origin lies U[min, max] [m] before the ledge along x (reference
+    code: x ~ U[-3.75, -3.0] for its ledge at -2.5), y anywhere on the field (at least 6 m from its y edges); with
+    the xy perturbation a base starts 0-1.75 m before the ledge, on the rough strip, facing the flat ground."""
     max_footprint_spread: Annotated[float, _POSITIVE] = 0.03
     """Spawn spots are redrawn (up to ``spawn_tries`` times) while the ground under the base and the four feet
     spans more than this [m] (ours: dropped onto a steeper spot, a robot lands on one or two feet and can tip
@@ -366,7 +373,8 @@ class EnvCfg:
         validate(self, ENV_PATH)
 
     def cross_checks(self, path: str) -> None:
-        """One action scale per leg and per arm joint of the robot; a curriculum has rows to move between."""
+        """One action scale per leg and per arm joint of the robot; a curriculum has rows to move between; on the
+        reference field the robots start on its rough strip."""
         terrain = self.sim.terrain
         if self.curriculum.enabled and (terrain.kind != "rough" or terrain.levels < 2):
             raise ConfigError(f"{flag(join(join(path, 'curriculum'), 'enabled'))}: needs rough ground with at least "
@@ -376,6 +384,14 @@ class EnvCfg:
             raise ConfigError(f"{flag(join(join(path, 'curriculum'), 'initial_max_level'))}: "
                               f"{self.curriculum.initial_max_level} must be < --env.sim.terrain.levels "
                               f"{terrain.levels}")
+        farthest = self.reset.ledge_distance_range[1] + max(abs(v) for v in self.reset.xy_perturb_range)
+        room = terrain.strip_length - FIELD_EDGE_MARGIN
+        if terrain.kind == "reference" and farthest > room:
+            raise ConfigError(f"{flag(join(join(path, 'reset'), 'ledge_distance_range'))}: "
+                              f"{self.reset.ledge_distance_range!r} plus the xy perturbation puts bases up to "
+                              f"{farthest:g} m behind the ledge, more than the {room:g} m of rough strip there "
+                              f"(--env.sim.terrain.strip-length {terrain.strip_length:g} less the "
+                              f"{FIELD_EDGE_MARGIN:g} m margin to the field's back edge)")
         r = self.sim.description
         control = join(path, "control")
         for name, joints in (("leg_delta_range", r.num_leg_joints), ("arm_delta_range", r.num_arm_joints)):

@@ -22,7 +22,7 @@ from confcheck import ConfigError
 from legged_manip import math_utils as mu
 from legged_manip.envs import commands as cmd
 from legged_manip.envs import terminations as term
-from legged_manip.envs.config import EnvCfg
+from legged_manip.envs.config import FIELD_EDGE_MARGIN, EnvCfg
 from legged_manip.envs.curriculum import initial_levels, update_levels
 from legged_manip.envs.observations import (
     OBS_CLAMP,
@@ -40,7 +40,7 @@ from legged_manip.envs.rewards import (
     penalty_scale,
 )
 from legged_manip.robot import RobotDescription
-from legged_manip.sim.simulator import WidowGo1Sim
+from legged_manip.sim.backends import build_sim
 from legged_manip.sim.terrain import level_centre_y
 
 try:  # rsl-rl's abstract interface; the env works without it (e.g. for scripted evaluation)
@@ -64,7 +64,7 @@ class WidowGo1Env(VecEnv):
                 raise ConfigError(f"--env.control.{name.replace('_', '-')}: not set; a task factory sets one action "
                                   f"scale per joint of its robot (legged_manip.tasks.widow_go1)")
         self.cfg = cfg
-        self.sim = WidowGo1Sim(cfg.sim, robot)
+        self.sim = build_sim(cfg.sim, robot)
         self.robot = self.sim.robot
         """The robot description (the simulator's)."""
         self.obs_layouts = obs_layouts(self.robot)
@@ -140,12 +140,20 @@ class WidowGo1Env(VecEnv):
 
         feet = torch.tensor(self.robot.nominal_feet_xy, device=dev)
         self._nominal_feet_xy = torch.cat((torch.zeros(1, 2, device=dev), feet), dim=0)  # (5, 2)
-        # Robots spawn anywhere on the terrain at least SPAWN_MARGIN from its edge (flat ground: at the origin).
-        hx, hy = self.sim.terrain.half_extent if cfg.sim.terrain.kind == "rough" else (0.0, 0.0)
-        self._spawn_half_span = (max(hx - SPAWN_MARGIN, 0.0), max(hy - SPAWN_MARGIN, 0.0))
+        # Robots spawn anywhere on a heightfield at least SPAWN_MARGIN from its edge (flat ground: at the origin); on
+        # the reference field, x in the band reset.ledge_distance_range before its ledge (the authors' env origins)
+        terrain = cfg.sim.terrain
+        self._on_heightfield = terrain.kind != "flat"
+        hx, hy = self.sim.terrain.half_extent if self._on_heightfield else (0.0, 0.0)
+        sx = max(hx - SPAWN_MARGIN, 0.0)
+        near, far = cfg.reset.ledge_distance_range
+        self._spawn_x_range = ((terrain.ledge_x() - far, terrain.ledge_x() - near) if terrain.kind == "reference"
+                               else (-sx, sx))
+        """(min, max) world x [m] of the env origins (the reset's xy perturbation comes on top)."""
+        self._spawn_y_half_span = max(hy - SPAWN_MARGIN, 0.0)
+        """Env origins lie in [-this, this] along world y [m] (unless the curriculum picks the row)."""
 
         # Terrain curriculum: the row (level) of each env, and this episode's walked and commanded forward distance.
-        terrain = cfg.sim.terrain
         self.num_levels = terrain.levels
         self.terrain_levels = (initial_levels(n, cfg.curriculum, self.generator, dev) if cfg.curriculum.enabled
                                else torch.zeros(n, dtype=torch.long, device=dev))
@@ -216,8 +224,8 @@ class WidowGo1Env(VecEnv):
         roll_bad, pitch_bad = term.tilt_components(state["tilt_roll"], state["tilt_pitch"],
                                                    self.ee_goal.current_sphere, cfg.termination)
         tilt = roll_bad | pitch_bad
-        out_of_bounds = ~self.sim.terrain.in_bounds(self.sim.root_pos[:, :2], margin=1.0) \
-            if cfg.sim.terrain.kind == "rough" else torch.zeros_like(height)
+        out_of_bounds = ~self.sim.terrain.in_bounds(self.sim.root_pos[:, :2], margin=FIELD_EDGE_MARGIN) \
+            if self._on_heightfield else torch.zeros_like(height)
         time_outs = term.time_out(self._episode_length, self.max_episode_length) | out_of_bounds
         terminated = (height | tilt) & ~nonfinite
         dones = terminated | time_outs | nonfinite
@@ -270,7 +278,7 @@ class WidowGo1Env(VecEnv):
             "base_height": sim.root_pos[:, 2] - foot_ground.mean(-1),
             "tilt_roll": roll, "tilt_pitch": pitch,
         }
-        if self.cfg.termination.tilt_reference == "ground" and self.cfg.sim.terrain.kind == "rough":
+        if self.cfg.termination.tilt_reference == "ground" and self._on_heightfield:
             rel = feet_xy - sim.root_pos[:, None, :2]
             c, s = torch.cos(yaw).unsqueeze(-1), torch.sin(yaw).unsqueeze(-1)
             ground_roll, ground_pitch = term.ground_slope(foot_ground, c * rel[..., 0] + s * rel[..., 1],
@@ -341,9 +349,9 @@ class WidowGo1Env(VecEnv):
         # All spawn_tries candidate spots of every env are drawn at once (no host sync, one pass of kernels); each
         # env takes its first spot whose ground under the base and the four feet spans at most
         # max_footprint_spread, else its last.
-        sx, sy = self._spawn_half_span
-        tries = rc.spawn_tries if sx > 0.0 else 1
-        cand = mu.sample_uniform((-sx, -sy), (sx, sy), (tries, n, 2), g, dev)
+        (x0, x1), sy = self._spawn_x_range, self._spawn_y_half_span
+        tries = rc.spawn_tries if x1 > x0 else 1
+        cand = mu.sample_uniform((x0, -sy), (x1, sy), (tries, n, 2), g, dev)
         if cfg.curriculum.enabled:  # y on the plateau of the env's row
             row_y = self._level_centre_y[self.terrain_levels]
             offset = mu.sample_uniform(-self._level_half_span, self._level_half_span, (tries, n), g, dev)
