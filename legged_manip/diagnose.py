@@ -1,6 +1,6 @@
 """Why episodes end: termination causes, episode lengths and per-step reward terms under scripted actions.
 
-    python -m legged_manip.diagnose <task> [--envs 16] [--seconds 5] [--terrain rough|flat] [--device cpu]
+    python -m legged_manip.diagnose <task> [--envs 16] [--seconds 5] [--terrain rough|flat|reference] [--device cpu]
                                            [--actions zero gaussian trot] [--seed 0] [--set field=value ...]
 
 For each action source it rolls the task's env out for ``--seconds`` and prints:
@@ -30,6 +30,7 @@ import torch
 from confcheck import ConfigError
 from legged_manip.cli import run_main
 from legged_manip.envs.config import EnvCfg
+from legged_manip.sim.config import TERRAIN_KINDS
 from legged_manip.tasks.registry import get_task, make_env, task_names
 
 ACTION_SOURCES = ("zero", "gaussian", "trot")
@@ -191,7 +192,7 @@ def main(argv: list[str] | None = None) -> list[RolloutReport]:
     parser.add_argument("task", choices=task_names())
     parser.add_argument("--envs", type=int, default=16)
     parser.add_argument("--seconds", type=float, default=5.0)
-    parser.add_argument("--terrain", choices=("rough", "flat"), default=None, help="default: the task's terrain")
+    parser.add_argument("--terrain", choices=TERRAIN_KINDS, default=None, help="default: the task's terrain")
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--actions", nargs="+", choices=ACTION_SOURCES, default=list(ACTION_SOURCES))
     parser.add_argument("--seed", type=int, default=0)

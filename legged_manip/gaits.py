@@ -1,6 +1,6 @@
 """A scripted open-loop trot: what the simulated robot can do without a policy.
 
-    python -m legged_manip.gaits [--terrain flat|rough] [--command VX] [--gait HZ THIGH CALF ...]
+    python -m legged_manip.gaits [--terrain flat|rough|reference] [--command VX] [--gait HZ THIGH CALF ...]
     python -m legged_manip.gaits --sim mujoco [--arm-kp KP --arm-kd KD] [--gait HZ THIGH CALF ...]
 
 It answers two questions a learning curve cannot: does the simulator let this robot walk at all (contacts,
@@ -23,6 +23,7 @@ import torch
 
 from confcheck import ConfigError, Range, validate
 from legged_manip.robot import RobotDescription
+from legged_manip.sim.config import TERRAIN_KINDS
 
 
 @dataclass(kw_only=True, frozen=True)
@@ -162,7 +163,7 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     p = argparse.ArgumentParser(prog="python -m legged_manip.gaits", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--sim", choices=("newton", "mujoco"), default="newton")
-    p.add_argument("--terrain", choices=("flat", "rough"), default="flat", help="ground (newton)")
+    p.add_argument("--terrain", choices=TERRAIN_KINDS, default="flat", help="ground (newton)")
     p.add_argument("--command", type=float, default=0.5, metavar="VX", help="held v_x command [m/s] (newton)")
     p.add_argument("--gait", type=float, nargs=3, action="append", metavar=("HZ", "THIGH", "CALF"), default=None,
                    help="a trot (frequency [Hz], thigh amplitude [rad], calf lift [rad]); repeat for several")

@@ -16,6 +16,7 @@ import torch
 from legged_manip.bench.env_step import bench_env, bench_training
 from legged_manip.bench.physics import graph_and_eager_trajectories, graph_eager_differences, measure
 from legged_manip.cli import run_main
+from legged_manip.sim.config import TERRAIN_KINDS
 
 
 def graph_gap(device: str) -> str:
@@ -31,7 +32,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--envs", type=int, nargs="+", default=[8, 32])
-    parser.add_argument("--terrain", nargs="+", default=["flat", "rough"])
+    parser.add_argument("--terrain", nargs="+", default=["flat", "rough"], choices=TERRAIN_KINDS)
     parser.add_argument("--graph-envs", type=int, nargs="*", default=None,
                         help="env counts for the graph vs eager comparison (CUDA only; default: the second --envs)")
     parser.add_argument("--train-envs", type=int, nargs="*", default=[16])

@@ -21,7 +21,7 @@ import torch
 
 from legged_manip.bench.physics import sync
 from legged_manip.cli import run_main
-from legged_manip.sim.config import TerrainCfg
+from legged_manip.sim.config import TERRAIN_KINDS, TerrainCfg
 from legged_manip.tasks.registry import get_task, make_env
 
 
@@ -76,7 +76,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--envs", type=int, nargs="+", default=[16])
-    parser.add_argument("--terrain", default="rough", choices=["flat", "rough"])
+    parser.add_argument("--terrain", default="rough", choices=TERRAIN_KINDS)
     parser.add_argument("--steps", type=int, default=50)
     parser.add_argument("--warmup", type=int, default=5)
     parser.add_argument("--train-iterations", type=int, default=0)

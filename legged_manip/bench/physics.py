@@ -15,7 +15,7 @@ import time
 import torch
 
 from legged_manip.cli import run_main
-from legged_manip.sim.config import SimCfg, TerrainCfg
+from legged_manip.sim.config import TERRAIN_KINDS, SimCfg, TerrainCfg
 from legged_manip.sim.simulator import ROOT_COORDS, ROOT_POS, WidowGo1Sim
 
 
@@ -104,7 +104,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--envs", type=int, nargs="+", default=[8, 32])
-    parser.add_argument("--terrain", nargs="+", default=["flat", "rough"], choices=["flat", "rough"])
+    parser.add_argument("--terrain", nargs="+", default=["flat", "rough"], choices=TERRAIN_KINDS)
     parser.add_argument("--steps", type=int, default=50)
     parser.add_argument("--warmup", type=int, default=10)
     parser.add_argument("--no-graph-compare", action="store_true", help="on CUDA, skip the eager (no graph) rows")

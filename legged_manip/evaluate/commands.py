@@ -1,6 +1,6 @@
 """Command following: does a policy's base move as its velocity commands say?
 
-    python -m legged_manip.evaluate commands <run-dir> [--worlds K] [--seconds S] [--terrain flat|rough]
+    python -m legged_manip.evaluate commands <run-dir> [--worlds K] [--seconds S] [--terrain flat|rough|reference]
 
 A batch of worlds is split into groups, one fixed velocity command (v_x, yaw rate) per group, all holding the same
 EE goal (``home_sphere``). After ``settle_s`` the base velocity in the base frame is averaged for ``measure_s``:
@@ -72,7 +72,7 @@ class CommandsEvalCfg:
     device: str = "cpu"
     """Simulation and policy device."""
     terrain: Annotated[str, Check(_terrain)] = "flat"
-    """``flat`` or ``rough`` (the task's terrain)."""
+    """``flat``, ``rough`` (the task's terrain) or ``reference`` (the authors' released field)."""
     randomize_dynamics: bool = False
     """Keep the task's randomization of friction, base mass and COM, payload and motor strength."""
     home_sphere: Annotated[tuple[float, float, float], Range(-math.pi, math.pi)] = (0.5, 0.35, 0.0)

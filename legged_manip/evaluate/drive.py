@@ -15,13 +15,15 @@ import torch
 from confcheck import ConfigError
 from legged_manip import math_utils as mu
 from legged_manip.envs.config import CurriculumCfg, EnvCfg
+from legged_manip.sim.config import TERRAIN_KINDS
 
 NEVER_S = 1.0e6
 """A resampling period longer than any episode [s]."""
 HOLD_FOREVER_STEPS = 1.0e9
 """Hold time of a pinned EE goal path [policy steps]."""
-TERRAINS = ("flat", "rough")
-"""Ground of an evaluation: flat (a lab floor) or the task's fractal terrain."""
+TERRAINS = TERRAIN_KINDS
+"""Ground of an evaluation: flat (a lab floor), the task's fractal terrain (rough) or the authors' released field
+(reference: robots start on a rough strip just before a ledge down to flat ground)."""
 
 
 def evaluation_env_cfg(env_cfg: EnvCfg, *, num_envs: int, device: str, seed: int, terrain: str = "flat",
@@ -34,8 +36,9 @@ def evaluation_env_cfg(env_cfg: EnvCfg, *, num_envs: int, device: str, seed: int
         num_envs: Worlds.
         device: ``cpu`` or a CUDA device.
         seed: ``sim.seed`` (reset states and randomization).
-        terrain: ``flat`` or ``rough`` (the task's terrain settings at full roughness everywhere: a curriculum's
-            rows and the curriculum itself are switched off).
+        terrain: ``flat``, ``rough`` (the task's terrain settings at full roughness everywhere: a curriculum's
+            rows and the curriculum itself are switched off) or ``reference`` (the authors' field with the task's
+            noise settings).
         randomize_dynamics: Keep the task's friction, mass, payload and motor-strength randomization.
         episode_length_s: Episode limit [s]; longer than a trial, so time-outs never cut one short.
         fall_tilt: Roll or pitch [rad] at which the robot counts as fallen (the task's tilt rule, which ends

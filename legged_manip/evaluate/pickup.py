@@ -70,7 +70,8 @@ class PickupCfg:
     device: str = "cpu"
     """Simulation and policy device."""
     terrain: str = "flat"
-    """``flat`` (a floor, as the paper's tests) or ``rough`` (the task's training terrain)."""
+    """``flat`` (a floor, as the paper's tests), ``rough`` (the task's training terrain) or ``reference`` (the
+    authors' released field)."""
     randomize_dynamics: bool = True
     """Keep the task's randomization of friction, base mass and COM, payload and motor strength."""
     settle_s: Annotated[float, Range(0.0, 3600.0)] = 1.0

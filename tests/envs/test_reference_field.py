@@ -1,5 +1,5 @@
 """The authors' released field as a task ground (``--env.sim.terrain.kind reference``): the config checks, the
-command line and where the robots spawn."""
+command line, the evaluation grounds and where the robots spawn."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ import torch
 
 from confcheck import ConfigError
 from legged_manip.envs.config import CurriculumCfg, EnvCfg, ResetCfg
+from legged_manip.evaluate.drive import evaluation_env_cfg
 from legged_manip.sim.config import SimCfg, TerrainCfg
 from legged_manip.tasks.widow_go1 import widow_go1_env_cfg
 
@@ -43,6 +44,15 @@ def test_kind_reference_from_the_command_line() -> None:
                     args=["--env.sim.terrain.kind", "reference", "--env.sim.terrain.strip-length", "6"])
     terrain = args.env.sim.terrain
     assert terrain.kind == "reference" and terrain.ledge_x() == -14.0  # -40 / 2 + 6
+
+
+def test_evaluations_run_on_the_reference_field() -> None:
+    # play passes the run's kind to evaluation_env_cfg, so a run trained on the reference field plays on it
+    cfg = evaluation_env_cfg(_on(widow_go1_env_cfg(), REFERENCE), num_envs=2, device="cpu", seed=0,
+                             terrain="reference")
+    assert cfg.sim.terrain == REFERENCE
+    rough = evaluation_env_cfg(widow_go1_env_cfg(), num_envs=2, device="cpu", seed=0, terrain="reference")
+    assert rough.sim.terrain.kind == "reference" and rough.sim.terrain.levels == 1
 
 
 @pytest.mark.slow  # builds the simulator
