@@ -1,0 +1,471 @@
+"""N worlds of the robot in MuJoCo C, stepped by CPU threads: the ``mujoco`` backend (``--env.sim.backend mujoco``).
+
+The same task runs on it as on Newton (:class:`~legged_manip.sim.simulator.WidowGo1Sim`): :class:`MujocoWorlds` fills
+the buffers :class:`~legged_manip.sim.views.StateViews` reads, so nothing in the env, the tasks or the learner knows
+which backend steps the worlds. On a machine without a GPU it is tens of times faster than Newton on Warp's CPU
+device, whose step is bound by kernel launches (``python -m legged_manip.bench.physics --backend mujoco``).
+
+The model is the sim-to-sim one (:func:`legged_manip.deploy.mujoco_sim.build_spec`: the robot description's URDF,
+fused fixed joints, self collisions, the contact gap, the robot's friction winning over the ground's), with:
+
+- the explicit PD ``tau = clip(Kp (q_target - q) - Kd qd, +-effort)`` of every leg and arm joint as a MuJoCo position
+  actuator (``kp``, ``kv``, ``forcerange``) whose control is the joint target, and MuJoCo's semi-implicit Euler
+  integrator, which (unlike ``implicitfast``) treats actuator damping explicitly: the force law and its timing are
+  the Newton simulator's, recomputed at every physics step from the fresh state, with no Python in the substep loop;
+- the finger servo as a position actuator (``kp``) plus joint damping (``kd``), which Euler integrates implicitly, as
+  ``implicitfast`` does the servo's damping in Newton's MuJoCo-Warp;
+- the ground of ``cfg.terrain``: a plane, or the heightfield of :func:`~legged_manip.sim.terrain.fractal_heights`;
+- a contact sensor on each foot sphere (the net contact force on it, world frame).
+
+One ``MjModel`` per world (so friction and the body randomization can differ per world), one ``MjData`` each; the
+worlds are cut into ``num_threads`` contiguous chunks, and each chunk steps in a thread of its own (``mj_step``
+releases the GIL). After the ``substeps`` physics steps the kinematics are brought up to the new state (MuJoCo leaves
+them at the start of the last step), which also gives the foot velocities before the last step for the emulated foot
+force sensor.
+
+A world whose physics MuJoCo found unstable (a bad position, velocity or acceleration, after which MuJoCo resets that
+world's data itself)
+reads NaN in its root state for the step, so the env's non-finite check resets, counts and logs it as on Newton.
+"""
+
+from __future__ import annotations
+
+import copy
+import os
+from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+import torch
+
+from legged_manip.deploy.mujoco_sim import GROUND, MujocoSimCfg, build_spec
+from legged_manip.robot import RobotDescription
+from legged_manip.sim.config import SimCfg
+from legged_manip.sim.inertia import add_point_masses
+from legged_manip.sim.terrain import TerrainSampler, fractal_heights
+from legged_manip.sim.views import ROOT_COORDS, ROOT_DOFS, StateViews
+
+HFIELD = "terrain"
+"""Name of the heightfield asset of rough ground."""
+HFIELD_BASE = 0.2
+"""Thickness [m] of the heightfield's base below its lowest point."""
+_XYZW = [1, 2, 3, 0]
+"""MuJoCo's quaternion (wxyz) to the project's order (xyzw)."""
+_WXYZ = [3, 0, 1, 2]
+"""The project's quaternion (xyzw) to MuJoCo's (wxyz)."""
+_INSTABILITY_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
+                         mujoco.mjtWarning.mjWARN_BADQACC)
+"""MuJoCo's warnings of a state it could not integrate (after each, it resets that world's data itself)."""
+
+
+@dataclass
+class BodyIndices:
+    """Indices (within one world, in :attr:`MujocoWorlds.body_names`) of the bodies the task reads."""
+
+    base: int
+    calves: tuple[int, ...]
+    gripper: int
+
+
+def build_world_spec(cfg: SimCfg, robot: RobotDescription) -> mujoco.MjSpec:
+    """The MuJoCo model specification of one world of ``cfg`` (see the module docstring)."""
+    pd = cfg.pd.resolved(robot)
+    spec = build_spec(robot, MujocoSimCfg(
+        physics_dt=cfg.physics_dt, substeps=cfg.substeps, leg_kp=pd.leg_kp, leg_kd=pd.leg_kd, arm_kp=pd.arm_kp,
+        arm_kd=pd.arm_kd, finger_kp=pd.finger_kp, finger_kd=pd.finger_kd, finger_opening=pd.finger_opening,
+        armature_leg=pd.armature_leg, armature_arm=pd.armature_arm, friction=cfg.terrain.friction,
+        contact_gap=cfg.contact.gap, foot_contact_threshold=cfg.contact.foot_contact_threshold,
+        base_height=robot.init_base_height))
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_EULER
+    for name in robot.finger_joints:  # stiffness in the actuator, damping in the joint (implicit under Euler)
+        spec.actuator(name).set_to_position(kp=pd.finger_kp, kv=0.0)
+        spec.joint(name).damping = [pd.finger_kd, 0.0, 0.0]  # linear damping (no polynomial terms)
+    gains = {j: (pd.leg_kp, pd.leg_kd) for j in robot.leg_joints}
+    gains |= {j: (pd.arm_kp, pd.arm_kd) for j in robot.arm_joints}
+    for name in robot.actuated_joints:
+        kp, kd = gains[name]
+        effort = robot.effort_limits[name]
+        actuator = spec.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        actuator.set_to_position(kp=kp, kv=kd)
+        actuator.forcerange = [-effort, effort]
+        actuator.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+    for foot in robot.foot_bodies:  # the net contact force on the foot sphere (data: force; reduce: netforce)
+        sensor = spec.add_sensor(name=f"{foot}_contact", type=mujoco.mjtSensor.mjSENS_CONTACT,
+                                 objtype=mujoco.mjtObj.mjOBJ_GEOM, objname=foot)
+        sensor.intprm[0], sensor.intprm[1], sensor.intprm[2] = 2, 3, 1
+    if cfg.terrain.kind != "flat":
+        heights = fractal_heights(cfg.terrain).astype(np.float64)
+        low, high = float(heights.min()), float(heights.max())
+        span = max(high - low, 1e-6)
+        nrow, ncol = heights.shape  # rows along y from -y, columns along x from -x: MuJoCo's layout too
+        spec.add_hfield(name=HFIELD, size=[0.5 * cfg.terrain.size[0], 0.5 * cfg.terrain.size[1], span, HFIELD_BASE],
+                        nrow=nrow, ncol=ncol, userdata=((heights - low) / span).reshape(-1).tolist())
+        ground = spec.geom(GROUND)
+        ground.type = mujoco.mjtGeom.mjGEOM_HFIELD
+        ground.hfieldname = HFIELD
+        ground.pos = [0.0, 0.0, low]
+    return spec
+
+
+def _quat_wxyz_to_mat(q: np.ndarray) -> np.ndarray:
+    """Rotation matrix of a unit quaternion (w, x, y, z)."""
+    out = np.empty(9)
+    mujoco.mju_quat2Mat(out, q)
+    return out.reshape(3, 3)
+
+
+class MujocoWorlds(StateViews):
+    """N worlds of the legged manipulator in MuJoCo C, with the interface of the Newton simulator.
+
+    Usage: write joint targets into :attr:`q_target` (policy order), call :meth:`step`, read the torch views of
+    :class:`~legged_manip.sim.views.StateViews`; :meth:`reset_worlds`, :meth:`set_friction`,
+    :meth:`set_body_randomization`, :meth:`set_root_velocity_xy` and :meth:`set_finger_opening` as on Newton.
+    """
+
+    def __init__(self, cfg: SimCfg, robot: RobotDescription | None = None) -> None:
+        """Build one model and one data of ``robot`` (default: the one ``cfg.robot`` names) per world, at rest in the
+        default pose; raises ValueError when ``cfg.device`` is not ``cpu``."""
+        if cfg.device != "cpu":
+            raise ValueError(f"sim.device: {cfg.device!r}; the 'mujoco' backend runs on the CPU ('cpu')")
+        self.cfg = cfg
+        self.num_envs = n = cfg.num_envs
+        self.device = torch.device("cpu")
+        self.robot = r = cfg.description if robot is None else robot
+        """The robot description every world is built from."""
+        self.pd = cfg.pd.resolved(r)
+        """The joint PD: ``cfg.pd`` with this robot's values where it leaves them ``None``."""
+        self.num_actuated, self.num_joints = r.num_actuated, r.num_joints
+        base = build_world_spec(cfg, r).compile()
+        self._models = [base] + [copy.copy(base) for _ in range(n - 1)]
+        self._datas = [mujoco.MjData(m) for m in self._models]
+        self._index_model(base)
+        self._build_buffers(base)
+        threads = cfg.num_threads or len(os.sched_getaffinity(0))
+        self.num_threads = max(1, min(threads, n))
+        """Threads stepping the worlds."""
+        self._chunks = [c for c in np.array_split(np.arange(n), self.num_threads) if c.size]
+        self._pool = ThreadPoolExecutor(self.num_threads) if self.num_threads > 1 else None
+        if cfg.terrain.kind == "flat":
+            self.terrain = TerrainSampler.flat(self.device)
+        else:
+            heights = fractal_heights(cfg.terrain)
+            self.terrain = TerrainSampler(torch.as_tensor(heights), (0.5 * cfg.terrain.size[0],
+                                                                     0.5 * cfg.terrain.size[1]))
+        start = torch.tensor([0.0, 0.0, r.init_base_height, 0.0, 0.0, 0.0, 1.0]).repeat(n, 1)
+        self.reset_worlds(torch.ones(n, dtype=torch.bool), start,
+                          torch.zeros(n, ROOT_DOFS), self._default_joint_pos.expand(n, -1),
+                          torch.zeros(n, self.num_joints))
+
+    # ------------------------------------------------------------------------------------------------------------
+    # Construction
+    # ------------------------------------------------------------------------------------------------------------
+    def _index_model(self, m: mujoco.MjModel) -> None:
+        r = self.robot
+
+        def ids(kind: mujoco.mjtObj, names: Sequence[str]) -> np.ndarray:
+            found = [mujoco.mj_name2id(m, kind, name) for name in names]
+            if min(found) < 0:
+                raise RuntimeError(f"the MuJoCo model lacks one of {list(names)}")
+            return np.asarray(found)
+
+        joints = ids(mujoco.mjtObj.mjOBJ_JOINT, r.all_joints)
+        self._qpos_idx = m.jnt_qposadr[joints]
+        self._dof_idx = m.jnt_dofadr[joints]
+        self._act_idx = ids(mujoco.mjtObj.mjOBJ_ACTUATOR, r.actuated_joints)
+        self._finger_act_idx = ids(mujoco.mjtObj.mjOBJ_ACTUATOR, r.finger_joints)
+        sensors = ids(mujoco.mjtObj.mjOBJ_SENSOR, [f"{foot}_contact" for foot in r.foot_bodies])
+        self._sensor_idx = np.concatenate([np.arange(m.sensor_adr[s], m.sensor_adr[s] + 3) for s in sensors])
+        self._foot_sites = ids(mujoco.mjtObj.mjOBJ_SITE, r.foot_bodies)
+        self._foot_geoms = ids(mujoco.mjtObj.mjOBJ_GEOM, r.foot_bodies)
+        ground = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, GROUND)
+        self._robot_geoms = np.asarray([g for g in range(m.ngeom) if g != ground])
+        # Bodies of one world: every body but MuJoCo's world body (index 0), in MuJoCo's (the URDF's) order.
+        self.body_names = tuple(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in range(1, m.nbody))
+        body = {name: i for i, name in enumerate(self.body_names)}
+        self.body_idx = BodyIndices(base=body[r.base_body], calves=tuple(body[c] for c in r.calf_bodies),
+                                    gripper=body[r.gripper_body])
+        self._calf_bodies = np.asarray(self.body_idx.calves) + 1  # MuJoCo body ids
+        self._trunk = self.body_idx.base + 1
+        parents = m.body_parentid[1:] - 1
+        self.link_pairs = [(int(p), c) for c, p in enumerate(parents) if p >= 0]
+        """Parent-child body pairs of one world (indices in :attr:`body_names`), for drawing the robot."""
+        self._root_q = int(m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "root")])
+        self._root_v = int(m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "root")])
+        if self._root_q != 0 or self._root_v != 0:
+            raise RuntimeError("the free root joint must come first in qpos and qvel")
+        self.total_mass = float(m.body_mass.sum())
+        self._mass_nominal = m.body_mass.copy()
+        self._com_nominal = m.body_ipos.copy()
+        rot = np.stack([_quat_wxyz_to_mat(q) for q in m.body_iquat])
+        self._inertia_nominal = rot @ (m.body_inertia[:, :, None] * np.swapaxes(rot, 1, 2))
+
+    def _build_buffers(self, m: mujoco.MjModel) -> None:
+        n, r, nb = self.num_envs, self.robot, m.nbody - 1
+        self._joint_q = torch.zeros(n, ROOT_COORDS + r.num_joints)
+        self._joint_qd = torch.zeros(n, ROOT_DOFS + r.num_joints)
+        self._body_q = torch.zeros(n, nb, 7)
+        self._body_qd = torch.zeros(n, nb, 6)
+        self._body_com = torch.as_tensor(m.body_ipos[1:], dtype=torch.float32).repeat(n, 1, 1).contiguous()
+        self._foot_force = torch.zeros(n, r.num_legs, 3)
+        self._foot_sensor = torch.zeros(n, r.num_legs, 3)
+        self.torques = torch.zeros(n, r.num_actuated)
+        """(N, 18) PD torques of the last physics substep [N·m], policy order."""
+        self.default_q = torch.tensor(r.default_actuated_pos)
+        self.q_target = self.default_q.repeat(n, 1).contiguous()
+        """(N, 18) joint position targets [rad], policy order. Written by the task each policy step."""
+        self._finger_target = torch.tensor([self.pd.finger_opening, -self.pd.finger_opening]).repeat(n, 1)
+        self._default_joint_pos = torch.cat((self.default_q, self._finger_target[0]))
+        kp = [self.pd.leg_kp] * r.num_leg_joints + [self.pd.arm_kp] * r.num_arm_joints
+        kd = [self.pd.leg_kd] * r.num_leg_joints + [self.pd.arm_kd] * r.num_arm_joints
+        self.nominal_kp, self.nominal_kd = torch.tensor(kp), torch.tensor(kd)
+        self.effort_limit = torch.tensor([r.effort_limits[j] for j in r.actuated_joints])
+        self._ee_offset = torch.tensor(r.ee_offset_in_gripper)
+        self._foot_offset = torch.tensor(r.foot_offset_in_calf)
+        self._calf_idx = torch.tensor(self.body_idx.calves)
+        self._unstable = np.zeros(n, dtype=bool)
+        self.unstable_count = torch.zeros((), dtype=torch.long)
+        """Worlds MuJoCo found unstable and reset itself (each read NaN for one step; the env resets it)."""
+        self.overflow_count = torch.zeros((), dtype=torch.long)
+        """Kept for the Newton interface: MuJoCo C sizes its contact buffers per step, none overflows (always 0)."""
+        self._root_ids = m.body_rootid.copy()
+        shapes = {"qpos": (m.nq,), "qvel": (m.nv,), "xpos": (m.nbody, 3), "xquat": (m.nbody, 4),
+                  "xipos": (m.nbody, 3), "xmat": (m.nbody, 9), "cvel": (m.nbody, 6), "subtree_com": (m.nbody, 3),
+                  "site_xpos": (m.nsite, 3), "cvel_pre": (m.nbody, 6), "subtree_pre": (m.nbody, 3),
+                  "site_pre": (m.nsite, 3), "sensordata": (m.nsensordata,), "actuator_force": (m.nu,)}
+        self._raw = {name: np.zeros((n, *shape)) for name, shape in shapes.items()}
+        """Per-world copies of MuJoCo's arrays (float64), from which the views are computed in one batch."""
+        # numpy views of the torch buffers
+        self._np = {name: getattr(self, name).numpy() for name in (
+            "_joint_q", "_joint_qd", "_body_q", "_body_qd", "_foot_force", "_foot_sensor", "torques")}
+
+    # ------------------------------------------------------------------------------------------------------------
+    # Stepping and reset
+    # ------------------------------------------------------------------------------------------------------------
+    def _copy_raw(self, w: int, before_last: bool) -> None:
+        """Copy world ``w``'s MuJoCo arrays into the raw batch buffers: its kinematics now (``before_last``: those
+        MuJoCo left, at the start of the last physics step), or after :func:`_update_kinematics`."""
+        d, raw = self._datas[w], self._raw
+        if before_last:
+            raw["cvel_pre"][w], raw["subtree_pre"][w], raw["site_pre"][w] = d.cvel, d.subtree_com, d.site_xpos
+            raw["sensordata"][w], raw["actuator_force"][w] = d.sensordata, d.actuator_force
+            return
+        raw["qpos"][w], raw["qvel"][w], raw["xpos"][w], raw["xquat"][w] = d.qpos, d.qvel, d.xpos, d.xquat
+        raw["xipos"][w], raw["xmat"][w], raw["cvel"][w] = d.xipos, d.xmat, d.cvel
+        raw["subtree_com"][w], raw["site_xpos"][w] = d.subtree_com, d.site_xpos
+
+    def _update_kinematics(self, w: int) -> None:
+        """Bring world ``w``'s positions and velocities of every body up to its ``qpos`` and ``qvel``."""
+        m, d = self._models[w], self._datas[w]
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        mujoco.mj_comVel(m, d)
+
+    def _foot_velocities(self, cvel: np.ndarray, subtree_com: np.ndarray, site_xpos: np.ndarray) -> np.ndarray:
+        """(n, L, 3) world velocity of every foot centre (its site) from raw (n, ...) MuJoCo arrays."""
+        calves = self._calf_bodies
+        twist = cvel[:, calves]  # [angular, linear at the subtree COM of the tree], world frame
+        arm = site_xpos[:, self._foot_sites] - subtree_com[:, self._root_ids[calves]]
+        return twist[..., 3:] + np.cross(twist[..., :3], arm)
+
+    def _publish(self, rows: np.ndarray | slice, stepped: bool) -> None:
+        """Fill the views' rows ``rows`` from the raw buffers (``stepped``: also the contact forces, torques and the
+        foot sensor of the step just taken)."""
+        raw, b, base, bodies = self._raw, self._np, self.body_idx.base, slice(1, None)
+        qpos, qvel, cvel = raw["qpos"][rows], raw["qvel"][rows], raw["cvel"][rows]
+        ang = cvel[:, bodies, :3]
+        arm = raw["xipos"][rows, bodies] - raw["subtree_com"][rows][:, self._root_ids[bodies]]
+        v_com = cvel[:, bodies, 3:] + np.cross(ang, arm)
+        q, qd, bq, bqd = b["_joint_q"], b["_joint_qd"], b["_body_q"], b["_body_qd"]
+        q[rows, 0:3] = qpos[:, 0:3]
+        q[rows, 3:7] = qpos[:, 3:7][:, _XYZW]
+        q[rows, ROOT_COORDS:] = qpos[:, self._qpos_idx]
+        qd[rows, 0:3] = v_com[:, base]
+        qd[rows, 3:6] = ang[:, base]
+        qd[rows, ROOT_DOFS:] = qvel[:, self._dof_idx]
+        bq[rows, :, 0:3] = raw["xpos"][rows, bodies]
+        bq[rows, :, 3:7] = raw["xquat"][rows, bodies][..., _XYZW]
+        bqd[rows, :, 0:3] = v_com
+        bqd[rows, :, 3:6] = ang
+        if not stepped:
+            return
+        b["_foot_force"][rows] = -raw["sensordata"][rows][:, self._sensor_idx].reshape(-1, self.robot.num_legs, 3)
+        b["torques"][rows] = raw["actuator_force"][rows][:, self._act_idx]
+        v_before = self._foot_velocities(raw["cvel_pre"][rows], raw["subtree_pre"][rows], raw["site_pre"][rows])
+        v_after = self._foot_velocities(cvel, raw["subtree_com"][rows], raw["site_xpos"][rows])
+        force_w = self.robot.foot_mass * (v_after - v_before) / self.cfg.physics_dt
+        rot = raw["xmat"][rows][:, self._calf_bodies].reshape(-1, self.robot.num_legs, 3, 3)
+        b["_foot_sensor"][rows] = np.einsum("nlji,nlj->nli", rot, force_w)  # R^T f: the calf frame
+
+    def _step_worlds(self, worlds: np.ndarray) -> None:
+        """Step the worlds ``worlds`` by one policy step and copy their arrays (in a worker thread)."""
+        targets, fingers = self.q_target.numpy(), self._finger_target.numpy()
+        substeps = self.cfg.substeps
+        for w in worlds:
+            m, d = self._models[w], self._datas[w]
+            d.ctrl[self._act_idx] = targets[w]
+            d.ctrl[self._finger_act_idx] = fingers[w]
+            bad_before = sum(d.warning[k].number for k in _INSTABILITY_WARNINGS)
+            mujoco.mj_step(m, d, substeps)
+            if sum(d.warning[k].number for k in _INSTABILITY_WARNINGS) != bad_before:
+                self._unstable[w] = True
+            # MuJoCo's kinematics are those at the start of the last physics step: the foot velocities before it,
+            # and the contact forces and actuator torques of that step
+            self._copy_raw(w, before_last=True)
+            self._update_kinematics(w)
+            self._copy_raw(w, before_last=False)
+
+    def step(self) -> None:
+        """Advance every world by one policy step (``substeps`` physics steps) towards :attr:`q_target`."""
+        if self._pool is None:
+            self._step_worlds(self._chunks[0])
+            self._publish(slice(None), stepped=True)
+        else:
+            for future in [self._pool.submit(self._step_worlds, c) for c in self._chunks]:
+                future.result()
+        self._publish(slice(None), stepped=True)
+        if self._unstable.any():
+            bad = torch.from_numpy(self._unstable.copy())
+            self._joint_q[bad, :ROOT_COORDS] = float("nan")
+            self.unstable_count += int(bad.sum())
+            self._unstable[:] = False
+
+    def warm_up(self) -> None:
+        """Nothing to compile ahead of a timed loop on this backend (the Newton simulator's compiles kernels)."""
+
+    def reset_worlds(self, mask: torch.Tensor, root_pose: torch.Tensor, root_vel: torch.Tensor,
+                     joint_pos: torch.Tensor, joint_vel: torch.Tensor) -> None:
+        """Set the state of the worlds selected by ``mask``; the other worlds are untouched.
+
+        Args:
+            mask: (N,) bool, the worlds to reset.
+            root_pose: (N, 7) root position [m] and quaternion xyzw; rows outside the mask are ignored.
+            root_vel: (N, 6) root COM linear [m/s] and angular [rad/s] velocity, world frame (Newton's convention).
+            joint_pos: (N, 20) joint positions, policy order (18 actuated, then the 2 fingers).
+            joint_vel: (N, 20) joint velocities, policy order.
+        """
+        worlds = torch.nonzero(mask.cpu()).flatten().tolist()
+        pose, vel = root_pose.detach().cpu().double().numpy(), root_vel.detach().cpu().double().numpy()
+        qj, vj = joint_pos.detach().cpu().double().numpy(), joint_vel.detach().cpu().double().numpy()
+        for w in worlds:
+            m, d = self._models[w], self._datas[w]
+            quat = pose[w, 3:7][_WXYZ]
+            quat = quat / max(np.linalg.norm(quat), 1e-12)
+            d.qpos[0:3], d.qpos[3:7] = pose[w, 0:3], quat
+            d.qpos[self._qpos_idx] = qj[w]
+            rot = _quat_wxyz_to_mat(quat)
+            omega = vel[w, 3:6]
+            # MuJoCo's free joint: the body origin's linear velocity (world), the angular velocity in the body frame
+            d.qvel[0:3] = vel[w, 0:3] - np.cross(omega, rot @ m.body_ipos[self._trunk])
+            d.qvel[3:6] = rot.T @ omega
+            d.qvel[self._dof_idx] = vj[w]
+            d.qacc_warmstart[:] = 0.0
+            d.ctrl[self._finger_act_idx] = self._finger_target[w].numpy()
+            self._update_kinematics(w)
+            self._copy_raw(w, before_last=False)
+        if worlds:
+            self._publish(np.asarray(worlds), stepped=False)
+        rows = mask.cpu().view(-1, 1)
+        self.torques.masked_fill_(rows, 0.0)
+        self._foot_force.masked_fill_(rows.view(-1, 1, 1), 0.0)
+        self._foot_sensor.masked_fill_(rows.view(-1, 1, 1), 0.0)
+
+    # ------------------------------------------------------------------------------------------------------------
+    # Randomization (between episodes; never inside the step)
+    # ------------------------------------------------------------------------------------------------------------
+    def set_friction(self, friction: torch.Tensor) -> None:
+        """Set the friction coefficient of every robot geom, per world: ``friction`` (N,)."""
+        values = friction.detach().cpu().double().numpy()
+        for w, m in enumerate(self._models):
+            m.geom_friction[self._robot_geoms, 0] = values[w]
+
+    def set_body_randomization(self, added_base_mass: torch.Tensor, base_com_offset: torch.Tensor,
+                               payload: torch.Tensor) -> None:
+        """Randomize the base's mass and COM and hang a point payload at the EE, per world, as the Newton simulator
+        does (:meth:`legged_manip.sim.simulator.WidowGo1Sim.set_body_randomization`).
+
+        Args:
+            added_base_mass: (N,) mass added to the arm's base link [kg].
+            base_com_offset: (N, 3) shift of the arm base link's COM [m], trunk frame.
+            payload: (N,) point mass at the EE frame [kg], merged into the gripper body.
+        """
+        add = added_base_mass.detach().cpu().double().numpy()
+        off = base_com_offset.detach().cpu().double().numpy()
+        pay = payload.detach().cpu().double().numpy()
+        p_ab, ee = np.asarray(self.robot.arm_base_com_in_base), np.asarray(self.robot.ee_offset_in_gripper)
+        base, grip = self._trunk, self.body_idx.gripper + 1
+        for w, (m, d) in enumerate(zip(self._models, self._datas, strict=True)):
+            if self.robot.arm_base_mass + add[w] <= 0.0:
+                raise ValueError(f"added_base_mass[{w}] = {add[w]} leaves the arm base link without mass")
+            bodies = {base: add_point_masses(
+                self._mass_nominal[base], self._com_nominal[base], self._inertia_nominal[base],
+                [(add[w], p_ab), (self.robot.arm_base_mass + add[w], off[w])], shift_only_second=True)}
+            bodies[grip] = (self._mass_nominal[grip], self._com_nominal[grip], self._inertia_nominal[grip])
+            if pay[w] > 0.0:
+                bodies[grip] = add_point_masses(*bodies[grip], [(pay[w], ee)])
+            for body, (mass, com, inertia) in bodies.items():
+                principal, axes = np.linalg.eigh(inertia)
+                if np.linalg.det(axes) < 0.0:
+                    axes[:, 0] = -axes[:, 0]
+                quat = np.empty(4)
+                mujoco.mju_mat2Quat(quat, axes.reshape(-1))
+                m.body_mass[body], m.body_ipos[body] = mass, com
+                m.body_inertia[body], m.body_iquat[body] = principal, quat
+            qpos, qvel = d.qpos.copy(), d.qvel.copy()
+            mujoco.mj_setConst(m, d)  # derived constants (subtree masses, constraint scaling) of the new inertias
+            d.qpos[:], d.qvel[:] = qpos, qvel
+            self._update_kinematics(w)
+            self._copy_raw(w, before_last=False)
+            self._body_com[w] = torch.as_tensor(m.body_ipos[1:])
+        self._publish(slice(None), stepped=False)
+
+    def set_root_velocity_xy(self, vxy: torch.Tensor, mask: torch.Tensor | None = None) -> None:
+        """Overwrite the horizontal root (COM) velocity [m/s] (world frame) of the worlds in ``mask`` (all by
+        default)."""
+        lin = self._joint_qd[:, 0:2]
+        new = vxy if mask is None else torch.where(mask.unsqueeze(-1), vxy, lin)
+        delta = (new - lin).double().numpy()
+        for w in np.flatnonzero(np.any(delta != 0.0, axis=1)):
+            self._datas[w].qvel[0:2] += delta[w]  # the origin's velocity moves with the COM's at a fixed rotation
+        lin.copy_(new)
+
+    def set_finger_opening(self, opening: torch.Tensor) -> None:
+        """Command the finger slide per world: ``opening`` (N,) [m] for the left finger, mirrored on the right."""
+        o = opening.detach().cpu().clamp(self.robot.finger_closed, self.robot.finger_open)
+        self._finger_target[:, 0] = o
+        self._finger_target[:, 1] = -o
+
+    # ------------------------------------------------------------------------------------------------------------
+    # Contacts
+    # ------------------------------------------------------------------------------------------------------------
+    def contact_count(self) -> torch.Tensor:
+        """Number of active contacts in the last step over all worlds (a 0-dim tensor)."""
+        return torch.tensor(sum(d.ncon for d in self._datas))
+
+    def bodies_touching(self, bodies_a: Sequence[int], bodies_b: Sequence[int], min_force: float = 0.0) -> torch.Tensor:
+        """(N,) bool: in the last physics step, a body of ``bodies_a`` touched a body of ``bodies_b`` in that world
+        with a contact force above ``min_force`` [N] (body indices in :attr:`body_names`)."""
+        set_a, set_b = {b + 1 for b in bodies_a}, {b + 1 for b in bodies_b}
+        out = torch.zeros(self.num_envs, dtype=torch.bool)
+        wrench = np.zeros(6)
+        for w, (m, d) in enumerate(zip(self._models, self._datas, strict=True)):
+            for i in range(d.ncon):
+                c = d.contact[i]
+                b1, b2 = m.geom_bodyid[c.geom1], m.geom_bodyid[c.geom2]
+                if not ((b1 in set_a and b2 in set_b) or (b1 in set_b and b2 in set_a)):
+                    continue
+                mujoco.mj_contactForce(m, d, i, wrench)
+                if np.linalg.norm(wrench[:3]) > min_force:
+                    out[w] = True
+                    break
+        return out
+
+    def close(self) -> None:
+        """Stop the worker threads."""
+        if self._pool is not None:
+            self._pool.shutdown()
+            self._pool = None
+
+
+__all__ = ["MujocoWorlds", "build_world_spec"]
