@@ -40,8 +40,9 @@ class TrainArgs:
 
     task: str = "widow_go1"
     """Registered task (positional on the command line)."""
-    preset: Literal["cpu", "paper"] = "cpu"
-    """``cpu``: a small run for 2 CPU cores. ``paper``: 5000 envs x 40 steps x 10000 iterations."""
+    preset: Literal["cpu", "paper", "cpu-mujoco"] = "cpu"
+    """``cpu``: a small run for 2 CPU cores. ``paper``: 5000 envs x 40 steps x 10000 iterations. ``cpu-mujoco``:
+    learning without a GPU, on the MuJoCo C backend (:mod:`legged_manip.tasks.presets`)."""
     device: str = "cpu"
     """Simulation and learning device (``cpu`` or ``cuda:<k>``); overrides ``env.sim.device``."""
     run_name: str = ""

@@ -1,7 +1,11 @@
 """Presets: the sizes of a run (envs, steps per env, iterations) on top of a registered task's configs.
 
 ``--preset cpu`` is a short run for 2 CPU cores (the default of ``python -m legged_manip.train``); ``--preset paper``
-is the paper's 5000 envs x 40 steps x 10000 iterations, for a GPU.
+is the paper's 5000 envs x 40 steps x 10000 iterations, for a GPU; ``--preset cpu-mujoco`` learns on a machine
+without a GPU: the MuJoCo C backend on CPU threads, 256 envs x 40 steps, flat ground, the reference code's reward
+streams (none clipped at 0, the penalties at full weight from the start), per-stream advantage normalization and
+rsl-rl's adaptive learning rate (1e-3, desired KL 0.01), 3000 iterations (about 3e7 samples): the walking
+comparison's ``per_stream_flat`` arm (``sweeps/walking.yaml``) at a CPU's size.
 """
 
 from __future__ import annotations
@@ -13,9 +17,9 @@ from legged_manip.envs.config import EnvCfg
 from legged_manip.tasks.registry import get_task
 from rsl_rl_ext.config import RunnerCfg
 
-PRESETS = ("cpu", "paper")
+PRESETS = ("cpu", "paper", "cpu-mujoco")
 """The preset names (``--preset``)."""
-PRESET_DEVICES = {"cpu": "cpu", "paper": "cuda:0"}
+PRESET_DEVICES = {"cpu": "cpu", "paper": "cuda:0", "cpu-mujoco": "cpu"}
 """The default device of each preset (``--device`` overrides it)."""
 
 
@@ -28,6 +32,16 @@ def preset_cfgs(task: str, preset: str) -> tuple[EnvCfg, RunnerCfg]:
     if preset == "paper":
         env = spec.env_cfg_factory(num_envs=5000, device=PRESET_DEVICES["paper"])
         agent = dataclasses.replace(agent, num_steps_per_env=40, max_iterations=10_000)
+    elif preset == "cpu-mujoco":
+        env = spec.env_cfg_factory(num_envs=256, device="cpu")
+        terrain = dataclasses.replace(env.sim.terrain, kind="flat")
+        rewards = dataclasses.replace(env.rewards, positive_streams=(), penalty_ramp_steps=0)
+        env = dataclasses.replace(env, sim=dataclasses.replace(env.sim, backend="mujoco", terrain=terrain),
+                                  rewards=rewards)
+        algorithm = dataclasses.replace(agent.algorithm, advantage_normalization="per_stream", schedule="adaptive",
+                                        desired_kl=0.01, learning_rate=1e-3)
+        agent = dataclasses.replace(agent, num_steps_per_env=40, max_iterations=3000, save_interval=50,
+                                    algorithm=algorithm)
     else:
         env = spec.env_cfg_factory(num_envs=16, device=PRESET_DEVICES["cpu"])
         # A short run: 80 iterations of 16 envs x 24 steps (about 2 minutes on 2 cores);
