@@ -1,6 +1,7 @@
 """A scripted open-loop trot: what the simulated robot can do without a policy.
 
     python -m legged_manip.gaits [--terrain flat|rough|reference] [--command VX] [--gait HZ THIGH CALF ...]
+    python -m legged_manip.gaits --backend mujoco ...     # the same task env on the MuJoCo C backend
     python -m legged_manip.gaits --sim mujoco [--arm-kp KP --arm-kd KD] [--gait HZ THIGH CALF ...]
 
 It answers two questions a learning curve cannot: does the simulator let this robot walk at all (contacts,
@@ -23,7 +24,7 @@ import torch
 
 from confcheck import ConfigError, Range, validate
 from legged_manip.robot import RobotDescription
-from legged_manip.sim.config import TERRAIN_KINDS
+from legged_manip.sim.config import BACKENDS, TERRAIN_KINDS
 
 
 @dataclass(kw_only=True, frozen=True)
@@ -76,8 +77,10 @@ FALL_HEIGHT = 0.15
 """Base height [m] under which a MuJoCo C robot counts as fallen."""
 
 
-def newton_rows(gaits: tuple[tuple[float, float, float], ...], terrain: str, command: float) -> list[dict[str, Any]]:
-    """Standing still and each gait in the default task's env (one world each, no randomization or pushes, the
+def newton_rows(gaits: tuple[tuple[float, float, float], ...], terrain: str, command: float,
+                backend: str = "newton") -> list[dict[str, Any]]:
+    """Standing still and each gait in the default task's env on ``backend`` (``newton``, or ``mujoco``: the same env
+    on MuJoCo C worlds; one world each, no randomization or pushes, the
     velocity command ``(command, 0)`` held, the penalties at full weight, falls only beyond 1 rad): per row the mean
     v_x [m/s], the largest roll or pitch [rad] and the mean per step of each loco term and of their sum, in
     pre-divisor units (x100), over the measured window, and whether the world fell (was reset) at any time."""
@@ -89,7 +92,7 @@ def newton_rows(gaits: tuple[tuple[float, float, float], ...], terrain: str, com
     base = get_task("widow_go1").env_cfg_factory(num_envs=n, device="cpu")
     base = dataclasses.replace(base, rewards=dataclasses.replace(base.rewards, penalty_ramp_steps=0))
     cfg = evaluation_env_cfg(base, num_envs=n, device="cpu", seed=0, terrain=terrain, randomize_dynamics=False,
-                             episode_length_s=30.0, fall_tilt=1.0)
+                             episode_length_s=30.0, fall_tilt=1.0, backend=backend)
     env = make_env(cfg)
     driver = CommandDriver(env)
     scale = torch.tensor(cfg.control.leg_delta_range)
@@ -164,6 +167,8 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--sim", choices=("newton", "mujoco"), default="newton")
     p.add_argument("--terrain", choices=TERRAIN_KINDS, default="flat", help="ground (newton)")
+    p.add_argument("--backend", choices=BACKENDS, default="newton",
+                   help="simulation backend of the task env (newton; mujoco: MuJoCo C worlds on CPU threads)")
     p.add_argument("--command", type=float, default=0.5, metavar="VX", help="held v_x command [m/s] (newton)")
     p.add_argument("--gait", type=float, nargs=3, action="append", metavar=("HZ", "THIGH", "CALF"), default=None,
                    help="a trot (frequency [Hz], thigh amplitude [rad], calf lift [rad]); repeat for several")
@@ -184,9 +189,10 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
         for r in rows:
             print(f"| {_gait_name(r['gait'])} | {r['v_x']:.2f} | {r['yaw_rate']:.2f} |")
         return rows
-    rows = newton_rows(gaits, ns.terrain, ns.command)
+    rows = newton_rows(gaits, ns.terrain, ns.command, ns.backend)
     names = list(rows[0]["terms"])
-    print(f"Newton, {ns.terrain}, v_x command {ns.command:g} m/s, penalties at full weight, no randomization, "
+    simulator = "Newton" if ns.backend == "newton" else "MuJoCo C worlds (--backend mujoco)"
+    print(f"{simulator}, {ns.terrain}, v_x command {ns.command:g} m/s, penalties at full weight, no randomization, "
           f"{window}; loco terms per step x100")
     print("| gait | v_x [m/s] | largest tilt [rad] | " + " | ".join(names) + " | loco per step |")
     print("|---" * (len(names) + 4) + "|")

@@ -38,6 +38,8 @@ def main() -> None:
     parser.add_argument("--train-envs", type=int, nargs="*", default=[16])
     parser.add_argument("--train-iterations", type=int, default=3)
     parser.add_argument("--steps", type=int, default=50)
+    parser.add_argument("--backend", nargs="+", default=["newton"], choices=("newton", "mujoco"),
+                        help="simulation backends of the env and training tables (mujoco: --device cpu only)")
     parser.add_argument("--out", default="")
     parser.add_argument("--check-graph", action="store_true",
                         help="first compare 25 steps of the graph and eager physics paths (CUDA) and print the gap")
@@ -53,13 +55,15 @@ def main() -> None:
         emit(f"graph vs eager physics, 64 envs x 25 steps: {graph_gap(args.device)}")
     emit(f"device: `{args.device}` ({name}); command: `python -m legged_manip.bench {' '.join(sys.argv[1:])}`")
     emit()
-    emit("| terrain | envs | physics env-steps/s | full env-steps/s | full / physics time | MiB per env (torch) |")
-    emit("|---|---|---|---|---|---|")
-    for terrain in args.terrain:
-        for n in args.envs:
-            r = bench_env(n, args.device, terrain, args.steps, warmup=5)
-            emit(f"| {terrain} | {n} | {r['physics']:,.0f} | {r['full']:,.0f} | {r['ratio']:.2f} | "
-                 f"{r['mem_mib'] / n:.3f} |")
+    emit("| backend | terrain | envs | physics env-steps/s | full env-steps/s | full / physics time | "
+         "MiB per env (torch) |")
+    emit("|---|---|---|---|---|---|---|")
+    for backend in args.backend:
+        for terrain in args.terrain:
+            for n in args.envs:
+                r = bench_env(n, args.device, terrain, args.steps, warmup=5, backend=backend)
+                emit(f"| {backend} | {terrain} | {n} | {r['physics']:,.0f} | {r['full']:,.0f} | {r['ratio']:.2f} | "
+                     f"{r['mem_mib'] / n:.3f} |")
     if args.device.startswith("cuda"):
         graph_envs = args.graph_envs if args.graph_envs is not None else args.envs[1:2]
         emit()
@@ -72,11 +76,12 @@ def main() -> None:
                      f"{r['contacts_per_world']:.1f} | {r['overflows']:.0f} |")
     if args.train_envs:
         emit()
-        emit("| envs | training samples/s (rollout + PPO, 40 steps/env) | torch peak MiB |")
-        emit("|---|---|---|")
-        for n in args.train_envs:
-            r = bench_training(n, args.device, args.train_iterations)
-            emit(f"| {n} | {r['samples_per_s']:,.0f} | {r['mem_mib']:.0f} |")
+        emit("| backend | envs | training samples/s (rollout + PPO, 40 steps/env) | torch peak MiB |")
+        emit("|---|---|---|---|")
+        for backend in args.backend:
+            for n in args.train_envs:
+                r = bench_training(n, args.device, args.train_iterations, backend)
+                emit(f"| {backend} | {n} | {r['samples_per_s']:,.0f} | {r['mem_mib']:.0f} |")
     if args.out:
         with open(args.out, "w") as f:
             f.write("\n".join(lines) + "\n")

@@ -25,10 +25,13 @@ from legged_manip.sim.config import TERRAIN_KINDS, TerrainCfg
 from legged_manip.tasks.registry import get_task, make_env
 
 
-def bench_env(num_envs: int, device: str, terrain: str, steps: int, warmup: int) -> dict[str, float]:
-    """Time the simulation core alone and the full env step on the same env; returns the figures."""
+def bench_env(num_envs: int, device: str, terrain: str, steps: int, warmup: int,
+              backend: str = "newton") -> dict[str, float]:
+    """Time the simulation core alone and the full env step on the same env (``backend``: ``newton`` or
+    ``mujoco``, ``--env.sim.backend``); returns the figures."""
     cfg = get_task("widow_go1").env_cfg_factory(num_envs=num_envs, device=device)
-    cfg = dataclasses.replace(cfg, sim=dataclasses.replace(cfg.sim, terrain=TerrainCfg(kind=terrain)))
+    cfg = dataclasses.replace(cfg, sim=dataclasses.replace(cfg.sim, terrain=TerrainCfg(kind=terrain),
+                                                           backend=backend))
     if device.startswith("cuda"):
         torch.cuda.reset_peak_memory_stats()
     env = make_env(cfg)
@@ -53,12 +56,14 @@ def bench_env(num_envs: int, device: str, terrain: str, steps: int, warmup: int)
             "mem_mib": mem}
 
 
-def bench_training(num_envs: int, device: str, iterations: int) -> dict[str, float]:
-    """Samples/s of the rsl-rl loop (40 steps per env, 5 epochs x 4 mini-batches), after one warm-up iteration."""
+def bench_training(num_envs: int, device: str, iterations: int, backend: str = "newton") -> dict[str, float]:
+    """Samples/s of the rsl-rl loop (40 steps per env, 5 epochs x 4 mini-batches), after one warm-up iteration, on
+    the simulation ``backend``."""
     from rsl_rl_ext.runner import ROAOnPolicyRunner
 
     spec = get_task("widow_go1")
-    env = make_env(spec.env_cfg_factory(num_envs=num_envs, device=device))
+    cfg = spec.env_cfg_factory(num_envs=num_envs, device=device)
+    env = make_env(dataclasses.replace(cfg, sim=dataclasses.replace(cfg.sim, backend=backend)))
     agent = dataclasses.replace(spec.agent_cfg_factory(), num_steps_per_env=40, save_interval=10_000_000)
     runner = ROAOnPolicyRunner(env, agent.to_rsl_rl_dict(), log_dir=None, device=device)
     runner.learn(num_learning_iterations=1)

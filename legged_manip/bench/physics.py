@@ -3,8 +3,9 @@
 Usage::
 
     python -m legged_manip.bench.physics --device cuda:0 --envs 1024 4096 8192 16384 --terrain flat rough
+    python -m legged_manip.bench.physics --backend newton mujoco --envs 16 64 256       # on the CPU
 
-Prints one row per (terrain, envs, graph) with env-steps/s, contacts per world and GPU memory.
+Prints one row per (backend, terrain, envs, graph) with env-steps/s, contacts per world and GPU memory.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import time
 import torch
 
 from legged_manip.cli import run_main
+from legged_manip.sim.backends import build_sim
 from legged_manip.sim.config import TERRAIN_KINDS, SimCfg, TerrainCfg
 from legged_manip.sim.simulator import ROOT_COORDS, ROOT_POS, WidowGo1Sim
 
@@ -25,13 +27,16 @@ def sync(device: str) -> None:
         torch.cuda.synchronize()
 
 
-def measure(num_envs: int, device: str, terrain: str, graph: bool, steps: int, warmup: int) -> dict[str, float]:
-    """Build a simulation and time ``steps`` policy steps after ``warmup`` steps; returns the figures."""
+def measure(num_envs: int, device: str, terrain: str, graph: bool, steps: int, warmup: int,
+            backend: str = "newton") -> dict[str, float]:
+    """Build a simulation of ``backend`` (``newton`` or ``mujoco``) and time ``steps`` policy steps after ``warmup``
+    steps; returns the figures."""
     if device.startswith("cuda"):
         torch.cuda.reset_peak_memory_stats()
-    cfg = SimCfg(num_envs=num_envs, device=device, terrain=TerrainCfg(kind=terrain), use_cuda_graph=graph)
+    cfg = SimCfg(num_envs=num_envs, device=device, terrain=TerrainCfg(kind=terrain), use_cuda_graph=graph,
+                 backend=backend)
     t0 = time.perf_counter()
-    sim = WidowGo1Sim(cfg)
+    sim = build_sim(cfg)
     build_s = time.perf_counter() - t0
     g = torch.Generator(device=sim.device).manual_seed(0)
     for _ in range(warmup):
@@ -108,21 +113,25 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=50)
     parser.add_argument("--warmup", type=int, default=10)
     parser.add_argument("--no-graph-compare", action="store_true", help="on CUDA, skip the eager (no graph) rows")
+    parser.add_argument("--backend", nargs="+", default=["newton"], choices=("newton", "mujoco"),
+                        help="simulation backends (mujoco: MuJoCo C on CPU threads, --device cpu only)")
     args = parser.parse_args()
     graphs = [True] if args.device == "cpu" or args.no_graph_compare else [True, False]
     if args.device == "cpu":
         graphs = [False]
     name = torch.cuda.get_device_name() if args.device.startswith("cuda") else "cpu"
     print(f"device: {args.device} ({name})")
-    print("| terrain | envs | CUDA graph | env-steps/s | contacts/world | build [s] | torch peak MiB | overflows |")
-    print("|---|---|---|---|---|---|---|---|")
-    for terrain in args.terrain:
-        for n in args.envs:
-            for graph in graphs:
-                r = measure(n, args.device, terrain, graph, args.steps, args.warmup)
-                print(f"| {terrain} | {n} | {'yes' if graph else 'no'} | {r['env_steps_per_s']:,.0f} | "
-                      f"{r['contacts_per_world']:.1f} | {r['build_s']:.1f} | {r['torch_mem_mib']:.0f} | "
-                      f"{r['overflows']:.0f} |", flush=True)
+    print("| backend | terrain | envs | CUDA graph | env-steps/s | contacts/world | build [s] | torch peak MiB | "
+          "overflows |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for backend in args.backend:
+        for terrain in args.terrain:
+            for n in args.envs:
+                for graph in graphs if backend == "newton" else [False]:
+                    r = measure(n, args.device, terrain, graph, args.steps, args.warmup, backend)
+                    print(f"| {backend} | {terrain} | {n} | {'yes' if graph else 'no'} | {r['env_steps_per_s']:,.0f} | "
+                          f"{r['contacts_per_world']:.1f} | {r['build_s']:.1f} | {r['torch_mem_mib']:.0f} | "
+                          f"{r['overflows']:.0f} |", flush=True)
 
 
 if __name__ == "__main__":

@@ -53,7 +53,7 @@ MIN_FRESH_FRACTION = 0.95
 """Least share of steps that must get a fresh action from the policy process for a Newton run to pass."""
 NEWTON_ONLY = ("deadline_ms", "real_time", "inject", "inject_obs", "seed")
 """Options of the Newton run over the bridge that a MuJoCo run (policy in-process) refuses."""
-MUJOCO_ONLY = ("command_list", "out")
+MUJOCO_ONLY = ("command_list", "out", "ee_goal")
 """Options of the MuJoCo commands run that a Newton run refuses."""
 
 
@@ -324,6 +324,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help="mujoco: a (v_x [m/s], yaw rate [rad/s]) command; repeat for several (default: the 6 of "
                              "evaluate commands)")
     parser.add_argument("--out", default=None, metavar="DIR", help="mujoco: write commands.md and commands.json here")
+    parser.add_argument("--ee-goal", type=float, nargs=3, default=None, metavar=("L", "P", "Y"),
+                        help="mujoco: the EE goal held, spherical (l [m], pitch, yaw [rad]) in the goal frame "
+                             "(default: that of evaluate commands)")
     parser.add_argument("--quiet", action="store_true", help="print the summary only")
     return parser
 
@@ -382,6 +385,8 @@ def _main_mujoco(ns: argparse.Namespace) -> dict[str, Any]:
         changes["measure_s"] = ns.seconds
     if ns.command_list:
         changes["commands"] = tuple(tuple(c) for c in ns.command_list)
+    if ns.ee_goal is not None:
+        changes["home_sphere"] = tuple(ns.ee_goal)
     try:
         cfg = CommandsEvalCfg(**changes)
     except ConfigError as err:

@@ -53,6 +53,7 @@ from legged_manip.evaluate.points import read_points
 from legged_manip.evaluate.report import pickup_table
 from legged_manip.evaluate.trials import GripperCfg
 from legged_manip.policies import LATENTS
+from legged_manip.sim.config import BACKENDS
 
 
 def _add_output_flags(p: argparse.ArgumentParser, evaluation: str) -> None:
@@ -118,6 +119,11 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--device", default=e.device, help="cpu or cuda:<k>")
     c.add_argument("--terrain", choices=TERRAINS, default=e.terrain, help="ground")
     c.add_argument("--randomization", action="store_true", help="keep the task's dynamics randomization")
+    c.add_argument("--backend", choices=BACKENDS, default=None,
+                   help="simulation backend (mujoco: MuJoCo C on CPU threads, --device cpu; default: the run's)")
+    c.add_argument("--ee-goal", type=float, nargs=3, default=e.home_sphere, metavar=("L", "P", "Y"),
+                   help="EE goal every world holds, spherical (l [m], pitch, yaw [rad]) in the goal frame "
+                        f"(default: {' '.join(f'{v:g}' for v in e.home_sphere)}, about the arm's default pose)")
     _add_output_flags(c, "commands")
     _add_latent_flag(c)
     lt = sub.add_parser("latents", help="deployment with phi against the privileged encoder mu (the ROA gap)")
@@ -150,7 +156,7 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, PickupCfg | Command
         extra = {"commands": tuple(tuple(c) for c in ns.command_list)} if ns.command_list else {}
         return ns, CommandsEvalCfg(worlds_per_command=ns.worlds, measure_s=ns.seconds, seed=ns.seed,
                                    device=ns.device, terrain=ns.terrain, randomize_dynamics=ns.randomization,
-                                   **extra)
+                                   backend=ns.backend or "", home_sphere=tuple(ns.ee_goal), **extra)
     if not ns.run_dir and ns.baseline == "none":
         raise ConfigError("nothing to evaluate: give a run directory, or --baseline ik")
     _check_run_dir(ns.run_dir)

@@ -23,16 +23,17 @@ from typing import Annotated, Any
 
 import torch
 
-from confcheck import Check, Length, Range
+from confcheck import Check, Choice, Length, Range
 from legged_manip.envs.config import EnvCfg
 from legged_manip.evaluate.checks import check_config
 from legged_manip.evaluate.drive import TERRAINS, CommandDriver, evaluation_env_cfg
+from legged_manip.sim.config import BACKENDS
 
 COMMANDS_PATH = "commands"
 """Name of a :class:`CommandsEvalCfg` in messages of fields without a flag (``commands.home_sphere``)."""
 COMMANDS_FLAGS: dict[str, str] = {
     "worlds_per_command": "--worlds", "measure_s": "--seconds", "seed": "--seed", "device": "--device",
-    "terrain": "--terrain", "commands": "--command",
+    "terrain": "--terrain", "commands": "--command", "backend": "--backend", "home_sphere": "--ee-goal",
 }
 """Field path -> the flag of ``python -m legged_manip.evaluate commands`` that sets it."""
 
@@ -79,6 +80,8 @@ class CommandsEvalCfg:
     """EE goal held by every world, (l, p, y) [m, rad, rad]: about where the EE is at the default arm pose."""
     fall_tilt: Annotated[float, Range(0.0, math.pi, low_open=True)] = 1.0
     """Roll or pitch [rad] at which a robot counts as fallen."""
+    backend: Annotated[str, Choice("", *BACKENDS)] = ""
+    """Simulation backend, ``newton`` or ``mujoco`` (MuJoCo C on CPU threads); empty: the run's."""
 
     def __post_init__(self) -> None:
         """Check the declared bounds once (names: :data:`COMMANDS_FLAGS`, else ``commands.*``)."""
@@ -172,7 +175,8 @@ def run_commands(env_cfg: EnvCfg, cfg: CommandsEvalCfg, load_policy: Callable[[A
     n = len(cfg.commands) * cfg.worlds_per_command
     eval_cfg = evaluation_env_cfg(env_cfg, num_envs=n, device=cfg.device, seed=cfg.seed, terrain=cfg.terrain,
                                   randomize_dynamics=cfg.randomize_dynamics,
-                                  episode_length_s=cfg.settle_s + cfg.measure_s + 1.0, fall_tilt=cfg.fall_tilt)
+                                  episode_length_s=cfg.settle_s + cfg.measure_s + 1.0, fall_tilt=cfg.fall_tilt,
+                                  backend=cfg.backend)
     started = time.monotonic()
     env = make_env(eval_cfg)
     policy = load_policy(env)

@@ -15,7 +15,7 @@ import torch
 from confcheck import ConfigError
 from legged_manip import math_utils as mu
 from legged_manip.envs.config import CurriculumCfg, EnvCfg
-from legged_manip.sim.config import TERRAIN_KINDS
+from legged_manip.sim.config import BACKENDS, TERRAIN_KINDS
 
 NEVER_S = 1.0e6
 """A resampling period longer than any episode [s]."""
@@ -28,7 +28,7 @@ TERRAINS = TERRAIN_KINDS
 
 def evaluation_env_cfg(env_cfg: EnvCfg, *, num_envs: int, device: str, seed: int, terrain: str = "flat",
                        randomize_dynamics: bool = True, episode_length_s: float = 30.0,
-                       fall_tilt: float = 1.0) -> EnvCfg:
+                       fall_tilt: float = 1.0, backend: str = "") -> EnvCfg:
     """The task's env config turned into an evaluation's: ``num_envs`` worlds, no pushes, commands from outside.
 
     Args:
@@ -43,11 +43,15 @@ def evaluation_env_cfg(env_cfg: EnvCfg, *, num_envs: int, device: str, seed: int
         episode_length_s: Episode limit [s]; longer than a trial, so time-outs never cut one short.
         fall_tilt: Roll or pitch [rad] at which the robot counts as fallen (the task's tilt rule, which ends
             training episodes at 0.2 rad on the side away from the goal, is relaxed to this).
+        backend: Simulation backend, ``newton`` or ``mujoco`` (``--env.sim.backend``); empty: the run's.
     """
     if terrain not in TERRAINS:
         raise ConfigError(f"--terrain: {terrain!r} must be one of {list(TERRAINS)}")
+    if backend not in ("", *BACKENDS):
+        raise ConfigError(f"--backend: {backend!r} must be one of {list(BACKENDS)}")
     sim = dataclasses.replace(env_cfg.sim, num_envs=num_envs, device=device, seed=seed,
-                              terrain=dataclasses.replace(env_cfg.sim.terrain, kind=terrain, levels=1))
+                              terrain=dataclasses.replace(env_cfg.sim.terrain, kind=terrain, levels=1),
+                              backend=backend or env_cfg.sim.backend)
     velocity = dataclasses.replace(env_cfg.commands.velocity, lin_vel_x_range=(0.0, 0.0),
                                    ang_vel_yaw_range=(0.0, 0.0), resampling_time=NEVER_S)
     commands = dataclasses.replace(env_cfg.commands, velocity=velocity)

@@ -37,6 +37,8 @@ def _registered_robot(name: str) -> str | None:
 
 TERRAIN_KINDS: tuple[str, ...] = ("flat", "rough", "reference")
 """The grounds :attr:`TerrainCfg.kind` names (also the ``--terrain`` choices of the evaluation tools)."""
+BACKENDS: tuple[str, ...] = ("newton", "mujoco")
+"""The simulation backends :attr:`SimCfg.backend` names (also the ``--backend`` choices of the evaluation tools)."""
 
 
 @dataclass(kw_only=True, frozen=True)
@@ -191,7 +193,7 @@ class SimCfg:
 
     num_envs: Annotated[int, Range(1, 1 << 20, integer=True)] = 8
     """Number of worlds (environments)."""
-    backend: Annotated[str, Choice("newton", "mujoco")] = "newton"
+    backend: Annotated[str, Choice(*BACKENDS)] = "newton"
     """Physics backend: ``"newton"`` (Newton's MuJoCo-Warp solver on a Warp device, CPU or GPU) or ``"mujoco"``
     (MuJoCo C worlds stepped by CPU threads, :mod:`legged_manip.sim.mujoco_backend`: the same robot, PD, sensors and
     ground, tens of times faster than Warp's CPU device; for learning without a GPU). ``device`` must be ``cpu`` for

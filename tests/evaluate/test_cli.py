@@ -48,3 +48,28 @@ def test_play_mode_is_checked() -> None:
         play.parse_args([SHIPPED, "--mode", "dance"])
     with pytest.raises(ConfigError, match=r"tags\.noise_std"):
         play.parse_args([SHIPPED, "--mode", "tags", "--tag-noise", "-0.1"])
+
+
+def test_commands_backend_and_ee_goal() -> None:
+    """``evaluate commands --backend mujoco --ee-goal L P Y`` reaches the evaluation's settings; by default the run's
+    backend and the home goal; a goal out of range is refused by its flag."""
+    _, cfg = parse_args(["commands", SHIPPED])
+    assert cfg.backend == "" and cfg.home_sphere == (0.5, 0.35, 0.0)
+    _, cfg = parse_args(["commands", SHIPPED, "--backend", "mujoco", "--ee-goal", "0.6", "-0.6", "1.0"])
+    assert cfg.backend == "mujoco" and cfg.home_sphere == (0.6, -0.6, 1.0)
+    with pytest.raises(SystemExit, match=r"--ee-goal"):
+        main(["commands", SHIPPED, "--ee-goal", "0.6", "-0.6", "9"])
+
+
+def test_evaluation_env_on_the_mujoco_backend() -> None:
+    """The evaluation env config takes the backend asked for, else the run's; a backend that does not exist is
+    refused by name."""
+    from legged_manip.evaluate.drive import evaluation_env_cfg
+    from legged_manip.tasks.widow_go1 import widow_go1_env_cfg
+
+    base = widow_go1_env_cfg(num_envs=4)
+    assert evaluation_env_cfg(base, num_envs=2, device="cpu", seed=0).sim.backend == "newton"
+    cfg = evaluation_env_cfg(base, num_envs=2, device="cpu", seed=0, backend="mujoco")
+    assert cfg.sim.backend == "mujoco" and cfg.sim.num_envs == 2
+    with pytest.raises(ConfigError, match="--backend: 'bullet'"):
+        evaluation_env_cfg(base, num_envs=2, device="cpu", seed=0, backend="bullet")
