@@ -2,10 +2,11 @@
 
 ``--preset cpu`` is a short run for 2 CPU cores (the default of ``python -m legged_manip.train``); ``--preset paper``
 is the paper's 5000 envs x 40 steps x 10000 iterations, for a GPU; ``--preset cpu-mujoco`` learns on a machine
-without a GPU: the MuJoCo C backend on CPU threads, 256 envs x 40 steps, flat ground, the reference code's reward
-streams (none clipped at 0, the penalties at full weight from the start), per-stream advantage normalization and
-rsl-rl's adaptive learning rate (1e-3, desired KL 0.01), 3000 iterations (about 3e7 samples): the walking
-comparison's ``per_stream_flat`` arm (``sweeps/walking.yaml``) at a CPU's size.
+without a GPU: the MuJoCo C backend on CPU threads, 256 envs x 40 steps, flat ground, the task's reward streams
+(the loco stream clipped at 0, the penalties ramped in), per-stream advantage normalization and rsl-rl's adaptive
+learning rate (1e-3, desired KL 0.01), 3000 iterations (about 3e7 samples). With the reference code's streams
+instead (none clipped, full penalties from the start) the per-step loco reward is negative and the policy learns to
+end its episodes: 13.7 -> 5.2 steps in 33 iterations of this preset (``docs/results.md``).
 """
 
 from __future__ import annotations
@@ -35,9 +36,7 @@ def preset_cfgs(task: str, preset: str) -> tuple[EnvCfg, RunnerCfg]:
     elif preset == "cpu-mujoco":
         env = spec.env_cfg_factory(num_envs=256, device="cpu")
         terrain = dataclasses.replace(env.sim.terrain, kind="flat")
-        rewards = dataclasses.replace(env.rewards, positive_streams=(), penalty_ramp_steps=0)
-        env = dataclasses.replace(env, sim=dataclasses.replace(env.sim, backend="mujoco", terrain=terrain),
-                                  rewards=rewards)
+        env = dataclasses.replace(env, sim=dataclasses.replace(env.sim, backend="mujoco", terrain=terrain))
         algorithm = dataclasses.replace(agent.algorithm, advantage_normalization="per_stream", schedule="adaptive",
                                         desired_kl=0.01, learning_rate=1e-3)
         agent = dataclasses.replace(agent, num_steps_per_env=40, max_iterations=3000, save_interval=50,

@@ -131,10 +131,13 @@ def test_an_open_loop_trot_walks_and_pays_more_than_standing_at_a_fast_command()
     """The simulated robot can walk without a policy: the scripted trot (legged_manip.gaits, 2 Hz) moves the base
     forward at 0.3 m/s or more on flat ground with the task's gains and action scales, and nobody falls; at a
     0.9 m/s command it earns more loco reward per step than standing still (at 0.5 m/s the two were within 10 %,
-    measured 2026-12-17: the yaw term and the energy penalty eat the tracking gain of a crude gait)."""
+    measured 2026-12-17: the yaw term and the energy penalty eat the tracking gain of a crude gait). The same holds
+    on the MuJoCo C backend, whose trot is within 0.1 m/s of Newton's."""
     from legged_manip.gaits import newton_rows
 
-    stand, trot = newton_rows(((2.0, 0.3, 0.6),), "flat", 0.9)
-    assert not stand["fell"] and not trot["fell"]
-    assert abs(stand["v_x"]) < 0.05 and trot["v_x"] > 0.3, (stand["v_x"], trot["v_x"])
-    assert trot["loco"] > stand["loco"] > 0.0, (stand["loco"], trot["loco"])
+    rows = {backend: newton_rows(((2.0, 0.3, 0.6),), "flat", 0.9, backend) for backend in ("newton", "mujoco")}
+    for stand, trot in rows.values():
+        assert not stand["fell"] and not trot["fell"]
+        assert abs(stand["v_x"]) < 0.05 and trot["v_x"] > 0.3, (stand["v_x"], trot["v_x"])
+        assert trot["loco"] > stand["loco"] > 0.0, (stand["loco"], trot["loco"])
+    assert abs(rows["mujoco"][1]["v_x"] - rows["newton"][1]["v_x"]) < 0.1, rows
