@@ -5,9 +5,12 @@
 #                      (--env.rewards.positive-streams with no value) and the penalties at full weight from the
 #                      first step (--env.rewards.penalty-ramp-steps 0): what the authors trained (their field is
 #                      flat ahead of a 5 m rough strip, reference_impl.md section 6.1)
-#   per_stream_flat    the same + per-stream advantage normalization (under joint normalization the loco advantages
-#                      are about 6x smaller than the manip ones, so the leg head mostly follows the EE) + rsl-rl's
-#                      adaptive learning rate (1e-3, desired KL 0.01): the fastest way to a gait
+#   per_stream_flat    flat ground, the task's streams (loco clipped at 0, penalties ramped in over 8000 steps) +
+#                      per-stream advantage normalization (under joint normalization the loco advantages are about
+#                      6x smaller than the manip ones, so the leg head mostly follows the EE) + rsl-rl's adaptive
+#                      learning rate (1e-3, desired KL 0.01): the fastest way to a gait. (With the reference streams
+#                      instead, the CPU preset of this recipe learned to end its episodes within 33 iterations: a
+#                      negative per-step loco reward pays falling; docs/results.md.)
 #   rough_curriculum   the paper's rough ground with the terrain curriculum (10 rows, flat to the paper's
 #                      amplitude), per-stream normalization and the penalties ramped in over 80000 policy steps
 #                      (2000 iterations) instead of 8000 (docs/fidelity.md, "Is walking worth it?")
@@ -23,8 +26,7 @@ base: ["--preset", "paper", "--agent.max-iterations", "300"]
 variants:
   reference_flat: ["--env.sim.terrain.kind", "flat", "--env.rewards.positive-streams",
                    "--env.rewards.penalty-ramp-steps", "0"]
-  per_stream_flat: ["--env.sim.terrain.kind", "flat", "--env.rewards.positive-streams",
-                    "--env.rewards.penalty-ramp-steps", "0",
+  per_stream_flat: ["--env.sim.terrain.kind", "flat",
                     "--agent.algorithm.advantage-normalization", "per_stream",
                     "--agent.algorithm.schedule", "adaptive", "--agent.algorithm.desired-kl", "0.01",
                     "--agent.algorithm.learning-rate", "1e-3"]
