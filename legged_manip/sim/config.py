@@ -195,11 +195,15 @@ class SimCfg:
     """Number of worlds (environments)."""
     backend: Annotated[str, Choice(*BACKENDS)] = "newton"
     """Physics backend: ``"newton"`` (Newton's MuJoCo-Warp solver on a Warp device, CPU or GPU) or ``"mujoco"``
-    (MuJoCo C worlds stepped by CPU threads, :mod:`legged_manip.sim.mujoco_backend`: the same robot, PD, sensors and
+    (MuJoCo C worlds stepped on the CPU's cores, :mod:`legged_manip.sim.mujoco_backend`: the same robot, PD, sensors and
     ground, tens of times faster than Warp's CPU device; for learning without a GPU). ``device`` must be ``cpu`` for
     ``"mujoco"``."""
-    num_threads: Annotated[int, Range(0, 1024, integer=True)] = 0
-    """CPU threads stepping the MuJoCo C worlds (``backend mujoco``); 0: one per available core."""
+    num_workers: Annotated[int, Range(0, 1024, integer=True)] = 1
+    """Processes stepping the MuJoCo C worlds (``backend mujoco``), each a contiguous share of them; 1: the worlds
+    step in the training process itself; 0: one worker process per available core. On the 2-vCPU development
+    machine two processes together run only about 1.3x one, and the workers' messages cost more than that gains
+    (64 envs: 4,700 env-steps/s with 2 workers against 5,200 in-process, docs/performance.md); on a machine with
+    several real cores, give it ``--env.sim.num-workers 0`` (or the core count)."""
     device: Annotated[str, Check(warp_device_error)] = "cpu"
     """Warp/torch device: ``"cpu"`` or ``"cuda"``/``"cuda:<k>"``."""
     robot: Annotated[str, Check(_registered_robot)] = DEFAULT_ROBOT

@@ -1,4 +1,4 @@
-"""N worlds of the robot in MuJoCo C, stepped by CPU threads: the ``mujoco`` backend (``--env.sim.backend mujoco``).
+"""N worlds of the robot in MuJoCo C, stepped on the CPU's cores: the ``mujoco`` backend (``--env.sim.backend mujoco``).
 
 The same task runs on it as on Newton (:class:`~legged_manip.sim.simulator.WidowGo1Sim`): :class:`MujocoWorlds` fills
 the buffers :class:`~legged_manip.sim.views.StateViews` reads, so nothing in the env, the tasks or the learner knows
@@ -18,10 +18,11 @@ fused fixed joints, self collisions, the contact gap, the robot's friction winni
 - a contact sensor on each foot sphere (the net contact force on it, world frame).
 
 One ``MjModel`` per world (so friction and the body randomization can differ per world), one ``MjData`` each; the
-worlds are cut into ``num_threads`` contiguous chunks, and each chunk steps in a thread of its own (``mj_step``
-releases the GIL). After the ``substeps`` physics steps the kinematics are brought up to the new state (MuJoCo leaves
+worlds are cut into ``num_workers`` contiguous chunks, each stepped by a worker process of its own
+(:mod:`legged_manip.sim.mujoco_chunks`: MuJoCo's bindings keep the GIL in ``mj_step``, so threads would step one
+world at a time). After the ``substeps`` physics steps the kinematics are brought up to the new state (MuJoCo leaves
 them at the start of the last step), which also gives the foot velocities before the last step for the emulated foot
-force sensor.
+force sensor; the views are computed from the copied arrays of all worlds in one batch.
 
 A world whose physics MuJoCo found unstable (a bad position, velocity or acceleration, after which MuJoCo resets that
 world's data itself)
@@ -33,7 +34,6 @@ from __future__ import annotations
 import copy
 import os
 from collections.abc import Sequence
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import mujoco
@@ -44,6 +44,7 @@ from legged_manip.deploy.mujoco_sim import GROUND, MujocoSimCfg, build_spec
 from legged_manip.robot import RobotDescription
 from legged_manip.sim.config import SimCfg
 from legged_manip.sim.inertia import add_point_masses
+from legged_manip.sim.mujoco_chunks import ChunkIO, WorldChunks, raw_shapes, shared_array
 from legged_manip.sim.terrain import TerrainSampler, fractal_heights
 from legged_manip.sim.views import ROOT_COORDS, ROOT_DOFS, StateViews
 
@@ -55,9 +56,6 @@ _XYZW = [1, 2, 3, 0]
 """MuJoCo's quaternion (wxyz) to the project's order (xyzw)."""
 _WXYZ = [3, 0, 1, 2]
 """The project's quaternion (xyzw) to MuJoCo's (wxyz)."""
-_INSTABILITY_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
-                         mujoco.mjtWarning.mjWARN_BADQACC)
-"""MuJoCo's warnings of a state it could not integrate (after each, it resets that world's data itself)."""
 
 
 @dataclass
@@ -126,7 +124,7 @@ class MujocoWorlds(StateViews):
 
     def __init__(self, cfg: SimCfg, robot: RobotDescription | None = None) -> None:
         """Build one model and one data of ``robot`` (default: the one ``cfg.robot`` names) per world, at rest in the
-        default pose; raises ValueError when ``cfg.device`` is not ``cpu``."""
+        default pose, and start the worker processes; raises ValueError when ``cfg.device`` is not ``cpu``."""
         if cfg.device != "cpu":
             raise ValueError(f"sim.device: {cfg.device!r}; the 'mujoco' backend runs on the CPU ('cpu')")
         self.cfg = cfg
@@ -139,14 +137,13 @@ class MujocoWorlds(StateViews):
         self.num_actuated, self.num_joints = r.num_actuated, r.num_joints
         base = build_world_spec(cfg, r).compile()
         self._models = [base] + [copy.copy(base) for _ in range(n - 1)]
-        self._datas = [mujoco.MjData(m) for m in self._models]
+        """One model per world, in this process (the workers hold their own copies, kept equal)."""
         self._index_model(base)
         self._build_buffers(base)
-        threads = cfg.num_threads or len(os.sched_getaffinity(0))
-        self.num_threads = max(1, min(threads, n))
-        """Threads stepping the worlds."""
-        self._chunks = [c for c in np.array_split(np.arange(n), self.num_threads) if c.size]
-        self._pool = ThreadPoolExecutor(self.num_threads) if self.num_threads > 1 else None
+        workers = cfg.num_workers or len(os.sched_getaffinity(0))
+        self._chunks = WorldChunks(self._models, self._io, min(workers, n))
+        self.num_workers = self._chunks.workers
+        """Processes stepping the worlds (1: this one)."""
         if cfg.terrain.kind == "flat":
             self.terrain = TerrainSampler.flat(self.device)
         else:
@@ -178,7 +175,6 @@ class MujocoWorlds(StateViews):
         sensors = ids(mujoco.mjtObj.mjOBJ_SENSOR, [f"{foot}_contact" for foot in r.foot_bodies])
         self._sensor_idx = np.concatenate([np.arange(m.sensor_adr[s], m.sensor_adr[s] + 3) for s in sensors])
         self._foot_sites = ids(mujoco.mjtObj.mjOBJ_SITE, r.foot_bodies)
-        self._foot_geoms = ids(mujoco.mjtObj.mjOBJ_GEOM, r.foot_bodies)
         ground = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, GROUND)
         self._robot_geoms = np.asarray([g for g in range(m.ngeom) if g != ground])
         # Bodies of one world: every body but MuJoCo's world body (index 0), in MuJoCo's (the URDF's) order.
@@ -188,18 +184,20 @@ class MujocoWorlds(StateViews):
                                     gripper=body[r.gripper_body])
         self._calf_bodies = np.asarray(self.body_idx.calves) + 1  # MuJoCo body ids
         self._trunk = self.body_idx.base + 1
+        self._randomized_bodies = np.asarray([self._trunk, self.body_idx.gripper + 1])
         parents = m.body_parentid[1:] - 1
         self.link_pairs = [(int(p), c) for c, p in enumerate(parents) if p >= 0]
         """Parent-child body pairs of one world (indices in :attr:`body_names`), for drawing the robot."""
-        self._root_q = int(m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "root")])
-        self._root_v = int(m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "root")])
-        if self._root_q != 0 or self._root_v != 0:
+        root = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "root")
+        if m.jnt_qposadr[root] != 0 or m.jnt_dofadr[root] != 0:
             raise RuntimeError("the free root joint must come first in qpos and qvel")
+        self._qpos0 = m.qpos0.copy()
         self.total_mass = float(m.body_mass.sum())
         self._mass_nominal = m.body_mass.copy()
         self._com_nominal = m.body_ipos.copy()
         rot = np.stack([_quat_wxyz_to_mat(q) for q in m.body_iquat])
         self._inertia_nominal = rot @ (m.body_inertia[:, :, None] * np.swapaxes(rot, 1, 2))
+        self._root_ids = m.body_rootid.copy()
 
     def _build_buffers(self, m: mujoco.MjModel) -> None:
         n, r, nb = self.num_envs, self.robot, m.nbody - 1
@@ -208,6 +206,7 @@ class MujocoWorlds(StateViews):
         self._body_q = torch.zeros(n, nb, 7)
         self._body_qd = torch.zeros(n, nb, 6)
         self._body_com = torch.as_tensor(m.body_ipos[1:], dtype=torch.float32).repeat(n, 1, 1).contiguous()
+        self._trunk_ipos = np.repeat(m.body_ipos[self._trunk][None], n, axis=0)
         self._foot_force = torch.zeros(n, r.num_legs, 3)
         self._foot_sensor = torch.zeros(n, r.num_legs, 3)
         self.torques = torch.zeros(n, r.num_actuated)
@@ -224,18 +223,18 @@ class MujocoWorlds(StateViews):
         self._ee_offset = torch.tensor(r.ee_offset_in_gripper)
         self._foot_offset = torch.tensor(r.foot_offset_in_calf)
         self._calf_idx = torch.tensor(self.body_idx.calves)
-        self._unstable = np.zeros(n, dtype=bool)
         self.unstable_count = torch.zeros((), dtype=torch.long)
         """Worlds MuJoCo found unstable and reset itself (each read NaN for one step; the env resets it)."""
         self.overflow_count = torch.zeros((), dtype=torch.long)
         """Kept for the Newton interface: MuJoCo C sizes its contact buffers per step, none overflows (always 0)."""
-        self._root_ids = m.body_rootid.copy()
-        shapes = {"qpos": (m.nq,), "qvel": (m.nv,), "xpos": (m.nbody, 3), "xquat": (m.nbody, 4),
-                  "xipos": (m.nbody, 3), "xmat": (m.nbody, 9), "cvel": (m.nbody, 6), "subtree_com": (m.nbody, 3),
-                  "site_xpos": (m.nsite, 3), "cvel_pre": (m.nbody, 6), "subtree_pre": (m.nbody, 3),
-                  "site_pre": (m.nsite, 3), "sensordata": (m.nsensordata,), "actuator_force": (m.nu,)}
-        self._raw = {name: np.zeros((n, *shape)) for name, shape in shapes.items()}
-        """Per-world copies of MuJoCo's arrays (float64), from which the views are computed in one batch."""
+        self._io = ChunkIO(raw={k: shared_array((n, *shape)) for k, shape in raw_shapes(m).items()},
+                           targets=shared_array((n, r.num_actuated)), fingers=shared_array((n, 2)),
+                           unstable=shared_array((n,), np.uint8), act_idx=self._act_idx,
+                           finger_act_idx=self._finger_act_idx, substeps=self.cfg.substeps)
+        self._raw = self._io.raw
+        """Per-world copies of MuJoCo's arrays (float64, shared with the workers): the views are computed from them
+        in one batch."""
+        self._io.fingers[:] = self._finger_target.numpy()
         # numpy views of the torch buffers
         self._np = {name: getattr(self, name).numpy() for name in (
             "_joint_q", "_joint_qd", "_body_q", "_body_qd", "_foot_force", "_foot_sensor", "torques")}
@@ -243,25 +242,6 @@ class MujocoWorlds(StateViews):
     # ------------------------------------------------------------------------------------------------------------
     # Stepping and reset
     # ------------------------------------------------------------------------------------------------------------
-    def _copy_raw(self, w: int, before_last: bool) -> None:
-        """Copy world ``w``'s MuJoCo arrays into the raw batch buffers: its kinematics now (``before_last``: those
-        MuJoCo left, at the start of the last physics step), or after :func:`_update_kinematics`."""
-        d, raw = self._datas[w], self._raw
-        if before_last:
-            raw["cvel_pre"][w], raw["subtree_pre"][w], raw["site_pre"][w] = d.cvel, d.subtree_com, d.site_xpos
-            raw["sensordata"][w], raw["actuator_force"][w] = d.sensordata, d.actuator_force
-            return
-        raw["qpos"][w], raw["qvel"][w], raw["xpos"][w], raw["xquat"][w] = d.qpos, d.qvel, d.xpos, d.xquat
-        raw["xipos"][w], raw["xmat"][w], raw["cvel"][w] = d.xipos, d.xmat, d.cvel
-        raw["subtree_com"][w], raw["site_xpos"][w] = d.subtree_com, d.site_xpos
-
-    def _update_kinematics(self, w: int) -> None:
-        """Bring world ``w``'s positions and velocities of every body up to its ``qpos`` and ``qvel``."""
-        m, d = self._models[w], self._datas[w]
-        mujoco.mj_kinematics(m, d)
-        mujoco.mj_comPos(m, d)
-        mujoco.mj_comVel(m, d)
-
     def _foot_velocities(self, cvel: np.ndarray, subtree_com: np.ndarray, site_xpos: np.ndarray) -> np.ndarray:
         """(n, L, 3) world velocity of every foot centre (its site) from raw (n, ...) MuJoCo arrays."""
         calves = self._calf_bodies
@@ -298,38 +278,16 @@ class MujocoWorlds(StateViews):
         rot = raw["xmat"][rows][:, self._calf_bodies].reshape(-1, self.robot.num_legs, 3, 3)
         b["_foot_sensor"][rows] = np.einsum("nlji,nlj->nli", rot, force_w)  # R^T f: the calf frame
 
-    def _step_worlds(self, worlds: np.ndarray) -> None:
-        """Step the worlds ``worlds`` by one policy step and copy their arrays (in a worker thread)."""
-        targets, fingers = self.q_target.numpy(), self._finger_target.numpy()
-        substeps = self.cfg.substeps
-        for w in worlds:
-            m, d = self._models[w], self._datas[w]
-            d.ctrl[self._act_idx] = targets[w]
-            d.ctrl[self._finger_act_idx] = fingers[w]
-            bad_before = sum(d.warning[k].number for k in _INSTABILITY_WARNINGS)
-            mujoco.mj_step(m, d, substeps)
-            if sum(d.warning[k].number for k in _INSTABILITY_WARNINGS) != bad_before:
-                self._unstable[w] = True
-            # MuJoCo's kinematics are those at the start of the last physics step: the foot velocities before it,
-            # and the contact forces and actuator torques of that step
-            self._copy_raw(w, before_last=True)
-            self._update_kinematics(w)
-            self._copy_raw(w, before_last=False)
-
     def step(self) -> None:
         """Advance every world by one policy step (``substeps`` physics steps) towards :attr:`q_target`."""
-        if self._pool is None:
-            self._step_worlds(self._chunks[0])
-            self._publish(slice(None), stepped=True)
-        else:
-            for future in [self._pool.submit(self._step_worlds, c) for c in self._chunks]:
-                future.result()
+        self._io.targets[:] = self.q_target.numpy()
+        self._chunks.call("step")
         self._publish(slice(None), stepped=True)
-        if self._unstable.any():
-            bad = torch.from_numpy(self._unstable.copy())
+        unstable = self._io.unstable.astype(bool)
+        if unstable.any():  # MuJoCo reset those worlds itself: report them non-finite, the env resets them
+            bad = torch.from_numpy(unstable)
             self._joint_q[bad, :ROOT_COORDS] = float("nan")
             self.unstable_count += int(bad.sum())
-            self._unstable[:] = False
 
     def warm_up(self) -> None:
         """Nothing to compile ahead of a timed loop on this backend (the Newton simulator's compiles kernels)."""
@@ -345,27 +303,26 @@ class MujocoWorlds(StateViews):
             joint_pos: (N, 20) joint positions, policy order (18 actuated, then the 2 fingers).
             joint_vel: (N, 20) joint velocities, policy order.
         """
-        worlds = torch.nonzero(mask.cpu()).flatten().tolist()
-        pose, vel = root_pose.detach().cpu().double().numpy(), root_vel.detach().cpu().double().numpy()
-        qj, vj = joint_pos.detach().cpu().double().numpy(), joint_vel.detach().cpu().double().numpy()
-        for w in worlds:
-            m, d = self._models[w], self._datas[w]
-            quat = pose[w, 3:7][_WXYZ]
-            quat = quat / max(np.linalg.norm(quat), 1e-12)
-            d.qpos[0:3], d.qpos[3:7] = pose[w, 0:3], quat
-            d.qpos[self._qpos_idx] = qj[w]
-            rot = _quat_wxyz_to_mat(quat)
-            omega = vel[w, 3:6]
+        worlds = torch.nonzero(mask.cpu()).flatten().numpy()
+        if worlds.size:
+            pose = root_pose.detach().cpu().double().numpy()[worlds]
+            vel = root_vel.detach().cpu().double().numpy()[worlds]
+            quat = pose[:, 3:7][:, _WXYZ]
+            quat = quat / np.maximum(np.linalg.norm(quat, axis=1, keepdims=True), 1e-12)
+            rot = _quat_wxyz_to_mats(quat)
+            qpos = np.repeat(self._qpos0[None], worlds.size, axis=0)
+            qvel = np.zeros((worlds.size, self._raw["qvel"].shape[1]))
+            qpos[:, 0:3], qpos[:, 3:7] = pose[:, 0:3], quat
+            qpos[:, self._qpos_idx] = joint_pos.detach().cpu().double().numpy()[worlds]
             # MuJoCo's free joint: the body origin's linear velocity (world), the angular velocity in the body frame
-            d.qvel[0:3] = vel[w, 0:3] - np.cross(omega, rot @ m.body_ipos[self._trunk])
-            d.qvel[3:6] = rot.T @ omega
-            d.qvel[self._dof_idx] = vj[w]
-            d.qacc_warmstart[:] = 0.0
-            d.ctrl[self._finger_act_idx] = self._finger_target[w].numpy()
-            self._update_kinematics(w)
-            self._copy_raw(w, before_last=False)
-        if worlds:
-            self._publish(np.asarray(worlds), stepped=False)
+            omega = vel[:, 3:6]
+            com_w = np.einsum("nij,nj->ni", rot, self._trunk_ipos[worlds])
+            qvel[:, 0:3] = vel[:, 0:3] - np.cross(omega, com_w)
+            qvel[:, 3:6] = np.einsum("nji,nj->ni", rot, omega)
+            qvel[:, self._dof_idx] = joint_vel.detach().cpu().double().numpy()[worlds]
+            self._io.fingers[:] = self._finger_target.numpy()
+            self._chunks.call("set_state", worlds, qpos, qvel)
+            self._publish(worlds, stepped=False)
         rows = mask.cpu().view(-1, 1)
         self.torques.masked_fill_(rows, 0.0)
         self._foot_force.masked_fill_(rows.view(-1, 1, 1), 0.0)
@@ -379,6 +336,7 @@ class MujocoWorlds(StateViews):
         values = friction.detach().cpu().double().numpy()
         for w, m in enumerate(self._models):
             m.geom_friction[self._robot_geoms, 0] = values[w]
+        self._chunks.call("set_friction", self._robot_geoms, values)
 
     def set_body_randomization(self, added_base_mass: torch.Tensor, base_com_offset: torch.Tensor,
                                payload: torch.Tensor) -> None:
@@ -394,30 +352,31 @@ class MujocoWorlds(StateViews):
         off = base_com_offset.detach().cpu().double().numpy()
         pay = payload.detach().cpu().double().numpy()
         p_ab, ee = np.asarray(self.robot.arm_base_com_in_base), np.asarray(self.robot.ee_offset_in_gripper)
-        base, grip = self._trunk, self.body_idx.gripper + 1
-        for w, (m, d) in enumerate(zip(self._models, self._datas, strict=True)):
+        base, grip = self._randomized_bodies
+        n, k = self.num_envs, len(self._randomized_bodies)
+        mass, ipos = np.zeros((n, k)), np.zeros((n, k, 3))
+        inertia, iquat = np.zeros((n, k, 3)), np.zeros((n, k, 4))
+        for w in range(n):
             if self.robot.arm_base_mass + add[w] <= 0.0:
                 raise ValueError(f"added_base_mass[{w}] = {add[w]} leaves the arm base link without mass")
-            bodies = {base: add_point_masses(
+            bodies = [add_point_masses(
                 self._mass_nominal[base], self._com_nominal[base], self._inertia_nominal[base],
-                [(add[w], p_ab), (self.robot.arm_base_mass + add[w], off[w])], shift_only_second=True)}
-            bodies[grip] = (self._mass_nominal[grip], self._com_nominal[grip], self._inertia_nominal[grip])
+                [(add[w], p_ab), (self.robot.arm_base_mass + add[w], off[w])], shift_only_second=True),
+                (self._mass_nominal[grip], self._com_nominal[grip], self._inertia_nominal[grip])]
             if pay[w] > 0.0:
-                bodies[grip] = add_point_masses(*bodies[grip], [(pay[w], ee)])
-            for body, (mass, com, inertia) in bodies.items():
-                principal, axes = np.linalg.eigh(inertia)
+                bodies[1] = add_point_masses(*bodies[1], [(pay[w], ee)])
+            for i, (m_i, com, tensor) in enumerate(bodies):
+                principal, axes = np.linalg.eigh(tensor)
                 if np.linalg.det(axes) < 0.0:
                     axes[:, 0] = -axes[:, 0]
-                quat = np.empty(4)
-                mujoco.mju_mat2Quat(quat, axes.reshape(-1))
-                m.body_mass[body], m.body_ipos[body] = mass, com
-                m.body_inertia[body], m.body_iquat[body] = principal, quat
-            qpos, qvel = d.qpos.copy(), d.qvel.copy()
-            mujoco.mj_setConst(m, d)  # derived constants (subtree masses, constraint scaling) of the new inertias
-            d.qpos[:], d.qvel[:] = qpos, qvel
-            self._update_kinematics(w)
-            self._copy_raw(w, before_last=False)
+                mujoco.mju_mat2Quat(iquat[w, i], axes.reshape(-1))
+                mass[w, i], ipos[w, i], inertia[w, i] = m_i, com, principal
+        for w, m in enumerate(self._models):
+            m.body_mass[self._randomized_bodies], m.body_ipos[self._randomized_bodies] = mass[w], ipos[w]
+            m.body_inertia[self._randomized_bodies], m.body_iquat[self._randomized_bodies] = inertia[w], iquat[w]
             self._body_com[w] = torch.as_tensor(m.body_ipos[1:])
+        self._trunk_ipos = ipos[:, 0].copy()
+        self._chunks.call("set_inertia", self._randomized_bodies, mass, ipos, inertia, iquat)
         self._publish(slice(None), stepped=False)
 
     def set_root_velocity_xy(self, vxy: torch.Tensor, mask: torch.Tensor | None = None) -> None:
@@ -426,8 +385,10 @@ class MujocoWorlds(StateViews):
         lin = self._joint_qd[:, 0:2]
         new = vxy if mask is None else torch.where(mask.unsqueeze(-1), vxy, lin)
         delta = (new - lin).double().numpy()
-        for w in np.flatnonzero(np.any(delta != 0.0, axis=1)):
-            self._datas[w].qvel[0:2] += delta[w]  # the origin's velocity moves with the COM's at a fixed rotation
+        worlds = np.flatnonzero(np.any(delta != 0.0, axis=1))
+        if worlds.size:  # the origin's velocity moves with the COM's at a fixed rotation
+            self._chunks.call("add_root_velocity", worlds, delta[worlds])
+            self._raw["qvel"][worlds, 0:2] += delta[worlds]
         lin.copy_(new)
 
     def set_finger_opening(self, opening: torch.Tensor) -> None:
@@ -435,37 +396,31 @@ class MujocoWorlds(StateViews):
         o = opening.detach().cpu().clamp(self.robot.finger_closed, self.robot.finger_open)
         self._finger_target[:, 0] = o
         self._finger_target[:, 1] = -o
+        self._io.fingers[:] = self._finger_target.numpy()
 
     # ------------------------------------------------------------------------------------------------------------
     # Contacts
     # ------------------------------------------------------------------------------------------------------------
     def contact_count(self) -> torch.Tensor:
         """Number of active contacts in the last step over all worlds (a 0-dim tensor)."""
-        return torch.tensor(sum(d.ncon for d in self._datas))
+        return torch.tensor(sum(self._chunks.call("contacts")))
 
     def bodies_touching(self, bodies_a: Sequence[int], bodies_b: Sequence[int], min_force: float = 0.0) -> torch.Tensor:
         """(N,) bool: in the last physics step, a body of ``bodies_a`` touched a body of ``bodies_b`` in that world
         with a contact force above ``min_force`` [N] (body indices in :attr:`body_names`)."""
-        set_a, set_b = {b + 1 for b in bodies_a}, {b + 1 for b in bodies_b}
+        hits = self._chunks.call("touching", {b + 1 for b in bodies_a}, {b + 1 for b in bodies_b}, min_force)
         out = torch.zeros(self.num_envs, dtype=torch.bool)
-        wrench = np.zeros(6)
-        for w, (m, d) in enumerate(zip(self._models, self._datas, strict=True)):
-            for i in range(d.ncon):
-                c = d.contact[i]
-                b1, b2 = m.geom_bodyid[c.geom1], m.geom_bodyid[c.geom2]
-                if not ((b1 in set_a and b2 in set_b) or (b1 in set_b and b2 in set_a)):
-                    continue
-                mujoco.mj_contactForce(m, d, i, wrench)
-                if np.linalg.norm(wrench[:3]) > min_force:
-                    out[w] = True
-                    break
+        out[[w for part in hits for w in part]] = True
         return out
 
     def close(self) -> None:
-        """Stop the worker threads."""
-        if self._pool is not None:
-            self._pool.shutdown()
-            self._pool = None
+        """Stop the worker processes."""
+        self._chunks.close()
+
+
+def _quat_wxyz_to_mats(quats: np.ndarray) -> np.ndarray:
+    """(n, 3, 3) rotation matrices of unit quaternions (n, 4) (w, x, y, z)."""
+    return np.stack([_quat_wxyz_to_mat(q) for q in quats]) if len(quats) else np.zeros((0, 3, 3))
 
 
 __all__ = ["MujocoWorlds", "build_world_spec"]

@@ -115,11 +115,12 @@ def test_foot_sensor_spikes_on_landing() -> None:
     assert bool(sim.foot_contact().all())
 
 
-def test_threads_do_not_change_the_result() -> None:
-    """One thread or two: the same worlds step to the same state, bit for bit (each world is its own MjData)."""
+def test_workers_do_not_change_the_result() -> None:
+    """In this process or in two worker processes: the same worlds step to the same state, bit for bit (each world
+    is its own MjData)."""
     states = []
-    for threads in (1, 2):
-        sim = _worlds(3, num_threads=threads)
+    for workers in (1, 2):
+        sim = _worlds(3, num_workers=workers)
         pose, vel, q, qd = _tilted_state(3)
         sim.reset_worlds(torch.ones(3, dtype=torch.bool), pose, vel, q, qd)
         g = torch.Generator().manual_seed(0)
@@ -185,8 +186,10 @@ def test_unstable_world_reads_nan_and_is_counted(tmp_path, monkeypatch) -> None:
     monkeypatch.chdir(tmp_path)  # MuJoCo writes its warning to MUJOCO_LOG.TXT in the working directory
     sim = _worlds(2)
     _stand(sim, 5)
-    sim._datas[0].qvel[6:] = 1e12  # far beyond anything the integrator can take
-    sim.step()
+    q, qd = _default_joints(2)
+    pose = torch.cat((sim.root_pos, sim.root_quat), dim=-1).clone()
+    sim.reset_worlds(torch.tensor([True, False]), pose, torch.zeros(2, 6), q, torch.full_like(qd, 1e12))
+    sim.step()  # joint velocities far beyond anything the integrator can take
     assert int(sim.unstable_count) == 1
     assert bool(torch.isnan(sim.root_pos[0]).all())
     assert bool(torch.isfinite(sim.root_pos[1]).all())

@@ -1,0 +1,239 @@
+"""Chunks of MuJoCo C worlds, stepped in this process or in a worker process each (the ``mujoco`` backend's engine).
+
+MuJoCo's Python bindings keep the GIL while ``mj_step`` runs, so threads of one process step one world at a time;
+:class:`WorldChunks` therefore forks one worker process per chunk of worlds (``SimCfg.num_workers`` of them) when
+there is more than one. Every array a chunk reads (joint targets, finger targets) or writes (the raw MuJoCo arrays
+the views are computed from, the instability flags) lives in memory shared with the main process, so a step sends
+one short message to each worker and waits for its answer. Imports numpy and mujoco only.
+"""
+
+from __future__ import annotations
+
+import mmap
+import multiprocessing as mp
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+
+INSTABILITY_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
+                        mujoco.mjtWarning.mjWARN_BADQACC)
+"""MuJoCo's warnings of a state it could not integrate (after each, it resets that world's data itself)."""
+
+
+def shared_array(shape: tuple[int, ...], dtype: Any = np.float64) -> np.ndarray:
+    """A zeroed array in anonymous shared memory: a forked process sees and writes the same bytes."""
+    dtype = np.dtype(dtype)
+    size = max(1, int(np.prod(shape)) * dtype.itemsize)
+    return np.frombuffer(mmap.mmap(-1, size), dtype=dtype, count=int(np.prod(shape))).reshape(shape)
+
+
+def raw_shapes(m: mujoco.MjModel) -> dict[str, tuple[int, ...]]:
+    """Per-world shapes of the MuJoCo arrays a step copies out (``*_pre``: at the start of the last physics step)."""
+    return {"qpos": (m.nq,), "qvel": (m.nv,), "xpos": (m.nbody, 3), "xquat": (m.nbody, 4), "xipos": (m.nbody, 3),
+            "xmat": (m.nbody, 9), "cvel": (m.nbody, 6), "subtree_com": (m.nbody, 3), "site_xpos": (m.nsite, 3),
+            "cvel_pre": (m.nbody, 6), "subtree_pre": (m.nbody, 3), "site_pre": (m.nsite, 3),
+            "sensordata": (m.nsensordata,), "actuator_force": (m.nu,)}
+
+
+@dataclass
+class ChunkIO:
+    """The shared arrays of every world (first axis: the world) and the actuator indices a chunk needs."""
+
+    raw: dict[str, np.ndarray]
+    """Raw MuJoCo arrays copied out after each step or reset (:func:`raw_shapes`)."""
+    targets: np.ndarray
+    """(N, A) joint targets of the PD actuators [rad]."""
+    fingers: np.ndarray
+    """(N, 2) finger targets [m]."""
+    unstable: np.ndarray
+    """(N,) uint8: MuJoCo reported the world unstable in the last step."""
+    act_idx: np.ndarray
+    """Actuator ids of the PD joints, in the order of ``targets``' columns."""
+    finger_act_idx: np.ndarray
+    """Actuator ids of the two finger servos."""
+    substeps: int
+    """Physics steps per policy step."""
+
+
+class Chunk:
+    """Some worlds of the batch: one MjModel and one MjData each, stepped one after the other."""
+
+    def __init__(self, worlds: Sequence[int], models: Sequence[mujoco.MjModel], io: ChunkIO) -> None:
+        """Own the worlds ``worlds`` (global indices), whose models are ``models[w]``."""
+        self.worlds = [int(w) for w in worlds]
+        self.models = {w: models[w] for w in self.worlds}
+        self.datas = {w: mujoco.MjData(models[w]) for w in self.worlds}
+        self.io = io
+
+    def _copy_raw(self, w: int, before_last: bool) -> None:
+        d, raw = self.datas[w], self.io.raw
+        if before_last:
+            raw["cvel_pre"][w], raw["subtree_pre"][w], raw["site_pre"][w] = d.cvel, d.subtree_com, d.site_xpos
+            raw["sensordata"][w], raw["actuator_force"][w] = d.sensordata, d.actuator_force
+            return
+        raw["qpos"][w], raw["qvel"][w], raw["xpos"][w], raw["xquat"][w] = d.qpos, d.qvel, d.xpos, d.xquat
+        raw["xipos"][w], raw["xmat"][w], raw["cvel"][w] = d.xipos, d.xmat, d.cvel
+        raw["subtree_com"][w], raw["site_xpos"][w] = d.subtree_com, d.site_xpos
+
+    def _update_kinematics(self, w: int) -> None:
+        """Bring world ``w``'s body positions and velocities up to its ``qpos`` and ``qvel`` and copy them out."""
+        m, d = self.models[w], self.datas[w]
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        mujoco.mj_comVel(m, d)
+        self._copy_raw(w, before_last=False)
+
+    def step(self) -> None:
+        """One policy step of every world: targets in, ``substeps`` physics steps, the arrays out."""
+        io = self.io
+        for w in self.worlds:
+            m, d = self.models[w], self.datas[w]
+            d.ctrl[io.act_idx] = io.targets[w]
+            d.ctrl[io.finger_act_idx] = io.fingers[w]
+            due = d.time + (io.substeps - 0.5) * m.opt.timestep
+            mujoco.mj_step(m, d, io.substeps)
+            # MuJoCo resets a world it cannot integrate (a bad position, velocity or acceleration; its warning
+            # counters name which) and sets its clock back to 0: the clock did not advance by all the substeps
+            io.unstable[w] = d.time < due
+            # MuJoCo's kinematics are those at the start of the last physics step: the foot velocities before it,
+            # and the contact forces and actuator torques of that step
+            self._copy_raw(w, before_last=True)
+            self._update_kinematics(w)
+
+    def set_state(self, worlds: np.ndarray, qpos: np.ndarray, qvel: np.ndarray) -> None:
+        """Set ``qpos`` / ``qvel`` (rows in the order of ``worlds``) of the chunk's worlds among ``worlds``; clear
+        the solver's warm start; the finger servos take their current targets."""
+        for row, w in enumerate(worlds):
+            if w in self.datas:
+                d = self.datas[w]
+                d.qpos[:], d.qvel[:] = qpos[row], qvel[row]
+                d.qacc_warmstart[:] = 0.0
+                d.ctrl[self.io.finger_act_idx] = self.io.fingers[w]
+                self._update_kinematics(w)
+
+    def add_root_velocity(self, worlds: np.ndarray, delta: np.ndarray) -> None:
+        """Add ``delta`` (k, 2) to the horizontal root velocity of the chunk's worlds among ``worlds``."""
+        for row, w in enumerate(worlds):
+            if w in self.datas:
+                self.datas[w].qvel[0:2] += delta[row]
+
+    def set_friction(self, geoms: np.ndarray, values: np.ndarray) -> None:
+        """Sliding friction ``values[w]`` on the geoms ``geoms`` of every world of the chunk."""
+        for w, m in self.models.items():
+            m.geom_friction[geoms, 0] = values[w]
+
+    def set_inertia(self, bodies: np.ndarray, mass: np.ndarray, ipos: np.ndarray, inertia: np.ndarray,
+                    iquat: np.ndarray) -> None:
+        """Inertial parameters (per world and body of ``bodies``: mass, COM, principal moments, principal axes as a
+        quaternion) of every world of the chunk; the model's derived constants follow, the state is kept."""
+        for w, m in self.models.items():
+            d = self.datas[w]
+            m.body_mass[bodies], m.body_ipos[bodies] = mass[w], ipos[w]
+            m.body_inertia[bodies], m.body_iquat[bodies] = inertia[w], iquat[w]
+            qpos, qvel = d.qpos.copy(), d.qvel.copy()
+            mujoco.mj_setConst(m, d)  # subtree masses and constraint scaling of the new inertias
+            d.qpos[:], d.qvel[:] = qpos, qvel
+            self._update_kinematics(w)
+
+    def contacts(self) -> int:
+        """Active contacts over the chunk's worlds in the last step."""
+        return sum(d.ncon for d in self.datas.values())
+
+    def touching(self, bodies_a: set[int], bodies_b: set[int], min_force: float) -> list[int]:
+        """The chunk's worlds where a body of ``bodies_a`` touched one of ``bodies_b`` (MuJoCo body ids) with a
+        contact force above ``min_force`` [N] in the last physics step."""
+        hits, wrench = [], np.zeros(6)
+        for w, d in self.datas.items():
+            m = self.models[w]
+            for i in range(d.ncon):
+                c = d.contact[i]
+                b1, b2 = m.geom_bodyid[c.geom1], m.geom_bodyid[c.geom2]
+                if not ((b1 in bodies_a and b2 in bodies_b) or (b1 in bodies_b and b2 in bodies_a)):
+                    continue
+                mujoco.mj_contactForce(m, d, i, wrench)
+                if np.linalg.norm(wrench[:3]) > min_force:
+                    hits.append(w)
+                    break
+        return hits
+
+    def data(self, w: int) -> mujoco.MjData:
+        """World ``w``'s MjData (in the process that steps it)."""
+        return self.datas[w]
+
+
+def _serve(conn: Any, chunk: Chunk) -> None:
+    """A worker process: run the chunk's methods as the main process asks, until it closes the pipe."""
+    while True:
+        try:
+            name, args = conn.recv()
+        except EOFError:
+            return
+        if name == "close":
+            conn.send(None)
+            return
+        try:
+            conn.send(("ok", getattr(chunk, name)(*args)))
+        except Exception as err:  # sent back and raised in the main process
+            conn.send(("error", f"{type(err).__name__}: {err}"))
+
+
+class WorldChunks:
+    """Every world of the batch, cut into ``workers`` chunks: in this process for one, else one forked worker process
+    per chunk. :meth:`call` runs a :class:`Chunk` method on every chunk and returns their results."""
+
+    def __init__(self, models: Sequence[mujoco.MjModel], io: ChunkIO, workers: int) -> None:
+        """Build the chunks of ``models`` (one per world) and start the workers."""
+        parts = [c for c in np.array_split(np.arange(len(models)), max(1, workers)) if c.size]
+        self.workers = len(parts)
+        self._local: Chunk | None = None
+        self._pipes: list[Any] = []
+        self._procs: list[Any] = []
+        if len(parts) == 1:
+            self._local = Chunk(parts[0], models, io)
+            return
+        ctx = mp.get_context("fork")  # the chunks' models and the shared arrays are inherited, not pickled
+        for part in parts:
+            parent, child = ctx.Pipe()
+            proc = ctx.Process(target=_serve, args=(child, Chunk(part, models, io)), daemon=True)
+            proc.start()
+            child.close()
+            self._pipes.append(parent)
+            self._procs.append(proc)
+
+    def call(self, name: str, *args: Any) -> list[Any]:
+        """Run ``Chunk.<name>(*args)`` on every chunk (the workers at the same time); their results in chunk
+        order. Raises RuntimeError naming the worker when one failed."""
+        if self._local is not None:
+            return [getattr(self._local, name)(*args)]
+        for pipe in self._pipes:
+            pipe.send((name, args))
+        results = []
+        for k, pipe in enumerate(self._pipes):
+            status, value = pipe.recv()
+            if status != "ok":
+                raise RuntimeError(f"MuJoCo worker {k} failed in {name}: {value}")
+            results.append(value)
+        return results
+
+    def local_data(self, w: int) -> mujoco.MjData:
+        """World ``w``'s MjData when the worlds step in this process (one chunk); raises RuntimeError otherwise."""
+        if self._local is None:
+            raise RuntimeError("the worlds step in worker processes; their MjData are not in this one")
+        return self._local.data(w)
+
+    def close(self) -> None:
+        """Stop the worker processes."""
+        for pipe, proc in zip(self._pipes, self._procs, strict=True):
+            try:
+                pipe.send(("close", ()))
+                pipe.recv()
+            except (BrokenPipeError, EOFError, OSError):
+                pass
+            proc.join(timeout=5)
+        self._pipes, self._procs = [], []
+
+
+__all__ = ["INSTABILITY_WARNINGS", "Chunk", "ChunkIO", "WorldChunks", "raw_shapes", "shared_array"]
