@@ -28,13 +28,13 @@ def sync(device: str) -> None:
 
 
 def measure(num_envs: int, device: str, terrain: str, graph: bool, steps: int, warmup: int,
-            backend: str = "newton") -> dict[str, float]:
-    """Build a simulation of ``backend`` (``newton`` or ``mujoco``) and time ``steps`` policy steps after ``warmup``
-    steps; returns the figures."""
+            backend: str = "newton", workers: int = 1) -> dict[str, float]:
+    """Build a simulation of ``backend`` (``newton`` or ``mujoco``, the latter with ``workers`` processes) and time
+    ``steps`` policy steps after ``warmup`` steps; returns the figures."""
     if device.startswith("cuda"):
         torch.cuda.reset_peak_memory_stats()
     cfg = SimCfg(num_envs=num_envs, device=device, terrain=TerrainCfg(kind=terrain), use_cuda_graph=graph,
-                 backend=backend)
+                 backend=backend, num_workers=workers)
     t0 = time.perf_counter()
     sim = build_sim(cfg)
     build_s = time.perf_counter() - t0
@@ -51,6 +51,8 @@ def measure(num_envs: int, device: str, terrain: str, graph: bool, steps: int, w
     dt = time.perf_counter() - t0
     contacts = float(sim.contact_count()) / num_envs
     mem = torch.cuda.max_memory_allocated() / 2**20 if device.startswith("cuda") else float("nan")
+    if hasattr(sim, "close"):
+        sim.close()
     return {"env_steps_per_s": num_envs * steps / dt, "contacts_per_world": contacts, "build_s": build_s,
             "torch_mem_mib": mem, "overflows": float(sim.overflow_count)}
 
@@ -114,7 +116,9 @@ def main() -> None:
     parser.add_argument("--warmup", type=int, default=10)
     parser.add_argument("--no-graph-compare", action="store_true", help="on CUDA, skip the eager (no graph) rows")
     parser.add_argument("--backend", nargs="+", default=["newton"], choices=("newton", "mujoco"),
-                        help="simulation backends (mujoco: MuJoCo C on CPU threads, --device cpu only)")
+                        help="simulation backends (mujoco: MuJoCo C on the CPU's cores, --device cpu only)")
+    parser.add_argument("--workers", type=int, nargs="+", default=[1],
+                        help="mujoco: worker processes stepping the worlds (1: in this process), one row each")
     args = parser.parse_args()
     graphs = [True] if args.device == "cpu" or args.no_graph_compare else [True, False]
     if args.device == "cpu":
@@ -124,14 +128,16 @@ def main() -> None:
     print("| backend | terrain | envs | CUDA graph | env-steps/s | contacts/world | build [s] | torch peak MiB | "
           "overflows |")
     print("|---|---|---|---|---|---|---|---|---|")
-    for backend in args.backend:
+    runs = [(b, g, 1) for b in args.backend if b == "newton" for g in graphs]
+    runs += [(b, False, k) for b in args.backend if b == "mujoco" for k in args.workers]
+    for backend, graph, workers in runs:
+        name = backend if backend == "newton" else f"mujoco, {workers} process{'es' if workers > 1 else ''}"
         for terrain in args.terrain:
             for n in args.envs:
-                for graph in graphs if backend == "newton" else [False]:
-                    r = measure(n, args.device, terrain, graph, args.steps, args.warmup, backend)
-                    print(f"| {backend} | {terrain} | {n} | {'yes' if graph else 'no'} | {r['env_steps_per_s']:,.0f} | "
-                          f"{r['contacts_per_world']:.1f} | {r['build_s']:.1f} | {r['torch_mem_mib']:.0f} | "
-                          f"{r['overflows']:.0f} |", flush=True)
+                r = measure(n, args.device, terrain, graph, args.steps, args.warmup, backend, workers)
+                print(f"| {name} | {terrain} | {n} | {'yes' if graph else 'no'} | {r['env_steps_per_s']:,.0f} | "
+                      f"{r['contacts_per_world']:.1f} | {r['build_s']:.1f} | {r['torch_mem_mib']:.0f} | "
+                      f"{r['overflows']:.0f} |", flush=True)
 
 
 if __name__ == "__main__":

@@ -198,12 +198,10 @@ class SimCfg:
     (MuJoCo C worlds stepped on the CPU's cores, :mod:`legged_manip.sim.mujoco_backend`: the same robot, PD, sensors and
     ground, tens of times faster than Warp's CPU device; for learning without a GPU). ``device`` must be ``cpu`` for
     ``"mujoco"``."""
-    num_workers: Annotated[int, Range(0, 1024, integer=True)] = 1
-    """Processes stepping the MuJoCo C worlds (``backend mujoco``), each a contiguous share of them; 1: the worlds
-    step in the training process itself; 0: one worker process per available core. On the 2-vCPU development
-    machine two processes together run only about 1.3x one, and the workers' messages cost more than that gains
-    (64 envs: 4,700 env-steps/s with 2 workers against 5,200 in-process, docs/performance.md); on a machine with
-    several real cores, give it ``--env.sim.num-workers 0`` (or the core count)."""
+    num_workers: Annotated[int, Range(0, 1024, integer=True)] = 0
+    """Processes stepping the MuJoCo C worlds (``backend mujoco``), each a contiguous share of them; 0: one per
+    available core; 1: the worlds step in the training process itself. On the 2-vCPU development machine, 64 envs
+    on flat ground: 5,160 env-steps/s with 2 worker processes, 3,850 in-process (docs/performance.md)."""
     device: Annotated[str, Check(warp_device_error)] = "cpu"
     """Warp/torch device: ``"cpu"`` or ``"cuda"``/``"cuda:<k>"``."""
     robot: Annotated[str, Check(_registered_robot)] = DEFAULT_ROBOT

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import mmap
 import multiprocessing as mp
+import signal
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -165,7 +166,9 @@ class Chunk:
 
 
 def _serve(conn: Any, chunk: Chunk) -> None:
-    """A worker process: run the chunk's methods as the main process asks, until it closes the pipe."""
+    """A worker process: run the chunk's methods as the main process asks, until it closes the pipe. Ctrl-C reaches
+    the whole process group; the main process handles it (a checkpoint), so the worker ignores it."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     while True:
         try:
             name, args = conn.recv()
