@@ -11,7 +11,9 @@ from __future__ import annotations
 
 import mmap
 import multiprocessing as mp
+import os
 import signal
+import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -169,18 +171,32 @@ def _serve(conn: Any, chunk: Chunk) -> None:
     """A worker process: run the chunk's methods as the main process asks, until it closes the pipe. Ctrl-C reaches
     the whole process group; the main process handles it (a checkpoint), so the worker ignores it."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    parent = os.getppid()
     while True:
+        while not conn.poll(1.0):  # a sibling worker holds this pipe too, so a dead parent is seen by its pid
+            if os.getppid() != parent:
+                return
         try:
             name, args = conn.recv()
         except EOFError:
             return
         if name == "close":
-            conn.send(None)
             return
         try:
             conn.send(("ok", getattr(chunk, name)(*args)))
         except Exception as err:  # sent back and raised in the main process
             conn.send(("error", f"{type(err).__name__}: {err}"))
+
+
+def _close_pipes(pipes: list[Any]) -> None:
+    """Ask the workers behind ``pipes`` to exit and close the main process's ends (a forked sibling keeps its own
+    copy of each end, so closing alone would not end a worker)."""
+    for pipe in pipes:
+        try:
+            pipe.send(("close", ()))
+            pipe.close()
+        except (BrokenPipeError, EOFError, OSError):
+            pass
 
 
 class WorldChunks:
@@ -194,6 +210,7 @@ class WorldChunks:
         self._local: Chunk | None = None
         self._pipes: list[Any] = []
         self._procs: list[Any] = []
+        self._finalizer = weakref.finalize(self, _close_pipes, [])
         if len(parts) == 1:
             self._local = Chunk(parts[0], models, io)
             return
@@ -205,6 +222,7 @@ class WorldChunks:
             child.close()
             self._pipes.append(parent)
             self._procs.append(proc)
+        self._finalizer = weakref.finalize(self, _close_pipes, list(self._pipes))  # also when collected
 
     def call(self, name: str, *args: Any) -> list[Any]:
         """Run ``Chunk.<name>(*args)`` on every chunk (the workers at the same time); their results in chunk
@@ -229,12 +247,8 @@ class WorldChunks:
 
     def close(self) -> None:
         """Stop the worker processes."""
-        for pipe, proc in zip(self._pipes, self._procs, strict=True):
-            try:
-                pipe.send(("close", ()))
-                pipe.recv()
-            except (BrokenPipeError, EOFError, OSError):
-                pass
+        self._finalizer()
+        for proc in self._procs:
             proc.join(timeout=5)
         self._pipes, self._procs = [], []
 
