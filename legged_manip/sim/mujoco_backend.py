@@ -5,7 +5,7 @@ the buffers :class:`~legged_manip.sim.views.StateViews` reads, so nothing in the
 which backend steps the worlds. On a machine without a GPU it is tens of times faster than Newton on Warp's CPU
 device, whose step is bound by kernel launches (``python -m legged_manip.bench.physics --backend mujoco``).
 
-The model is the sim-to-sim one (:func:`legged_manip.deploy.mujoco_sim.build_spec`: the robot description's URDF,
+The model is the sim-to-sim one (:func:`legged_manip.sim.mjcf.build_spec`: the robot description's URDF,
 fused fixed joints, self collisions, the contact gap, the robot's friction winning over the ground's), with:
 
 - the explicit PD ``tau = clip(Kp (q_target - q) - Kd qd, +-effort)`` of every leg and arm joint as a MuJoCo position
@@ -40,10 +40,10 @@ import mujoco
 import numpy as np
 import torch
 
-from legged_manip.deploy.mujoco_sim import GROUND, MujocoSimCfg, build_spec
 from legged_manip.robot import RobotDescription
 from legged_manip.sim.config import SimCfg
 from legged_manip.sim.inertia import add_point_masses
+from legged_manip.sim.mjcf import GROUND, MujocoSimCfg, build_spec
 from legged_manip.sim.mujoco_chunks import ChunkIO, WorldChunks, raw_shapes, shared_array
 from legged_manip.sim.terrain import TerrainSampler, fractal_heights
 from legged_manip.sim.views import ROOT_COORDS, ROOT_DOFS, StateViews
