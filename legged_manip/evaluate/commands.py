@@ -30,7 +30,7 @@ from legged_manip.evaluate.drive import TERRAINS, CommandDriver, evaluation_env_
 from legged_manip.sim.config import BACKENDS
 
 COMMANDS_PATH = "commands"
-"""Name of a :class:`CommandsEvalCfg` in messages of fields without a flag (``commands.home_sphere``)."""
+"""Name of a :class:`CommandsEvalCfg` in messages of fields without a flag (``commands.settle_s``)."""
 COMMANDS_FLAGS: dict[str, str] = {
     "worlds_per_command": "--worlds", "measure_s": "--seconds", "seed": "--seed", "device": "--device",
     "terrain": "--terrain", "commands": "--command", "backend": "--backend", "home_sphere": "--ee-goal",

@@ -51,8 +51,10 @@ def test_bad_settings_name_the_flag() -> None:
         CommandsEvalCfg(worlds_per_command=0)
     with pytest.raises(ConfigError, match=r"^--seconds"):
         CommandsEvalCfg(measure_s=0.0)
-    with pytest.raises(ConfigError, match=r"^commands\.home-sphere|^commands\.home_sphere"):
+    with pytest.raises(ConfigError, match=r"^--ee-goal\[1\]: 9.0 is outside"):  # the goal has a flag now
         CommandsEvalCfg(home_sphere=(0.5, 9.0, 0.0))
+    with pytest.raises(ConfigError, match=r"^--backend: 'bullet'"):
+        CommandsEvalCfg(backend="bullet")
     _, cfg = parse_args(["commands", SHIPPED, "--command", "0.3", "0", "--command", "0", "-0.5", "--worlds", "2"])
     assert isinstance(cfg, CommandsEvalCfg)
     assert cfg.commands == ((0.3, 0.0), (0.0, -0.5)) and cfg.worlds_per_command == 2
