@@ -636,13 +636,20 @@ def test_presets_live_with_the_tasks() -> None:
     """``--preset`` sizes come from ``legged_manip.tasks.presets``; train re-exports its function."""
     from legged_manip.tasks import presets
 
-    assert train.preset_cfgs is presets.preset_cfgs and presets.PRESETS == ("cpu", "paper")
+    assert train.preset_cfgs is presets.preset_cfgs and presets.PRESETS == ("cpu", "paper", "cpu-mujoco")
     env, agent = presets.preset_cfgs("widow_go1", "cpu")
     assert (env.sim.num_envs, agent.num_steps_per_env, agent.max_iterations, agent.save_interval) == (16, 24, 80, 20)
     assert (agent.algorithm.adaptation_interval, agent.algorithm.num_mini_batches) == (5, 2)
     env, agent = presets.preset_cfgs("widow_go1_release", "paper")
     assert (env.sim.num_envs, env.sim.device, agent.num_steps_per_env, agent.max_iterations) == (5000, "cuda:0", 40,
                                                                                                  10_000)
+    env, agent = presets.preset_cfgs("widow_go1", "cpu-mujoco")
+    assert (env.sim.backend, env.sim.device, env.sim.terrain.kind, env.sim.num_envs) == ("mujoco", "cpu", "flat", 256)
+    assert (agent.num_steps_per_env, agent.max_iterations, agent.algorithm.advantage_normalization) == (
+        40, 3000, "per_stream")
+    assert (agent.algorithm.schedule, agent.algorithm.desired_kl, agent.algorithm.learning_rate) == (
+        "adaptive", 0.01, 1e-3)
+    assert env.rewards.positive_streams == ("loco",)  # the reference streams made this preset's policy fall
     with pytest.raises(ConfigError, match="preset: 'gpu'"):
         presets.preset_cfgs("widow_go1", "gpu")
 
