@@ -106,14 +106,20 @@ def graph_eager_differences(graph: dict, eager: dict) -> dict[str, float]:
     return d
 
 
-def main() -> None:
-    """Parse arguments, run every configuration, print a Markdown table."""
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+def physics_parser(description: str) -> argparse.ArgumentParser:
+    """The options every physics bench takes: device, env counts, grounds, timed and warm-up policy steps."""
+    parser = argparse.ArgumentParser(description=description, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--envs", type=int, nargs="+", default=[8, 32])
     parser.add_argument("--terrain", nargs="+", default=["flat", "rough"], choices=TERRAIN_KINDS)
     parser.add_argument("--steps", type=int, default=50)
     parser.add_argument("--warmup", type=int, default=10)
+    return parser
+
+
+def main() -> None:
+    """Parse arguments, run every configuration, print a Markdown table."""
+    parser = physics_parser(__doc__)
     parser.add_argument("--no-graph-compare", action="store_true", help="on CUDA, skip the eager (no graph) rows")
     parser.add_argument("--backend", nargs="+", default=["newton"], choices=("newton", "mujoco"),
                         help="simulation backends (mujoco: MuJoCo C on the CPU's cores, --device cpu only)")

@@ -14,14 +14,13 @@ captured in one CUDA graph. The ratio of ``legged_manip.bench.physics`` to this 
 
 from __future__ import annotations
 
-import argparse
 import time
 
 import mujoco
 import numpy as np
 
 from legged_manip.cli import run_main
-from legged_manip.sim.config import TERRAIN_KINDS, SimCfg, TerrainCfg
+from legged_manip.sim.config import SimCfg, TerrainCfg
 
 
 def raw_model(terrain: str) -> mujoco.MjModel:
@@ -104,12 +103,9 @@ def measure_raw(num_envs: int, device: str, terrain: str, steps: int, warmup: in
 
 def main() -> None:
     """Parse arguments, measure every configuration, print a Markdown table."""
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--device", default="cpu")
-    parser.add_argument("--envs", type=int, nargs="+", default=[8, 32])
-    parser.add_argument("--terrain", nargs="+", default=["flat", "rough"], choices=TERRAIN_KINDS)
-    parser.add_argument("--steps", type=int, default=50)
-    parser.add_argument("--warmup", type=int, default=10)
+    from legged_manip.bench.physics import physics_parser
+
+    parser = physics_parser(__doc__)
     parser.add_argument("--no-graph", action="store_true", help="on CUDA, step without a CUDA graph")
     args = parser.parse_args()
     print(f"raw MuJoCo-Warp, device {args.device}, 4 substeps of 5 ms a policy step")
