@@ -1,9 +1,12 @@
 """The rerun recording of a replay: a 3-D scene of the first worlds and time series of commands and errors.
 
-Entities, for the first ``num_recorded`` worlds ``i``: ``world/env_<i>/bodies``, ``links``, ``trunk``, ``feet``,
-``ee``, ``ee_goal``, ``ee_trajectory``, ``ee_goal_trajectory``; ``world/terrain`` (static); ``plots/env_<i>/``
-``lin_vel_x/{command,measured}``, ``ang_vel_yaw/{command,measured}``, ``error/<name>`` and ``episodes`` (text).
-Timelines ``step`` (policy steps) and ``sim_time``. Open a file with ``rerun FILE.rrd``.
+Entities, for the first ``num_recorded`` worlds ``i``: ``world/env_<i>/robot/<body>`` (the pose of each simulated
+body, one per name of the simulator's ``body_names``) with the body's collision primitives below it, static, in its
+frame: ``boxes``, ``cylinders``, ``spheres``, ``capsules`` (``legged_manip.geometry``: the URDF's primitives on the
+bodies the simulator keeps, the legs and the arm in two colours); ``world/env_<i>/bodies``, ``links``, ``trunk``,
+``feet``, ``ee``, ``ee_goal``, ``ee_trajectory``, ``ee_goal_trajectory``; ``world/terrain`` (static);
+``plots/env_<i>/`` ``lin_vel_x/{command,measured}``, ``ang_vel_yaw/{command,measured}``, ``error/<name>`` and
+``episodes`` (text). Timelines ``step`` (policy steps) and ``sim_time``. Open a file with ``rerun FILE.rrd``.
 """
 
 from __future__ import annotations
@@ -11,12 +14,15 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import torch
 
 APP_ID = "legged_manip_play"
 """Application id of the recordings."""
 TRUNK_HALF_SIZE = (0.3762 / 2.0, 0.0935 / 2.0, 0.114 / 2.0)
 """Half extents of the Go1 trunk collision box [m] (URDF)."""
+PRIMITIVE_ENTITIES = {"box": "boxes", "cylinder": "cylinders", "sphere": "spheres", "capsule": "capsules"}
+"""Primitive kind (``legged_manip.geometry.Primitive.kind``) -> the entity below ``world/env_<i>/robot/<body>``."""
 
 
 class Recorder:
@@ -42,6 +48,7 @@ class Recorder:
         self.links = self._skeleton()
         self.rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         self._log_terrain()
+        self._log_primitives()
 
     def _skeleton(self) -> list[tuple[int, int]]:
         """Parent-child body pairs of one world (empty when the model does not expose its joints)."""
@@ -69,6 +76,23 @@ class Recorder:
         self.rec.log("world/terrain", rr.Mesh3D(vertex_positions=vertices, triangle_indices=tris.numpy(),
                                                 albedo_factor=[120, 120, 110, 255]), static=True)
 
+    def _log_primitives(self) -> None:
+        """The collision primitives of every body of the recorded worlds, static, in their bodies' frames."""
+        from legged_manip.geometry import robot_primitives
+
+        sim = self.env.sim
+        by_body: dict[str, dict[str, list[Any]]] = {}
+        for prim in robot_primitives(sim.robot):
+            by_body.setdefault(prim.body, {}).setdefault(prim.kind, []).append(prim)
+        for i in range(self.n):
+            for body, kinds in by_body.items():
+                for kind, prims in kinds.items():
+                    self.rec.log(f"world/env_{i}/robot/{body}/{PRIMITIVE_ENTITIES[kind]}",
+                                 primitives_archetype(self.rr, kind, prims), static=True)
+        names = list(sim.body_names)
+        self._posed = [(b, names.index(b)) for b in by_body if b in names]
+        """(name, index in ``body_names``) of the bodies posed at each step."""
+
     def log_step(self, step: int, errors: dict[str, torch.Tensor]) -> None:
         """Log the current state of the recorded worlds at ``step`` (``errors``: per-step values per env)."""
         if self.n == 0:
@@ -85,12 +109,16 @@ class Recorder:
         root_pos, root_quat = sim.root_pos[:n].detach().cpu(), sim.root_quat[:n].detach().cpu()
         lin_b = mu.quat_rotate_inverse(sim.root_quat, sim.root_lin_vel_w)[:n].detach().cpu()
         ang_b = mu.quat_rotate_inverse(sim.root_quat, sim.root_ang_vel_w)[:n].detach().cpu()
+        body_quat = sim.body_quat[:n].detach().cpu()
         cmds = env.vel_commands[:n].detach().cpu()
         calves = list(sim.body_idx.calves)
         gripper = sim.body_idx.gripper
         err = {k: v[:n].detach().cpu() for k, v in errors.items()}
         for i in range(n):
             p = f"world/env_{i}"
+            for name, k in self._posed:
+                self.rec.log(f"{p}/robot/{name}", rr.Transform3D(
+                    translation=body[i, k].numpy(), quaternion=rr.Quaternion(xyzw=body_quat[i, k].numpy())))
             segments = [[body[i, a].tolist(), body[i, b].tolist()] for a, b in self.links]
             segments += [[body[i, c].tolist(), feet[i, k].tolist()] for k, c in enumerate(calves)]
             segments.append([body[i, gripper].tolist(), ee[i].tolist()])
@@ -129,3 +157,32 @@ class Recorder:
         """Flush and close the stream."""
         self.rec.flush()
         self.rec.disconnect()
+
+
+def primitives_archetype(rr: Any, kind: str, prims: list[Any]) -> Any:
+    """The rerun archetype of primitives ``prims`` (``legged_manip.geometry.Primitive``) of one ``kind``, solid."""
+    from legged_manip.geometry import rgba_u8
+
+    centers = [p.pos for p in prims]
+    quats = [rr.Quaternion(xyzw=p.quat) for p in prims]
+    colors = [rgba_u8(p.rgba) for p in prims]
+    if kind == "box":
+        return rr.Boxes3D(half_sizes=[p.size for p in prims], centers=centers, quaternions=quats, colors=colors,
+                          fill_mode="solid")
+    if kind == "sphere":
+        return rr.Ellipsoids3D(half_sizes=[[p.size[0]] * 3 for p in prims], centers=centers, colors=colors,
+                               fill_mode="solid")
+    lengths, radii = [2.0 * p.size[1] for p in prims], [p.size[0] for p in prims]
+    if kind == "cylinder":
+        return rr.Cylinders3D(lengths=lengths, radii=radii, centers=centers, quaternions=quats, colors=colors,
+                              fill_mode="solid")
+    if kind == "capsule":  # rerun's capsule starts at its translation and runs along its +z
+        starts = [np.asarray(p.pos) - _rotate_z(p.quat, p.size[1]) for p in prims]
+        return rr.Capsules3D(lengths=lengths, radii=radii, translations=starts, quaternions=quats, colors=colors)
+    raise ValueError(f"no rerun archetype for primitives of kind {kind!r}")
+
+
+def _rotate_z(quat_xyzw: tuple[float, ...], length: float) -> np.ndarray:
+    """The vector ``length`` along the local z axis of orientation ``quat_xyzw``, in the parent frame."""
+    x, y, z, w = quat_xyzw
+    return length * np.array([2.0 * (x * z + w * y), 2.0 * (y * z - w * x), 1.0 - 2.0 * (x * x + y * y)])
