@@ -80,9 +80,12 @@ class PlayArgs:
     seed: int | None = None
     """Override ``env.sim.seed`` (randomization, commands, goals)."""
     video: str = ""
-    """Also render world 0 offscreen to this ``.mp4`` or ``.gif`` (robot, EE goal, velocity command)."""
+    """Also render world 0 offscreen to this ``.mp4`` or ``.gif`` (the shaded robot on its terrain, EE goal,
+    commanded and measured velocity; ``legged_manip.video``)."""
     video_every: int = 2
     """Policy steps per video frame (2: 25 frames per second of simulated time)."""
+    frame: str = ""
+    """Also write the middle frame of the ``--video`` to this ``.png``."""
     mode: str = "replay"
     """``replay`` (the task's commands), ``teleop`` (keyboard) or ``tags`` (simulated tag tracking); see
     ``legged_manip.evaluate.interactive``."""
@@ -127,6 +130,15 @@ def check_args(args: PlayArgs) -> None:
             raise ConfigError(str(err)) from None
         if args.video_every < 1:
             raise ConfigError(f"--video-every: {args.video_every} must be >= 1")
+    if args.frame:
+        from legged_manip.video import check_frame_path
+
+        if not args.video:
+            raise ConfigError(f"--frame: {args.frame} is a frame of the video; give --video FILE too")
+        try:
+            check_frame_path(args.frame)
+        except ValueError as err:
+            raise ConfigError(str(err)) from None
     if args.policy:
         if args.checkpoint is not None:
             raise ConfigError("--checkpoint and --policy exclude each other (an exported policy needs no checkpoint)")
@@ -241,7 +253,8 @@ def play(args: PlayArgs) -> dict[str, Any]:
     if args.video:
         from legged_manip.video import VideoRecorder
 
-        video = VideoRecorder(env, Path(args.video), every=args.video_every)
+        video = VideoRecorder(env, Path(args.video), every=args.video_every,
+                              frame_path=Path(args.frame) if args.frame else None)
 
     from legged_manip.evaluate.interactive import make_mode
     from legged_manip.evaluate.tags import TagCfg
@@ -303,7 +316,7 @@ def play(args: PlayArgs) -> dict[str, Any]:
     if out is not None:
         print(f"\nrecording: {out} (open with `rerun {out}`)")
     if video_path is not None:
-        print(f"video: {video_path}")
+        print(f"video: {video_path}" + (f" (frame: {args.frame})" if args.frame else ""))
     return {"episodes": results, "summary": summarize(results), "recording": None if out is None else str(out),
             "steps": step, "policy": source, "video": None if video_path is None else str(video_path)}
 

@@ -1,26 +1,44 @@
-"""Offscreen video of a replay: the robot as a stick figure, its EE goal and its velocity command, drawn with
-matplotlib (no display, no OpenGL), so it renders on a headless CPU machine and on a GPU server alike.
+"""Offscreen video of a replay: world 0 rendered by MuJoCo (``legged_manip.rendering``), or, where no OpenGL can be
+had, drawn as a stick figure with matplotlib.
 
-``.gif`` needs nothing beyond matplotlib (Pillow); ``.mp4`` needs an ffmpeg binary: the ``imageio-ffmpeg`` package
-(``pip install legged-manip[video]``, also in ``[dev]``) or ``ffmpeg`` on the PATH.
+Each frame is the simulated state of its policy step (root pose, joint positions, base velocity, EE and its goal,
+the velocity command), set into a MuJoCo model of the robot and its terrain: the shaded robot (legs and arm in two
+colours) with its shadow, the EE goal, the commanded (green) and measured (magenta) base velocity as arrows, a camera
+following the base, and a caption of time, command and EE error (:func:`caption`). The GL context is headless
+(``MUJOCO_GL``: ``egl`` with a GPU, ``osmesa`` without; see :func:`legged_manip.rendering.gl_backend`); when none
+works a line says so and the frames are drawn as today's stick figure (matplotlib, no OpenGL).
+
+``.gif`` needs nothing beyond Pillow; ``.mp4`` needs an ffmpeg binary: the ``imageio-ffmpeg`` package
+(``pip install legged-manip[video]``, also in ``[dev]``) or ``ffmpeg`` on the PATH. ``frame_path`` (``play
+--frame FILE.png``) also writes the middle frame as a PNG.
 """
 
 from __future__ import annotations
 
+import math
 import shutil
-from dataclasses import dataclass
+import subprocess
+from collections.abc import Iterator
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import torch
 
+if TYPE_CHECKING:
+    from legged_manip.rendering import RenderCfg
+
 VIDEO_SUFFIXES = (".mp4", ".gif")
 """File types :class:`VideoRecorder` writes."""
+FRAME_SUFFIX = ".png"
+"""File type of the single frame (``frame_path``)."""
 VIEW_HALF_WIDTH = 0.7
 """Half width of the view around the base [m]."""
 ROBOT_COLOR = (0.25, 0.45, 0.85)
 """RGB colour of the stick figure's links."""
+LEGEND = (("commanded velocity", "COMMAND_RGBA"), ("measured velocity", "MEASURED_RGBA"), ("EE goal", "GOAL_RGBA"))
+"""The rendered frame's legend: label and the ``legged_manip.rendering`` colour it names."""
 
 
 def ffmpeg_path() -> str | None:
@@ -41,6 +59,12 @@ def check_video_path(path: str) -> None:
     if suffix == ".mp4" and ffmpeg_path() is None:
         raise ValueError(f"--video: {path} needs ffmpeg (pip install imageio-ffmpeg, or ffmpeg on the PATH); "
                          f"a .gif needs nothing more")
+
+
+def check_frame_path(path: str) -> None:
+    """Raise ValueError naming ``--frame`` when ``path`` is not a ``.png`` file name."""
+    if Path(path).suffix.lower() != FRAME_SUFFIX:
+        raise ValueError(f"--frame: {path} must end in {FRAME_SUFFIX}")
 
 
 def snapshot(t: torch.Tensor) -> np.ndarray:
@@ -77,18 +101,33 @@ class Frame:
     """Episode time [s]."""
     step: int = -1
     """Policy step of the replay the frame was taken at."""
+    root_quat: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 0.0, 1.0]))
+    """(4,) base orientation, quaternion xyzw."""
+    joint_pos: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    """(J,) joint positions, policy order [rad, m]."""
+    velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    """(3,) measured velocity of the base origin [m/s], world frame."""
 
 
 class VideoRecorder:
     """Collects frames of world ``env_id`` during a replay and writes them to a video file at :meth:`close`."""
 
-    def __init__(self, env: Any, path: Path, every: int = 2, env_id: int = 0, grid: int = 17) -> None:
-        """Record every ``every``-th policy step of world ``env_id`` of ``env`` (a ``WidowGo1Env``)."""
+    def __init__(self, env: Any, path: Path, every: int = 2, env_id: int = 0, grid: int = 17,
+                 frame_path: Path | None = None, render: RenderCfg | None = None) -> None:
+        """Record every ``every``-th policy step of world ``env_id`` of ``env`` (a ``WidowGo1Env``); also write the
+        middle frame to ``frame_path`` (a ``.png``) when given. ``render``: image size and camera (None: the
+        defaults of ``legged_manip.rendering.RenderCfg``)."""
         check_video_path(str(path))
+        if frame_path is not None:
+            check_frame_path(str(frame_path))
         if every < 1:
             raise ValueError(f"--video-every: {every} must be >= 1")
         self.env, self.path, self.every, self.env_id, self.grid = env, Path(path), every, env_id, grid
+        self.frame_path = None if frame_path is None else Path(frame_path)
+        self.render_cfg = render
         self.frames: list[Frame] = []
+        self.rendered: bool | None = None
+        """Whether :meth:`close` rendered with MuJoCo (False: the stick figure; None: not closed yet)."""
         self._links = skeleton_links(env.sim)
         self._episode_start = 0
 
@@ -113,7 +152,8 @@ class VideoRecorder:
         self.frames.append(Frame(
             segments=np.asarray(segments), feet=feet, ee=ee, goal=snapshot(env.ee_goal_world()[i]),
             base=base, command=snapshot(env.vel_commands[i]), heading=float(yaw[0]), ground=ground,
-            time_s=(step - self._episode_start) * float(env.dt), step=step))
+            time_s=(step - self._episode_start) * float(env.dt), step=step, root_quat=snapshot(sim.root_quat[i]),
+            joint_pos=snapshot(sim.joint_pos[i]), velocity=snapshot(sim.root_lin_vel_w[i])))
 
     def episode_end(self, env_id: int, step: int) -> None:
         """Restart the episode clock when the recorded world's episode ends at ``step``.
@@ -129,34 +169,152 @@ class VideoRecorder:
                 break
             f.time_s = 0.0
 
+    @property
+    def fps(self) -> int:
+        """Frames per second of simulated time."""
+        return max(1, round(1.0 / (float(self.env.dt) * self.every)))
+
     def close(self) -> Path | None:
-        """Render the frames and write the file; returns its path (None when no frame was recorded)."""
+        """Render the frames and write the file (and ``frame_path``); returns the video's path (None when no frame
+        was recorded)."""
         if not self.frames:
             return None
+        images = self._rendered_images()
+        self.rendered = images is not None
+        if images is None:
+            images = self._stick_figure_images()
+        middle = len(self.frames) // 2
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        with VideoWriter(self.path, self.fps) as writer:
+            for k, image in enumerate(images):
+                writer.add(image)
+                if k == middle and self.frame_path is not None:
+                    from PIL import Image
+
+                    self.frame_path.parent.mkdir(parents=True, exist_ok=True)
+                    Image.fromarray(image).save(self.frame_path)
+        return self.path
+
+    def _rendered_images(self) -> Iterator[np.ndarray] | None:
+        """The frames rendered by MuJoCo with their caption and legend, one at a time; None (after one line saying
+        why) when no OpenGL context can be made."""
+        from legged_manip import rendering
+
+        cfg = self.render_cfg or rendering.RenderCfg()
+        sim = self.env.sim
+        scene = rendering.RobotScene(sim.cfg, sim.robot, cfg, path_xy=np.stack([f.base[:2] for f in self.frames]))
+        try:
+            scene.open()
+        except rendering.NoGLError as err:
+            print(f"video: no OpenGL for MuJoCo's renderer ({err}); drawing the stick figure instead", flush=True)
+            return None
+        frame_dt = float(self.env.dt) * self.every
+        alpha = 1.0 if cfg.heading_tau_s == 0 else 1.0 - math.exp(-frame_dt / cfg.heading_tau_s)
+        yaws = rendering.follow_yaw([f.heading for f in self.frames], [f.time_s == 0.0 for f in self.frames], alpha)
+        legend = [(label, getattr(rendering, name)) for label, name in LEGEND]
+
+        def images() -> Iterator[np.ndarray]:
+            try:
+                for f, yaw in zip(self.frames, yaws, strict=True):
+                    scene.set_pose(f.base, f.root_quat, f.joint_pos)
+                    command = f.command[0] * np.array([math.cos(f.heading), math.sin(f.heading), 0.0])
+                    image = scene.render(goal=f.goal, ee=f.ee, command_velocity=command, measured_velocity=f.velocity,
+                                         camera_yaw=yaw)
+                    yield draw_text(image, caption(f), legend)
+            finally:
+                scene.close()
+
+        return images()
+
+    def _stick_figure_images(self) -> Iterator[np.ndarray]:
+        """The frames drawn as the matplotlib stick figure (no OpenGL), one at a time."""
         import matplotlib
 
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
-        from matplotlib import animation
 
-        fps = max(1, round(1.0 / (float(self.env.dt) * self.every)))
         fig = plt.figure(figsize=(6.4, 4.8), dpi=100)
         ax = fig.add_subplot(projection="3d")
+        try:
+            for f in self.frames:
+                draw_frame(ax, f)
+                fig.canvas.draw()
+                yield np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
+        finally:
+            plt.close(fig)
 
-        def draw(k: int) -> list:
-            draw_frame(ax, self.frames[k])
-            return []
 
-        anim = animation.FuncAnimation(fig, draw, frames=len(self.frames), blit=False)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        if self.path.suffix.lower() == ".mp4":
-            matplotlib.rcParams["animation.ffmpeg_path"] = ffmpeg_path()
-            writer: Any = animation.FFMpegWriter(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p"])
-        else:
-            writer = animation.PillowWriter(fps=fps)
-        anim.save(str(self.path), writer=writer)
-        plt.close(fig)
-        return self.path
+class VideoWriter:
+    """Writes RGB frames to a ``.gif`` (Pillow) or an ``.mp4`` (H.264 through an ffmpeg process), one at a time."""
+
+    def __init__(self, path: Path, fps: int) -> None:
+        """Open ``path`` for frames shown at ``fps`` frames per second."""
+        self.path, self.fps = Path(path), fps
+        self._gif: list[Any] = []
+        self._ffmpeg: subprocess.Popen | None = None
+
+    def __enter__(self) -> VideoWriter:
+        """The writer itself."""
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        """Finish the file (:meth:`close`)."""
+        self.close()
+
+    def add(self, image: np.ndarray) -> None:
+        """Append one (H, W, 3) uint8 frame (every frame of a video has the same size)."""
+        if self.path.suffix.lower() == ".gif":
+            from PIL import Image
+
+            self._gif.append(Image.fromarray(image).quantize(colors=256, method=Image.Quantize.FASTOCTREE,
+                                                             dither=Image.Dither.NONE))
+            return
+        if self._ffmpeg is None:
+            h, w = image.shape[:2]
+            self._ffmpeg = subprocess.Popen(
+                [str(ffmpeg_path()), "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24",
+                 "-s", f"{w}x{h}", "-r", str(self.fps), "-i", "-", "-c:v", "libx264", "-pix_fmt", "yuv420p",
+                 "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", str(self.path)], stdin=subprocess.PIPE)
+        assert self._ffmpeg.stdin is not None
+        self._ffmpeg.stdin.write(np.ascontiguousarray(image, dtype=np.uint8).tobytes())
+
+    def close(self) -> None:
+        """Write the GIF, or wait for ffmpeg to finish the MP4 (RuntimeError when it fails)."""
+        if self._gif:
+            first, *rest = self._gif
+            first.save(self.path, save_all=True, append_images=rest, duration=round(1000 / self.fps), loop=0)
+            self._gif = []
+        if self._ffmpeg is not None:
+            assert self._ffmpeg.stdin is not None
+            self._ffmpeg.stdin.close()
+            code = self._ffmpeg.wait()
+            self._ffmpeg = None
+            if code != 0:
+                raise RuntimeError(f"ffmpeg failed (exit status {code}) writing {self.path}")
+
+
+def draw_text(image: np.ndarray, text: str, legend: list[tuple[str, tuple[float, ...]]]) -> np.ndarray:
+    """``image`` (H, W, 3) uint8 with ``text`` on a dark band at the top and ``legend`` (label, RGBA colour) at the
+    bottom."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    im = Image.fromarray(image)
+    draw = ImageDraw.Draw(im, "RGBA")
+    w, h = im.size
+    font = ImageFont.load_default(size=max(10, h // 34))
+    small = ImageFont.load_default(size=max(9, h // 40))
+    band = int(1.6 * font.size)
+    draw.rectangle((0, 0, w, band), fill=(0, 0, 0, 140))
+    draw.text((8, band // 2), text, fill=(255, 255, 255), font=font, anchor="lm")
+    x, y = 8, h - int(1.2 * small.size)
+    draw.rectangle((0, y - int(0.4 * small.size), w, h), fill=(0, 0, 0, 110))
+    for label, rgba in legend:
+        color = tuple(round(255 * c) for c in rgba[:3])
+        draw.rectangle((x, y - small.size // 3, x + small.size, y + small.size // 3), fill=color)
+        x += int(1.4 * small.size)
+        draw.text((x, y), label, fill=(255, 255, 255), font=small, anchor="lm")
+        x += int(draw.textlength(label, font=small)) + 2 * small.size
+    return np.asarray(im)
 
 
 def draw_frame(ax: Any, f: Frame) -> None:
@@ -194,11 +352,13 @@ def caption(f: Frame) -> str:
 
 
 def skeleton_links(sim: Any) -> list[tuple[int, int]]:
-    """Parent-child body pairs of one world (empty when the model does not expose its joints)."""
+    """Parent-child body pairs of one world: the backend's ``link_pairs`` (the MuJoCo C backend), else the Newton
+    model's joints; empty when the simulator exposes neither."""
     nb = len(sim.body_names)
-    try:
-        parents = sim.model.joint_parent.numpy()
-        children = sim.model.joint_child.numpy()
-    except AttributeError:
-        return []
-    return [(int(p), int(c)) for p, c in zip(parents, children, strict=True) if 0 <= p < nb and 0 <= c < nb]
+    pairs = getattr(sim, "link_pairs", None)
+    if pairs is None:
+        try:
+            pairs = zip(sim.model.joint_parent.numpy(), sim.model.joint_child.numpy(), strict=True)
+        except AttributeError:
+            return []
+    return [(int(p), int(c)) for p, c in pairs if 0 <= p < nb and 0 <= c < nb]
