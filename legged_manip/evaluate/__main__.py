@@ -13,7 +13,8 @@ writes ``trials.jsonl`` (one JSON line per trial), ``table.md`` (the table) and 
 
 ``commands`` holds fixed velocity commands on groups of worlds and tables what the base does
 (``legged_manip.evaluate.commands``): measured v_x and yaw rate, the tracking error per step and that of a robot
-standing still. It writes ``commands.md`` and ``commands.json`` into ``--out`` (default ``<outputs>/commands``).
+standing still. It writes ``commands.md`` and ``commands.json`` into ``--out`` (default ``<outputs>/commands``);
+``--video DIR`` also renders one clip per command (its first world) into ``DIR``.
 
 ``latents`` plays one episode per world of the task as trained, once with the latent of the adaptation module phi
 and once with that of the privileged encoder mu, for each run given (``legged_manip.evaluate.latents``), and tables
@@ -124,6 +125,9 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--ee-goal", type=float, nargs=3, default=e.home_sphere, metavar=("L", "P", "Y"),
                    help="EE goal every world holds, spherical (l [m], pitch, yaw [rad]) in the goal frame "
                         f"(default: {' '.join(f'{v:g}' for v in e.home_sphere)}, about the arm's default pose)")
+    c.add_argument("--video", default="", metavar="DIR",
+                   help="also render the first world of each command to DIR/command_<k>_vx<VX>_yaw<YAW>.mp4 (.gif "
+                        "without ffmpeg)")
     _add_output_flags(c, "commands")
     _add_latent_flag(c)
     lt = sub.add_parser("latents", help="deployment with phi against the privileged encoder mu (the ROA gap)")
@@ -243,7 +247,8 @@ def commands(ns: argparse.Namespace, cfg: CommandsEvalCfg) -> dict[str, Any]:
 
     train_args = load_run_args(Path(ns.run_dir))
     described: list[str] = []
-    results = run_commands(train_args.env, cfg, _policy_loader(ns, cfg.device, train_args, described))
+    results = run_commands(train_args.env, cfg, _policy_loader(ns, cfg.device, train_args, described),
+                           video_dir=Path(ns.video) if ns.video else None)
     out = output_folder(ns, "commands")
     header = (f"Command following (simulation): {ns.run_dir}; {cfg.worlds_per_command} worlds per command, "
               f"{cfg.settle_s} s settling, {cfg.measure_s} s measured, {cfg.terrain} ground, seed {cfg.seed}, "
@@ -251,8 +256,9 @@ def commands(ns: argparse.Namespace, cfg: CommandsEvalCfg) -> dict[str, Any]:
               f"policy: {described[0]}")
     path = write_results(results, out, cfg, header)
     table = commands_table(results)
-    print(f"\n{header}\n\n{table}\n\ntable: {path}\noutput folder: {out}")
-    return {"results": results, "table": table, "out": str(out)}
+    videos = f"\nvideos: {ns.video}" if ns.video else ""
+    print(f"\n{header}\n\n{table}\n\ntable: {path}\noutput folder: {out}{videos}")
+    return {"results": results, "table": table, "out": str(out), "videos": ns.video or None}
 
 
 def latents(ns: argparse.Namespace, cfg: LatentsEvalCfg) -> dict[str, Any]:

@@ -7,7 +7,8 @@ EE goal (``home_sphere``). After ``settle_s`` the base velocity in the base fram
 the table gives, per command, the measured v_x and yaw rate, the tracking error per step
 |v_x^cmd - v_x| + |w^cmd - w_z| and, beside it, the error of a robot that stands still (|v_x^cmd| + |w^cmd|):
 a policy that walks has the smaller one. Worlds that fall (roll or pitch beyond ``fall_tilt``, or the height rule)
-are counted and left out of the means from their fall on.
+are counted and left out of the means from their fall on. ``--video DIR`` also renders the first world of each
+command to ``DIR/command_<k>_vx<v_x>_yaw<yaw rate>.mp4`` (``.gif`` without ffmpeg; ``legged_manip.video``).
 """
 
 from __future__ import annotations
@@ -159,8 +160,17 @@ def commands_table(results: Sequence[CommandResult]) -> str:
     return "\n".join(rows)
 
 
+def clip_path(video_dir: Path, index: int, command: tuple[float, float]) -> Path:
+    """The video of command ``index`` (v_x, yaw rate) in ``video_dir``: an ``.mp4`` where ffmpeg is found, else a
+    ``.gif``."""
+    from legged_manip.video import ffmpeg_path
+
+    suffix = ".mp4" if ffmpeg_path() is not None else ".gif"
+    return video_dir / f"command_{index}_vx{command[0]:.2f}_yaw{command[1]:+.2f}{suffix}"
+
+
 def run_commands(env_cfg: EnvCfg, cfg: CommandsEvalCfg, load_policy: Callable[[Any], Callable[[Any], torch.Tensor]],
-                 log: Callable[[str], None] = print) -> list[CommandResult]:
+                 log: Callable[[str], None] = print, video_dir: Path | None = None) -> list[CommandResult]:
     """Build the evaluation env, hold every group's command and the home EE goal, measure, summarize.
 
     Args:
@@ -168,6 +178,7 @@ def run_commands(env_cfg: EnvCfg, cfg: CommandsEvalCfg, load_policy: Callable[[A
         cfg: Evaluation settings.
         load_policy: ``policy = load_policy(env)``, the deployment-mode policy on the env's observations.
         log: Progress lines.
+        video_dir: Where to render one clip per command, of its first world (:func:`clip_path`); None: no video.
     """
     from legged_manip import math_utils as mu
     from legged_manip.tasks.registry import make_env
@@ -189,6 +200,12 @@ def run_commands(env_cfg: EnvCfg, cfg: CommandsEvalCfg, load_policy: Callable[[A
     fell = torch.zeros(n, dtype=torch.bool, device=dev)
     v_x, yaw, valid, change = [], [], [], []
     legs = env.robot.leg_slice
+    clips = []
+    if video_dir is not None:
+        from legged_manip.video import VideoRecorder
+
+        clips = [VideoRecorder(env, clip_path(video_dir, c, cmd), env_id=c * cfg.worlds_per_command)
+                 for c, cmd in enumerate(cfg.commands)]
     obs = env.get_observations()
     with torch.inference_mode():
         for step in range(settle + measure):
@@ -196,6 +213,10 @@ def run_commands(env_cfg: EnvCfg, cfg: CommandsEvalCfg, load_policy: Callable[[A
             driver.set_velocity(command)
             obs, _, dones, _ = env.step(policy(obs))
             fell |= dones
+            for clip in clips:  # frames from the first step on, when the command is in place
+                clip.log_step(step + 1)
+                if bool(dones[clip.env_id]):
+                    clip.episode_end(clip.env_id, step + 1)
             if step >= settle:
                 v_b = mu.quat_rotate_inverse(env.sim.root_quat, env.sim.root_lin_vel_w)
                 w_b = mu.quat_rotate_inverse(env.sim.root_quat, env.sim.root_ang_vel_w)
@@ -204,6 +225,8 @@ def run_commands(env_cfg: EnvCfg, cfg: CommandsEvalCfg, load_policy: Callable[[A
                 valid.append(~fell)
                 change.append((env.last_actions[:, legs] - env.previous_actions[:, legs]).abs().mean(-1))
     log(f"{n} worlds, {settle + measure} steps ({time.monotonic() - started:.0f} s wall)")
+    for clip in clips:
+        log(f"video: {clip.close()}")
     return summarize(cfg.commands, torch.stack(v_x), torch.stack(yaw), torch.stack(valid), fell,
                      torch.stack(change))
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from pathlib import Path
@@ -63,10 +64,17 @@ def test_bad_settings_name_the_flag() -> None:
 
 
 @pytest.mark.slow  # builds the simulator
-def test_shipped_policy_on_two_commands(tmp_path: Path) -> None:
-    """A short run writes its table and JSON; on a zero command the robot stands where it is."""
+def test_shipped_policy_on_two_commands(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A short run writes its table and JSON, and a clip per command; on a zero command the robot stands where it
+    is."""
+    from legged_manip import rendering
+
+    monkeypatch.setattr(rendering, "RenderCfg", functools.partial(rendering.RenderCfg, width=160, height=120))
     out = main(["commands", SHIPPED, "--worlds", "1", "--seconds", "0.4", "--command", "0", "0", "--command", "0.5",
-                "0", "--out", str(tmp_path)])
+                "0", "--out", str(tmp_path), "--video", str(tmp_path / "videos")])
+    clips = sorted(p.name for p in (tmp_path / "videos").iterdir())
+    assert clips == ["command_0_vx0.00_yaw+0.00.mp4", "command_1_vx0.50_yaw+0.00.mp4"]
+    assert all((tmp_path / "videos" / c).read_bytes()[4:8] == b"ftyp" for c in clips)
     still, forward = out["results"]
     assert (still.standing_error, forward.standing_error) == (0.0, 0.5)
     assert still.fell == forward.fell == 0
