@@ -45,9 +45,10 @@ lint: install
 	$(VENV)/bin/ruff check .
 
 .PHONY: train bench
-# The main job: a small CPU training run (timing: README, "Timing on 2 CPU cores"); leaves logs/<task>/<run>/curves.png.
+# The main job: a small CPU training run that learns (the MuJoCo C backend, 100 iterations of the cpu-mujoco preset;
+# timing: README, "Timing on 2 CPU cores"); leaves logs/<task>/<run>/curves.png.
 train: install
-	$(PY) -m legged_manip.train widow_go1
+	$(PY) -m legged_manip.train widow_go1 --preset cpu-mujoco --agent.max-iterations 100
 
 bench: install
 	$(PY) -m legged_manip.bench.physics
