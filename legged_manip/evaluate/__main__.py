@@ -250,8 +250,10 @@ def commands(ns: argparse.Namespace, cfg: CommandsEvalCfg) -> dict[str, Any]:
     results = run_commands(train_args.env, cfg, _policy_loader(ns, cfg.device, train_args, described),
                            video_dir=Path(ns.video) if ns.video else None)
     out = output_folder(ns, "commands")
-    header = (f"Command following (simulation): {ns.run_dir}; {cfg.worlds_per_command} worlds per command, "
-              f"{cfg.settle_s} s settling, {cfg.measure_s} s measured, {cfg.terrain} ground, seed {cfg.seed}, "
+    backend = cfg.backend or train_args.env.sim.backend
+    simulator = "Newton" if backend == "newton" else "MuJoCo C worlds"
+    header = (f"Command following (simulation, {simulator}): {ns.run_dir}; {cfg.worlds_per_command} worlds per "
+              f"command, {cfg.settle_s} s settling, {cfg.measure_s} s measured, {cfg.terrain} ground, seed {cfg.seed}, "
               f"randomization {'on' if cfg.randomize_dynamics else 'off'}, device {cfg.device}; "
               f"policy: {described[0]}")
     path = write_results(results, out, cfg, header)

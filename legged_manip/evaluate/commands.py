@@ -82,7 +82,7 @@ class CommandsEvalCfg:
     fall_tilt: Annotated[float, Range(0.0, math.pi, low_open=True)] = 1.0
     """Roll or pitch [rad] at which a robot counts as fallen."""
     backend: Annotated[str, Choice("", *BACKENDS)] = ""
-    """Simulation backend, ``newton`` or ``mujoco`` (MuJoCo C on CPU threads); empty: the run's."""
+    """Simulation backend, ``newton`` or ``mujoco`` (MuJoCo C worlds on the CPU); empty: the run's."""
 
     def __post_init__(self) -> None:
         """Check the declared bounds once (names: :data:`COMMANDS_FLAGS`, else ``commands.*``)."""
