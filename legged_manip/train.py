@@ -168,8 +168,10 @@ class MetricsWriter:
                "surrogate_loss", "value_loss", "adaptation_loss", "roa_regularizer", "std_leg", "std_arm",
                "leg_action_change", "terrain_level")
 
-    def __init__(self, path: Path, num_envs: int, steps_per_env: int, max_iterations: int) -> None:
-        """Open (append to) the CSV file."""
+    def __init__(self, path: Path, num_envs: int, steps_per_env: int, max_iterations: int,
+                 first_iteration: int = 0) -> None:
+        """Open (append to) the CSV file; rows of iterations from ``first_iteration`` on, which a run resumed from
+        an earlier checkpoint trains again, are dropped first."""
         self.path = path
         self.batch = num_envs * steps_per_env
         self.max_iterations = max_iterations
@@ -177,9 +179,16 @@ class MetricsWriter:
         columns = self.COLUMNS
         if not new:  # a resumed run keeps the columns of its file (an older run's file may lack newer ones)
             with open(path, newline="") as f:
-                header = next(csv.reader(f), None)
+                rows = list(csv.reader(f))
+            header = rows[0] if rows else None
             columns = tuple(header) if header else columns
             new = not header
+            if header and "iteration" in header:
+                at = header.index("iteration")
+                kept = [r for r in rows[1:] if r and r[at] and float(r[at]) < first_iteration]
+                if len(kept) < len(rows) - 1:
+                    with open(path, "w", newline="") as f:
+                        csv.writer(f).writerows([header, *kept])
         self._file = open(path, "a", newline="")  # noqa: SIM115 - closed in close()
         self._writer = csv.DictWriter(self._file, fieldnames=columns, extrasaction="ignore")
         if new:
@@ -333,11 +342,11 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None, exit_
         # The env's step count drives the penalty ramp and the pushes: continue it where the run stopped
         env.common_step_counter = start * args.agent.num_steps_per_env
     metrics = MetricsWriter(run_dir / METRICS_FILE, env.num_envs * distributed_rank()[0], args.agent.num_steps_per_env,
-                            args.agent.max_iterations) if is_main else None
+                            args.agent.max_iterations, first_iteration=start) if is_main else None
     if metrics is not None:
         runner.iteration_callbacks.append(metrics)
     remaining = args.agent.max_iterations - start
-    if is_main and remaining > 0:
+    if is_main and remaining > 0 and args.env.sim.backend == "newton":
         print("the first iteration includes Warp's kernel compiles on a cold kernel cache (minutes on a CPU)",
               flush=True)
     if resume_from is not None:

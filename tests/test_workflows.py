@@ -794,3 +794,20 @@ def test_export_of_a_checkout_folder_leaves_it_alone() -> None:
         assert (shipped / "exported" / "policy.onnx").read_bytes() == committed
     finally:
         shutil.rmtree(expected, ignore_errors=True)
+
+
+def test_resumed_metrics_drop_the_rows_the_checkpoint_did_not_keep(tmp_path: Path) -> None:
+    """A run resumed from an older checkpoint (iteration 4 of rows 0-7) trains iterations 5 on again: their rows are
+    dropped when the writer opens the file, so every iteration appears once; a fresh file is left as it is."""
+    path = tmp_path / "metrics.csv"
+    with open(path, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=train.MetricsWriter.COLUMNS)
+        writer.writeheader()
+        for it in range(8):
+            writer.writerow({"iteration": it, "env_steps": 10 * it})
+    metrics = train.MetricsWriter(path, num_envs=2, steps_per_env=5, max_iterations=20, first_iteration=5)
+    metrics.close()
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert [int(r["iteration"]) for r in rows] == [0, 1, 2, 3, 4]
+    assert tuple(rows[0]) == train.MetricsWriter.COLUMNS
