@@ -13,6 +13,7 @@ import mmap
 import multiprocessing as mp
 import os
 import signal
+import sys
 import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -61,11 +62,18 @@ class ChunkIO:
     """Physics steps per policy step."""
 
 
+def _warn(message: str) -> None:
+    """MuJoCo's warnings to stderr, instead of its default, which also appends them to ``MUJOCO_LOG.TXT`` in the
+    working directory (an unstable world is counted by the backend and reset by the env)."""
+    print(f"MuJoCo: {message}", file=sys.stderr, flush=True)
+
+
 class Chunk:
     """Some worlds of the batch: one MjModel and one MjData each, stepped one after the other."""
 
     def __init__(self, worlds: Sequence[int], models: Sequence[mujoco.MjModel], io: ChunkIO) -> None:
         """Own the worlds ``worlds`` (global indices), whose models are ``models[w]``."""
+        mujoco.set_mju_user_warning(_warn)
         self.worlds = [int(w) for w in worlds]
         self.models = {w: models[w] for w in self.worlds}
         self.datas = {w: mujoco.MjData(models[w]) for w in self.worlds}

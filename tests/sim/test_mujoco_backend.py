@@ -183,7 +183,7 @@ def test_rough_ground_is_the_terrain_samplers() -> None:
 def test_unstable_world_reads_nan_and_is_counted(tmp_path, monkeypatch) -> None:
     """A world whose physics blows up is reset by MuJoCo itself; the backend reports it as non-finite for that step
     (the env's non-finite check resets and counts it) and leaves the other worlds alone."""
-    monkeypatch.chdir(tmp_path)  # MuJoCo writes its warning to MUJOCO_LOG.TXT in the working directory
+    monkeypatch.chdir(tmp_path)  # MuJoCo's default handler would write MUJOCO_LOG.TXT here
     sim = _worlds(2)
     _stand(sim, 5)
     q, qd = _default_joints(2)
@@ -193,6 +193,7 @@ def test_unstable_world_reads_nan_and_is_counted(tmp_path, monkeypatch) -> None:
     assert int(sim.unstable_count) == 1
     assert bool(torch.isnan(sim.root_pos[0]).all())
     assert bool(torch.isfinite(sim.root_pos[1]).all())
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()  # the warning went to stderr only
 
 
 # ------------------------------------------------------------------------------------------------------------------
