@@ -97,22 +97,14 @@ def test_stands_and_carries_its_weight() -> None:
 def test_foot_sensor_spikes_on_landing() -> None:
     """A settled stand lifted 5 cm and released: at the policy-rate sample each foot's emulated sensor reads a spike
     of a few newtons at touchdown (the Newton simulator's test reads about 3 N with the same contact softness), more
-    than 100 times what it reads at rest."""
-    sim = _worlds(1)
-    _stand(sim)
-    resting = float(sim.foot_sensor_forces.norm(dim=-1).max())
-    pose = torch.cat((sim.root_pos, sim.root_quat), dim=-1).clone()
-    pose[:, 2] += 0.05
-    sim.reset_worlds(torch.tensor([True]), pose, torch.zeros(1, 6), sim.joint_pos.clone(),
-                     torch.zeros(1, ROBOT.num_joints))
-    peak = torch.zeros(ROBOT.num_legs)
-    for _ in range(25):
-        sim.step()
-        peak = torch.maximum(peak, sim.foot_sensor_forces[0].norm(dim=-1))
-    assert resting < 0.01
-    assert float(peak.max()) > 2.0
-    assert float(peak.max()) > 100.0 * resting
-    assert bool(sim.foot_contact().all())
+    than 100 times what it reads at rest (``python -m legged_manip.bench.parity`` prints both)."""
+    from legged_manip.bench.parity import landing
+
+    r = landing("mujoco")
+    assert r["resting"] < 0.01
+    assert float(r["peak"].max()) > 2.0
+    assert float(r["peak"].max()) > 100.0 * r["resting"]
+    assert r["contact"]
 
 
 def test_workers_do_not_change_the_result() -> None:
@@ -200,29 +192,21 @@ def test_unstable_world_reads_nan_and_is_counted(tmp_path, monkeypatch) -> None:
 # Parity with Newton (slow: builds the Newton simulation on Warp's CPU device)
 # ------------------------------------------------------------------------------------------------------------------
 @pytest.mark.slow
-@pytest.mark.parametrize(("terrain", "height_tol"), [(FLAT, 0.002), (TerrainCfg(kind="rough", size=(8.0, 8.0)), 0.006)],
-                         ids=["flat", "rough"])
-def test_stand_matches_newton(terrain: TerrainCfg, height_tol: float) -> None:
-    """Zero actions for 2 s from 0.45 m above the ground at three places: the base height over the ground within
-    2 mm of Newton's on flat ground (measured: 0.2991 against 0.2993 m) and 6 mm on the rough heightfield (measured:
-    within 5 mm; the two triangulate the grid differently); every foot's load within 5 % of Newton's on flat ground
-    (measured: within 1 %), the feet's total on rough ground."""
-    from legged_manip.sim.simulator import WidowGo1Sim
+@pytest.mark.parametrize(("terrain", "height_tol"), [("flat", 0.002), ("rough", 0.006)])
+def test_stand_matches_newton(terrain: str, height_tol: float) -> None:
+    """Zero actions for 2 s from 0.45 m above the ground at three places (``legged_manip.bench.parity.stand``): the
+    base height over the ground within 2 mm of Newton's on flat ground (measured: 0.2991 against 0.2993 m) and 6 mm
+    on the rough heightfield (measured: within 5 mm; the two triangulate the grid differently); every foot's load
+    within 5 % of Newton's on flat ground (measured: within 1 %), the feet's total on rough ground."""
+    from legged_manip.bench.parity import stand
 
-    xy = torch.tensor([[0.0, 0.0], [1.5, -1.0], [-2.0, 2.3]])
-    q, qd = _default_joints(3)
-    out = {}
-    for name, sim in (("newton", WidowGo1Sim(SimCfg(num_envs=3, terrain=terrain))), ("mujoco", _worlds(3, terrain))):
-        z = sim.terrain_height(xy) + 0.45
-        pose = torch.cat((xy, z[:, None], torch.tensor([0.0, 0.0, 0.0, 1.0]).repeat(3, 1)), dim=1)
-        sim.reset_worlds(torch.ones(3, dtype=torch.bool), pose, torch.zeros(3, 6), q, qd)
-        _stand(sim)
-        out[name] = (sim.root_pos[:, 2] - sim.terrain_height(sim.root_pos[:, :2]), sim.foot_forces[..., 2].clone())
-    assert torch.allclose(out["mujoco"][0], out["newton"][0], atol=height_tol)
-    if terrain.kind == "flat":
-        assert torch.allclose(out["mujoco"][1], out["newton"][1], rtol=0.05)
+    out = {backend: stand(backend, terrain) for backend in ("newton", "mujoco")}
+    assert torch.allclose(out["mujoco"]["height"], out["newton"]["height"], atol=height_tol)
+    loads = {backend: r["loads"] for backend, r in out.items()}
+    if terrain == "flat":
+        assert torch.allclose(loads["mujoco"], loads["newton"], rtol=0.05)
     else:  # four feet on uneven ground share the load in a way small differences change (measured: up to 4 N)
-        assert torch.allclose(out["mujoco"][1].sum(-1), out["newton"][1].sum(-1), rtol=0.02)
+        assert torch.allclose(loads["mujoco"].sum(-1), loads["newton"].sum(-1), rtol=0.02)
 
 
 @pytest.mark.slow
