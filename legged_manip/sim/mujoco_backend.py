@@ -34,7 +34,6 @@ from __future__ import annotations
 import copy
 import os
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -46,7 +45,7 @@ from legged_manip.sim.inertia import add_point_masses
 from legged_manip.sim.mjcf import GROUND, MujocoSimCfg, build_spec
 from legged_manip.sim.mujoco_chunks import ChunkIO, WorldChunks, raw_shapes, shared_array
 from legged_manip.sim.terrain import TerrainSampler, fractal_heights
-from legged_manip.sim.views import ROOT_COORDS, ROOT_DOFS, StateViews
+from legged_manip.sim.views import ROOT_COORDS, ROOT_DOFS, BodyIndices, StateViews
 
 HFIELD = "terrain"
 """Name of the heightfield asset of rough ground."""
@@ -58,17 +57,10 @@ _WXYZ = [3, 0, 1, 2]
 """The project's quaternion (xyzw) to MuJoCo's (wxyz)."""
 
 
-@dataclass
-class BodyIndices:
-    """Indices (within one world, in :attr:`MujocoWorlds.body_names`) of the bodies the task reads."""
-
-    base: int
-    calves: tuple[int, ...]
-    gripper: int
-
-
-def build_world_spec(cfg: SimCfg, robot: RobotDescription) -> mujoco.MjSpec:
-    """The MuJoCo model specification of one world of ``cfg`` (see the module docstring)."""
+def build_world_spec(cfg: SimCfg, robot: RobotDescription, heights: np.ndarray | None = None) -> mujoco.MjSpec:
+    """The MuJoCo model specification of one world of ``cfg`` (see the module docstring); ``heights``: the ground's
+    grid when the caller has it already (default: :func:`~legged_manip.sim.terrain.fractal_heights` of
+    ``cfg.terrain``)."""
     pd = cfg.pd.resolved(robot)
     spec = build_spec(robot, MujocoSimCfg(
         physics_dt=cfg.physics_dt, substeps=cfg.substeps, leg_kp=pd.leg_kp, leg_kd=pd.leg_kd, arm_kp=pd.arm_kp,
@@ -94,7 +86,7 @@ def build_world_spec(cfg: SimCfg, robot: RobotDescription) -> mujoco.MjSpec:
                                  objtype=mujoco.mjtObj.mjOBJ_GEOM, objname=foot)
         sensor.intprm[0], sensor.intprm[1], sensor.intprm[2] = 2, 3, 1
     if cfg.terrain.kind != "flat":
-        heights = fractal_heights(cfg.terrain).astype(np.float64)
+        heights = np.asarray(fractal_heights(cfg.terrain) if heights is None else heights, dtype=np.float64)
         low, high = float(heights.min()), float(heights.max())
         span = max(high - low, 1e-6)
         nrow, ncol = heights.shape  # rows along y from -y, columns along x from -x: MuJoCo's layout too
@@ -135,7 +127,8 @@ class MujocoWorlds(StateViews):
         self.pd = cfg.pd.resolved(r)
         """The joint PD: ``cfg.pd`` with this robot's values where it leaves them ``None``."""
         self.num_actuated, self.num_joints = r.num_actuated, r.num_joints
-        base = build_world_spec(cfg, r).compile()
+        heights = None if cfg.terrain.kind == "flat" else fractal_heights(cfg.terrain)
+        base = build_world_spec(cfg, r, heights).compile()
         self._models = [base] + [copy.copy(base) for _ in range(n - 1)]
         """One model per world, in this process (the workers hold their own copies, kept equal)."""
         self._index_model(base)
@@ -144,10 +137,9 @@ class MujocoWorlds(StateViews):
         self._chunks = WorldChunks(self._models, self._io, min(workers, n))
         self.num_workers = self._chunks.workers
         """Processes stepping the worlds (1: this one)."""
-        if cfg.terrain.kind == "flat":
+        if heights is None:
             self.terrain = TerrainSampler.flat(self.device)
         else:
-            heights = fractal_heights(cfg.terrain)
             self.terrain = TerrainSampler(torch.as_tensor(heights), (0.5 * cfg.terrain.size[0],
                                                                      0.5 * cfg.terrain.size[1]))
         start = torch.tensor([0.0, 0.0, r.init_base_height, 0.0, 0.0, 0.0, 1.0]).repeat(n, 1)
@@ -388,7 +380,6 @@ class MujocoWorlds(StateViews):
         worlds = np.flatnonzero(np.any(delta != 0.0, axis=1))
         if worlds.size:  # the origin's velocity moves with the COM's at a fixed rotation
             self._chunks.call("add_root_velocity", worlds, delta[worlds])
-            self._raw["qvel"][worlds, 0:2] += delta[worlds]
         lin.copy_(new)
 
     def set_finger_opening(self, opening: torch.Tensor) -> None:

@@ -17,7 +17,6 @@ import os
 import sys
 import tempfile
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
 import torch
@@ -58,7 +57,7 @@ from legged_manip.robot import RobotDescription  # noqa: E402
 from legged_manip.sim.config import SimCfg  # noqa: E402
 from legged_manip.sim.inertia import add_point_masses  # noqa: E402
 from legged_manip.sim.terrain import TerrainSampler, fractal_heights  # noqa: E402
-from legged_manip.sim.views import ROOT_COORDS, ROOT_DOFS, ROOT_POS, ROOT_QUAT, StateViews  # noqa: E402
+from legged_manip.sim.views import ROOT_COORDS, ROOT_DOFS, ROOT_POS, ROOT_QUAT, BodyIndices, StateViews  # noqa: E402
 
 
 @wp.kernel
@@ -149,15 +148,6 @@ def _foot_sensor_kernel(
     v = _point_velocity(body_q[w, b], body_qd[w, b], body_com[w, b], foot_offset)
     force_w = foot_mass * (v - foot_vel_before[w, leg]) * inv_dt
     sensor[w, leg] = wp.quat_rotate_inv(wp.transform_get_rotation(body_q[w, b]), force_w)
-
-
-@dataclass
-class BodyIndices:
-    """Indices (within one world) of the bodies the task reads."""
-
-    base: int
-    calves: tuple[int, ...]
-    gripper: int
 
 
 class WidowGo1Sim(StateViews):

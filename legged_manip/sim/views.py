@@ -18,6 +18,8 @@ backend runs.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import torch
 
 from legged_manip.math_utils import quat_rotate
@@ -30,6 +32,15 @@ ROOT_COORDS = 7
 """Coordinates of the free root joint in ``joint_q``: position xyz, then quaternion xyzw."""
 ROOT_DOFS = 6
 """Degrees of freedom of the free root joint in ``joint_qd``: linear xyz, then angular xyz (world frame)."""
+
+
+@dataclass
+class BodyIndices:
+    """Indices (within one world, in the backend's ``body_names``) of the bodies the task reads."""
+
+    base: int
+    calves: tuple[int, ...]
+    gripper: int
 
 
 class StateViews:
@@ -130,4 +141,4 @@ class StateViews:
         return self.cfg.policy_dt
 
 
-__all__ = ["ROOT_COORDS", "ROOT_DOFS", "ROOT_POS", "ROOT_QUAT", "StateViews"]
+__all__ = ["ROOT_COORDS", "ROOT_DOFS", "ROOT_POS", "ROOT_QUAT", "BodyIndices", "StateViews"]
