@@ -22,10 +22,6 @@ from typing import Any
 import mujoco
 import numpy as np
 
-INSTABILITY_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
-                        mujoco.mjtWarning.mjWARN_BADQACC)
-"""MuJoCo's warnings of a state it could not integrate (after each, it resets that world's data itself)."""
-
 
 def shared_array(shape: tuple[int, ...], dtype: Any = np.float64) -> np.ndarray:
     """A zeroed array in anonymous shared memory: a forked process sees and writes the same bytes."""
@@ -170,9 +166,6 @@ class Chunk:
                     break
         return hits
 
-    def data(self, w: int) -> mujoco.MjData:
-        """World ``w``'s MjData (in the process that steps it)."""
-        return self.datas[w]
 
 
 def _serve(conn: Any, chunk: Chunk) -> None:
@@ -247,12 +240,6 @@ class WorldChunks:
             results.append(value)
         return results
 
-    def local_data(self, w: int) -> mujoco.MjData:
-        """World ``w``'s MjData when the worlds step in this process (one chunk); raises RuntimeError otherwise."""
-        if self._local is None:
-            raise RuntimeError("the worlds step in worker processes; their MjData are not in this one")
-        return self._local.data(w)
-
     def close(self) -> None:
         """Stop the worker processes."""
         self._finalizer()
@@ -261,4 +248,4 @@ class WorldChunks:
         self._pipes, self._procs = [], []
 
 
-__all__ = ["INSTABILITY_WARNINGS", "Chunk", "ChunkIO", "WorldChunks", "raw_shapes", "shared_array"]
+__all__ = ["Chunk", "ChunkIO", "WorldChunks", "raw_shapes", "shared_array"]
