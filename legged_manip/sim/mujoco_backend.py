@@ -410,8 +410,13 @@ class MujocoWorlds(StateViews):
 
 
 def _quat_wxyz_to_mats(quats: np.ndarray) -> np.ndarray:
-    """(n, 3, 3) rotation matrices of unit quaternions (n, 4) (w, x, y, z)."""
-    return np.stack([_quat_wxyz_to_mat(q) for q in quats]) if len(quats) else np.zeros((0, 3, 3))
+    """(n, 3, 3) rotation matrices of unit quaternions (n, 4) (w, x, y, z), in one batch."""
+    w, x, y, z = np.moveaxis(quats, -1, 0)
+    return np.stack((
+        np.stack((1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)), axis=-1),
+        np.stack((2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)), axis=-1),
+        np.stack((2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)), axis=-1),
+    ), axis=-2)
 
 
 __all__ = ["MujocoWorlds", "build_world_spec"]
