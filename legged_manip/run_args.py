@@ -51,6 +51,12 @@ class TrainArgs:
     """Explicit run directory, used instead of ``<logs-dir>/<task>/<timestamp>_<run-name>`` (must not hold a run)."""
     logs_dir: str = str(LOGS_DIR)
     """Root of the run directories."""
+    init_from: str = ""
+    """Start the networks of this new run from a checkpoint: a ``model_<it>.pt`` file or a run directory (its newest
+    checkpoint). The actor (leg and arm heads, mu, phi, the action std, the observation normalizer) and the critic
+    take the checkpoint's weights; the optimizer, the iteration count, the beta / lambda schedules and the env's step
+    count (the penalty ramp) start from zero, as in any new run. The networks' shapes must match this run's config.
+    Empty: random initial weights."""
     plot: bool = True
     """Draw ``curves.png`` from ``metrics.csv`` at the end."""
     rsl_rl_console: bool = False

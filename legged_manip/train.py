@@ -156,7 +156,41 @@ def resolve(args: TrainArgs, devices: bool = True) -> TrainArgs:
     env = dataclasses.replace(args.env, sim=sim)
     if args.run_dir and (Path(args.run_dir) / ARGS_FILE).exists() and int(os.getenv("RANK", "0")) == 0:
         raise ConfigError(f"run_dir: {args.run_dir} already holds a run; continue it with --resume {args.run_dir}")
+    if args.init_from:
+        init_checkpoint(args.init_from)  # a missing or unreadable checkpoint fails here, before anything is built
     return dataclasses.replace(args, env=env)
+
+
+def init_checkpoint(path: str | Path) -> Path:
+    """The readable checkpoint that ``--init-from`` names: the file itself, or a run directory's newest; raises
+    ConfigError naming the field otherwise."""
+    path = Path(path)
+    if path.is_dir():
+        if not checkpoints(path):
+            raise ConfigError(f"init_from: {path} holds no checkpoint (model_<it>.pt)")
+        path = latest_checkpoint(path)
+    elif not path.is_file():
+        raise ConfigError(f"init_from: {path} is neither a checkpoint file nor a run directory")
+    return readable_checkpoint(path)
+
+
+INIT_LOAD_CFG = {"actor": True, "critic": True, "optimizer": False, "iteration": False, "adaptation_optimizer": False,
+                 "num_updates": False}
+"""What ``--init-from`` takes from a checkpoint: the networks only (rsl-rl's ``load_cfg``)."""
+
+
+def init_networks(runner: Any, path: Path, device: str) -> None:
+    """Load the actor and critic weights of checkpoint ``path`` into ``runner`` (``--init-from``); a checkpoint of
+    other network shapes raises ConfigError naming the field."""
+    import torch
+
+    loaded = torch.load(path, weights_only=False, map_location=device)
+    try:
+        runner.alg.load(loaded, INIT_LOAD_CFG, strict=True)
+    except (RuntimeError, KeyError) as err:
+        first = str(err).splitlines()[0]
+        raise ConfigError(f"init_from: {path} does not fit this run's networks ({type(err).__name__}: {first}); "
+                          f"the actor and critic configs must match the checkpoint's run") from None
 
 
 class MetricsWriter:
@@ -336,6 +370,10 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None, exit_
             (run_dir / "model.txt").write_text(printout.getvalue())
         runner.logger.log = _without_console(runner.logger.log)
     start = 0
+    if resume_from is None and args.init_from:
+        source = init_checkpoint(args.init_from)
+        init_networks(runner, source, args.device)
+        print(f"networks from {source}; the optimizer, the counters and the schedules start at 0", flush=True)
     if resume_from is not None:
         runner.load(str(resume_from), map_location=args.device)  # a GPU run may resume on another device
         start = runner.current_learning_iteration + 1 if runner.current_learning_iteration is not None else 0
@@ -434,7 +472,10 @@ def main(argv: list[str] | None = None) -> Path:
         write_git_state(run_dir)
         record_session(run_dir, argv, parsed.device)
         print(f"run directory: {run_dir}")
-    return train(parsed, run_dir, exit_on_interrupt=True)
+    try:
+        return train(parsed, run_dir, exit_on_interrupt=True)
+    except ConfigError as err:  # --init-from with networks of other shapes: known once they are built
+        raise SystemExit(f"error: {err}") from None
 
 
 if __name__ == "__main__":

@@ -811,3 +811,39 @@ def test_resumed_metrics_drop_the_rows_the_checkpoint_did_not_keep(tmp_path: Pat
         rows = list(csv.DictReader(f))
     assert [int(r["iteration"]) for r in rows] == [0, 1, 2, 3, 4]
     assert tuple(rows[0]) == train.MetricsWriter.COLUMNS
+
+
+def test_init_from_starts_a_new_run_from_the_checkpoints_networks(trained_run: Path, tmp_path: Path,
+                                                                 monkeypatch: pytest.MonkeyPatch) -> None:
+    """--init-from loads the actor and critic of a checkpoint (a file or a run directory's newest) into a new run
+    whose counters start at 0; missing checkpoints and networks of other shapes fail with the field's name."""
+    import torch
+
+    source = torch.load(runs.latest_checkpoint(trained_run), weights_only=False, map_location="cpu")
+    seen: dict[str, dict] = {}
+    real_init = train.init_networks
+
+    def recording_init(runner, path, device):
+        real_init(runner, path, device)
+        seen["actor"] = {k: v.clone() for k, v in runner.alg._raw_actor.state_dict().items()}
+        seen["critic"] = {k: v.clone() for k, v in runner.alg._raw_critic.state_dict().items()}
+        seen["updates"] = {"num_updates": runner.alg.num_updates, "iteration": runner.current_learning_iteration}
+
+    monkeypatch.setattr(train, "init_networks", recording_init)
+    run = train.main(["widow_go1", *TINY, "--agent.max-iterations", "1", "--init-from", str(trained_run),
+                      "--run-dir", str(tmp_path / "fine_tune")])
+    for key, value in source["actor_state_dict"].items():
+        assert torch.equal(seen["actor"][key], value), key
+    for key, value in source["critic_state_dict"].items():
+        assert torch.equal(seen["critic"][key], value), key
+    assert seen["updates"]["num_updates"] == 0 and not seen["updates"]["iteration"]
+    assert [int(r["iteration"]) for r in _rows(run / "metrics.csv")] == [0]
+    assert runs.load_run_args(run).init_from == str(trained_run)
+
+    with pytest.raises(SystemExit) as err:  # nothing there: refused before a run directory is made
+        train.main(["widow_go1", *TINY, "--init-from", str(tmp_path / "nothing"), "--run-dir", str(tmp_path / "a")])
+    assert "init_from" in str(err.value.code) and not (tmp_path / "a").exists()
+    with pytest.raises(SystemExit) as err:  # a wider actor than the checkpoint's
+        train.main(["widow_go1", *TINY, "--agent.max-iterations", "1", "--init-from", str(trained_run),
+                    "--agent.actor.trunk-dims", "64", "--run-dir", str(tmp_path / "b")])
+    assert "init_from" in str(err.value.code) and "does not fit" in str(err.value.code)
