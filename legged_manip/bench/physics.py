@@ -4,6 +4,7 @@ Usage::
 
     python -m legged_manip.bench.physics --device cuda:0 --envs 1024 4096 8192 16384 --terrain flat rough
     python -m legged_manip.bench.physics --backend newton mujoco --envs 16 64 256       # on the CPU
+    python -m legged_manip.bench.physics --backend mujoco --workers 2 --rollout-threads 1 2 --envs 64
 
 Prints one row per (backend, terrain, envs, graph) with env-steps/s, contacts per world and GPU memory.
 """
@@ -55,6 +56,43 @@ def measure(num_envs: int, device: str, terrain: str, graph: bool, steps: int, w
         sim.close()
     return {"env_steps_per_s": num_envs * steps / dt, "contacts_per_world": contacts, "build_s": build_s,
             "torch_mem_mib": mem, "overflows": float(sim.overflow_count)}
+
+
+def measure_rollout(num_envs: int, terrain: str, threads: int, steps: int, warmup: int) -> dict[str, float]:
+    """The ceiling of any MuJoCo C backend on this machine: MuJoCo's own threaded ``rollout`` (C++ threads, no
+    Python per world, nothing read back but the state) steps the ``mujoco`` backend's worlds, each policy step one
+    rollout of ``substeps`` physics steps from the last one's final state, under the same random targets as
+    :func:`measure`. The backend's views are not updated, so this is physics alone."""
+    import mujoco
+    import numpy as np
+    from mujoco import rollout
+
+    sim = build_sim(SimCfg(num_envs=num_envs, device="cpu", terrain=TerrainCfg(kind=terrain), backend="mujoco",
+                           num_workers=1))
+    for _ in range(warmup):
+        sim.step()
+    chunk = sim._chunks._local
+    models = [chunk.models[w] for w in chunk.worlds]
+    datas = [chunk.datas[w] for w in chunk.worlds]
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    state = np.empty((num_envs, mujoco.mj_stateSize(models[0], spec)))
+    for k, (m, d) in enumerate(zip(models, datas, strict=True)):
+        mujoco.mj_getState(m, d, state[k], spec)
+    ctrl = np.stack([d.ctrl.copy() for d in datas])[:, None, :].repeat(sim.cfg.substeps, axis=1)
+    act = chunk.io.act_idx
+    g = torch.Generator().manual_seed(0)
+    scratch = [mujoco.MjData(models[0]) for _ in range(threads)]
+    with rollout.Rollout(nthread=threads) as pool:
+        t0 = time.perf_counter()
+        for i in range(steps):
+            if i % 10 == 0:
+                targets = sim.default_q + 0.1 * torch.randn(sim.q_target.shape, generator=g)
+                ctrl[:, :, act] = targets.double().numpy()[:, None, :]
+            out, _ = pool.rollout(models, scratch, state, ctrl)
+            state = out[:, -1]
+        dt = time.perf_counter() - t0
+    sim.close()
+    return {"env_steps_per_s": num_envs * steps / dt}
 
 
 def graph_and_eager_trajectories(device: str, num_envs: int = 64, steps: int = 25) -> tuple[dict, dict]:
@@ -125,6 +163,9 @@ def main() -> None:
                         help="simulation backends (mujoco: MuJoCo C on the CPU's cores, --device cpu only)")
     parser.add_argument("--workers", type=int, nargs="+", default=[1],
                         help="mujoco: worker processes stepping the worlds (1: in this process), one row each")
+    parser.add_argument("--rollout-threads", type=int, nargs="*", default=[],
+                        help="also time MuJoCo's threaded rollout of the mujoco backend's worlds with these thread "
+                             "counts (physics alone, no readout: the ceiling of a CPU backend here), one row each")
     args = parser.parse_args()
     graphs = [True] if args.device == "cpu" or args.no_graph_compare else [True, False]
     if args.device == "cpu":
@@ -144,6 +185,12 @@ def main() -> None:
                 print(f"| {name} | {terrain} | {n} | {'yes' if graph else 'no'} | {r['env_steps_per_s']:,.0f} | "
                       f"{r['contacts_per_world']:.1f} | {r['build_s']:.1f} | {r['torch_mem_mib']:.0f} | "
                       f"{r['overflows']:.0f} |", flush=True)
+    for threads in args.rollout_threads:
+        for terrain in args.terrain:
+            for n in args.envs:
+                r = measure_rollout(n, terrain, threads, args.steps, args.warmup)
+                print(f"| mujoco rollout, {threads} thread{'s' if threads > 1 else ''} (physics only) | {terrain} | "
+                      f"{n} | no | {r['env_steps_per_s']:,.0f} | | | | |", flush=True)
 
 
 if __name__ == "__main__":
