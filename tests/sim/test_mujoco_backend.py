@@ -224,3 +224,33 @@ def test_observation_matches_newton_for_the_same_state() -> None:
         env.sim.reset_worlds(torch.ones(2, dtype=torch.bool), pose, vel, q, qd)
         obs[backend] = env._observations()["policy"]
     assert torch.allclose(obs["mujoco"], obs["newton"], atol=1e-4)
+
+
+def test_the_rollout_ceiling_steps_the_backends_physics() -> None:
+    """The bench's ceiling (MuJoCo's threaded rollout from the backend's states, ``bench.physics
+    --rollout-threads``) steps the same physics as the backend: one policy step of each from the same state lands
+    on the same joint positions."""
+    import mujoco
+    import numpy as np
+    from mujoco import rollout
+
+    from legged_manip.bench.physics import measure_rollout
+
+    sim = MujocoWorlds(SimCfg(num_envs=3, device="cpu", terrain=TerrainCfg(kind="flat"), num_workers=1))
+    sim.q_target.add_(0.1)
+    sim.step()
+    chunk = sim._chunks._local
+    models = [chunk.models[w] for w in chunk.worlds]
+    datas = [chunk.datas[w] for w in chunk.worlds]
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    state = np.stack([np.empty(mujoco.mj_stateSize(models[0], spec)) for _ in datas])
+    for k, (m, d) in enumerate(zip(models, datas, strict=True)):
+        mujoco.mj_getState(m, d, state[k], spec)
+    ctrl = np.stack([d.ctrl.copy() for d in datas])[:, None, :].repeat(sim.cfg.substeps, axis=1)
+    with rollout.Rollout(nthread=2) as pool:
+        out, _ = pool.rollout(models, [mujoco.MjData(models[0]) for _ in range(2)], state, ctrl)
+    sim.step()
+    qpos = np.stack([d.qpos.copy() for d in datas])
+    assert np.abs(out[:, -1, 1:1 + models[0].nq] - qpos).max() < 1e-6  # FULLPHYSICS: time, then qpos
+    sim.close()
+    assert measure_rollout(2, "flat", 2, steps=3, warmup=1)["env_steps_per_s"] > 0.0
