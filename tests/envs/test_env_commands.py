@@ -213,3 +213,18 @@ def test_rejection_keeps_last_sample_when_all_collide() -> None:
     g = gen(11)
     candidates = [cmd.sample_goal_spheres(cfg, 5, g, "cpu") for _ in range(cfg.rejection_tries)]
     torch.testing.assert_close(goals, candidates[-1])
+
+
+def test_cpu_draws_no_goal_on_a_step_where_none_is_due() -> None:
+    """On the CPU a step with no env due leaves the random stream where it was; with the GPU's path
+    (``draw_only_when_due`` off) the same step draws for every env and keeps none of it. The goals are the same."""
+    fast, full = make_goal(seed=3), make_goal(seed=3)
+    full.draw_only_when_due = False
+    assert fast.draw_only_when_due
+    state = fast.generator.get_state()
+    fast.step()
+    full.step()
+    assert torch.equal(fast.generator.get_state(), state)  # nothing drawn
+    assert not torch.equal(full.generator.get_state(), state)
+    for name in ("start_sphere", "end_sphere", "current_sphere", "timer"):
+        assert torch.equal(getattr(fast, name), getattr(full, name)), name

@@ -59,6 +59,7 @@ def test_env_step_makes_no_host_sync(curriculum: bool) -> None:
                                   curriculum=CurriculumCfg(enabled=True, initial_max_level=3))
     env = make_env(cfg)
     env.episode_log_interval = 2  # the logging branch runs too
+    env.ee_goal.draw_only_when_due = False  # the GPU's path (the CPU's shortcut reads the due mask on the host)
     g = torch.Generator().manual_seed(0)
     actions = [torch.randn(4, env.num_actions, generator=g) * 3.0 for _ in range(5)]
     env.step(actions[0])
