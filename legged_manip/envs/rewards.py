@@ -86,6 +86,9 @@ class RewardState:
     foot_sensor_z: torch.Tensor
     """Emulated foot force sensor z, local frame (N, 4) [N]: the net force on the foot (foot mass x acceleration),
     about 0 for a resting foot, large at impacts (``WidowGo1Sim.foot_sensor_forces``)."""
+    foot_air_time_landed: torch.Tensor
+    """(N, 4) [s]: for a foot that touched down this step (support contact after none), how long it was in the air;
+    0 for every other foot (feet FR, FL, RR, RL)."""
     ee_sphere: torch.Tensor
     """End-effector position in goal-frame spherical coordinates (N, 3): l [m], p [rad], y [rad]."""
     ee_goal_sphere: torch.Tensor
@@ -143,6 +146,16 @@ def foot_support_z(state: RewardState) -> torch.Tensor:
     """Sum over the four feet of the squared foot-frame support (contact) force z [N^2]: a standing robot pays for
     carrying its weight (about 4 x 35^2 N^2). Not the reference's term; selectable for comparison."""
     return state.foot_force_z.square().sum(dim=-1)
+
+
+def feet_air_time(state: RewardState, *, target: Annotated[float, Range(0.0, 10.0)]) -> torch.Tensor:
+    """Sum over the feet that touched down this step of (air time - ``target`` [s]), while a command asks the base to
+    move: steps longer than ``target`` pay, shorter ones cost, standing pays 0 (legged_gym's ``feet_air_time``; not
+    in the reference code). 0 under a zero (dead-band) command."""
+    landed = state.foot_air_time_landed
+    stepped = (landed - target) * (landed > 0.0).to(landed.dtype)
+    moving = (state.vel_commands != 0.0).any(dim=-1).to(landed.dtype)
+    return stepped.sum(dim=-1) * moving
 
 
 def leg_action_rate(state: RewardState) -> torch.Tensor:

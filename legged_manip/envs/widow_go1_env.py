@@ -103,6 +103,14 @@ class WidowGo1Env(VecEnv):
         self.previous_actions = torch.zeros(n, self.num_actions, device=dev)
         """The policy's actions of the step before the last (zero after a reset)."""
         self.applied_actions = torch.zeros(n, self.num_actions, device=dev)
+        legs = self.sim.robot.num_legs
+        self._air_time = torch.zeros(n, legs, device=dev)
+        """(N, 4) time since each foot last had support contact [s] (0 while in contact)."""
+        self._air_time_landed = torch.zeros(n, legs, device=dev)
+        """(N, 4) flight time of the feet that touched down at the last step [s], else 0 (the ``feet_air_time``
+        reward term's input)."""
+        self._foot_contact_before = torch.ones(n, legs, dtype=torch.bool, device=dev)
+        """(N, 4) support contact of each foot after the step before."""
 
         # Commands.
         self.vel_commands = torch.zeros(n, cmd.VEL_CMD_DIM, device=dev)
@@ -207,6 +215,7 @@ class WidowGo1Env(VecEnv):
         self.sim.step()
         self._episode_length += 1
         self.common_step_counter += 1
+        self._update_air_time()
 
         # Commands: EE goal, due velocity resampling, periodic pushes.
         self.ee_goal.step()
@@ -297,6 +306,17 @@ class WidowGo1Env(VecEnv):
         return mu.goal_frame_to_world(self.ee_goal.current_cart(), self.sim.root_pos, yaw,
                                       self.cfg.commands.ee.frame_height)
 
+    def _update_air_time(self) -> None:
+        """Advance every foot's time in the air by one policy step; a foot in support contact
+        (``sim.foot_contact()``) ends its flight: its flight time goes to ``_air_time_landed`` (0 for the others) and
+        its clock restarts."""
+        contact = self.sim.foot_contact()
+        self._air_time += self.dt
+        landed = contact & ~self._foot_contact_before
+        self._air_time_landed = torch.where(landed, self._air_time, torch.zeros_like(self._air_time))
+        self._air_time.masked_fill_(contact, 0.0)
+        self._foot_contact_before = contact
+
     def _reward_state(self, state: dict[str, torch.Tensor]) -> RewardState:
         sim = self.sim
         forces_local = mu.quat_rotate_inverse(sim.foot_quat(), sim.foot_forces)
@@ -305,7 +325,7 @@ class WidowGo1Env(VecEnv):
             torques=sim.torques, joint_vel=sim.joint_vel[:, : self.num_actions], actions=self.applied_actions,
             policy_actions=self.last_actions, previous_policy_actions=self.previous_actions,
             foot_force_z=forces_local[..., 2], foot_sensor_z=sim.foot_sensor_forces[..., 2],
-            ee_sphere=self.ee_sphere(state["yaw"]),
+            foot_air_time_landed=self._air_time_landed, ee_sphere=self.ee_sphere(state["yaw"]),
             ee_goal_sphere=self.ee_goal.current_sphere, joints=self._joint_slices,
         )
 
@@ -377,6 +397,9 @@ class WidowGo1Env(VecEnv):
 
         # Buffers.
         self._episode_length.masked_fill_(mask, 0)
+        self._air_time.masked_fill_(mask.unsqueeze(-1), 0.0)
+        self._air_time_landed.masked_fill_(mask.unsqueeze(-1), 0.0)
+        self._foot_contact_before.masked_fill_(mask.unsqueeze(-1), True)  # a reset robot stands on its feet
         self._walked.masked_fill_(mask, 0.0)
         self._commanded.masked_fill_(mask, 0.0)
         self.action_buffer.masked_fill_(mask.view(1, -1, 1), 0.0)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import pytest
@@ -41,6 +42,7 @@ def fabricated_state() -> rw.RewardState:
         previous_policy_actions=previous,
         foot_force_z=torch.tensor([[30.0, 40.0, 0.0, 0.0], [35.0, 35.0, 35.0, 35.0]]),
         foot_sensor_z=torch.tensor([[10.0, 20.0, 0.0, -5.0], [0.0, 0.0, 0.0, 0.0]]),
+        foot_air_time_landed=torch.tensor([[0.7, 0.0, 0.3, 0.0], [0.9, 0.9, 0.0, 0.0]]),
         ee_sphere=torch.tensor([[0.5, 0.1, 0.2], [0.4, -0.3, 1.0]]),
         ee_goal_sphere=torch.tensor([[0.6, -0.1, 0.5], [0.4, -0.3, 1.0]]),
         joints=rw.joint_slices(widow_go1()),
@@ -56,6 +58,8 @@ def fabricated_state() -> rw.RewardState:
 # foot_contacts_z (sensor): env 0 100 + 400 + 0 + 25 = 525; env 1 0
 # foot_support_z (support force): env 0 900 + 1600 = 2500; env 1 4 x 35^2 = 4900
 # leg_action_rate: env 0 12 x 0.5^2 = 3; env 1 0
+# feet_air_time (target 0.5 s): env 0 (0.7 - 0.5) + (0.3 - 0.5) = 0 for FR and RR, the others did not land;
+#   env 1 two landings of 0.9 s, but its command is zero (standing): 0
 # tracking_ee_sphere: env 0 errors (0.1, 0.2, 0.3) x weights (2, 5/(3 pi), 5/(6 pi))
 #   = 0.2 + 1/(3 pi) + 0.25/pi = 0.2 + (7/12)/pi -> exp(-(0.2 + 7/(12 pi))); env 1 exp(0) = 1
 # arm_energy_abs_sum: env 0 |1| + |-2| + |1.5| + 0 + |0 x 9| + 0 = 4.5; env 1 0
@@ -69,6 +73,7 @@ EXPECTED = {
     "foot_contacts_z": [525.0, 0.0],
     "foot_support_z": [2500.0, 4900.0],
     "leg_action_rate": [3.0, 0.0],
+    "feet_air_time": [0.0, 0.0],
     "tracking_ee_sphere": [math.exp(-EE_ERR_0), 1.0],
     "arm_energy_abs_sum": [4.5, 0.0],
 }
@@ -81,6 +86,7 @@ STREAM_OF = {
     "foot_contacts_z": "loco",
     "foot_support_z": "loco",
     "leg_action_rate": "loco",
+    "feet_air_time": "loco",
     "tracking_ee_sphere": "manip",
     "arm_energy_abs_sum": "manip",
 }
@@ -102,7 +108,7 @@ def test_streams_order_and_assignment() -> None:
     assert {name: term.stream for name, term in reward_terms().items()} == STREAM_OF
     assert list(reward_terms())[:2] == ["tracking_ee_sphere", "arm_energy_abs_sum"]
     terms = rw.build_reward_terms(RewardsCfg(terms=reward_terms()))
-    off = {"foot_support_z", "leg_action_rate"}  # selectable, weight 0 by default
+    off = {"foot_support_z", "leg_action_rate", "feet_air_time"}  # selectable, weight 0 by default
     assert {t.name: t.stream for t in terms} == {k: v for k, v in STREAM_OF.items() if k not in off}
     assert {t.name: t.weight for t in terms} == {
         "tracking_lin_vel_x_l1": 0.5,
@@ -289,3 +295,14 @@ def test_penalty_ramp() -> None:
         torch.testing.assert_close(half[name], full[name])
     for name in ("hip_action_l2", "foot_contacts_z", "arm_energy_abs_sum"):
         torch.testing.assert_close(half[name], 0.5 * full[name])
+
+
+def test_feet_air_time_pays_long_steps_under_a_command() -> None:
+    """(air time - target) summed over the feet that landed, by hand: 0.7 s and 0.3 s landings at target 0.4 s give
+    0.3 - 0.1 = 0.2 under a command; the same landings under a zero command give 0; no landing gives 0."""
+    state = fabricated_state()
+    assert rw.feet_air_time(state, target=0.4).tolist() == pytest.approx([0.2, 0.0])
+    moving = dataclasses.replace(state, vel_commands=torch.tensor([[0.8, 0.5], [0.0, 0.7]]))
+    assert rw.feet_air_time(moving, target=0.4).tolist() == pytest.approx([0.2, 1.0])  # env 1: 2 x (0.9 - 0.4)
+    grounded = dataclasses.replace(moving, foot_air_time_landed=torch.zeros(2, 4))
+    assert rw.feet_air_time(grounded, target=0.4).tolist() == [0.0, 0.0]

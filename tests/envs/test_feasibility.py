@@ -87,7 +87,7 @@ def test_standing_loco_reward_is_positive_by_hand() -> None:
         base_lin_vel_b=torch.zeros(1, 3), base_ang_vel_b=torch.zeros(1, 3), vel_commands=torch.zeros(1, 2),
         torques=torch.full((1, 18), 3.0), joint_vel=torch.zeros(1, 18), actions=torch.zeros(1, 18),
         policy_actions=torch.zeros(1, 18), previous_policy_actions=torch.zeros(1, 18),
-        foot_force_z=torch.full((1, 4), fz), foot_sensor_z=torch.zeros(1, 4),
+        foot_force_z=torch.full((1, 4), fz), foot_sensor_z=torch.zeros(1, 4), foot_air_time_landed=torch.zeros(1, 4),
         ee_sphere=torch.tensor([[0.5, 0.0, 0.0]]), ee_goal_sphere=torch.tensor([[0.5, 0.0, 0.0]]),
         joints=rw.joint_slices(ROBOT),
     )
@@ -141,3 +141,36 @@ def test_an_open_loop_trot_walks_and_pays_more_than_standing_at_a_fast_command()
         assert abs(stand["v_x"]) < 0.05 and trot["v_x"] > 0.3, (stand["v_x"], trot["v_x"])
         assert trot["loco"] > stand["loco"] > 0.0, (stand["loco"], trot["loco"])
     assert abs(rows["mujoco"][1]["v_x"] - rows["newton"][1]["v_x"]) < 0.1, rows
+
+
+def test_a_trot_lands_its_feet_after_flights_and_standing_never_does() -> None:
+    """The env's foot flight clocks (the ``feet_air_time`` term's input) on the MuJoCo C backend: the scripted 2 Hz
+    trot lifts each diagonal pair for part of its 0.5 s cycle, so feet touch down after flights of 0.05-0.5 s and the
+    term pays under a command; a robot standing with zero actions never lands a foot."""
+    from legged_manip.evaluate.drive import CommandDriver, evaluation_env_cfg
+    from legged_manip.gaits import TrotCfg, trot_offsets
+    from legged_manip.tasks.registry import make_env
+
+    base = get_task("widow_go1").env_cfg_factory(num_envs=2, device="cpu")
+    base = dataclasses.replace(base, rewards=base.rewards.replace_term("feet_air_time", weight=1.0))
+    cfg = evaluation_env_cfg(base, num_envs=2, device="cpu", seed=0, terrain="flat", randomize_dynamics=False,
+                             episode_length_s=30.0, fall_tilt=1.0, backend="mujoco")
+    cfg = dataclasses.replace(cfg, sim=dataclasses.replace(cfg.sim, num_workers=1))
+    env = make_env(cfg)
+    driver, scale = CommandDriver(env), torch.tensor(cfg.control.leg_delta_range)
+    flights, paid = [], torch.zeros(2)
+    with torch.inference_mode():
+        for k in range(150):  # 3 s
+            driver.set_velocity(torch.tensor([0.6, 0.0]))
+            a = torch.zeros(2, env.num_actions)
+            a[1, env.robot.leg_slice] = trot_offsets(k * env.dt, env.robot, TrotCfg(frequency_hz=2.0)) / scale
+            env.step(a)
+            if k >= 50:  # after a second of settling
+                flights.append(env._air_time_landed.clone())
+                paid += env.step_info["contributions"]["feet_air_time"]
+    landed = torch.stack(flights)  # (T, 2, 4)
+    assert (landed[:, 0] == 0.0).all()  # standing: no foot ever takes off
+    trot = landed[:, 1][landed[:, 1] > 0.0]
+    assert trot.numel() >= 8  # every foot lands at least twice in 2 s of a 2 Hz trot
+    assert float(trot.min()) >= 0.02 - 1e-6 and float(trot.max()) <= 0.5 + 1e-6
+    assert paid[0] == 0.0 and paid[1] != 0.0
