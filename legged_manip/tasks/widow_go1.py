@@ -72,10 +72,10 @@ def reward_terms() -> dict[str, RewardTermCfg]:
         "foot_contacts_z": RewardTermCfg(func=func_ref(rw.foot_contacts_z), weight=-1e-4, stream="loco"),
         # the same on the support force instead of the sensor (ours, for comparison: off)
         "foot_support_z": RewardTermCfg(func=func_ref(rw.foot_support_z), weight=0.0, stream="loco"),
-        # sum over the feet that touched down of (air time - 0.5 s) while a command is active (legged_gym's
-        # feet_air_time, ours for the walking comparison: off)
+        # sum over the feet that touched down of (air time - 0.25 s: half a 2 Hz trot cycle; legged_gym's ANYmal
+        # uses 0.5 s) while a command is active (legged_gym's feet_air_time; ours, for the walking comparison: off)
         "feet_air_time": RewardTermCfg(func=func_ref(rw.feet_air_time), weight=0.0, stream="loco",
-                                       params={"target": 0.5}),
+                                       params={"target": 0.25}),
         # sum over the 12 leg joints of the squared change of the policy's action (legged_gym's action_rate; off)
         "leg_action_rate": RewardTermCfg(func=func_ref(rw.leg_action_rate), weight=0.0, stream="loco"),
     }
