@@ -58,7 +58,7 @@ def fabricated_state() -> rw.RewardState:
 # foot_contacts_z (sensor): env 0 100 + 400 + 0 + 25 = 525; env 1 0
 # foot_support_z (support force): env 0 900 + 1600 = 2500; env 1 4 x 35^2 = 4900
 # leg_action_rate: env 0 12 x 0.5^2 = 3; env 1 0
-# feet_air_time (target 0.5 s): env 0 (0.7 - 0.5) + (0.3 - 0.5) = 0 for FR and RR, the others did not land;
+# feet_air_time (target 0.25 s): env 0 (0.7 - 0.25) + (0.3 - 0.25) = 0.5 for FR and RR, the others did not land;
 #   env 1 two landings of 0.9 s, but its command is zero (standing): 0
 # tracking_ee_sphere: env 0 errors (0.1, 0.2, 0.3) x weights (2, 5/(3 pi), 5/(6 pi))
 #   = 0.2 + 1/(3 pi) + 0.25/pi = 0.2 + (7/12)/pi -> exp(-(0.2 + 7/(12 pi))); env 1 exp(0) = 1
@@ -73,7 +73,7 @@ EXPECTED = {
     "foot_contacts_z": [525.0, 0.0],
     "foot_support_z": [2500.0, 4900.0],
     "leg_action_rate": [3.0, 0.0],
-    "feet_air_time": [0.0, 0.0],
+    "feet_air_time": [0.5, 0.0],
     "tracking_ee_sphere": [math.exp(-EE_ERR_0), 1.0],
     "arm_energy_abs_sum": [4.5, 0.0],
 }
