@@ -57,6 +57,9 @@ class TrainArgs:
     take the checkpoint's weights; the optimizer, the iteration count, the beta / lambda schedules and the env's step
     count (the penalty ramp) start from zero, as in any new run. The networks' shapes must match this run's config.
     Empty: random initial weights."""
+    init_from_critic: bool = True
+    """With ``init_from``, also take the checkpoint's critic; ``--no-init-from-critic`` starts a fresh critic (e.g.
+    when ``--env.critic-base-velocity`` changes its input)."""
     plot: bool = True
     """Draw ``curves.png`` from ``metrics.csv`` at the end."""
     rsl_rl_console: bool = False

@@ -179,14 +179,14 @@ INIT_LOAD_CFG = {"actor": True, "critic": True, "optimizer": False, "iteration":
 """What ``--init-from`` takes from a checkpoint: the networks only (rsl-rl's ``load_cfg``)."""
 
 
-def init_networks(runner: Any, path: Path, device: str) -> None:
-    """Load the actor and critic weights of checkpoint ``path`` into ``runner`` (``--init-from``); a checkpoint of
-    other network shapes raises ConfigError naming the field."""
+def init_networks(runner: Any, path: Path, device: str, critic: bool = True) -> None:
+    """Load the actor (and with ``critic`` the critic) weights of checkpoint ``path`` into ``runner``
+    (``--init-from``); a checkpoint of other network shapes raises ConfigError naming the field."""
     import torch
 
     loaded = torch.load(path, weights_only=False, map_location=device)
     try:
-        runner.alg.load(loaded, INIT_LOAD_CFG, strict=True)
+        runner.alg.load(loaded, {**INIT_LOAD_CFG, "critic": critic}, strict=True)
     except (RuntimeError, KeyError) as err:
         first = str(err).splitlines()[0]
         raise ConfigError(f"init_from: {path} does not fit this run's networks ({type(err).__name__}: {first}); "
@@ -372,8 +372,9 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None, exit_
     start = 0
     if resume_from is None and args.init_from:
         source = init_checkpoint(args.init_from)
-        init_networks(runner, source, args.device)
-        print(f"networks from {source}; the optimizer, the counters and the schedules start at 0", flush=True)
+        init_networks(runner, source, args.device, critic=args.init_from_critic)
+        print(f"{'actor and critic' if args.init_from_critic else 'actor (a fresh critic)'} from {source}; the "
+              f"optimizer, the counters and the schedules start at 0", flush=True)
     if resume_from is not None:
         runner.load(str(resume_from), map_location=args.device)  # a GPU run may resume on another device
         start = runner.current_learning_iteration + 1 if runner.current_learning_iteration is not None else 0

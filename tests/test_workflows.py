@@ -824,8 +824,8 @@ def test_init_from_starts_a_new_run_from_the_checkpoints_networks(trained_run: P
     seen: dict[str, dict] = {}
     real_init = train.init_networks
 
-    def recording_init(runner, path, device):
-        real_init(runner, path, device)
+    def recording_init(runner, path, device, critic=True):
+        real_init(runner, path, device, critic=critic)
         seen["actor"] = {k: v.clone() for k, v in runner.alg._raw_actor.state_dict().items()}
         seen["critic"] = {k: v.clone() for k, v in runner.alg._raw_critic.state_dict().items()}
         seen["updates"] = {"num_updates": runner.alg.num_updates, "iteration": runner.current_learning_iteration}
@@ -848,3 +848,22 @@ def test_init_from_starts_a_new_run_from_the_checkpoints_networks(trained_run: P
         train.main(["widow_go1", *TINY, "--agent.max-iterations", "1", "--init-from", str(trained_run),
                     "--agent.actor.trunk-dims", "64", "--run-dir", str(tmp_path / "b")])
     assert "init_from" in str(err.value.code) and "does not fit" in str(err.value.code)
+
+
+def test_init_from_with_a_fresh_critic_of_another_input(trained_run: Path, tmp_path: Path) -> None:
+    """A critic that also sees the base velocity (``--env.critic-base-velocity``) has another input width: the
+    checkpoint's critic does not fit it, and ``--no-init-from-critic`` takes the actor alone."""
+    import torch
+
+    flags = ["widow_go1", *TINY, "--agent.max-iterations", "1", "--init-from", str(trained_run),
+             "--env.critic-base-velocity"]
+    with pytest.raises(SystemExit) as err:
+        train.main([*flags, "--run-dir", str(tmp_path / "a")])
+    assert "init_from" in str(err.value.code) and "does not fit" in str(err.value.code)
+    run = train.main([*flags, "--no-init-from-critic", "--run-dir", str(tmp_path / "b")])
+    first = torch.load(runs.checkpoint_file(run, 0), weights_only=False, map_location="cpu")
+    source = torch.load(runs.latest_checkpoint(trained_run), weights_only=False, map_location="cpu")
+    widths = [v.shape[-1] for k, v in first["critic_state_dict"].items() if k.endswith("weight") and v.dim() == 2]
+    source_widths = [v.shape[-1] for k, v in source["critic_state_dict"].items()
+                     if k.endswith("weight") and v.dim() == 2]
+    assert widths[0] == source_widths[0] + 3  # the critic's first layer reads 3 more inputs

@@ -367,6 +367,11 @@ class EnvCfg:
     """Frames of s_t kept for the adaptation module (paper Algorithm 1: s_{t-10:t-1})."""
     curriculum: CurriculumCfg = field(default_factory=CurriculumCfg)
     """Terrain curriculum (off by default)."""
+    critic_base_velocity: bool = False
+    """Append the base's linear velocity (base frame, 3 values [m/s]) to the critic's input, an asymmetric critic:
+    the velocity-tracking reward is then a function of what the critic sees (legged_gym's critic observes it; the
+    reference code's critic reads s_t and e_t only, and no part of s_t measures the base's velocity). The policy's
+    input is unchanged, so a policy trained with it deploys as any other. Ours; off by default."""
 
     def __post_init__(self) -> None:
         """Validate the whole tree (flags ``--env.*``)."""

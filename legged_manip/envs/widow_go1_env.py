@@ -50,6 +50,9 @@ except ImportError:  # pragma: no cover
 
 SPAWN_MARGIN = 6.0
 """Robots spawn at least this far [m] from the terrain edge."""
+CRITIC_VELOCITY_DIM = 3
+"""Width of the base velocity the critic's input ends with under ``EnvCfg.critic_base_velocity`` (v_x, v_y, v_z in
+the base frame)."""
 
 
 class WidowGo1Env(VecEnv):
@@ -130,7 +133,7 @@ class WidowGo1Env(VecEnv):
         self.observation_space = gym.spaces.Dict({
             "policy": box(policy_dim), "privileged": box(privileged_dim),
             "history": box(cfg.history_length, policy_dim),
-            "critic": box(policy_dim + privileged_dim),
+            "critic": box(policy_dim + privileged_dim + (CRITIC_VELOCITY_DIM if cfg.critic_base_velocity else 0)),
         })
         """Per-env observation space of each group (the batch dimension is not included)."""
         clip = cfg.control.action_clip
@@ -425,9 +428,11 @@ class WidowGo1Env(VecEnv):
         history = self.history.get()
         self.history.push(policy, self._episode_length)
         privileged = self.privileged.clone()
+        critic = (policy, privileged)
+        if self.cfg.critic_base_velocity:
+            critic += (torch.nan_to_num(state["lin_vel_b"]).clamp(-OBS_CLAMP, OBS_CLAMP),)
         return TensorDict(
-            {"policy": policy, "privileged": privileged, "history": history,
-             "critic": torch.cat((policy, privileged), dim=-1)},
+            {"policy": policy, "privileged": privileged, "history": history, "critic": torch.cat(critic, dim=-1)},
             batch_size=[self.num_envs], device=self.device,
         )
 

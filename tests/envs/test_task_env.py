@@ -130,3 +130,23 @@ def test_env_leaves_its_config_untouched() -> None:
     assert dataclasses.asdict(cfg) == snapshot
     with pytest.raises(dataclasses.FrozenInstanceError):
         cfg.sim.num_envs = 3  # type: ignore[misc]
+
+
+def test_critic_base_velocity_appends_the_base_velocity_to_the_critic_only() -> None:
+    """``critic_base_velocity``: the critic's input is s_t, e_t, then the base velocity in the base frame; the
+    policy's input and the space of every other group stay as they are (MuJoCo C worlds, 3 envs)."""
+    from legged_manip import math_utils as mu
+
+    base = _flat(widow_go1_env_cfg(num_envs=3))
+    base = dataclasses.replace(base, sim=dataclasses.replace(base.sim, backend="mujoco", num_workers=1))
+    plain = WidowGo1Env(base)
+    env = WidowGo1Env(dataclasses.replace(base, critic_base_velocity=True))
+    for name in ("policy", "privileged", "history"):
+        assert env.observation_space[name].shape == plain.observation_space[name].shape
+    assert env.observation_space["critic"].shape[0] == plain.observation_space["critic"].shape[0] + 3
+    env.sim.set_root_velocity_xy(torch.tensor([[0.4, -0.2]]).expand(3, 2))
+    obs, *_ = env.step(torch.zeros(3, env.num_actions))
+    velocity = mu.quat_rotate_inverse(env.sim.root_quat, env.sim.root_lin_vel_w)
+    torch.testing.assert_close(obs["critic"][:, -3:], velocity)
+    assert float(velocity[:, 0].abs().min()) > 0.1  # the push shows, not a zero vector
+    torch.testing.assert_close(obs["critic"][:, :-3], torch.cat((obs["policy"], obs["privileged"]), dim=-1))
