@@ -316,7 +316,7 @@ INTERRUPT_SIGNALS = {signal.SIGINT: "Ctrl-C (SIGINT)", signal.SIGTERM: "SIGTERM"
 
 
 class Interrupted(KeyboardInterrupt):
-    """Raised inside the training loop by SIGTERM (SIGINT raises Python's own KeyboardInterrupt)."""
+    """Raised inside the training loop by one of :data:`INTERRUPT_SIGNALS`."""
 
     def __init__(self, signum: int) -> None:
         """The signal that stopped the run."""
@@ -325,8 +325,13 @@ class Interrupted(KeyboardInterrupt):
 
 
 @contextlib.contextmanager
-def _stop_on_sigterm() -> Iterator[None]:
-    """While active, SIGTERM (a scheduler's or a container's stop) interrupts the main thread as Ctrl-C does."""
+def _stop_on_signals() -> Iterator[None]:
+    """While active, SIGINT and SIGTERM (a scheduler's or a container's stop) interrupt the main thread.
+
+    SIGINT gets its own handler too: a process started in the background by a script (``cmd &`` without job
+    control, ``nohup``) inherits SIGINT ignored, and Python then installs no Ctrl-C handler, so ``kill -INT`` or
+    ``timeout -s INT`` would not stop (or save) the run.
+    """
     if threading.current_thread() is not threading.main_thread():
         yield
         return
@@ -334,11 +339,12 @@ def _stop_on_sigterm() -> Iterator[None]:
     def stop(signum: int, frame: Any) -> None:
         raise Interrupted(signum)
 
-    previous = signal.signal(signal.SIGTERM, stop)
+    previous = {signum: signal.signal(signum, stop) for signum in INTERRUPT_SIGNALS}
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
 
 
 def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None, exit_on_interrupt: bool = False) -> Path:
@@ -394,11 +400,11 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None, exit_
                    f"train; pass --agent.max-iterations > {start} (a total) to continue")
     stopped_by: int | None = None
     try:
-        with _stop_on_sigterm():
+        with _stop_on_signals():
             if remaining > 0:
                 runner.learn(num_learning_iterations=remaining, init_at_random_ep_len=resume_from is None)
     except KeyboardInterrupt as err:
-        stopped_by = err.signum if isinstance(err, Interrupted) else signal.SIGINT
+        stopped_by = err.signum if isinstance(err, Interrupted) else signal.SIGINT  # raised by other code
         if is_main:
             it = runner.current_learning_iteration or 0
             path = checkpoint_file(run_dir, it)

@@ -14,20 +14,29 @@ import pytest
 pytestmark = pytest.mark.slow  # builds the simulator, trains or starts processes (make test-fast skips it)
 
 
-def _start_and_wait(run_dir: Path, stdout: int = subprocess.DEVNULL) -> subprocess.Popen:
-    """Start a tiny CPU run and return once it has finished 3 iterations."""
+def _start_and_wait(run_dir: Path, ignore_sigint: bool = False) -> tuple[subprocess.Popen, Path]:
+    """Start a tiny CPU run and return it, and the file its output goes to, once it has finished 3 iterations.
+
+    ``ignore_sigint``: start it as a script's background job is started (``cmd &`` without job control), with
+    SIGINT ignored, which Python would otherwise keep.
+    """
     cmd = [sys.executable, "-m", "legged_manip.train", "widow_go1", "--run-dir", str(run_dir),
            "--env.sim.num-envs", "2", "--agent.num-steps-per-env", "4", "--agent.max-iterations", "500",
            "--agent.save-interval", "1000", "--no-plot"]
-    proc = subprocess.Popen(cmd, stdout=stdout, stderr=subprocess.PIPE, text=True)
+    log = run_dir.parent / "train.log"  # a file, not a pipe: nothing blocks on a full pipe while the test waits
+    with open(log, "w") as out:
+        proc = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, text=True,
+                                preexec_fn=(lambda: signal.signal(signal.SIGINT, signal.SIG_IGN)) if ignore_sigint
+                                else None)
     metrics = run_dir / "metrics.csv"
     deadline = time.monotonic() + 300
     while time.monotonic() < deadline and proc.poll() is None:
         if metrics.exists() and len(metrics.read_text().splitlines()) >= 4:  # header + 3 iterations
             break
         time.sleep(0.5)
-    assert proc.poll() is None, proc.stderr.read() if proc.stderr else ""
-    return proc
+    assert proc.poll() is None, log.read_text()[-2000:]
+    assert metrics.exists() and len(metrics.read_text().splitlines()) >= 4, log.read_text()[-2000:]
+    return proc, log
 
 
 def _checkpoints(run_dir: Path) -> list[Path]:
@@ -37,9 +46,10 @@ def _checkpoints(run_dir: Path) -> list[Path]:
 def test_sigterm_saves_a_checkpoint_and_exits_non_zero(tmp_path: Path) -> None:
     """A scheduler's stop (SIGTERM) saves the current iteration, prints the resume command, exits 128 + 15."""
     run_dir = tmp_path / "run"
-    proc = _start_and_wait(run_dir, stdout=subprocess.PIPE)
+    proc, log = _start_and_wait(run_dir)
     proc.send_signal(signal.SIGTERM)
-    out, _ = proc.communicate(timeout=120)
+    proc.wait(timeout=120)
+    out = log.read_text()
     assert proc.returncode == 128 + signal.SIGTERM, out[-2000:]
     saved = _checkpoints(run_dir)
     assert saved and int(saved[-1].stem.split("_")[1]) >= 2, [p.name for p in saved]
@@ -48,12 +58,16 @@ def test_sigterm_saves_a_checkpoint_and_exits_non_zero(tmp_path: Path) -> None:
 
 
 def test_sigint_saves_a_checkpoint_that_resume_continues(tmp_path: Path) -> None:
+    """SIGINT saves and stops a run even one started with SIGINT ignored (``timeout -s INT`` on a background job),
+    and ``--resume`` continues it."""
     run_dir = tmp_path / "run"
-    proc = _start_and_wait(run_dir)
+    proc, log = _start_and_wait(run_dir, ignore_sigint=True)
     metrics = run_dir / "metrics.csv"
     proc.send_signal(signal.SIGINT)
     proc.wait(timeout=120)
-    assert proc.returncode == 128 + signal.SIGINT  # not 0: a script can tell an interrupted run from a finished one
+    # not 0: a script can tell an interrupted run from a finished one
+    assert proc.returncode == 128 + signal.SIGINT, log.read_text()[-2000:]
+    assert "interrupted by Ctrl-C (SIGINT)" in log.read_text()
     saved = _checkpoints(run_dir)
     assert saved and int(saved[-1].stem.split("_")[1]) >= 2, [p.name for p in saved]
     last = int(saved[-1].stem.split("_")[1])
