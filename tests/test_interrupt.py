@@ -39,6 +39,16 @@ def _start_and_wait(run_dir: Path, ignore_sigint: bool = False) -> tuple[subproc
     return proc, log
 
 
+def _wait_or_kill(proc: subprocess.Popen, timeout: float = 120) -> None:
+    """Wait for ``proc`` to exit; one that does not within ``timeout`` is killed (no run left behind) and fails."""
+    try:
+        proc.wait(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+        pytest.fail(f"the run did not exit within {timeout:.0f} s of the signal")
+
+
 def _checkpoints(run_dir: Path) -> list[Path]:
     return sorted(run_dir.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
 
@@ -48,7 +58,7 @@ def test_sigterm_saves_a_checkpoint_and_exits_non_zero(tmp_path: Path) -> None:
     run_dir = tmp_path / "run"
     proc, log = _start_and_wait(run_dir)
     proc.send_signal(signal.SIGTERM)
-    proc.wait(timeout=120)
+    _wait_or_kill(proc)
     out = log.read_text()
     assert proc.returncode == 128 + signal.SIGTERM, out[-2000:]
     saved = _checkpoints(run_dir)
@@ -64,7 +74,7 @@ def test_sigint_saves_a_checkpoint_that_resume_continues(tmp_path: Path) -> None
     proc, log = _start_and_wait(run_dir, ignore_sigint=True)
     metrics = run_dir / "metrics.csv"
     proc.send_signal(signal.SIGINT)
-    proc.wait(timeout=120)
+    _wait_or_kill(proc)
     # not 0: a script can tell an interrupted run from a finished one
     assert proc.returncode == 128 + signal.SIGINT, log.read_text()[-2000:]
     assert "interrupted by Ctrl-C (SIGINT)" in log.read_text()
