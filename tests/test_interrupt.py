@@ -35,7 +35,10 @@ def _start_and_wait(run_dir: Path, ignore_sigint: bool = False) -> tuple[subproc
             break
         time.sleep(0.5)
     assert proc.poll() is None, log.read_text()[-2000:]
-    assert metrics.exists() and len(metrics.read_text().splitlines()) >= 4, log.read_text()[-2000:]
+    if not (metrics.exists() and len(metrics.read_text().splitlines()) >= 4):
+        proc.kill()
+        proc.wait()
+        pytest.fail(f"no 3 iterations within 300 s:\n{log.read_text()[-2000:]}")
     return proc, log
 
 
