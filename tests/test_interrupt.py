@@ -29,17 +29,24 @@ def _start_and_wait(run_dir: Path, ignore_sigint: bool = False) -> tuple[subproc
                                 preexec_fn=(lambda: signal.signal(signal.SIGINT, signal.SIG_IGN)) if ignore_sigint
                                 else None)
     metrics = run_dir / "metrics.csv"
+
+    def three_iterations() -> bool:
+        return metrics.exists() and len(metrics.read_text().splitlines()) >= 4  # header + 3 iterations
+
     deadline = time.monotonic() + 300
-    while time.monotonic() < deadline and proc.poll() is None:
-        if metrics.exists() and len(metrics.read_text().splitlines()) >= 4:  # header + 3 iterations
-            break
+    while time.monotonic() < deadline and proc.poll() is None and not three_iterations():
         time.sleep(0.5)
     assert proc.poll() is None, log.read_text()[-2000:]
-    if not (metrics.exists() and len(metrics.read_text().splitlines()) >= 4):
-        proc.kill()
-        proc.wait()
-        pytest.fail(f"no 3 iterations within 300 s:\n{log.read_text()[-2000:]}")
+    if not three_iterations():
+        _kill_and_fail(proc, f"no 3 iterations within 300 s:\n{log.read_text()[-2000:]}")
     return proc, log
+
+
+def _kill_and_fail(proc: subprocess.Popen, message: str) -> None:
+    """Kill ``proc`` (no run left training behind a failed test) and fail with ``message``."""
+    proc.kill()
+    proc.wait()
+    pytest.fail(message)
 
 
 def _wait_or_kill(proc: subprocess.Popen, timeout: float = 120) -> None:
@@ -47,9 +54,7 @@ def _wait_or_kill(proc: subprocess.Popen, timeout: float = 120) -> None:
     try:
         proc.wait(timeout=timeout)
     except subprocess.TimeoutExpired:
-        proc.kill()
-        proc.wait()
-        pytest.fail(f"the run did not exit within {timeout:.0f} s of the signal")
+        _kill_and_fail(proc, f"the run did not exit within {timeout:.0f} s of the signal")
 
 
 def _checkpoints(run_dir: Path) -> list[Path]:
