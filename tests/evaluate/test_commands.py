@@ -84,3 +84,18 @@ def test_shipped_policy_on_two_commands(tmp_path: Path, monkeypatch: pytest.Monk
     saved = json.loads((tmp_path / "commands.json").read_text())
     assert [r["v_x_cmd"] for r in saved["results"]] == [0.0, 0.5]
     assert (tmp_path / "commands.md").read_text().count("\n| ") == 3  # the header row and 2 command rows
+
+
+@pytest.mark.slow  # builds the simulator
+def test_shipped_cpu_policy_walks_forward_in_mujoco_c(tmp_path: Path) -> None:
+    """The CPU-trained policy (``resources/policies/widow_go1_cpu``), loaded from its folder as a user does, walks
+    forward when asked for 0.9 m/s and stands at a zero command, in MuJoCo C worlds, none falling. A change of the
+    observation layout, the action order or the checkpoint format that the folder no longer fits fails here: a
+    policy that receives the wrong inputs falls or stands (the GPU policy, which stands, moves 0.000 m/s)."""
+    out = main(["commands", str(RESOURCES_DIR / "policies" / "widow_go1_cpu"), "--backend", "mujoco", "--worlds", "2",
+                "--seconds", "2", "--command", "0", "0", "--command", "0.9", "0", "--out", str(tmp_path)])
+    still, forward = out["results"]
+    assert still.fell == forward.fell == 0
+    assert abs(still.v_x) < 0.05 and still.leg_action_change < 0.01
+    assert forward.v_x > 0.2, f"the CPU policy moved {forward.v_x:+.3f} m/s at the 0.9 m/s command"
+    assert forward.leg_action_change > 0.05 and forward.error < forward.standing_error
