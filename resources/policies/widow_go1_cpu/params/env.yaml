@@ -130,7 +130,7 @@ rewards:
       params: {}
     tracking_ang_vel_yaw_exp:
       func: legged_manip.envs.rewards:tracking_ang_vel_yaw_exp
-      weight: 0.15
+      weight: 1.2
       stream: loco
       params:
         sigma: 1.0
@@ -173,7 +173,7 @@ rewards:
   divisor: 100.0
   positive_streams:
   - loco
-  penalty_ramp_steps: 8000
+  penalty_ramp_steps: 0
 termination:
   base_height: 0.23
   roll_limit: 0.2
