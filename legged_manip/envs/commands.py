@@ -50,12 +50,24 @@ def sample_velocity_commands(cfg: VelocityCommandCfg, n: int, generator: torch.G
                              device: torch.device | str) -> torch.Tensor:
     """Draw ``n`` velocity commands: v_x ~ U(lin_vel_x_range), yaw rate ~ U(ang_vel_yaw_range), then the dead band.
 
+    With ``cfg.turn_in_place_share`` > 0, that share of the commands (chosen at random) turns on the spot instead:
+    v_x = 0, |yaw rate| ~ U(dead_band_ang_vel_yaw, max |yaw range|) with a random sign. The extra numbers are drawn
+    only then, so the default draws the reference's stream unchanged.
+
     Returns:
         (n, 2) commands (v_x [m/s], yaw rate [rad/s]).
     """
     low = (cfg.lin_vel_x_range[0], cfg.ang_vel_yaw_range[0])
     high = (cfg.lin_vel_x_range[1], cfg.ang_vel_yaw_range[1])
-    return apply_dead_band(sample_uniform(low, high, (n, VEL_CMD_DIM), generator, device), cfg)
+    commands = apply_dead_band(sample_uniform(low, high, (n, VEL_CMD_DIM), generator, device), cfg)
+    if cfg.turn_in_place_share <= 0.0:
+        return commands
+    extra = torch.rand((n, 3), generator=generator, device=device)  # (chosen, |yaw| fraction, sign)
+    yaw_max = max(abs(cfg.ang_vel_yaw_range[0]), abs(cfg.ang_vel_yaw_range[1]))
+    yaw_min = min(cfg.dead_band_ang_vel_yaw, yaw_max)
+    magnitude = yaw_min + (yaw_max - yaw_min) * extra[:, 1]
+    turn = torch.stack((torch.zeros_like(magnitude), torch.where(extra[:, 2] < 0.5, -magnitude, magnitude)), dim=-1)
+    return torch.where((extra[:, 0] < cfg.turn_in_place_share).unsqueeze(-1), turn, commands)
 
 
 def resample_velocity_commands(commands: torch.Tensor, mask: torch.Tensor, cfg: VelocityCommandCfg,

@@ -103,6 +103,10 @@ class VelocityCommandCfg:
     (reference code: 0.3)."""
     dead_band_ang_vel_yaw: Annotated[float, _NON_NEGATIVE] = 0.6
     """Yaw-rate half of the dead band [rad/s] (reference code: 0.6)."""
+    turn_in_place_share: Annotated[float, Range(0.0, 1.0)] = 0.0
+    """Share of the drawn commands that turn on the spot: v_x = 0 and |yaw rate| ~ U(``dead_band_ang_vel_yaw``, the
+    range's largest |yaw rate|), either sign (ours, off by default: the reference's uniform draw almost never asks
+    for a pure turn; ``docs/fidelity.md``)."""
 
     def __post_init__(self) -> None:
         """Store sequences as tuples (validated by :class:`EnvCfg`)."""

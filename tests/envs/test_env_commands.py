@@ -55,6 +55,22 @@ def test_sample_velocity_commands_ranges_and_determinism() -> None:
     assert abs(cmd.is_zero_command(a).float().mean().item() - 0.2) < 0.04
 
 
+def test_turn_in_place_share() -> None:
+    """A 0.3 share turns on the spot (v_x 0, |yaw| in (0.6, 1], both signs); the rest follow the reference draw."""
+    cfg = VelocityCommandCfg(turn_in_place_share=0.3)
+    a = cmd.sample_velocity_commands(cfg, 4000, gen(2), "cpu")
+    torch.testing.assert_close(a, cmd.sample_velocity_commands(cfg, 4000, gen(2), "cpu"))
+    turn = (a[:, 0] == 0.0) & (a[:, 1].abs() >= 0.6)
+    # P(turn) = 0.3 + 0.7 x P(the uniform draw lands on v_x = 0 with |yaw| >= 0.6) = 0.3 (v_x = 0 has measure zero)
+    assert abs(turn.float().mean().item() - 0.3) < 0.03
+    assert (a[turn, 1].abs() <= 1.0).all()
+    assert abs((a[turn, 1] > 0).float().mean().item() - 0.5) < 0.06
+    # The default draws no extra numbers: its stream is the reference's
+    base = cmd.sample_velocity_commands(VelocityCommandCfg(), 4000, gen(2), "cpu")
+    kept = ~turn
+    torch.testing.assert_close(a[kept], base[kept])
+
+
 def test_resample_only_masked_envs() -> None:
     """Masked envs get new commands, the others keep theirs exactly."""
     cfg = VelocityCommandCfg(lin_vel_x_range=(0.5, 0.9))  # always active, so new commands differ
