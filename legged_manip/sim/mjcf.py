@@ -12,7 +12,8 @@ simulator (``legged_manip.sim.simulator``) adds to the same file:
   that, listed inactive up to ``contact_gap`` (``gap`` = half of it per geom: MuJoCo 3.17 adds the two geoms'
   margins and gaps of a pair), pyramidal cone, ``implicitfast`` integrator, friction ``friction`` with the robot's
   geoms winning the priority over the ground;
-- armature on the leg and arm joints, and a stiff position servo (kp, kv, clipped to the finger effort) on each
+- the joint limits of :data:`JOINT_LIMIT_SOLREF` and :data:`JOINT_LIMIT_SOLIMP` on every joint (Newton's model gets the
+  same), armature on the leg and arm joints, and a stiff position servo (kp, kv, clipped to the finger effort) on each
   finger;
 - sites at the end effector and at the foot centres.
 
@@ -39,6 +40,12 @@ GROUND = "ground"
 """Name of the ground plane geom."""
 EE_SITE = "ee"
 """Name of the site at the end-effector frame (``RobotDescription.ee_body``)."""
+JOINT_LIMIT_SOLREF = (0.02, 1.0)
+"""The joint-limit constraint of both backends, MuJoCo's (time constant [s], damping ratio): MuJoCo's default, a
+stiff, critically damped limit, the nearest of its soft constraints to the hard PhysX limits the authors trained with
+(``docs/fidelity.md``). Set explicitly on every joint here and in the Newton simulator's MuJoCo-Warp model."""
+JOINT_LIMIT_SOLIMP = (0.9, 0.95, 0.001, 0.5, 2.0)
+"""The joint-limit impedance of both backends (MuJoCo's default ``solimp``)."""
 
 
 def _check_range(name: str, value: float, low: float, high: float, *, low_open: bool = False) -> None:
@@ -157,6 +164,7 @@ def build_spec(robot: RobotDescription, cfg: MujocoSimCfg) -> mujoco.MjSpec:
     spec.option.timestep = cfg.physics_dt
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.cone = mujoco.mjtCone.mjCONE_PYRAMIDAL
+    spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_MULTICCD  # one contact per convex pair, as Newton's model
     names = {b.name for b in spec.bodies}
     for body in (robot.base_body, robot.ee_body, robot.gripper_body, *robot.foot_bodies, *robot.calf_bodies):
         if body not in names:
@@ -188,6 +196,9 @@ def build_spec(robot: RobotDescription, cfg: MujocoSimCfg) -> mujoco.MjSpec:
     spec.worldbody.add_geom(name=GROUND, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.0, 0.0, 1.0],
                             friction=friction, margin=0.0, gap=gap, priority=0)
 
+    for name in robot.all_joints:
+        spec.joint(name).solref_limit = list(JOINT_LIMIT_SOLREF)
+        spec.joint(name).solimp_limit = list(JOINT_LIMIT_SOLIMP)
     for name in robot.leg_joints:
         spec.joint(name).armature = cfg.armature_leg
     for name in robot.arm_joints:
@@ -207,4 +218,4 @@ def build_model(robot: RobotDescription, cfg: MujocoSimCfg) -> mujoco.MjModel:
     return build_spec(robot, cfg).compile()
 
 
-__all__ = ["EE_SITE", "GROUND", "ROOT_JOINT", "MujocoSimCfg", "action_scale_of", "build_model", "build_spec"]
+__all__ = ["EE_SITE", "GROUND", "JOINT_LIMIT_SOLIMP", "JOINT_LIMIT_SOLREF", "ROOT_JOINT", "MujocoSimCfg", "action_scale_of", "build_model", "build_spec"]

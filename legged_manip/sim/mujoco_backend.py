@@ -129,6 +129,7 @@ class MujocoWorlds(StateViews):
         self.num_actuated, self.num_joints = r.num_actuated, r.num_joints
         heights = None if cfg.terrain.kind == "flat" else fractal_heights(cfg.terrain)
         base = build_world_spec(cfg, r, heights).compile()
+        self._nominal_model = copy.copy(base)
         self._models = [base] + [copy.copy(base) for _ in range(n - 1)]
         """One model per world, in this process (the workers hold their own copies, kept equal)."""
         self._index_model(base)
@@ -403,6 +404,11 @@ class MujocoWorlds(StateViews):
         out = torch.zeros(self.num_envs, dtype=torch.bool)
         out[[w for part in hits for w in part]] = True
         return out
+
+    @property
+    def mujoco_model(self) -> mujoco.MjModel:
+        """The nominal MuJoCo model of one world (before any per-world randomization)."""
+        return self._nominal_model
 
     def close(self) -> None:
         """Stop the worker processes."""

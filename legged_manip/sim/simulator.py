@@ -13,11 +13,13 @@ them at a commanded opening. Every state the task reads is a zero-copy torch vie
 
 from __future__ import annotations
 
+import contextlib
 import os
 import sys
 import tempfile
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 
+import mujoco
 import numpy as np
 import torch
 import warp as wp
@@ -51,11 +53,13 @@ def init_warp() -> None:
 init_warp()
 
 import newton  # noqa: E402
+from newton._src.solvers.mujoco.constants import SOLREF_MODE_RAW  # noqa: E402  (pinned newton; not re-exported)
 from newton.sensors import SensorContact  # noqa: E402
 
 from legged_manip.robot import RobotDescription  # noqa: E402
 from legged_manip.sim.config import SimCfg  # noqa: E402
-from legged_manip.sim.inertia import add_point_masses  # noqa: E402
+from legged_manip.sim.inertia import add_point_masses, fused_mass_properties  # noqa: E402
+from legged_manip.sim.mjcf import JOINT_LIMIT_SOLIMP, JOINT_LIMIT_SOLREF  # noqa: E402
 from legged_manip.sim.terrain import TerrainSampler, fractal_heights  # noqa: E402
 from legged_manip.sim.views import ROOT_COORDS, ROOT_DOFS, ROOT_POS, ROOT_QUAT, BodyIndices, StateViews  # noqa: E402
 
@@ -198,6 +202,7 @@ class WidowGo1Sim(StateViews):
             collapse_fixed_joints=True,
             enable_self_collisions=True,
         )
+        self._set_fused_mass_properties(rb)
         labels = [lbl.split("/")[-1] for lbl in rb.joint_label]
         # The URDF lists the non-root joints in policy order and Newton keeps the file order (depth-first), so policy
         # index i is Newton joint i.
@@ -219,6 +224,22 @@ class WidowGo1Sim(StateViews):
         # Robot shapes win MuJoCo's contact-parameter priority over the ground: a contact takes the robot's
         # friction, so the per-world friction randomization is the effective coefficient.
         return rb
+
+    def _set_fused_mass_properties(self, rb: newton.ModelBuilder) -> None:
+        """Give every body the mass properties of its fused links (:func:`fused_mass_properties`): Newton 1.8.0's
+        ``collapse_fixed_joints`` adds a fused child's inertia about the joint origin and never moves the sum to the
+        merged COM (a calf's Ixx +72 % with its foot, ``gripper_link`` +83 %)."""
+        props = fused_mass_properties(self.cfg.resolved_urdf_path)
+        for i, label in enumerate(rb.body_label):
+            name = label.split("/")[-1]
+            if name not in props:
+                raise RuntimeError(f"Newton body {name!r} is no fused body of {self.cfg.resolved_urdf_path}")
+            p = props[name]
+            rb.body_mass[i] = p.mass
+            rb.body_inv_mass[i] = 1.0 / p.mass if p.mass > 0.0 else 0.0
+            rb.body_com[i] = wp.vec3(*p.com)
+            rb.body_inertia[i] = wp.mat33(*p.inertia.ravel())
+            rb.body_inv_inertia[i] = wp.mat33(*(np.linalg.inv(p.inertia) if p.mass > 0.0 else p.inertia).ravel())
 
     def _build_model(self) -> None:
         cfg, r = self.cfg, self.robot
@@ -267,6 +288,13 @@ class WidowGo1Sim(StateViews):
             builder.add_shape_heightfield(heightfield=hfield, cfg=ground_cfg)
             self.terrain = TerrainSampler(torch.as_tensor(heights, device=self.device), (hx, hy))
         self.model = builder.finalize(device=self.wp_device)
+        # One joint-limit model for both backends: MuJoCo's raw solref / solimp of the MuJoCo C model on every joint,
+        # instead of the per-joint soft limits Newton derives from its joint_limit_ke / kd.
+        limit_mode = self.model.mujoco.solreflimit_mode.numpy()
+        limit_mode[:] = SOLREF_MODE_RAW
+        self.model.mujoco.solreflimit_mode.assign(limit_mode)
+        self.model.mujoco.solreflimit.assign(np.tile(np.float32(JOINT_LIMIT_SOLREF), (len(limit_mode), 1)))
+        self.model.mujoco.solimplimit.assign(np.tile(np.float32(JOINT_LIMIT_SOLIMP), (len(limit_mode), 1)))
         # Give every robot shape priority 1 over the ground (priority 0).
         priority = self.model.mujoco.geom_priority.numpy()
         n_robot_shapes = self._shapes_per_world * cfg.num_envs
@@ -401,12 +429,32 @@ class WidowGo1Sim(StateViews):
                   outputs=[self._wp_foot_sensor])
         self.contact_sensor.update(self.state_0, self.contacts, observables=self.observables)
 
-    def _capture(self) -> None:
-        # Warm up (compiles kernels, allocates solver scratch), then record one policy step.
-        self._substeps()
-        with wp.ScopedCapture(device=self.wp_device) as capture:
+    def _capture(self, record: bool = True) -> None:
+        """Warm up (one real policy step: compiles kernels, allocates solver scratch), record one policy step into a
+        CUDA graph (``record``; a capture only records), and put the state back as built, so that the graph's first
+        replay starts where an eager sim's first step does. ``record=False`` runs the same warm-up alone (the CPU's
+        check of this path)."""
+        with self._state_kept():
             self._substeps()
-        self._graph = capture.graph
+            if record:
+                with wp.ScopedCapture(device=self.wp_device) as capture:
+                    self._substeps()
+                self._graph = capture.graph
+
+    @contextlib.contextmanager
+    def _state_kept(self) -> Iterator[None]:
+        """Run the body, then put every world's joint state back as it was before, clear the solver's warm start as
+        after construction, and zero the torques and foot readings (they read zero until the next step)."""
+        n = self.num_envs
+        joint_q, joint_qd = self._joint_q.clone(), self._joint_qd.clone()
+        yield
+        self.reset_worlds(torch.ones(n, dtype=torch.bool, device=self.device), joint_q[:, :ROOT_COORDS],
+                          joint_qd[:, :ROOT_DOFS], joint_q[:, ROOT_COORDS:], joint_qd[:, ROOT_DOFS:])
+        data = getattr(self.solver, "mjw_data", None)
+        for name in ("qacc_warmstart", "cqacc_warmstart"):
+            buffer = getattr(data, name, None)
+            if buffer is not None:
+                buffer.zero_()
 
     # ------------------------------------------------------------------------------------------------------------
     # Stepping and reset
@@ -426,16 +474,8 @@ class WidowGo1Sim(StateViews):
         """Step every world once and put the state back as it was: compiles the step's kernels ahead of a timed loop
         (minutes on a cold kernel cache) without changing what follows. The solver's warm start is cleared as after
         construction; torques and foot readings read zero until the next step."""
-        n = self.num_envs
-        joint_q, joint_qd = self._joint_q.clone(), self._joint_qd.clone()
-        self.step()
-        self.reset_worlds(torch.ones(n, dtype=torch.bool, device=self.device), joint_q[:, :ROOT_COORDS],
-                          joint_qd[:, :ROOT_DOFS], joint_q[:, ROOT_COORDS:], joint_qd[:, ROOT_DOFS:])
-        data = getattr(self.solver, "mjw_data", None)
-        for name in ("qacc_warmstart", "cqacc_warmstart"):
-            buffer = getattr(data, name, None)
-            if buffer is not None:
-                buffer.zero_()
+        with self._state_kept():
+            self.step()
 
     def reset_worlds(self, mask: torch.Tensor, root_pose: torch.Tensor, root_vel: torch.Tensor,
                      joint_pos: torch.Tensor, joint_vel: torch.Tensor) -> None:
@@ -531,6 +571,12 @@ class WidowGo1Sim(StateViews):
         o = opening.clamp(self.robot.finger_closed, self.robot.finger_open)
         self._finger_target[:, 0] = o
         self._finger_target[:, 1] = -o
+
+    @property
+    def mujoco_model(self) -> mujoco.MjModel:
+        """The MuJoCo model (one world) that MuJoCo-Warp steps: Newton's conversion of :attr:`model`, what the
+        parity command compares with the MuJoCo C backend's."""
+        return self.solver.mj_model
 
     def contact_count(self) -> torch.Tensor:
         """Number of active contacts in the last step over all worlds (a 0-dim tensor)."""

@@ -275,3 +275,20 @@ def test_warm_up_leaves_the_state_as_it_was(flat_sim: WidowGo1Sim) -> None:
     torch.testing.assert_close(flat_sim._joint_q, q)
     torch.testing.assert_close(flat_sim._joint_qd, qd)
     assert torch.all(flat_sim.foot_sensor_forces == 0.0)
+
+
+def test_graph_warm_up_leaves_the_state_as_built() -> None:
+    """The CUDA graph's warm-up (``_capture`` without the recording, the CPU's run of that path) puts the state back:
+    the first step after it equals a fresh sim's first step (the graph once started a policy step ahead, 6.4e-3 rad
+    apart after one step)."""
+    cfg = SimCfg(num_envs=2, terrain=FLAT)
+    warmed, fresh = WidowGo1Sim(cfg), WidowGo1Sim(cfg)
+    q0, qd0 = warmed._joint_q.clone(), warmed._joint_qd.clone()
+    warmed._capture(record=False)
+    assert warmed._graph is None
+    torch.testing.assert_close(warmed._joint_q, q0, rtol=0.0, atol=0.0)
+    torch.testing.assert_close(warmed._joint_qd, qd0, rtol=0.0, atol=0.0)
+    for sim in (warmed, fresh):
+        sim.q_target[:, 2] = -1.2  # a target off the default pose, so that the step moves the joints
+        sim.step()
+    assert float((warmed._joint_q - fresh._joint_q).abs().max()) < 1e-6
