@@ -62,7 +62,7 @@ def joint_parameters(model: mujoco.MjModel, prefix: str = "") -> dict[str, dict[
     """Every hinge and slide joint: :data:`JOINT_FIELDS` (of its one dof), keyed by name less ``prefix``."""
     out = {}
     for j in range(model.njnt):
-        if model.jnt_type[j] not in (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE):
+        if int(model.jnt_type[j]) not in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)):
             continue
         dof = model.jnt_dofadr[j]
         out[_name(model, mujoco.mjtObj.mjOBJ_JOINT, j, prefix)] = {

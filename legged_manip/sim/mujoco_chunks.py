@@ -38,6 +38,17 @@ def raw_shapes(m: mujoco.MjModel) -> dict[str, tuple[int, ...]]:
             "sensordata": (m.nsensordata,), "actuator_force": (m.nu,)}
 
 
+_INSTABILITY_WARNINGS = (int(mujoco.mjtWarning.mjWARN_BADQPOS), int(mujoco.mjtWarning.mjWARN_BADQVEL),
+                         int(mujoco.mjtWarning.mjWARN_BADQACC))
+"""MuJoCo's warnings of a world it could not integrate and reset."""
+
+
+def _instability_warnings(d: mujoco.MjData) -> int:
+    """How often MuJoCo has reset ``d`` for a bad position, velocity or acceleration since the counters were zeroed
+    (by the step, or by MuJoCo's own reset of the data)."""
+    return sum(int(d.warning[k].number) for k in _INSTABILITY_WARNINGS)
+
+
 @dataclass
 class ChunkIO:
     """The shared arrays of every world (first axis: the world) and the actuator indices a chunk needs."""
@@ -100,11 +111,12 @@ class Chunk:
             m, d = self.models[w], self.datas[w]
             d.ctrl[io.act_idx] = io.targets[w]
             d.ctrl[io.finger_act_idx] = io.fingers[w]
-            due = d.time + (io.substeps - 0.5) * m.opt.timestep
+            for k in _INSTABILITY_WARNINGS:
+                d.warning[k].number = 0
             mujoco.mj_step(m, d, io.substeps)
-            # MuJoCo resets a world it cannot integrate (a bad position, velocity or acceleration; its warning
-            # counters name which) and sets its clock back to 0: the clock did not advance by all the substeps
-            io.unstable[w] = d.time < due
+            # MuJoCo resets a world it cannot integrate (a bad position, velocity or acceleration: its data, warnings
+            # included) and then counts the warning; a world's clock going back to 0 would miss a fresh world's
+            io.unstable[w] = _instability_warnings(d) > 0
             # MuJoCo's kinematics are those at the start of the last physics step: the foot velocities before it,
             # and the contact forces and actuator torques of that step
             self._copy_raw(w, before_last=True)
