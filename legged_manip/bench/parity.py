@@ -20,8 +20,8 @@ from legged_manip.cli import run_main
 from legged_manip.robot import widow_go1
 from legged_manip.sim.backends import build_sim
 from legged_manip.sim.config import BACKENDS, SimCfg, TerrainCfg
-from legged_manip.sim.mjcf import MujocoSimCfg, build_model
 from legged_manip.sim.mj_params import Difference, body_parameters, compare_models, joint_parameters
+from legged_manip.sim.mjcf import MujocoSimCfg, build_model
 
 PLACES = ((0.0, 0.0), (1.5, -1.0), (-2.0, 2.3))
 """World xy [m] of the three standing robots."""

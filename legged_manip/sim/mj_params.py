@@ -167,7 +167,8 @@ def compare_models(a: mujoco.MjModel, b: mujoco.MjModel, prefix_a: str = "", pre
         if rel > rtol:
             out.append(Difference(f"geoms of {body}", ", ".join(GEOM_FIELDS), ga, gb, rel))
     for field in OPTION_FIELDS:
-        va, vb = np.asarray(getattr(a.opt, field), dtype=np.float64), np.asarray(getattr(b.opt, field), dtype=np.float64)
+        va = np.asarray(getattr(a.opt, field), dtype=np.float64)
+        vb = np.asarray(getattr(b.opt, field), dtype=np.float64)
         rel = _rel(va, vb, 1e-9)
         if rel > rtol:
             out.append(Difference("option", field, va, vb, rel))
@@ -178,5 +179,6 @@ def compare_models(a: mujoco.MjModel, b: mujoco.MjModel, prefix_a: str = "", pre
     return out
 
 
-__all__ = ["BODY_FIELDS", "GEOM_FIELDS", "JOINT_FIELDS", "OPTION_FIELDS", "SIZE_USED", "Difference", "body_parameters", "collision_pairs",
-           "compare_models", "full_inertia", "geom_parameters", "joint_parameters"]
+__all__ = ["BODY_FIELDS", "GEOM_FIELDS", "JOINT_FIELDS", "OPTION_FIELDS", "SIZE_USED", "Difference",
+           "body_parameters", "collision_pairs", "compare_models", "full_inertia", "geom_parameters",
+           "joint_parameters"]

@@ -218,4 +218,5 @@ def build_model(robot: RobotDescription, cfg: MujocoSimCfg) -> mujoco.MjModel:
     return build_spec(robot, cfg).compile()
 
 
-__all__ = ["EE_SITE", "GROUND", "JOINT_LIMIT_SOLIMP", "JOINT_LIMIT_SOLREF", "ROOT_JOINT", "MujocoSimCfg", "action_scale_of", "build_model", "build_spec"]
+__all__ = ["EE_SITE", "GROUND", "JOINT_LIMIT_SOLIMP", "JOINT_LIMIT_SOLREF", "ROOT_JOINT", "MujocoSimCfg",
+           "action_scale_of", "build_model", "build_spec"]
