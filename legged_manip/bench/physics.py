@@ -95,28 +95,61 @@ def measure_rollout(num_envs: int, terrain: str, threads: int, steps: int, warmu
     return {"env_steps_per_s": num_envs * steps / dt}
 
 
+def random_target_run(device: str, graph: bool, num_envs: int = 64, steps: int = 25,
+                      perturbation: float = 0.0) -> dict[str, torch.Tensor]:
+    """``steps`` policy steps of ``num_envs`` worlds on rough ground towards seeded random targets, with the CUDA
+    graph or the eager physics path, the leg and arm joints of the start state moved by ``perturbation`` [rad].
+
+    Returns (steps, N, ...) tensors: ``q`` (root and joint coordinates), ``tau`` (PD torques) and ``foot`` (foot
+    contact forces, N x 4 x 3 per step)."""
+    sim = WidowGo1Sim(SimCfg(num_envs=num_envs, device=device, terrain=TerrainCfg(kind="rough"), use_cuda_graph=graph))
+    if (sim._graph is not None) != graph:
+        raise RuntimeError(f"expected the {'graph' if graph else 'eager'} path on {device}")
+    sim._joint_q[:, ROOT_COORDS:ROOT_COORDS + sim.num_actuated] += perturbation
+    g = torch.Generator(device=sim.device).manual_seed(0)
+    out: dict[str, list[torch.Tensor]] = {"q": [], "tau": [], "foot": []}
+    for _ in range(steps):
+        sim.q_target.copy_(sim.default_q + 0.2 * torch.randn(sim.q_target.shape, generator=g, device=sim.device))
+        sim.step()
+        out["q"].append(sim._joint_q.clone())
+        out["tau"].append(sim.torques.clone())
+        out["foot"].append(sim.foot_forces.clone())
+    return {k: torch.stack(v) for k, v in out.items()}
+
+
 def graph_and_eager_trajectories(device: str, num_envs: int = 64, steps: int = 25) -> tuple[dict, dict]:
-    """The same random-target run with the CUDA-graph and the eager physics path.
+    """The same random-target run (:func:`random_target_run`) with the CUDA-graph and the eager physics path."""
+    return random_target_run(device, True, num_envs, steps), random_target_run(device, False, num_envs, steps)
 
-    Returns one dict per path with (steps, N, ...) tensors: ``q`` (root and joint coordinates), ``tau`` (PD
-    torques) and ``foot`` (foot contact forces, N x 4 x 3 per step)."""
 
-    def run(graph: bool) -> dict:
-        sim = WidowGo1Sim(SimCfg(num_envs=num_envs, device=device, terrain=TerrainCfg(kind="rough"),
-                                 use_cuda_graph=graph))
-        if (sim._graph is not None) != graph:
-            raise RuntimeError(f"expected the {'graph' if graph else 'eager'} path on {device}")
-        g = torch.Generator(device=sim.device).manual_seed(0)
-        out: dict[str, list[torch.Tensor]] = {"q": [], "tau": [], "foot": []}
-        for _ in range(steps):
-            sim.q_target.copy_(sim.default_q + 0.2 * torch.randn(sim.q_target.shape, generator=g, device=sim.device))
-            sim.step()
-            out["q"].append(sim._joint_q.clone())
-            out["tau"].append(sim.torques.clone())
-            out["foot"].append(sim.foot_forces.clone())
-        return {k: torch.stack(v) for k, v in out.items()}
+CHAOS_PERTURBATION = 1e-6
+"""The start-state change [rad] of the chaos floor: far below what float reordering leaves after one step."""
+FIRST_STEP_Q_ATOL = 1e-3
+"""First step, every coordinate [m or rad]: the same inputs through the same kernels, only the float summation order
+may differ (measured on an H100: 1.2e-7; a sim that starts a step ahead: 6.4e-3)."""
+FIRST_STEP_TAU_ATOL = 0.05
+"""First step, every torque [N m] (efforts up to 23.7)."""
+ENSEMBLE_ATOL = {"mean_height": 5e-3, "mean_joint": 0.02, "foot_load": 0.05}
+"""The rollout's ensemble statistics may differ by this much, or by :data:`FLOOR_FACTOR` times the chaos floor where
+that is larger: two eager runs whose start differs by 1e-6 rad part by about 3 mm, 0.03 rad and 3 % over these 25
+steps (Warp's CPU device), so a fixed bound alone fails on float reordering."""
+FLOOR_FACTOR = 3.0
+"""How many times the chaos floor the ensemble statistics may differ by."""
 
-    return run(True), run(False)
+
+def eager_chaos_floor(device: str, num_envs: int = 64, steps: int = 25) -> dict[str, float]:
+    """:func:`graph_eager_differences` of two eager runs whose start differs by :data:`CHAOS_PERTURBATION`: how far
+    this contact system's ensemble statistics move on a change of float rounding's size."""
+    return graph_eager_differences(random_target_run(device, False, num_envs, steps),
+                                   random_target_run(device, False, num_envs, steps, CHAOS_PERTURBATION))
+
+
+def graph_bounds_hold(d: dict[str, float], floor: dict[str, float]) -> bool:
+    """Whether the differences ``d`` of the graph and eager runs are within the test's bounds: the first step
+    element by element (:data:`FIRST_STEP_Q_ATOL`, :data:`FIRST_STEP_TAU_ATOL`), the ensemble statistics within
+    :data:`ENSEMBLE_ATOL` or :data:`FLOOR_FACTOR` x the chaos floor ``floor``."""
+    return (d["first_q"] <= FIRST_STEP_Q_ATOL and d["first_tau"] <= FIRST_STEP_TAU_ATOL
+            and all(d[k] <= max(bound, FLOOR_FACTOR * floor[k]) for k, bound in ENSEMBLE_ATOL.items()))
 
 
 def graph_eager_differences(graph: dict, eager: dict) -> dict[str, float]:

@@ -1,29 +1,20 @@
 """The CUDA-graph path of the physics step gives the results of the eager path.
 
-The GPU test runs only where CUDA is; the bounds it applies are checked on hand-made runs on the CPU."""
+The GPU test runs only where CUDA is; the bounds it applies (``legged_manip.bench.physics.graph_bounds_hold``) are
+checked on hand-made runs on the CPU."""
 
 from __future__ import annotations
 
 import pytest
 import torch
 
-from legged_manip.bench.physics import graph_eager_differences
+from legged_manip.bench.physics import ENSEMBLE_ATOL, graph_bounds_hold, graph_eager_differences
 
 pytestmark = pytest.mark.slow  # builds the simulator, trains or starts processes (make test-fast skips it)
 
-# First step: the same inputs through the same kernels, only the float summation order may differ.
-FIRST_STEP_Q_ATOL = 1e-3  # m or rad
-FIRST_STEP_TAU_ATOL = 0.05  # N m (efforts up to 23.7)
-# Over the rollout: ensemble statistics of a chaotic contact system.
-MEAN_HEIGHT_ATOL = 5e-3  # m
-MEAN_JOINT_ATOL = 0.02  # rad
-FOOT_LOAD_RTOL = 0.05
 
-
-def _bounds_hold(d: dict[str, float]) -> bool:
-    return (d["first_q"] <= FIRST_STEP_Q_ATOL and d["first_tau"] <= FIRST_STEP_TAU_ATOL
-            and d["mean_height"] <= MEAN_HEIGHT_ATOL and d["mean_joint"] <= MEAN_JOINT_ATOL
-            and d["foot_load"] <= FOOT_LOAD_RTOL)
+def _bounds_hold(d: dict[str, float], floor: dict[str, float] | None = None) -> bool:
+    return graph_bounds_hold(d, floor or {k: 0.0 for k in ENSEMBLE_ATOL})
 
 
 def _fake_run(steps: int = 3, n: int = 4, joints: int = 2) -> dict:
@@ -57,12 +48,28 @@ def test_differences_by_hand() -> None:
     assert graph_eager_differences(a, c)["foot_load"] == pytest.approx(3 / 33, abs=1e-6)
 
 
+def test_the_chaos_floor_widens_only_the_ensemble_bounds() -> None:
+    """A floor lets the ensemble statistics differ by 3x what a 1e-6 rad start change moves them, never the first
+    step: the graph sim that started a policy step ahead (first step 6.4e-3 rad off) fails whatever the floor."""
+    a, b = _fake_run(), _fake_run()
+    b["q"][1:, :, 2] = 0.27  # every world 3 cm lower from step 1
+    d = graph_eager_differences(a, b)
+    assert not _bounds_hold(d)
+    assert _bounds_hold(d, {"mean_height": 0.011, "mean_joint": 0.0, "foot_load": 0.0})
+    assert not _bounds_hold(d, {"mean_height": 0.009, "mean_joint": 0.0, "foot_load": 0.0})
+    b["q"][0, 0, 7] += 6.4e-3
+    assert not _bounds_hold(graph_eager_differences(a, b), {k: 1.0 for k in ENSEMBLE_ATOL})
+
+
 @pytest.mark.skipif(not torch.cuda.is_available(), reason="needs a CUDA device (graph capture)")
 def test_graph_and_eager_paths_agree() -> None:
-    from legged_manip.bench.physics import graph_and_eager_trajectories
+    """The CUDA graph's physics is the eager physics: the first step equal to float reordering, the rollout's
+    ensemble statistics within the fixed bounds or 3x the chaos floor (two eager runs 1e-6 rad apart at the start)."""
+    from legged_manip.bench.physics import eager_chaos_floor, graph_and_eager_trajectories
 
     graph, eager = graph_and_eager_trajectories("cuda:0")
     assert all(torch.isfinite(v).all() for v in graph.values())
     d = graph_eager_differences(graph, eager)
-    print("graph vs eager:", d)
-    assert _bounds_hold(d), d
+    floor = eager_chaos_floor("cuda:0")
+    print("graph vs eager:", d, "chaos floor:", floor)
+    assert _bounds_hold(d, floor), (d, floor)
