@@ -1,0 +1,11 @@
+task: widow_go1
+preset: paper
+device: cuda:0
+run_name: ''
+run_dir: /work/main/logs/sweeps/walking_tracking/per_stream_flat_seed1
+logs_dir: /work/main/logs
+init_from: ''
+init_from_critic: true
+plot: true
+rsl_rl_console: false
+requested_use_cuda_graph: true
