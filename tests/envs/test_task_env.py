@@ -98,11 +98,27 @@ def test_observation_slots_hold_what_they_claim() -> None:
     assert torch.allclose(priv[:, PRIVILEGED_LAYOUT.slice("motor_strength")], env.randomization.motor_strength - 1)
 
 
-def test_nonfinite_state_is_reset_counted_and_never_returned() -> None:
-    env = WidowGo1Env(_flat(widow_go1_env_cfg(num_envs=3)))
+def _blow_up(env: WidowGo1Env, world: int) -> None:
+    """Make one world's physics non-finite: a NaN joint velocity on Newton (its state is the sim's own buffers); on
+    MuJoCo C, velocities no integrator takes, so that MuJoCo resets the world and the backend reports it."""
+    if env.cfg.sim.backend == "newton":
+        env.sim.joint_vel[world, 3] = float("nan")
+        return
+    n = env.num_envs
+    mask = torch.arange(n) == world
+    pose = torch.cat((env.sim.root_pos, env.sim.root_quat), dim=-1).clone()
+    env.sim.reset_worlds(mask, pose, torch.zeros(n, 6), env.sim.joint_pos.clone(),
+                         torch.full((n, ROBOT.num_joints), 1e12))
+
+
+@pytest.mark.parametrize("backend", ["newton", "mujoco"])
+def test_nonfinite_state_is_reset_counted_and_never_returned(backend: str, tmp_path, monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)  # MuJoCo's default warning handler would write a log file here
+    cfg = _flat(widow_go1_env_cfg(num_envs=3))
+    env = WidowGo1Env(dataclasses.replace(cfg, sim=dataclasses.replace(cfg.sim, backend=backend)))
     env.episode_log_interval = 1
     env.step(torch.zeros(3, ROBOT.num_actuated))
-    env.sim.joint_vel[1, 3] = float("nan")
+    _blow_up(env, 1)
     obs, reward, dones, extras = env.step(torch.zeros(3, ROBOT.num_actuated))
     assert bool(dones[1]) and not bool(extras["time_outs"][1])
     assert int(env.nonfinite_resets) == 1

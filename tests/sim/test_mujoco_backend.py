@@ -188,6 +188,23 @@ def test_unstable_world_reads_nan_and_is_counted(tmp_path, monkeypatch) -> None:
     assert not (tmp_path / "MUJOCO_LOG.TXT").exists()  # the warning went to stderr only
 
 
+def test_a_fresh_worlds_first_step_blow_up_is_reported(tmp_path, monkeypatch) -> None:
+    """A world that blows up in its very first step (its clock still at 0, as after a reset) is reported, and so is
+    a second blow-up of the same world (MuJoCo's reset clears its warning counters before it counts again)."""
+    monkeypatch.chdir(tmp_path)
+    sim = _worlds(2, num_workers=1)
+    q, qd = _default_joints(2)
+    pose = torch.cat((sim.root_pos, sim.root_quat), dim=-1).clone()
+    for expected in (1, 2):
+        sim.reset_worlds(torch.tensor([True, False]), pose, torch.zeros(2, 6), q, torch.full_like(qd, 1e12))
+        sim.step()
+        assert int(sim.unstable_count) == expected
+        assert bool(torch.isnan(sim.root_pos[0]).all()) and bool(torch.isfinite(sim.root_pos[1]).all())
+    sim.step()  # the world MuJoCo reset steps on as a healthy one
+    assert int(sim.unstable_count) == 2
+    sim.close()
+
+
 # ------------------------------------------------------------------------------------------------------------------
 # Parity with Newton (slow: builds the Newton simulation on Warp's CPU device)
 # ------------------------------------------------------------------------------------------------------------------
