@@ -43,6 +43,7 @@ from legged_manip.runs import (
     write_git_state,
 )
 from legged_manip.sim.config import warp_device_error
+from legged_manip.sim.mujoco_chunks import WorkerFailure
 from legged_manip.tasks.presets import PRESET_DEVICES, preset_cfgs
 from legged_manip.tasks.registry import get_task, make_env, task_names
 
@@ -390,6 +391,9 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None, exit_
                             args.agent.max_iterations, first_iteration=start) if is_main else None
     if metrics is not None:
         runner.iteration_callbacks.append(metrics)
+        if args.agent.save_minutes > 0:
+            runner.iteration_callbacks.append(
+                TimedCheckpoints(run_dir, args.agent.save_minutes, args.agent.save_interval))
     remaining = args.agent.max_iterations - start
     if is_main and remaining > 0 and args.env.sim.backend == "newton":
         print("the first iteration includes Warp's kernel compiles on a cold kernel cache (minutes on a CPU)",
@@ -411,9 +415,18 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None, exit_
             runner.save(str(path))
             print(f"\ninterrupted by {INTERRUPT_SIGNALS.get(stopped_by, stopped_by)}: saved {path}; continue with "
                   f"`python -m legged_manip.train --resume {run_dir}`", flush=True)
+    except WorkerFailure as err:
+        saved = "no iteration had finished, nothing saved"
+        if is_main and runner.current_learning_iteration is not None:
+            path = checkpoint_file(run_dir, runner.current_learning_iteration)
+            runner.save(str(path))
+            saved = f"saved {path} (the last finished iteration); continue with `python -m legged_manip.train " \
+                    f"--resume {run_dir}`"
+        raise WorkerFailure(f"{err}\n{saved}") from None
     finally:
         if metrics is not None:
             metrics.close()
+        env.close()
     if args.plot and is_main:
         from legged_manip.plots import plot_run
 
@@ -423,6 +436,30 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None, exit_
     if exit_on_interrupt and stopped_by is not None:
         raise SystemExit(128 + int(stopped_by))
     return run_dir
+
+
+class TimedCheckpoints:
+    """An iteration callback: a checkpoint whenever ``minutes`` have passed since the last one, the previous timed
+    checkpoint removed unless it falls on the ``save_interval`` grid (which rsl-rl's own saves keep)."""
+
+    def __init__(self, run_dir: Path, minutes: float, save_interval: int) -> None:
+        """Count from now."""
+        self.run_dir, self.seconds, self.save_interval = run_dir, 60.0 * minutes, save_interval
+        self._last = time.monotonic()
+        self._previous: Path | None = None
+
+    def __call__(self, runner: Any, it: int, loss_dict: dict, stats_dict: dict) -> None:
+        """Save ``model_<it>.pt`` when due (rsl-rl saves the grid's iterations itself, after this callback)."""
+        if it % self.save_interval == 0:
+            self._last = time.monotonic()
+            return
+        if time.monotonic() - self._last < self.seconds:
+            return
+        path = checkpoint_file(self.run_dir, it)
+        runner.save(str(path))
+        if self._previous is not None and self._previous != path:
+            self._previous.unlink(missing_ok=True)
+        self._previous, self._last = path, time.monotonic()
 
 
 def _without_console(log: Any) -> Any:
@@ -467,6 +504,8 @@ def main(argv: list[str] | None = None) -> Path:
             print(f"resuming {run_dir} from {ckpt.name}"
                   + "".join(f"; {_flag(p)}: {a} -> {b}" for p, (a, b) in changes.items()))
             return train(args, run_dir, resume_from=ckpt, exit_on_interrupt=True)
+    except WorkerFailure as err:
+        raise SystemExit(f"error: {err}") from None
     except (ConfigError, FileNotFoundError) as err:
         raise SystemExit(f"error: {err}") from None
     if distributed_rank()[0] > 1 and not parsed.run_dir:
@@ -482,6 +521,8 @@ def main(argv: list[str] | None = None) -> Path:
     try:
         return train(parsed, run_dir, exit_on_interrupt=True)
     except ConfigError as err:  # --init-from with networks of other shapes: known once they are built
+        raise SystemExit(f"error: {err}") from None
+    except WorkerFailure as err:
         raise SystemExit(f"error: {err}") from None
 
 

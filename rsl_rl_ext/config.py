@@ -280,6 +280,10 @@ class RunnerCfg:
     """Updates to train (supplementary section 4: 10000); read by the training script, not by rsl_rl."""
     save_interval: Annotated[int, Range(1, 10_000_000, integer=True)] = 500
     """Checkpoint every this many updates (reference code: 500)."""
+    save_minutes: Annotated[float, Range(0.0, 1e6)] = 2.0
+    """Also checkpoint after an update when this many minutes have passed since the last checkpoint, keeping only
+    the newest such one besides the ``save_interval`` ones (ours: a crash costs minutes; 0: off); read by the
+    training script."""
     seed: Annotated[int, Range(0, None, integer=True)] = 1
     """Random seed (reference code: 1); read by the training script."""
     experiment_name: str = "widow_go1"

@@ -450,4 +450,7 @@ class WidowGo1Env(VecEnv):
         self.terrain_levels.copy_(levels.to(self.device))
 
     def close(self) -> None:
-        """Nothing to release explicitly (Warp frees its arrays with the model)."""
+        """Release the simulation: the MuJoCo C backend's worker processes (Warp frees its arrays with the model)."""
+        close = getattr(self.sim, "close", None)
+        if close is not None:
+            close()

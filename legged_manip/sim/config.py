@@ -196,12 +196,16 @@ class SimCfg:
     backend: Annotated[str, Choice(*BACKENDS)] = "newton"
     """Physics backend: ``"newton"`` (Newton's MuJoCo-Warp solver on a Warp device, CPU or GPU) or ``"mujoco"``
     (MuJoCo C worlds stepped on the CPU's cores, :mod:`legged_manip.sim.mujoco_backend`: the same robot, PD, sensors and
-    ground, tens of times faster than Warp's CPU device; for learning without a GPU). ``device`` must be ``cpu`` for
-    ``"mujoco"``."""
+    ground, 7-11x Warp's CPU device on two cores (docs/performance.md); for learning without a GPU). ``device`` must
+    be ``cpu`` for ``"mujoco"``."""
     num_workers: Annotated[int, Range(0, 1024, integer=True)] = 0
     """Processes stepping the MuJoCo C worlds (``backend mujoco``), each a contiguous share of them; 0: one per
     available core; 1: the worlds step in the training process itself. On the 2-vCPU development machine, 64 envs
     on flat ground: 5,160 env-steps/s with 2 worker processes, 3,850 in-process (docs/performance.md)."""
+    worker_timeout_s: Annotated[float, Range(1.0, 3600.0)] = 30.0
+    """Seconds a MuJoCo C worker process may take to answer one call (a policy step of its worlds takes
+    milliseconds); one that dies, raises or does not answer in time ends the run with an error naming it, after a
+    checkpoint of the last finished iteration."""
     device: Annotated[str, Check(warp_device_error)] = "cpu"
     """Warp/torch device: ``"cpu"`` or ``"cuda"``/``"cuda:<k>"``."""
     robot: Annotated[str, Check(_registered_robot)] = DEFAULT_ROBOT

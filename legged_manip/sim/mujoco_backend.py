@@ -2,8 +2,9 @@
 
 The same task runs on it as on Newton (:class:`~legged_manip.sim.simulator.WidowGo1Sim`): :class:`MujocoWorlds` fills
 the buffers :class:`~legged_manip.sim.views.StateViews` reads, so nothing in the env, the tasks or the learner knows
-which backend steps the worlds. On a machine without a GPU it is tens of times faster than Newton on Warp's CPU
-device, whose step is bound by kernel launches (``python -m legged_manip.bench.physics --backend mujoco``).
+which backend steps the worlds. On a machine without a GPU it is several times faster than Newton on Warp's CPU
+device (7-11x on two cores), whose step is bound by kernel launches (``python -m legged_manip.bench.physics
+--backend mujoco``).
 
 The model is the sim-to-sim one (:func:`legged_manip.sim.mjcf.build_spec`: the robot description's URDF,
 fused fixed joints, self collisions, the contact gap, the robot's friction winning over the ground's), with:
@@ -135,7 +136,7 @@ class MujocoWorlds(StateViews):
         self._index_model(base)
         self._build_buffers(base)
         workers = cfg.num_workers or len(os.sched_getaffinity(0))
-        self._chunks = WorldChunks(self._models, self._io, min(workers, n))
+        self._chunks = WorldChunks(self._models, self._io, min(workers, n), timeout_s=cfg.worker_timeout_s)
         self.num_workers = self._chunks.workers
         """Processes stepping the worlds (1: this one)."""
         if heights is None:

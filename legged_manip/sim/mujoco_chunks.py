@@ -14,6 +14,8 @@ import multiprocessing as mp
 import os
 import signal
 import sys
+import time
+import traceback
 import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -181,8 +183,9 @@ class Chunk:
 
 
 def _serve(conn: Any, chunk: Chunk) -> None:
-    """A worker process: run the chunk's methods as the main process asks, until it closes the pipe. Ctrl-C reaches
-    the whole process group; the main process handles it (a checkpoint), so the worker ignores it."""
+    """A worker process: run the chunk's methods as the main process asks, until it closes the pipe; each answer
+    carries its request's number. Ctrl-C reaches the whole process group; the main process handles it (a
+    checkpoint), so the worker ignores it."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     parent = os.getppid()
     while True:
@@ -190,15 +193,15 @@ def _serve(conn: Any, chunk: Chunk) -> None:
             if os.getppid() != parent:
                 return
         try:
-            name, args = conn.recv()
+            request, name, args = conn.recv()
         except EOFError:
             return
         if name == "close":
             return
         try:
-            conn.send(("ok", getattr(chunk, name)(*args)))
-        except Exception as err:  # sent back and raised in the main process
-            conn.send(("error", f"{type(err).__name__}: {err}"))
+            conn.send((request, "ok", getattr(chunk, name)(*args)))
+        except Exception:  # sent back with its traceback and raised in the main process
+            conn.send((request, "error", traceback.format_exc()))
 
 
 def _close_pipes(pipes: list[Any]) -> None:
@@ -206,23 +209,56 @@ def _close_pipes(pipes: list[Any]) -> None:
     copy of each end, so closing alone would not end a worker)."""
     for pipe in pipes:
         try:
-            pipe.send(("close", ()))
+            pipe.send((-1, "close", ()))
             pipe.close()
         except (BrokenPipeError, EOFError, OSError):
             pass
 
 
+class WorkerFailure(RuntimeError):
+    """A worker process died, stopped answering or raised; the message names the worker, its pid and why. The
+    worlds cannot be stepped any more: every worker has been stopped."""
+
+
+def _exit_reason(proc: Any) -> str:
+    """How a finished worker process ended: its exit status, or the signal that killed it."""
+    code = proc.exitcode
+    if code is not None and code < 0:
+        try:
+            return f"killed by {signal.Signals(-code).name}"
+        except ValueError:
+            return f"killed by signal {-code}"
+    return f"exited with status {code}"
+
+
+def _process_state(pid: int) -> str:
+    """The kernel's word for a process's state (``T (stopped)``, ``R (running)``, ...), where it can be read."""
+    try:
+        with open(f"/proc/{pid}/status") as f:
+            for line in f:
+                if line.startswith("State:"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return "unknown"
+
+
 class WorldChunks:
     """Every world of the batch, cut into ``workers`` chunks: in this process for one, else one forked worker process
-    per chunk. :meth:`call` runs a :class:`Chunk` method on every chunk and returns their results."""
+    per chunk. :meth:`call` runs a :class:`Chunk` method on every chunk and returns their results; a worker that
+    dies, raises or does not answer within ``timeout_s`` ends the batch with a :class:`WorkerFailure`."""
 
-    def __init__(self, models: Sequence[mujoco.MjModel], io: ChunkIO, workers: int) -> None:
+    def __init__(self, models: Sequence[mujoco.MjModel], io: ChunkIO, workers: int, timeout_s: float = 30.0) -> None:
         """Build the chunks of ``models`` (one per world) and start the workers."""
         parts = [c for c in np.array_split(np.arange(len(models)), max(1, workers)) if c.size]
         self.workers = len(parts)
+        self.timeout_s = timeout_s
+        """Seconds a worker may take to answer one call."""
         self._local: Chunk | None = None
         self._pipes: list[Any] = []
         self._procs: list[Any] = []
+        self._request = 0
+        self._failure: str | None = None
         self._finalizer = weakref.finalize(self, _close_pipes, [])
         if len(parts) == 1:
             self._local = Chunk(parts[0], models, io)
@@ -237,27 +273,94 @@ class WorldChunks:
             self._procs.append(proc)
         self._finalizer = weakref.finalize(self, _close_pipes, list(self._pipes))  # also when collected
 
+    @property
+    def pids(self) -> tuple[int, ...]:
+        """The worker processes' ids (none for one chunk stepped in this process)."""
+        return tuple(p.pid for p in self._procs)
+
     def call(self, name: str, *args: Any) -> list[Any]:
         """Run ``Chunk.<name>(*args)`` on every chunk (the workers at the same time); their results in chunk
-        order. Raises RuntimeError naming the worker when one failed."""
+        order. Every worker's answer is read before anything is raised, and answers to earlier requests are
+        dropped, so no stale answer is left for the next call.
+
+        Raises:
+            WorkerFailure: a worker died, did not answer within :attr:`timeout_s`, or raised (its traceback in the
+                message); the workers are stopped and every later call raises the same.
+        """
         if self._local is not None:
             return [getattr(self._local, name)(*args)]
-        for pipe in self._pipes:
-            pipe.send((name, args))
-        results = []
+        if self._failure is not None:
+            raise WorkerFailure(f"the MuJoCo workers were stopped after an earlier failure: {self._failure}")
+        self._request += 1
+        request = self._request
+        errors: list[str] = []
         for k, pipe in enumerate(self._pipes):
-            status, value = pipe.recv()
-            if status != "ok":
-                raise RuntimeError(f"MuJoCo worker {k} failed in {name}: {value}")
-            results.append(value)
+            try:
+                pipe.send((request, name, args))
+            except (BrokenPipeError, OSError):
+                errors.append(self._dead(k, name))
+        if errors:
+            self._fail(errors[0])
+        results: list[Any] = []
+        deadline = time.monotonic() + self.timeout_s
+        for k, pipe in enumerate(self._pipes):
+            answer = self._answer(k, pipe, request, name, deadline)
+            if isinstance(answer, str):
+                errors.append(answer)
+                results.append(None)
+            else:
+                results.append(answer[0])
+        if errors:
+            self._fail(errors[0] if len(errors) == 1 else "; ".join(errors))
         return results
+
+    def _answer(self, k: int, pipe: Any, request: int, name: str, deadline: float) -> tuple[Any] | str:
+        """Worker ``k``'s answer to ``request``: ``(result,)``, or a message saying why there is none."""
+        proc = self._procs[k]
+        while True:
+            remaining = deadline - time.monotonic()
+            if remaining <= 0.0:
+                return (f"MuJoCo worker {k} (pid {proc.pid}) did not answer {name} within {self.timeout_s:g} s "
+                        f"(process state: {_process_state(proc.pid)}; --env.sim.worker-timeout-s sets the limit)")
+            try:
+                ready = pipe.poll(min(remaining, 0.5))
+                if ready:
+                    got, status, value = pipe.recv()
+            except (EOFError, OSError):
+                return self._dead(k, name)
+            if not ready:
+                if not proc.is_alive():
+                    return self._dead(k, name)
+                continue
+            if got != request:  # the answer to a call that failed before it was read
+                continue
+            if status != "ok":
+                return f"MuJoCo worker {k} (pid {proc.pid}) failed in {name}:\n{value}"
+            return (value,)
+
+    def _dead(self, k: int, name: str) -> str:
+        proc = self._procs[k]
+        proc.join(timeout=1.0)
+        return f"MuJoCo worker {k} (pid {proc.pid}) {_exit_reason(proc)} during {name}"
+
+    def _fail(self, message: str) -> None:
+        """Stop every worker and raise :class:`WorkerFailure` with ``message``."""
+        self._failure = message
+        self._stop_workers()
+        raise WorkerFailure(message)
+
+    def _stop_workers(self) -> None:
+        self._finalizer()
+        for proc in self._procs:
+            proc.join(timeout=2)
+            if proc.is_alive():  # a stopped (SIGSTOP) or hung worker does not read its pipe
+                proc.kill()
+                proc.join(timeout=2)
 
     def close(self) -> None:
         """Stop the worker processes."""
-        self._finalizer()
-        for proc in self._procs:
-            proc.join(timeout=5)
+        self._stop_workers()
         self._pipes, self._procs = [], []
 
 
-__all__ = ["Chunk", "ChunkIO", "WorldChunks", "raw_shapes", "shared_array"]
+__all__ = ["Chunk", "ChunkIO", "WorkerFailure", "WorldChunks", "raw_shapes", "shared_array"]
