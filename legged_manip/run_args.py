@@ -88,7 +88,11 @@ def plain(obj: Any) -> Any:
 def args_to_record(args: TrainArgs, run_dir: str) -> dict[str, dict[str, Any]]:
     """The contents of ``env.yaml``, ``agent.yaml``, ``train.yaml`` and ``rsl_rl.yaml`` for ``args`` (a run in
     ``run_dir``)."""
-    env = plain(args.env)
+    # The robot's physics as resolved now (gains, armatures, finger opening, the robot file), not "the description's
+    # value at load time": a later change of the description leaves the record as it ran
+    sim = args.env.sim
+    env = plain(dataclasses.replace(args.env, sim=dataclasses.replace(sim, pd=sim.resolved_pd,
+                                                                      urdf_path=sim.resolved_urdf_path)))
     requested = bool(env["sim"]["use_cuda_graph"])
     env["sim"]["use_cuda_graph"] = requested and str(env["sim"]["device"]).startswith("cuda")
     top = {f.name: plain(getattr(args, f.name)) for f in dataclasses.fields(args) if f.name not in ("env", "agent")}

@@ -21,6 +21,7 @@ import csv
 import datetime
 import shlex
 import subprocess
+import sys
 from pathlib import Path
 
 import yaml
@@ -243,8 +244,15 @@ def load_run_args(run_dir: Path) -> TrainArgs:
         raise ConfigError(f"{run_dir} was made by an older version of legged-manip (params/{AGENT_RECORD} holds the "
                           f"rsl-rl dict, not the agent config); train it again")
     sim = records[ENV_RECORD].get("sim")
-    if isinstance(sim, dict) and isinstance(sim.get("urdf_path"), str):
-        sim["urdf_path"] = local_robot_file(sim["urdf_path"])
+    if isinstance(sim, dict):
+        pd = sim.get("pd") if isinstance(sim.get("pd"), dict) else {}
+        unset = [f"sim.pd.{k}" for k, v in pd.items() if v is None]
+        unset += [] if sim.get("urdf_path") else ["sim.urdf_path"]
+        if unset:
+            print(f"note: {params / ENV_RECORD} leaves {', '.join(unset)} unset (a run recorded before the resolved "
+                  f"values were written): they take the robot description's values of this checkout", file=sys.stderr)
+        if isinstance(sim.get("urdf_path"), str):
+            sim["urdf_path"] = local_robot_file(sim["urdf_path"])
     return args_from_record(records[ENV_RECORD], records[AGENT_RECORD], records[TRAIN_RECORD], str(params))
 
 

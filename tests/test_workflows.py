@@ -583,10 +583,28 @@ def test_the_yaml_record_gives_back_the_same_args(tmp_path: Path, task: str, pre
     args = train.TrainArgs(task=task, preset=preset, device="cpu", env=env, agent=agent, run_dir=str(tmp_path))
     (tmp_path / "params").mkdir()
     runs.write_configs(tmp_path, args)
-    assert yaml.safe_load((tmp_path / "params" / "env.yaml").read_text())["sim"]["use_cuda_graph"] is False
-    assert runs.load_run_args(tmp_path) == args
+    recorded = yaml.safe_load((tmp_path / "params" / "env.yaml").read_text())["sim"]
+    assert recorded["use_cuda_graph"] is False
+    # the robot's physics as it ran: no null gain, armature or opening, the robot file named
+    assert all(v is not None for v in recorded["pd"].values()) and Path(recorded["urdf_path"]).is_file()
+    assert recorded["pd"]["leg_kp"] == env.sim.resolved_pd.leg_kp
+    sim = dataclasses.replace(env.sim, pd=env.sim.resolved_pd, urdf_path=env.sim.resolved_urdf_path)
+    assert runs.load_run_args(tmp_path) == dataclasses.replace(args, env=env.replace(sim=sim))
     assert yaml.safe_load((tmp_path / "params" / "rsl_rl.yaml").read_text()) == yaml.safe_load(
         yaml.safe_dump(plain(agent.to_rsl_rl_dict())))
+
+
+def test_a_record_with_null_robot_values_still_loads_and_says_so(capsys: pytest.CaptureFixture[str]) -> None:
+    """The shipped CPU policy was recorded with null gains and no robot file: it loads with the robot description's
+    values of this checkout, and one line says which fields those are."""
+    from legged_manip import RESOURCES_DIR
+
+    folder = RESOURCES_DIR / "policies" / "widow_go1_cpu"
+    assert yaml.safe_load((folder / "params" / "env.yaml").read_text())["sim"]["pd"]["leg_kp"] is None
+    args = runs.load_run_args(folder)
+    err = capsys.readouterr().err
+    assert "sim.pd.leg_kp" in err and "sim.urdf_path" in err and "robot description's values" in err
+    assert args.env.sim.resolved_pd.leg_kp == args.env.sim.description.leg_kp
 
 
 def test_a_record_with_an_unknown_field_or_an_old_pickle_is_refused(tmp_path: Path) -> None:
