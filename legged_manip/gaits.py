@@ -133,8 +133,8 @@ def mujoco_rows(gaits: tuple[tuple[float, float, float], ...], arm_kp: float, ar
     the base below :data:`FALL_HEIGHT`)."""
     import numpy as np
 
-    from legged_manip.deploy.mujoco_sim import MujocoRobot, MujocoSimCfg
     from legged_manip.robot import get_robot
+    from legged_manip.sim2sim.mujoco_robot import MujocoRobot, MujocoSimCfg
 
     rows = []
     for hz, thigh, calf in gaits:

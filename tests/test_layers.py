@@ -15,10 +15,8 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("checks", ("confcheck",)),
     ("learner", ("rsl_rl_ext", "rsl_rl_ext.*")),
     ("base", ("legged_manip", "legged_manip.funcref", "legged_manip.math_utils", "legged_manip.robot",
-              "legged_manip.obs_layout")),
-    ("deploy runtime", ("legged_manip.deploy", "legged_manip.deploy.runtime", "legged_manip.deploy.layout",
-                        "legged_manip.deploy.protocol", "legged_manip.deploy.bridge",
-                        "legged_manip.deploy.policy_node")),
+              "legged_manip.obs_layout", "legged_manip.cli")),
+    ("deploy runtime", ("legged_manip.deploy", "legged_manip.deploy.*")),
     ("simulation", ("legged_manip.sim", "legged_manip.sim.*")),
     ("task", ("legged_manip.envs", "legged_manip.envs.*", "legged_manip.tasks", "legged_manip.tasks.*")),
     ("workflows", ("legged_manip.*",)),
@@ -144,7 +142,8 @@ def test_layers_are_assigned_by_the_longest_name() -> None:
     assert names[layer_of("legged_manip")] == "base"
     assert names[layer_of("legged_manip.robot")] == "base"
     assert names[layer_of("legged_manip.deploy.runtime")] == "deploy runtime"
-    assert names[layer_of("legged_manip.deploy.sim2sim")] == "workflows"
+    assert names[layer_of("legged_manip.deploy.bench")] == "deploy runtime"
+    assert names[layer_of("legged_manip.sim2sim.run")] == "workflows"
     assert names[layer_of("legged_manip.sim.simulator")] == "simulation"
     assert names[layer_of("legged_manip.tasks.registry")] == "task"
     assert names[layer_of("legged_manip.train")] == "workflows"

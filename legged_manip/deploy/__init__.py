@@ -16,12 +16,10 @@ metadata names, ``"robot"``; ``DEFAULT_ROBOT`` for older exports).
 - :mod:`~legged_manip.deploy.protocol`: the versioned, checksummed binary messages;
 - :mod:`~legged_manip.deploy.bridge`: robot and policy sides of the bridge, the safe stop, a fault injector;
 - :mod:`~legged_manip.deploy.policy_node`: the policy process;
-- :mod:`~legged_manip.deploy.sim2sim`: the simulator as the robot process (imports the simulator; not a runtime
-  module);
-- :mod:`~legged_manip.deploy.mujoco_sim` and :mod:`~legged_manip.deploy.sim2sim_mujoco`: the robot in plain MuJoCo C
-  and the velocity-command table there (``sim2sim --sim mujoco``; import mujoco and torch; not runtime modules);
-  :mod:`~legged_manip.deploy.compare_mujoco` steps that model beside the Newton one (imports the simulator);
 - :mod:`~legged_manip.deploy.bench`: inference latency on one CPU core.
+
+The sim-to-sim workflows, which run the runtime against a simulator, live above the simulator in
+:mod:`legged_manip.sim2sim`.
 
 See ``docs/deploy.md``.
 """

@@ -6,8 +6,9 @@ For each backend (onnxruntime with one intra-op thread, TorchScript with ``torch
 ``PolicyRuntime.step`` (s_t assembly, history update, inference, joint targets) and the bare inference call on a
 batch of one, after a warm-up, with the process pinned to one core where the OS allows it, and prints a Markdown
 table of mean, p50, p99 and max against the 20 ms budget. Without ``--torchscript`` the run's
-``exported/policy.pt`` is used, and when that is missing the checkpoint is exported to a temporary folder first
-(``legged_manip.export``, which needs the training code; the timed runtime does not).
+``exported/policy.pt`` is used; when that is missing the TorchScript rows are left out with a line saying how to
+make the file (``python -m legged_manip.export <run> --format torchscript``: exporting needs the training code, which
+this package never imports).
 """
 
 from __future__ import annotations
@@ -16,7 +17,6 @@ import argparse
 import os
 import platform
 import sys
-import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -107,18 +107,17 @@ def markdown_table(rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-def torchscript_file(run_dir: Path, given: Path | None, tmp: Path) -> Path:
-    """The TorchScript export to time: ``given``, the run's ``exported/policy.pt``, or one exported into ``tmp``."""
+def torchscript_file(run_dir: Path, given: Path | None) -> Path | None:
+    """The TorchScript export to time: ``given``, else the run's ``exported/policy.pt``; None (and a line saying how
+    to make it) when the run has none."""
     if given is not None:
         return given
     shipped = run_dir / "exported" / "policy.pt"
     if shipped.is_file():
         return shipped
-    from legged_manip.export import export_run
-
-    print(f"no {shipped}: exporting the checkpoint to TorchScript first", file=sys.stderr, flush=True)
-    (path,) = export_run(run_dir, formats=("torchscript",), out=tmp)
-    return path
+    print(f"no {shipped}: timing onnxruntime only (make the TorchScript file with `python -m legged_manip.export "
+          f"{run_dir} --format torchscript`)", file=sys.stderr, flush=True)
+    return None
 
 
 def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
@@ -140,18 +139,18 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     if not onnx_path.is_file():
         parser.error(f"--onnx: {onnx_path} does not exist")
 
-    with tempfile.TemporaryDirectory() as tmp:
-        paths = [onnx_path]
-        if not args.no_torchscript:
-            paths.append(torchscript_file(args.run_dir, args.torchscript, Path(tmp)))
-        pinned = pin_to_one_core()
-        if not args.no_torchscript:
-            import torch
+    paths = [onnx_path]
+    script = None if args.no_torchscript else torchscript_file(args.run_dir, args.torchscript)
+    if script is not None:
+        paths.append(script)
+    pinned = pin_to_one_core()
+    if script is not None:
+        import torch
 
-            torch.set_num_threads(1)
-        rows = []
-        for path in paths:
-            rows.extend(bench_backend(path, args.iterations, args.warmup))
+        torch.set_num_threads(1)
+    rows = []
+    for path in paths:
+        rows.extend(bench_backend(path, args.iterations, args.warmup))
     print(f"CPU: {cpu_name()}, {os.cpu_count()} logical cores, {pinned}; "
           f"{args.iterations} timed calls after {args.warmup} warm-up calls, batch 1\n")
     print(markdown_table(rows))

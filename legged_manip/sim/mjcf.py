@@ -17,7 +17,7 @@ simulator (``legged_manip.sim.simulator``) adds to the same file:
   finger;
 - sites at the end effector and at the foot centres.
 
-Its users: the sim-to-sim robot (:class:`legged_manip.deploy.mujoco_sim.MujocoRobot`) and the ``mujoco`` simulation
+Its users: the sim-to-sim robot (:class:`legged_manip.sim2sim.mujoco_robot.MujocoRobot`) and the ``mujoco`` simulation
 backend (:mod:`legged_manip.sim.mujoco_backend`, which adds its PD actuators, foot sensors and ground). The URDF of
 this project is primitive-only (boxes, cylinders, spheres; no mesh files), so nothing else has to be found on disk.
 Imports mujoco and numpy; not the Newton simulator.

@@ -14,8 +14,10 @@ FORBIDDEN = ("warp", "newton", "mujoco", "mujoco_warp", "rsl_rl", "rsl_rl_ext", 
 """Top-level packages and modules the runtime must not load."""
 
 PROBE = """
-import json, sys
-import legged_manip.deploy, legged_manip.deploy.policy_node, legged_manip.deploy.bench
+import importlib, json, pkgutil, sys
+import legged_manip.deploy
+for info in pkgutil.iter_modules(legged_manip.deploy.__path__):  # every module of the package
+    importlib.import_module("legged_manip.deploy." + info.name)
 from legged_manip.deploy.runtime import PolicyRuntime
 runtime = PolicyRuntime.from_file(sys.argv[1])
 forbidden = tuple(json.loads(sys.argv[2]))

@@ -1,9 +1,9 @@
 """Sim-to-sim in plain MuJoCo: the exported policy through the deploy runtime on the fixed velocity commands.
 
-    python -m legged_manip.deploy.sim2sim <run-dir> --sim mujoco [--policy FILE | --zero] [--seconds 4]
+    python -m legged_manip.sim2sim <run-dir> --sim mujoco [--policy FILE | --zero] [--seconds 4]
         [--command VX YAW ...] [--out DIR]
 
-The robot is the run's, built by :mod:`legged_manip.deploy.mujoco_sim` from its URDF in MuJoCo (the C library, CPU)
+The robot is the run's, built by :mod:`legged_manip.sim2sim.mujoco_robot` from its URDF in MuJoCo (the C library, CPU)
 with the run's PD, timing and action delay, on flat ground, without randomization. The policy runs in this process
 (:class:`~legged_manip.deploy.runtime.PolicyRuntime`: the same s_t, history and targets as the policy process of
 the Newton sim2sim, without the UDP bridge). The commands, the EE goal and the measurement are those of
@@ -115,7 +115,7 @@ def run_command(sim: Any, controller: Controller, command: tuple[float, float], 
     """Hold one velocity command on a freshly reset robot and measure.
 
     Args:
-        sim: A :class:`~legged_manip.deploy.mujoco_sim.MujocoRobot` (reset here).
+        sim: A :class:`~legged_manip.sim2sim.mujoco_robot.MujocoRobot` (reset here).
         controller: The policy (``controller(obs, episode_start) -> targets``).
         command: (v_x [m/s], yaw rate [rad/s]).
         settle_steps: Policy steps before measuring.
@@ -191,8 +191,8 @@ def run_mujoco_commands(run_dir: str | Path, policy: Path | None, cfg: Any,
     """
     import mujoco
 
-    from legged_manip.deploy.mujoco_sim import MujocoRobot, MujocoSimCfg
     from legged_manip.runs import load_run_args
+    from legged_manip.sim2sim.mujoco_robot import MujocoRobot, MujocoSimCfg
 
     started = time.monotonic()
     env_cfg = load_run_args(Path(run_dir)).env

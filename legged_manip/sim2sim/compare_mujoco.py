@@ -1,9 +1,9 @@
 """The MuJoCo C model against the Newton one: the same start, the same controller, side by side.
 
-    python -m legged_manip.deploy.compare_mujoco <run-dir> [--seconds 6] [--policy FILE]
+    python -m legged_manip.sim2sim.compare_mujoco <run-dir> [--seconds 6] [--policy FILE]
 
 Builds the run's Newton env (one world, CPU, flat ground, randomization off; ``evaluate commands``' settings) and
-the MuJoCo model of :mod:`legged_manip.deploy.mujoco_sim`, puts both at the same state (base ``reset.base_height``
+the MuJoCo model of :mod:`legged_manip.sim2sim.mujoco_robot`, puts both at the same state (base ``reset.base_height``
 up at the default pose, level, at rest), and steps both with action zero and then with the exported policy (one
 :class:`~legged_manip.deploy.runtime.PolicyRuntime` per simulator, the EE goal held at ``home_sphere``, velocity
 command zero). It prints the total masses and, per controller, the base heights, the EE errors and the largest
@@ -28,12 +28,12 @@ def compare(run_dir: str | Path, seconds: float = 6.0, policy: Path | None = Non
     ``joint_difference`` (largest |q_newton - q_mujoco|), and ``mass_newton``, ``mass_mujoco`` [kg]."""
     import torch
 
-    from legged_manip.deploy.mujoco_sim import MujocoRobot, MujocoSimCfg
     from legged_manip.deploy.runtime import DeployCfg, PolicyRuntime
-    from legged_manip.deploy.sim2sim import read_robot
     from legged_manip.evaluate.commands import CommandsEvalCfg
     from legged_manip.evaluate.drive import CommandDriver, evaluation_env_cfg
     from legged_manip.runs import load_run_args
+    from legged_manip.sim2sim.mujoco_robot import MujocoRobot, MujocoSimCfg
+    from legged_manip.sim2sim.run import read_robot
     from legged_manip.tasks.registry import make_env
 
     run_args = load_run_args(Path(run_dir))
@@ -83,7 +83,7 @@ def compare(run_dir: str | Path, seconds: float = 6.0, policy: Path | None = Non
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:
     """Command-line entry point; prints the comparison and returns what :func:`compare` returns."""
-    parser = argparse.ArgumentParser(prog="python -m legged_manip.deploy.compare_mujoco", description=__doc__,
+    parser = argparse.ArgumentParser(prog="python -m legged_manip.sim2sim.compare_mujoco", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("run_dir", help="run directory with params/ and exported/")
     parser.add_argument("--seconds", type=float, default=6.0, help="simulated seconds per controller")

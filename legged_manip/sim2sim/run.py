@@ -1,8 +1,8 @@
 """Sim-to-sim: the simulator as the robot process, the exported policy in a separate policy process, over UDP.
 
-    python -m legged_manip.deploy.sim2sim <run-dir> [--seconds 10] [--policy FILE | --zero] [--deadline-ms 20]
+    python -m legged_manip.sim2sim <run-dir> [--seconds 10] [--policy FILE | --zero] [--deadline-ms 20]
         [--real-time] [--inject N:KIND,...] [--inject-obs N:KIND,...] [--seed S]
-    python -m legged_manip.deploy.sim2sim <run-dir> --sim mujoco [--policy FILE | --zero] [--seconds 4]
+    python -m legged_manip.sim2sim <run-dir> --sim mujoco [--policy FILE | --zero] [--seconds 4]
         [--command VX YAW ...] [--out DIR]
 
 ``--sim newton`` (the default): the robot process builds the run's env (one world, CPU; randomization, action
@@ -25,7 +25,7 @@ safe stop rather than the policy. This module imports the simulator; the policy 
 
 ``--sim mujoco``: the fixed velocity commands of ``python -m legged_manip.evaluate commands`` on the run's robot in
 plain MuJoCo (C, CPU, flat ground), the policy in-process through the deploy runtime, printed as a table
-(:mod:`legged_manip.deploy.sim2sim_mujoco`).
+(:mod:`legged_manip.sim2sim.mujoco_commands`).
 """
 
 from __future__ import annotations
@@ -301,9 +301,9 @@ def _sim_choice(value: str) -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The command line of ``python -m legged_manip.deploy.sim2sim`` (options of one simulator default to None, so
+    """The command line of ``python -m legged_manip.sim2sim`` (options of one simulator default to None, so
     that :func:`main` can refuse them for the other)."""
-    parser = argparse.ArgumentParser(prog="python -m legged_manip.deploy.sim2sim", description=__doc__,
+    parser = argparse.ArgumentParser(prog="python -m legged_manip.sim2sim", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("run_dir", help="run directory with params/ and exported/")
     parser.add_argument("--sim", type=_sim_choice, default="newton", metavar="{" + ",".join(SIMS) + "}",
@@ -341,7 +341,7 @@ def _refuse(ns: argparse.Namespace, names: tuple[str, ...], sim: str, why: str) 
 
 def main(argv: list[str] | None = None, *, env: Any | None = None) -> dict[str, Any]:
     """Command-line entry point; returns what :func:`run_sim2sim` (``--sim newton``) or
-    :func:`~legged_manip.deploy.sim2sim_mujoco.run_mujoco_commands` (``--sim mujoco``) returns.
+    :func:`~legged_manip.sim2sim.mujoco_commands.run_mujoco_commands` (``--sim mujoco``) returns.
 
     ``env``: an env to reuse for ``--sim newton`` (as :func:`run_sim2sim`'s). Raises SystemExit on a bad option and,
     for ``--sim newton``, when fewer than :data:`MIN_FRESH_FRACTION` of the steps got a fresh action from the
@@ -368,8 +368,8 @@ def main(argv: list[str] | None = None, *, env: Any | None = None) -> dict[str, 
 def _main_mujoco(ns: argparse.Namespace) -> dict[str, Any]:
     """``--sim mujoco``: the velocity commands of ``evaluate commands`` in MuJoCo; prints (and writes) the table."""
     from confcheck import ConfigError
-    from legged_manip.deploy.sim2sim_mujoco import run_mujoco_commands, write_results
     from legged_manip.evaluate.commands import CommandsEvalCfg
+    from legged_manip.sim2sim.mujoco_commands import run_mujoco_commands, write_results
 
     _refuse(ns, NEWTON_ONLY, "mujoco", "its policy runs in-process, without the UDP bridge, from one deterministic "
                                        "start")

@@ -15,16 +15,16 @@ import mujoco
 import numpy as np
 import pytest
 
-from legged_manip.deploy import sim2sim
-from legged_manip.deploy.mujoco_sim import EE_SITE, MujocoRobot, MujocoSimCfg
-from legged_manip.deploy.sim2sim_mujoco import commands_table, run_command, summarize_command
 from legged_manip.envs.config import TerminationCfg
 from legged_manip.robot import get_robot
+from legged_manip.sim2sim import run as sim2sim
+from legged_manip.sim2sim.mujoco_commands import commands_table, run_command, summarize_command
+from legged_manip.sim2sim.mujoco_robot import EE_SITE, MujocoRobot, MujocoSimCfg
 
 RUN_DIR = Path(__file__).resolve().parents[2] / "resources" / "policies" / "widow_go1"
 NEWTON_STAND_HEIGHT = 0.2972
 """Base height [m] of the Newton model standing on flat ground with action zero, 6 s after the same start (base
-0.33 m up at the default pose, at rest; ``python -m legged_manip.deploy.compare_mujoco``)."""
+0.33 m up at the default pose, at rest; ``python -m legged_manip.sim2sim.compare_mujoco``)."""
 
 
 @pytest.fixture(scope="module")

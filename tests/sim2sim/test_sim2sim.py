@@ -1,7 +1,7 @@
 """Sim-to-sim on the CPU: the simulator as the robot process, the policy in its own process, over loopback UDP.
 
 One env (the shipped run's config, one world) is built for the module. The runs are short (a few tenths of a
-second of simulated time) to keep the suite's budget; ``python -m legged_manip.deploy.sim2sim
+second of simulated time) to keep the suite's budget; ``python -m legged_manip.sim2sim
 resources/policies/widow_go1 --seconds 10`` is the full 10-s run (``docs/deploy.md`` has its output).
 """
 
@@ -14,7 +14,7 @@ import pytest
 import torch
 
 from legged_manip.deploy.runtime import DeployCfg, PolicyRuntime, default_pose_targets
-from legged_manip.deploy.sim2sim import Sim2SimArgs, build_env, check_fresh_actions, main, read_robot, run_sim2sim
+from legged_manip.sim2sim.run import Sim2SimArgs, build_env, check_fresh_actions, main, read_robot, run_sim2sim
 
 pytestmark = pytest.mark.slow  # builds the simulator, trains or starts processes (make test-fast skips it)
 
