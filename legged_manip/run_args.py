@@ -60,6 +60,11 @@ class TrainArgs:
     init_from_critic: bool = True
     """With ``init_from``, also take the checkpoint's critic; ``--no-init-from-critic`` starts a fresh critic (e.g.
     when ``--env.critic-base-velocity`` changes its input)."""
+    torch_threads: int = 0
+    """Intra-op threads of the training process's torch. 0: chosen for the cores there are: with the MuJoCo C backend
+    the cores the worker processes leave (at least 1; they take all by default), else torch's own default. torch's
+    threads spin while they wait, so on a busy machine (another job, an evaluation beside the run) more threads than
+    free cores cut training 2-10x (``docs/performance.md``)."""
     plot: bool = True
     """Draw ``curves.png`` from ``metrics.csv`` at the end."""
     rsl_rl_console: bool = False

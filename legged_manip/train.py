@@ -312,6 +312,22 @@ def for_rank(args: TrainArgs) -> TrainArgs:
     return dataclasses.replace(args, device=device, env=dataclasses.replace(args.env, sim=sim), agent=agent)
 
 
+def torch_threads(args: TrainArgs) -> int:
+    """The training process's torch intra-op threads (:attr:`TrainArgs.torch_threads`; 0 resolves here)."""
+    import torch
+
+    if args.torch_threads < 0:
+        raise ConfigError(f"--torch-threads: {args.torch_threads} is not >= 0 (0: chosen for the cores)")
+    if args.torch_threads:
+        return args.torch_threads
+    sim = args.env.sim
+    if sim.backend == "mujoco":
+        cores = len(os.sched_getaffinity(0))
+        workers = min(sim.num_workers or cores, sim.num_envs)
+        return max(1, cores - (workers if workers > 1 else 0))
+    return torch.get_num_threads()
+
+
 INTERRUPT_SIGNALS = {signal.SIGINT: "Ctrl-C (SIGINT)", signal.SIGTERM: "SIGTERM"}
 """Signals that stop a run after saving a checkpoint; the command then exits with 128 + the signal number."""
 
@@ -364,6 +380,7 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None, exit_
 
     args = for_rank(args)
     is_main = distributed_rank()[1] == 0
+    torch.set_num_threads(torch_threads(args))
     torch.manual_seed(args.agent.seed)
     env = make_env(args.env, task=args.task)
     env.episode_log_interval = args.agent.num_steps_per_env  # one exact episode-statistics entry per iteration

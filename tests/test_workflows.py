@@ -885,3 +885,25 @@ def test_init_from_with_a_fresh_critic_of_another_input(trained_run: Path, tmp_p
     source_widths = [v.shape[-1] for k, v in source["critic_state_dict"].items()
                      if k.endswith("weight") and v.dim() == 2]
     assert widths[0] == source_widths[0] + 3  # the critic's first layer reads 3 more inputs
+
+
+def test_torch_threads_leave_the_workers_their_cores(monkeypatch: pytest.MonkeyPatch) -> None:
+    """With the MuJoCo C backend the training process takes the cores its workers leave (at least one): 1 on two
+    cores with two workers, 6 on eight with two; in-process stepping leaves them all; a number is kept; Newton keeps
+    torch's default."""
+    import torch
+
+    from legged_manip.tasks.presets import preset_cfgs
+
+    env, agent = preset_cfgs("widow_go1", "cpu-mujoco")
+    args = train.TrainArgs(preset="cpu-mujoco", env=env, agent=agent)
+    monkeypatch.setattr(train.os, "sched_getaffinity", lambda pid: {0, 1})
+    assert train.torch_threads(args) == 1
+    one = dataclasses.replace(args, env=env.replace(sim=dataclasses.replace(env.sim, num_workers=1)))
+    assert train.torch_threads(one) == 2
+    monkeypatch.setattr(train.os, "sched_getaffinity", lambda pid: set(range(8)))
+    two = dataclasses.replace(args, env=env.replace(sim=dataclasses.replace(env.sim, num_workers=2)))
+    assert train.torch_threads(two) == 6
+    assert train.torch_threads(dataclasses.replace(args, torch_threads=3)) == 3
+    newton_env, newton_agent = preset_cfgs("widow_go1", "cpu")
+    assert train.torch_threads(train.TrainArgs(env=newton_env, agent=newton_agent)) == torch.get_num_threads()
