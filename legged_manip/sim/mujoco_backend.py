@@ -100,13 +100,6 @@ def build_world_spec(cfg: SimCfg, robot: RobotDescription, heights: np.ndarray |
     return spec
 
 
-def _quat_wxyz_to_mat(q: np.ndarray) -> np.ndarray:
-    """Rotation matrix of a unit quaternion (w, x, y, z)."""
-    out = np.empty(9)
-    mujoco.mju_quat2Mat(out, q)
-    return out.reshape(3, 3)
-
-
 class MujocoWorlds(StateViews):
     """N worlds of the legged manipulator in MuJoCo C, with the interface of the Newton simulator.
 
@@ -189,7 +182,7 @@ class MujocoWorlds(StateViews):
         self.total_mass = float(m.body_mass.sum())
         self._mass_nominal = m.body_mass.copy()
         self._com_nominal = m.body_ipos.copy()
-        rot = np.stack([_quat_wxyz_to_mat(q) for q in m.body_iquat])
+        rot = _quat_wxyz_to_mats(np.asarray(m.body_iquat))
         self._inertia_nominal = rot @ (m.body_inertia[:, :, None] * np.swapaxes(rot, 1, 2))
         self._root_ids = m.body_rootid.copy()
 
