@@ -6,9 +6,11 @@ A batch of worlds is split into groups, one fixed velocity command (v_x, yaw rat
 EE goal (``home_sphere``). After ``settle_s`` the base velocity in the base frame is averaged for ``measure_s``:
 the table gives, per command, the measured v_x and yaw rate, the tracking error per step
 |v_x^cmd - v_x| + |w^cmd - w_z| and, beside it, the error of a robot that stands still (|v_x^cmd| + |w^cmd|):
-a policy that walks has the smaller one. Worlds that fall (roll or pitch beyond ``fall_tilt``, or the height rule)
-are counted and left out of the means from their fall on. ``--video DIR`` also renders the first world of each
-command to ``DIR/command_<k>_vx<v_x>_yaw<yaw rate>.mp4`` (``.gif`` without ffmpeg; ``legged_manip.video``).
+a policy that walks has the smaller one; the leg-action change, and the share of steps in which a body other
+than the feet pressed on the ground (``body_ground_share`` and the bodies in ``commands.json``). Worlds that fall
+(roll or pitch beyond ``fall_tilt``, or the height rule) are counted and left out of the means from their fall on.
+``--video DIR`` also renders the first world of each command to ``DIR/command_<k>_vx<v_x>_yaw<yaw rate>.mp4``
+(``.gif`` without ffmpeg; ``legged_manip.video``).
 """
 
 from __future__ import annotations
@@ -38,10 +40,12 @@ COMMANDS_FLAGS: dict[str, str] = {
 }
 """Field path -> the flag of ``python -m legged_manip.evaluate commands`` that sets it."""
 
-DEFAULT_COMMANDS: tuple[tuple[float, float], ...] = ((0.0, 0.0), (0.45, 0.0), (0.9, 0.0), (0.0, 0.8), (0.0, -0.8),
-                                                    (0.45, 0.5))
-"""(v_x [m/s], yaw rate [rad/s]) pairs: standing, half and full forward speed of the task's range, turning both
-ways, and a forward turn."""
+DEFAULT_COMMANDS: tuple[tuple[float, float], ...] = ((0.0, 0.0), (0.3, 0.0), (0.45, 0.0), (0.6, 0.0), (0.9, 0.0),
+                                                    (0.0, 0.8), (0.0, -0.8), (0.45, 0.5), (0.45, -0.5))
+"""(v_x [m/s], yaw rate [rad/s]) pairs: standing, four forward speeds of the task's range (the slowest just above
+its dead band), turning on the spot both ways, and a forward turn both ways."""
+GROUND_TOUCH_FORCE = 1.0
+"""Contact force [N] above which a body other than the feet counts as on the ground."""
 
 
 def _terrain(kind: str) -> str | None:
@@ -113,10 +117,16 @@ class CommandResult:
     """Worlds of this command."""
     leg_action_change: float = math.nan
     """Mean over the measured steps and the leg joints of |a_t - a_{t-1}| of the policy's actions (smoothness)."""
+    body_ground_share: float = math.nan
+    """Share of the measured world-steps in which a body other than the feet (a calf's box, a knee, the trunk)
+    pressed on the ground (above :data:`GROUND_TOUCH_FORCE`)."""
+    ground_bodies: dict[str, float] = dataclasses.field(default_factory=dict)
+    """Per body that touched: the share of the measured world-steps it did, largest first."""
 
 
 def summarize(commands: Sequence[tuple[float, float]], v_x: torch.Tensor, yaw: torch.Tensor, valid: torch.Tensor,
-              fell: torch.Tensor, action_change: torch.Tensor | None = None) -> list[CommandResult]:
+              fell: torch.Tensor, action_change: torch.Tensor | None = None, ground: torch.Tensor | None = None,
+              body_names: Sequence[str] = ()) -> list[CommandResult]:
     """One :class:`CommandResult` per command from per-step measurements.
 
     Args:
@@ -126,6 +136,8 @@ def summarize(commands: Sequence[tuple[float, float]], v_x: torch.Tensor, yaw: t
         valid: (T, N) bool, the world had not fallen at that step.
         fell: (N,) bool, the world fell at some time.
         action_change: (T, N) mean over the leg joints of |a_t - a_{t-1}|; None: not measured (NaN).
+        ground: (T, N, B) bool, body ``b`` (``body_names``) other than a foot on the ground; None: not measured.
+        body_names: The names of the B bodies.
     """
     n = v_x.shape[1]
     k = n // len(commands)
@@ -140,23 +152,35 @@ def summarize(commands: Sequence[tuple[float, float]], v_x: torch.Tensor, yaw: t
         per_world = (vx * m).sum(0) / m.sum(0).clamp(min=1.0)
         standing_worlds = m.sum(0) > 0
         err = ((vc - vx).abs() + (wc - wz).abs()) * m
+        share, bodies = math.nan, {}
+        if ground is not None and bool(m.any()):
+            g = ground[:, cols].float() * m[..., None]
+            share = float(g.amax(-1).sum() / steps)
+            per_body = g.sum((0, 1)) / steps
+            bodies = {body_names[b]: round(float(per_body[b]), 4) for b in per_body.argsort(descending=True).tolist()
+                      if float(per_body[b]) > 0}
         results.append(CommandResult(
             v_x_cmd=vc, yaw_cmd=wc, v_x=float((vx * m).sum() / steps),
             v_x_std=float(per_world[standing_worlds].std(unbiased=False)) if bool(standing_worlds.any()) else math.nan,
             yaw=float((wz * m).sum() / steps), error=float(err.sum() / steps) if bool(m.any()) else math.nan,
             standing_error=abs(vc) + abs(wc), fell=int(fell[cols].sum()), worlds=k,
             leg_action_change=(float((action_change[:, cols] * m).sum() / steps)
-                               if action_change is not None and bool(m.any()) else math.nan)))
+                               if action_change is not None and bool(m.any()) else math.nan),
+            body_ground_share=share, ground_bodies=bodies))
     return results
 
 
 def commands_table(results: Sequence[CommandResult]) -> str:
     """The results as a Markdown table, one row per command."""
     rows = ["| v_x cmd [m/s] | yaw cmd [rad/s] | v_x [m/s] | yaw rate [rad/s] | error per step | standing still's "
-            "| leg-action change | fell |", "|---|---|---|---|---|---|---|---|"]
+            "| leg-action change | body on the ground | fell |", "|---|---|---|---|---|---|---|---|---|"]
     for r in results:
+        ground = "n/a" if math.isnan(r.body_ground_share) else f"{100 * r.body_ground_share:.1f} %"
+        if r.ground_bodies:
+            ground += " (" + ", ".join(f"{name} {100 * v:.1f} %" for name, v in list(r.ground_bodies.items())[:2]) + ")"
         rows.append(f"| {r.v_x_cmd:.2f} | {r.yaw_cmd:+.2f} | {r.v_x:+.3f} ± {r.v_x_std:.3f} | {r.yaw:+.3f} | "
-                    f"{r.error:.3f} | {r.standing_error:.3f} | {r.leg_action_change:.3f} | {r.fell}/{r.worlds} |")
+                    f"{r.error:.3f} | {r.standing_error:.3f} | {r.leg_action_change:.3f} | {ground} | "
+                    f"{r.fell}/{r.worlds} |")
     return "\n".join(rows)
 
 
@@ -198,7 +222,7 @@ def run_commands(env_cfg: EnvCfg, cfg: CommandsEvalCfg, load_policy: Callable[[A
     settle = math.ceil(cfg.settle_s / env.dt - 1e-6)
     measure = math.ceil(cfg.measure_s / env.dt - 1e-6)
     fell = torch.zeros(n, dtype=torch.bool, device=dev)
-    v_x, yaw, valid, change = [], [], [], []
+    v_x, yaw, valid, change, ground = [], [], [], [], []
     legs = env.robot.leg_slice
     clips = []
     if video_dir is not None:
@@ -224,11 +248,12 @@ def run_commands(env_cfg: EnvCfg, cfg: CommandsEvalCfg, load_policy: Callable[[A
                 yaw.append(w_b[:, 2].clone())
                 valid.append(~fell)
                 change.append((env.last_actions[:, legs] - env.previous_actions[:, legs]).abs().mean(-1))
+                ground.append(env.sim.ground_touches(GROUND_TOUCH_FORCE))
     log(f"{n} worlds, {settle + measure} steps ({time.monotonic() - started:.0f} s wall)")
     for clip in clips:
         log(f"video: {clip.close()}")
     return summarize(cfg.commands, torch.stack(v_x), torch.stack(yaw), torch.stack(valid), fell,
-                     torch.stack(change))
+                     torch.stack(change), torch.stack(ground), env.sim.body_names)
 
 
 def write_results(results: Sequence[CommandResult], out: Path, cfg: CommandsEvalCfg, header: str) -> Path:

@@ -163,6 +163,8 @@ class MujocoWorlds(StateViews):
         self._sensor_idx = np.concatenate([np.arange(m.sensor_adr[s], m.sensor_adr[s] + 3) for s in sensors])
         self._foot_sites = ids(mujoco.mjtObj.mjOBJ_SITE, r.foot_bodies)
         ground = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, GROUND)
+        self._ground_geom = ground
+        self._foot_geoms = {int(g) for g in ids(mujoco.mjtObj.mjOBJ_GEOM, r.foot_bodies)}  # the foot spheres
         self._robot_geoms = np.asarray([g for g in range(m.ngeom) if g != ground])
         # Bodies of one world: every body but MuJoCo's world body (index 0), in MuJoCo's (the URDF's) order.
         self.body_names = tuple(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in range(1, m.nbody))
@@ -397,6 +399,15 @@ class MujocoWorlds(StateViews):
         hits = self._chunks.call("touching", {b + 1 for b in bodies_a}, {b + 1 for b in bodies_b}, min_force)
         out = torch.zeros(self.num_envs, dtype=torch.bool)
         out[[w for part in hits for w in part]] = True
+        return out
+
+    def ground_touches(self, min_force: float = 1.0) -> torch.Tensor:
+        """(N, B) bool: in the last physics step, body ``b`` (:attr:`body_names`) pressed a geom other than a foot
+        sphere onto the ground with a contact force above ``min_force`` [N] (a calf's box, a knee, the trunk)."""
+        out = torch.zeros(self.num_envs, len(self.body_names), dtype=torch.bool)
+        for part in self._chunks.call("ground_touches", self._ground_geom, self._foot_geoms, min_force):
+            for w, body in part:
+                out[w, body - 1] = True
         return out
 
     @property

@@ -163,6 +163,24 @@ class Chunk:
         """Active contacts over the chunk's worlds in the last step."""
         return sum(d.ncon for d in self.datas.values())
 
+    def ground_touches(self, ground: int, skip_geoms: set[int], min_force: float) -> list[tuple[int, int]]:
+        """(world, MuJoCo body id) of every body of the chunk's worlds that a geom other than ``skip_geoms``
+        pressed onto the ground geom ``ground`` with a force above ``min_force`` [N] in the last physics step."""
+        hits, wrench = set(), np.zeros(6)
+        for w, d in self.datas.items():
+            m = self.models[w]
+            for i in range(d.ncon):
+                c = d.contact[i]
+                if ground not in (c.geom1, c.geom2):
+                    continue
+                other = c.geom2 if c.geom1 == ground else c.geom1
+                if other in skip_geoms:
+                    continue
+                mujoco.mj_contactForce(m, d, i, wrench)
+                if np.linalg.norm(wrench[:3]) > min_force:
+                    hits.add((w, int(m.geom_bodyid[other])))
+        return sorted(hits)
+
     def touching(self, bodies_a: set[int], bodies_b: set[int], min_force: float) -> list[int]:
         """The chunk's worlds where a body of ``bodies_a`` touched one of ``bodies_b`` (MuJoCo body ids) with a
         contact force above ``min_force`` [N] in the last physics step."""

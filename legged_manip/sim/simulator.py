@@ -572,6 +572,31 @@ class WidowGo1Sim(StateViews):
         self._finger_target[:, 0] = o
         self._finger_target[:, 1] = -o
 
+    def ground_touches(self, min_force: float = 1.0) -> torch.Tensor:
+        """(N, B) bool: in the last substep, body ``b`` (:attr:`body_names`) pressed a shape other than a foot sphere
+        onto the ground with a contact force above ``min_force`` [N] (a calf's box, a knee, the trunk). Reads the
+        solver's contacts, as :meth:`bodies_touching`."""
+        nb, per_world = self._bodies_per_world, self._shapes_per_world
+        if self.observables.contact_f is None:
+            raise RuntimeError("the solver observables hold no contact forces (CONTACT_F was not requested)")
+        shape0 = wp.to_torch(self.contacts.rigid_contact_shape0).long()
+        shape1 = wp.to_torch(self.contacts.rigid_contact_shape1).long()
+        count = wp.to_torch(self.contacts.rigid_contact_count)
+        force = wp.to_torch(self.observables.contact_f)[:, 0:3].norm(dim=-1)
+        shape_body = wp.to_torch(self.model.shape_body).long()
+        robot_shapes = per_world * self.num_envs  # the robots' shapes come first, the ground after them
+        foot = torch.zeros(per_world, dtype=torch.bool, device=self.device)
+        foot[list(self._foot_shapes)] = True
+        active = (torch.arange(shape0.shape[0], device=self.device) < count) & (force > min_force)
+        out = torch.zeros(self.num_envs * nb, device=self.device)
+        for mine, theirs in ((shape0, shape1), (shape1, shape0)):
+            robot = (mine >= 0) & (mine < robot_shapes)
+            ground = (theirs >= robot_shapes) | ((theirs >= 0) & (shape_body[theirs.clamp(min=0)] < 0))
+            hit = active & robot & ground & ~foot[mine.clamp(min=0) % per_world]
+            body = shape_body[mine.clamp(min=0)].clamp(min=0)
+            out.index_put_((body,), hit.float(), accumulate=True)
+        return out.view(self.num_envs, nb) > 0
+
     @property
     def mujoco_model(self) -> mujoco.MjModel:
         """The MuJoCo model (one world) that MuJoCo-Warp steps: Newton's conversion of :attr:`model`, what the

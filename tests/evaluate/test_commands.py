@@ -34,8 +34,17 @@ def test_summary_by_hand() -> None:
     assert turn.standing_error == 1.0 and (turn.fell, turn.worlds) == (1, 2)
     # leg-action change: forward (0.1 + 0.3 + 0.2 + 0.2) / 4 = 0.2; turn (0 + 0 + 0.4) / 3, the fallen step left out
     assert forward.leg_action_change == pytest.approx(0.2) and turn.leg_action_change == pytest.approx(0.4 / 3.0)
+    # body on the ground: world 0's calf at step 0 of 4 forward world-steps; world 2's trunk at both of its steps and
+    # the fallen world 3's at its second (left out): 2 of 3 turn world-steps
+    ground = torch.zeros(2, 4, 2, dtype=torch.bool)
+    ground[0, 0, 1] = True
+    ground[:, 2, 0] = True
+    ground[1, 3, 0] = True
+    forward, turn = summarize([(0.5, 0.0), (0.0, 1.0)], v_x, yaw, valid, fell, change, ground, ("trunk", "FL_calf"))
+    assert forward.body_ground_share == pytest.approx(0.25) and forward.ground_bodies == {"FL_calf": 0.25}
+    assert turn.body_ground_share == pytest.approx(2.0 / 3.0) and turn.ground_bodies == {"trunk": 0.6667}
     table = commands_table([forward, turn])
-    assert "| 0.50 | +0.00 | +0.400 ± 0.000 | +0.000 | 0.150 | 0.500 | 0.200 | 0/2 |" in table
+    assert "| 0.50 | +0.00 | +0.400 ± 0.000 | +0.000 | 0.150 | 0.500 | 0.200 | 25.0 % (FL_calf 25.0 %) | 0/2 |" in table
     assert math.isnan(summarize([(0.5, 0.0)], v_x[:, :2], yaw[:, :2], valid[:, :2], fell[:2])[0].leg_action_change)
     with pytest.raises(ValueError, match="equal groups"):
         summarize([(0.5, 0.0), (0.0, 1.0)], v_x[:, :3], yaw[:, :3], valid[:, :3], fell[:3])
