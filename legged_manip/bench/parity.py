@@ -37,19 +37,29 @@ def _default_joints(sim: Any, n: int) -> tuple[torch.Tensor, torch.Tensor]:
     return q, torch.zeros(n, r.num_joints)
 
 
+LOAD_WINDOW = 25
+"""Policy steps (0.5 s) at the end of :func:`stand` over which the foot loads are averaged."""
+
+
 def stand(backend: str, terrain: str) -> dict[str, torch.Tensor]:
     """Zero actions for 2 s from 0.45 m above the ground at :data:`PLACES`: ``height`` (3,) of the base over the
-    ground under it [m] and ``loads`` (3, 4) vertical contact force on each foot [N]."""
+    ground under it at the end [m], ``loads`` (3, 4) the mean vertical contact force on each foot over the last
+    :data:`LOAD_WINDOW` steps [N] (Newton's contacts on the heightfield chatter at one place, +30 % spikes about once a
+    second, so one step's reading is not the stand's load) and ``peak`` (3,) the largest total load in that window."""
     sim = build_sim(SimCfg(num_envs=len(PLACES), terrain=TERRAINS[terrain], backend=backend))
     xy = torch.tensor(PLACES)
     z = sim.terrain_height(xy) + 0.45
     pose = torch.cat((xy, z[:, None], torch.tensor([0.0, 0.0, 0.0, 1.0]).repeat(len(PLACES), 1)), dim=1)
     q, qd = _default_joints(sim, len(PLACES))
     sim.reset_worlds(torch.ones(len(PLACES), dtype=torch.bool), pose, torch.zeros(len(PLACES), 6), q, qd)
-    for _ in range(STAND_STEPS):
+    loads = []
+    for step in range(STAND_STEPS):
         sim.step()
-    out = {"height": sim.root_pos[:, 2] - sim.terrain_height(sim.root_pos[:, :2]),
-           "loads": sim.foot_forces[..., 2].clone()}
+        if step >= STAND_STEPS - LOAD_WINDOW:
+            loads.append(sim.foot_forces[..., 2].clone())
+    window = torch.stack(loads)
+    out = {"height": sim.root_pos[:, 2] - sim.terrain_height(sim.root_pos[:, :2]), "loads": window.mean(0),
+           "peak": window.sum(-1).amax(0)}
     if hasattr(sim, "close"):
         sim.close()
     return out
@@ -230,14 +240,16 @@ def main() -> None:
         for s in sims.values():
             if hasattr(s, "close"):
                 s.close()
-    print("| backend | ground | base height over the ground [m] | foot loads FR, FL, RR, RL [N] (first place) |")
-    print("|---|---|---|---|")
+    print("| backend | ground | base height over the ground [m] | mean foot loads FR, FL, RR, RL over the last 0.5 s "
+          "[N] (first place) | largest total load in that 0.5 s, per place [N] |")
+    print("|---|---|---|---|---|")
     for terrain in args.terrain:
         for backend in args.backend:
             r = stand(backend, terrain)
             heights = ", ".join(f"{v:.4f}" for v in r["height"].tolist())
             loads = ", ".join(f"{v:.2f}" for v in r["loads"][0].tolist())
-            print(f"| {backend} | {terrain} | {heights} | {loads} |", flush=True)
+            peaks = ", ".join(f"{v:.1f}" for v in r["peak"].tolist())
+            print(f"| {backend} | {terrain} | {heights} | {loads} | {peaks} |", flush=True)
     print("\n| backend | foot sensor at rest [N] | peak at a 5 cm drop, per foot [N] |\n|---|---|---|")
     for backend in args.backend:
         r = landing(backend)

@@ -82,16 +82,20 @@ def test_stands_for_two_seconds(terrain: TerrainCfg) -> None:
     xy = (torch.rand(8, 2, generator=g) - 0.5) * 4.0
     _place(sim, xy)
     lo, hi = ROBOT.stand_height_range()
-    for _ in range(STEPS_2S):
+    contact = torch.zeros(8, 4)
+    for step in range(STEPS_2S):
         sim.step()
         assert torch.all(sim.torques.abs() <= sim.effort_limit + 1e-5)
+        if step >= STEPS_2S - 25:  # the last 0.5 s
+            contact += sim.foot_contact().float() / 25
     roll, pitch = _roll_pitch(sim.root_quat)
     assert torch.all(roll.abs() < 0.2) and torch.all(pitch.abs() < 0.2)
     # Height over the ground the feet stand on (on rough terrain the ground under the trunk is not what holds it).
     feet = sim.foot_pos()
     height = sim.root_pos[:, 2] - sim.terrain_height(feet[..., :2]).mean(-1)
     assert torch.all((height > lo) & (height < hi)), height
-    assert torch.all(sim.foot_contact())
+    # Every foot on the ground in the last 0.5 s (on the heightfield a foot's contact chatters now and then: 80 %)
+    assert torch.all(contact >= (0.8 if terrain.kind == "rough" else 1.0)), contact
     # Feet rest on the ground: the sphere bottom sits at the terrain height under it.
     gap = feet[..., 2] - ROBOT.foot_radius - sim.terrain_height(feet[..., :2])
     assert torch.all(gap.abs() < 0.01), gap
