@@ -194,6 +194,22 @@ def _policy_loader(ns: argparse.Namespace, device: str, train_args: Any, describ
     return load
 
 
+def commands_folder_name(cfg: CommandsEvalCfg, run_backend: str) -> str:
+    """``commands``, with a suffix for every setting off its default (another backend than the run's, the ground,
+    the EE goal, the seed), so that tables made with other settings never overwrite each other."""
+    default = CommandsEvalCfg()
+    parts = ["commands"]
+    if cfg.backend and cfg.backend != run_backend:
+        parts.append(cfg.backend)
+    if cfg.terrain != default.terrain:
+        parts.append(cfg.terrain)
+    if tuple(cfg.home_sphere) != tuple(default.home_sphere):
+        parts.append("ee" + "_".join(f"{v:+.2f}" for v in cfg.home_sphere))
+    if cfg.seed != default.seed:
+        parts.append(f"seed{cfg.seed}")
+    return "_".join(parts)
+
+
 def output_folder(ns: argparse.Namespace, evaluation: str) -> Path:
     """Where an evaluation's files go: ``--out``, else ``<outputs>/<evaluation>`` of the run directory
     (:func:`legged_manip.runs.outputs_dir`), else ``<logs-dir>/<evaluation>/<time>`` without a run."""
@@ -249,13 +265,13 @@ def commands(ns: argparse.Namespace, cfg: CommandsEvalCfg) -> dict[str, Any]:
     described: list[str] = []
     results = run_commands(train_args.env, cfg, _policy_loader(ns, cfg.device, train_args, described),
                            video_dir=Path(ns.video) if ns.video else None)
-    out = output_folder(ns, "commands")
     backend = cfg.backend or train_args.env.sim.backend
+    out = output_folder(ns, commands_folder_name(cfg, train_args.env.sim.backend))
     simulator = "Newton" if backend == "newton" else "MuJoCo C worlds"
     header = (f"Command following (simulation, {simulator}): {ns.run_dir}; {cfg.worlds_per_command} worlds per "
               f"command, {cfg.settle_s} s settling, {cfg.measure_s} s measured, {cfg.terrain} ground, seed {cfg.seed}, "
-              f"randomization {'on' if cfg.randomize_dynamics else 'off'}, device {cfg.device}; "
-              f"policy: {described[0]}")
+              f"randomization {'on' if cfg.randomize_dynamics else 'off'}, device {cfg.device}, EE goal (l, p, y) "
+              f"{tuple(cfg.home_sphere)}; policy: {described[0]}")
     path = write_results(results, out, cfg, header)
     table = commands_table(results)
     videos = f"\nvideos: {ns.video}" if ns.video else ""

@@ -77,6 +77,20 @@ def test_commands_on_the_shipped_policy_write_under_logs(tmp_path: Path, capsys:
     assert_quiet(console)
 
 
+def test_commands_with_other_settings_keep_both_tables() -> None:
+    """The default goal's table and an ``--ee-goal`` one (or another ground, backend, seed) go to different
+    folders: no table overwrites another made with other settings."""
+    from legged_manip.evaluate.__main__ import commands_folder_name
+    from legged_manip.evaluate.commands import CommandsEvalCfg
+
+    assert commands_folder_name(CommandsEvalCfg(), "newton") == "commands"
+    assert commands_folder_name(CommandsEvalCfg(backend="newton"), "newton") == "commands"
+    side = CommandsEvalCfg(home_sphere=(0.6, -0.6, 1.0))
+    assert commands_folder_name(side, "newton") == "commands_ee+0.60_-0.60_+1.00"
+    assert commands_folder_name(CommandsEvalCfg(backend="mujoco", terrain="rough", seed=3), "newton") == \
+        "commands_mujoco_rough_seed3"
+
+
 def test_pickup_on_the_shipped_policy_writes_under_logs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """One point, one short trial of the policy: the results go under ``<logs-dir>/evaluations/``, quietly;
     ``--verbose`` shows the model printout."""
