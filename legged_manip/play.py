@@ -155,6 +155,9 @@ def check_args(args: PlayArgs) -> None:
     TagCfg(noise_std=args.tag_noise, latency_s=args.tag_latency, two_tags=args.two_tags)  # --tag-* in range
     if args.out and not args.spawn and Path(args.out).suffix != ".rrd":
         raise ConfigError(f"--out: {args.out} must end in .rrd")
+    if args.mode == "teleop" and not sys.stdin.isatty():
+        raise ConfigError("--mode teleop reads keys from a terminal, and standard input is none here: run it in a "
+                          "terminal (or replay a policy: --mode replay)")
 
 
 def env_config(args: PlayArgs) -> tuple[EnvCfg, TrainArgs | None]:
@@ -195,13 +198,22 @@ def load_policy(args: PlayArgs, env: Any, train_args: TrainArgs | None) -> tuple
 
 def default_out(args: PlayArgs) -> Path:
     """Where the recording goes when ``--out`` is not given: ``play_<checkpoint>.rrd`` (``play_<name>_<type>.rrd``
-    with ``--policy``) in :func:`~legged_manip.runs.outputs_dir` of the run directory (of the policy's folder)."""
+    with ``--policy``) in :func:`~legged_manip.runs.outputs_dir` of the run directory (of the policy's folder); when
+    that file exists already (an earlier replay of the same checkpoint), ``..._2.rrd``, ``..._3.rrd``: a replay never
+    overwrites another."""
     if args.policy:
         p = Path(args.policy)
-        return outputs_dir(p.parent, args.logs_dir) / f"play_{p.stem}_{p.suffix.lstrip('.')}.rrd"
-    run_dir = Path(args.run_dir)
-    ckpt = checkpoint_path(run_dir, args.checkpoint)
-    return outputs_dir(run_dir, args.logs_dir) / f"play_{ckpt.stem}.rrd"
+        path = outputs_dir(p.parent, args.logs_dir) / f"play_{p.stem}_{p.suffix.lstrip('.')}.rrd"
+    else:
+        run_dir = Path(args.run_dir)
+        ckpt = checkpoint_path(run_dir, args.checkpoint)
+        path = outputs_dir(run_dir, args.logs_dir) / f"play_{ckpt.stem}.rrd"
+    k = 2
+    free = path
+    while free.exists():
+        free = path.with_name(f"{path.stem}_{k}{path.suffix}")
+        k += 1
+    return free
 
 
 def format_result(r: dict[str, Any]) -> str:

@@ -50,6 +50,16 @@ def test_play_mode_is_checked() -> None:
         play.parse_args([SHIPPED, "--mode", "tags", "--tag-noise", "-0.1"])
 
 
+def test_teleop_without_a_terminal_is_refused(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Keyboard teleoperation with no terminal on standard input (a script, CI) refuses at once instead of running
+    forever."""
+    import io
+
+    monkeypatch.setattr("sys.stdin", io.StringIO(""))
+    with pytest.raises(ConfigError, match="--mode teleop reads keys from a terminal"):
+        play.parse_args([SHIPPED, "--mode", "teleop"])
+
+
 def test_commands_backend_and_ee_goal() -> None:
     """``evaluate commands --backend mujoco --ee-goal L P Y`` reaches the evaluation's settings; by default the run's
     backend and the home goal; a goal out of range is refused by its flag."""
@@ -73,3 +83,14 @@ def test_evaluation_env_on_the_mujoco_backend() -> None:
     assert cfg.sim.backend == "mujoco" and cfg.sim.num_envs == 2
     with pytest.raises(ConfigError, match="--backend: 'bullet'"):
         evaluation_env_cfg(base, num_envs=2, device="cpu", seed=0, backend="bullet")
+
+
+def test_a_second_replay_of_a_checkpoint_keeps_the_first_recording(tmp_path) -> None:
+    """The default recording of a replayed checkpoint gets a new name when one is there already."""
+    args = play.parse_args([SHIPPED, "--logs-dir", str(tmp_path)])
+    first = play.default_out(args)
+    assert first.name.startswith("play_model_") and first.suffix == ".rrd"
+    first.parent.mkdir(parents=True, exist_ok=True)
+    first.write_bytes(b"x")
+    second = play.default_out(args)
+    assert second != first and second.name == f"{first.stem}_2.rrd"
