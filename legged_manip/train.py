@@ -67,6 +67,9 @@ def parse_args(argv: list[str], devices: bool = True) -> TrainArgs | tuple[str, 
         if i + 1 >= len(argv):
             raise SystemExit("--resume needs a run directory")
         run_dir, rest = Path(argv[i + 1]), argv[:i] + argv[i + 2:]
+        if rest and not rest[0].startswith("-"):
+            raise SystemExit(f"--resume takes the task and every setting from the run's record: drop {rest[0]!r} "
+                             f"(python -m legged_manip.train --resume {run_dir} [--agent.max-iterations N])")
         if not rest:
             return ("resume", run_dir)
         return ("resume", run_dir, resume_args(run_dir, rest))

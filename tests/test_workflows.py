@@ -907,3 +907,9 @@ def test_torch_threads_leave_the_workers_their_cores(monkeypatch: pytest.MonkeyP
     assert train.torch_threads(dataclasses.replace(args, torch_threads=3)) == 3
     newton_env, newton_agent = preset_cfgs("widow_go1", "cpu")
     assert train.torch_threads(train.TrainArgs(env=newton_env, agent=newton_agent)) == torch.get_num_threads()
+
+
+def test_resume_with_a_task_name_says_to_drop_it(no_sim: None, tmp_path: Path) -> None:
+    """``train widow_go1 --resume RUN`` (a task name the record already holds) fails with what to type instead."""
+    with pytest.raises(SystemExit, match=r"drop 'widow_go1' \(python -m legged_manip.train --resume"):
+        train.main(["widow_go1", "--resume", str(tmp_path)])
