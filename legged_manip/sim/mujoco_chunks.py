@@ -233,6 +233,10 @@ def _close_pipes(pipes: list[Any]) -> None:
             pass
 
 
+_SUSPENDED_GAP_S = 5.0
+"""A wait between two polls (each at most 0.5 s) longer than this means the main process itself was not running."""
+
+
 class WorkerFailure(RuntimeError):
     """A worker process died, stopped answering or raised; the message names the worker, its pid and why. The
     worlds cannot be stepped any more: every worker has been stopped."""
@@ -335,8 +339,13 @@ class WorldChunks:
     def _answer(self, k: int, pipe: Any, request: int, name: str, deadline: float) -> tuple[Any] | str:
         """Worker ``k``'s answer to ``request``: ``(result,)``, or a message saying why there is none."""
         proc = self._procs[k]
+        last = time.monotonic()
         while True:
-            remaining = deadline - time.monotonic()
+            now = time.monotonic()
+            if now - last > _SUSPENDED_GAP_S:  # this process was suspended (Ctrl-Z, a stopped process group):
+                deadline += now - last  # the time it did not run is no worker's fault
+            last = now
+            remaining = deadline - now
             if remaining <= 0.0:
                 return (f"MuJoCo worker {k} (pid {proc.pid}) did not answer {name} within {self.timeout_s:g} s "
                         f"(process state: {_process_state(proc.pid)}; --env.sim.worker-timeout-s sets the limit)")
