@@ -1,0 +1,11 @@
+task: widow_go1
+preset: cpu-mujoco
+device: cpu
+run_name: ''
+run_dir: logs/cpu_mujoco/turn_in_place_0p25
+logs_dir: /work/main/logs
+init_from: resources/policies/widow_go1_cpu/model_1499.pt
+init_from_critic: true
+plot: true
+rsl_rl_console: false
+requested_use_cuda_graph: true
