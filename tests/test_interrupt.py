@@ -142,7 +142,7 @@ def test_a_failed_worker_ends_the_run_naming_it_after_a_checkpoint(tmp_path: Pat
     """A worker killed or stopped mid-run: the run ends within 60 s, non-zero, naming the worker and its pid, with
     a checkpoint of the last finished iteration that ``--resume`` continues; no worker is left behind."""
     run_dir = tmp_path / "run"
-    proc, log = _start_and_wait(run_dir, False, "--env.sim.worker-timeout-s", "10")
+    proc, log = _start_and_wait(run_dir, False, "--env.sim.worker-timeout-s", "4")
     workers = _worker_pids(proc.pid)
     assert len(workers) == 2, workers
     os.kill(workers[1], sig)

@@ -23,8 +23,9 @@ ITERATIONS = 60
 
 def test_episode_length_rises_on_flat_ground(tmp_path: Path) -> None:
     env, agent = preset_cfgs("widow_go1", "cpu")
-    env = dataclasses.replace(env, sim=dataclasses.replace(env.sim, terrain=dataclasses.replace(env.sim.terrain,
-                                                                                                kind="flat")))
+    # the cpu preset's sizes on MuJoCo C worlds (the backend CPU runs learn on; the same robot as Newton's)
+    env = dataclasses.replace(env, sim=dataclasses.replace(env.sim, backend="mujoco", terrain=dataclasses.replace(
+        env.sim.terrain, kind="flat")))
     agent = dataclasses.replace(agent, max_iterations=ITERATIONS, save_interval=ITERATIONS)
     args = train.resolve(train.TrainArgs(task="widow_go1", env=env, agent=agent, run_dir=str(tmp_path / "run"),
                                          plot=False))
@@ -36,8 +37,9 @@ def test_episode_length_rises_on_flat_ground(tmp_path: Path) -> None:
         lengths = [float(r["episode_steps"]) for r in csv.DictReader(f) if r["episode_steps"]]
     assert len(lengths) == ITERATIONS
     first, last = sum(lengths[:5]) / 5, sum(lengths[-10:]) / 10
-    # Measured (2 CPU cores, deterministic): 15.2 steps in the first 5 iterations, 18.1 in the last 10 with the
-    # reference's foot-sensor penalty; 15.3 -> 19.8 with the earlier support-force penalty (both 2026-12-17). Under
+    # Measured (2 CPU cores, deterministic): 16.8 steps in the first 5 iterations, 19.5 in the last 10 on MuJoCo C
+    # worlds (2026-12-21); on Newton 15.2 -> 18.1 with the reference's foot-sensor penalty, 15.3 -> 19.8 with the
+    # earlier support-force penalty (both 2026-12-17, before the fused-inertia fix). Under
     # the initial exploration noise both penalties are small beside the energy term (-0.105 per step, flat, 16 envs,
     # ``diagnose --actions gaussian``), so the loco stream is clipped on most steps either way.
     assert last > 1.1 * first, f"episode length {first:.1f} -> {last:.1f} steps (first 5, last 10 iterations)"

@@ -239,7 +239,9 @@ def test_play_errors_fail_before_the_sim(no_sim: None, trained_run: Path, tmp_pa
 # ------------------------------------------------------------------------------------------------------------------
 def _sweep_file(tmp_path: Path, **changes: Any) -> Path:
     spec: dict[str, Any] = {
-        "name": "mix", "task": "widow_go1", "base": [*TINY, "--agent.max-iterations", 1],
+        "name": "mix", "task": "widow_go1",
+        # MuJoCo C worlds stepped in-process: what a sweep does is the same on either backend, and these build fast
+        "base": [*TINY, "--agent.max-iterations", 1, "--env.sim.backend", "mujoco", "--env.sim.num-workers", 1],
         "variants": {"mixing": ["--agent.algorithm.mixing"], "no_mixing": ["--agent.algorithm.no-mixing"]},
         "seeds": [3], "logs_dir": str(tmp_path / "logs"),
     }
@@ -510,7 +512,7 @@ def test_sweep_on_missing_devices(tmp_path: Path, capsys: pytest.CaptureFixture[
     import torch
 
     monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
-    path = _sweep_file(tmp_path, devices=["cuda:0", "cuda:1"])
+    path = _sweep_file(tmp_path, devices=["cuda:0", "cuda:1"], base=[*TINY, "--agent.max-iterations", 1])  # Newton
     result = sweep.main([str(path), "--dry-run"])
     assert set(result["runs"].values()) == {"dry run"}
     out = capsys.readouterr().out
