@@ -2,6 +2,7 @@
 one core kept busy.
 
     python -m legged_manip.bench.cpu_training [--iterations 8] [--skip 2] [--ceiling-steps 40] [--no-busy]
+                                              [--torch-threads N]
 
 Prints one table: training samples/s of the preset (its envs, steps per env, flat ground, the default worker and
 thread settings; the mean of the iterations after the first ``--skip``), the physics ceiling (MuJoCo's own
@@ -56,6 +57,8 @@ def main(argv: list[str] | None = None) -> dict[str, float]:
     parser.add_argument("--skip", type=int, default=2, help="first iterations left out of the mean (start-up)")
     parser.add_argument("--ceiling-steps", type=int, default=40, help="policy steps of the rollout ceiling")
     parser.add_argument("--no-busy", action="store_true", help="skip the run beside a busy core")
+    parser.add_argument("--torch-threads", type=int, default=0,
+                        help="train's --torch-threads (0: its automatic choice; the number of cores: torch's default)")
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
     if args.iterations <= args.skip or args.skip < 0:
         parser.error(f"--iterations {args.iterations} must exceed --skip {args.skip} (>= 0)")
@@ -63,19 +66,22 @@ def main(argv: list[str] | None = None) -> dict[str, float]:
         parser.error(f"--ceiling-steps: {args.ceiling_steps} must be >= 1")
     from legged_manip.bench.physics import measure_rollout
 
+    if args.torch_threads < 0:
+        parser.error(f"--torch-threads: {args.torch_threads} must be >= 0")
     envs, steps = preset_size()
     cores = len(os.sched_getaffinity(0))
-    out = {"training": training_samples_per_s(args.iterations, args.skip)}
+    extra = ("--torch-threads", str(args.torch_threads))
+    out = {"training": training_samples_per_s(args.iterations, args.skip, extra)}
     out["ceiling"] = measure_rollout(envs, "flat", cores, steps=args.ceiling_steps, warmup=5)["env_steps_per_s"]
     if not args.no_busy:
         spinner = subprocess.Popen([sys.executable, "-c", SPIN])
         try:
-            out["training_busy"] = training_samples_per_s(args.iterations, args.skip)
+            out["training_busy"] = training_samples_per_s(args.iterations, args.skip, extra)
         finally:
             spinner.kill()
             spinner.wait()
     print(f"cpu-mujoco preset: {envs} envs x {steps} steps, flat ground; {cores} cores; iterations {args.skip}-"
-          f"{args.iterations - 1} of each run\n")
+          f"{args.iterations - 1} of each run; --torch-threads {args.torch_threads}\n")
     print("| figure | samples/s | ratio |\n|---|---|---|")
     print(f"| training, quiet | {out['training']:,.0f} | {out['training'] / out['ceiling']:.2f} of the ceiling |")
     print(f"| physics ceiling (MuJoCo's threaded rollout, {cores} threads) | {out['ceiling']:,.0f} | 1.00 |")
