@@ -41,8 +41,9 @@ class TrainArgs:
     task: str = "widow_go1"
     """Registered task (positional on the command line)."""
     preset: Literal["cpu", "paper", "cpu-mujoco"] = "cpu"
-    """``cpu``: a small run for 2 CPU cores. ``paper``: 5000 envs x 40 steps x 10000 iterations. ``cpu-mujoco``:
-    learning without a GPU, on the MuJoCo C backend (:mod:`legged_manip.tasks.presets`)."""
+    """cpu: Newton on Warp's CPU device, 16 envs x 24 steps x 80 iterations (the pipeline, not learning).
+    cpu-mujoco: MuJoCo C worlds, 256 envs x 40 steps x 3000 iterations, flat ground (learns without a GPU).
+    paper: 5000 envs x 40 steps x 10000 iterations (a GPU). The sizes live in legged_manip/tasks/presets.py."""
     device: str = "cpu"
     """Simulation and learning device (``cpu`` or ``cuda:<k>``); overrides ``env.sim.device``."""
     run_name: str = ""

@@ -1,11 +1,16 @@
 """Train a unified whole-body policy.
 
-    python -m legged_manip.train <task> [--preset cpu|paper] [--device cpu|cuda:0] [--field.sub-field value ...]
-    python -m legged_manip.train --resume logs/<task>/<run>
+    python -m legged_manip.train <task> [--preset cpu|cpu-mujoco|paper] [--device cpu|cuda:0] [--field.sub-field value]
+    python -m legged_manip.train --resume logs/<task>/<run> [--agent.max-iterations N]
 
-Every field of the env and agent configs is a flag (``--help`` lists them with their docstrings). The default
-preset ``cpu`` is a small run for 2 CPU cores (timing: the README); ``--preset paper`` sets the paper's
-5000 envs x 40 steps x 10000 iterations (for a GPU). A run lives in ``logs/<task>/<timestamp>_<run-name>/``.
+Every field of the env and agent configs is a flag (--help lists them with their docstrings). The presets:
+
+    cpu          Newton on Warp's CPU device, 16 envs x 24 steps x 80 iterations: the pipeline, not learning
+    cpu-mujoco   MuJoCo C worlds on the CPU's cores, 256 envs x 40 steps x 3000 iterations, flat: learns without a GPU
+    paper        5000 envs x 40 steps x 10000 iterations, for a GPU (--device cuda:0)
+
+The default is cpu; on a machine without a GPU, --preset cpu-mujoco is the one that learns (timing: the README).
+A run lives in logs/<task>/<timestamp>_<run-name>/.
 """
 
 from __future__ import annotations
