@@ -44,7 +44,7 @@ DEFAULT_COMMANDS: tuple[tuple[float, float], ...] = ((0.0, 0.0), (0.3, 0.0), (0.
                                                     (0.0, 0.8), (0.0, -0.8), (0.45, 0.5), (0.45, -0.5))
 """(v_x [m/s], yaw rate [rad/s]) pairs: standing, four forward speeds of the task's range (the slowest just above
 its dead band), turning on the spot both ways, and a forward turn both ways."""
-GROUND_TOUCH_FORCE = 1.0
+GROUND_TOUCH_FORCE = 0.01
 """Contact force [N] above which a body other than the feet counts as on the ground."""
 
 
