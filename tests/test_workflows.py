@@ -915,3 +915,21 @@ def test_resume_with_a_task_name_says_to_drop_it(no_sim: None, tmp_path: Path) -
     """``train widow_go1 --resume RUN`` (a task name the record already holds) fails with what to type instead."""
     with pytest.raises(SystemExit, match=r"drop 'widow_go1' \(python -m legged_manip.train --resume"):
         train.main(["widow_go1", "--resume", str(tmp_path)])
+
+
+def test_timed_checkpoints_keep_the_newest_one_off_the_grid(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Every 2 minutes a checkpoint; the previous timed one goes unless it is on the save_interval grid, which
+    rsl-rl's own saves keep; a grid iteration restarts the clock."""
+    clock = [0.0]
+    monkeypatch.setattr(train.time, "monotonic", lambda: clock[0])
+
+    class Runner:
+        def save(self, path: str) -> None:
+            Path(path).write_bytes(b"x")
+
+    timed, runner = train.TimedCheckpoints(tmp_path, 2.0, 50), Runner()
+    for it, t in ((1, 60.0), (2, 121.0), (3, 200.0), (4, 250.0), (50, 260.0), (51, 300.0), (52, 390.0)):
+        clock[0] = t
+        timed(runner, it, {}, {})
+    # model_2 went when model_4 came, model_4 when model_52 came (model_50 is rsl-rl's own save, not made here)
+    assert sorted(p.name for p in tmp_path.glob("model_*.pt")) == ["model_52.pt"]
