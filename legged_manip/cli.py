@@ -3,8 +3,10 @@
 - 0: success;
 - 2: a usage or config error, found before anything runs (the message names the flag, on stderr); tyro's and
   argparse's own parse errors use 2 as well;
-- 1: a failure at run time: a Python traceback, or a run whose check failed (:class:`RunFailed`);
-- 128 + N: signal N (Ctrl-C 130, SIGTERM 143) stopped a training run after it saved a checkpoint.
+- 1: a failure at run time: a Python traceback, a run whose check failed or whose MuJoCo C worker failed
+  (:class:`RunFailed`);
+- 128 + N: signal N (Ctrl-C 130, SIGTERM 143) stopped a training run after it saved a checkpoint; Ctrl-C in any
+  other tool exits 130 with one line, not a traceback.
 
 Each ``python -m legged_manip.<tool>`` ends through :func:`run_main`. Inside, a usage error is raised as
 ``SystemExit("error: ...")`` (so callers and tests can read the message), a failed run as :class:`RunFailed`.
@@ -18,12 +20,14 @@ from typing import Any
 
 from confcheck import ConfigError
 
-__all__ = ["RUN_FAILED", "USAGE_ERROR", "RunFailed", "check_device", "run_main"]
+__all__ = ["INTERRUPTED", "RUN_FAILED", "USAGE_ERROR", "RunFailed", "check_device", "run_main"]
 
 USAGE_ERROR = 2
 """Exit status of a usage or config error."""
 RUN_FAILED = 1
 """Exit status of a run that failed at run time."""
+INTERRUPTED = 130
+"""Exit status after Ctrl-C (128 + SIGINT)."""
 
 
 class RunFailed(SystemExit):
@@ -32,7 +36,8 @@ class RunFailed(SystemExit):
 
 def run_main(main: Callable[..., Any], *args: Any) -> None:
     """Call ``main(*args)`` as a program: a :class:`RunFailed` prints its message and exits 1, any other
-    ``SystemExit`` carrying a message prints it and exits 2; integer exit statuses pass through."""
+    ``SystemExit`` carrying a message prints it and exits 2; integer exit statuses pass through; Ctrl-C that no tool
+    handled prints one line instead of a traceback and exits 130."""
     try:
         main(*args)
     except RunFailed as err:
@@ -43,6 +48,9 @@ def run_main(main: Callable[..., Any], *args: Any) -> None:
             print(err.code, file=sys.stderr, flush=True)
             raise SystemExit(USAGE_ERROR) from None
         raise
+    except KeyboardInterrupt:  # a tool without its own Ctrl-C handling (training saves a checkpoint first)
+        print("interrupted (Ctrl-C): stopped; what had not been written is lost", file=sys.stderr, flush=True)
+        raise SystemExit(INTERRUPTED) from None
 
 
 def check_device(device: str, flag: str = "--device") -> None:

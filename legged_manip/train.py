@@ -32,7 +32,7 @@ from typing import Any
 import yaml
 
 from confcheck import ConfigError
-from legged_manip.cli import check_device, run_main
+from legged_manip.cli import RunFailed, check_device, run_main
 from legged_manip.run_args import TrainArgs, plain
 from legged_manip.runs import (
     ARGS_FILE,
@@ -529,8 +529,8 @@ def main(argv: list[str] | None = None) -> Path:
             print(f"resuming {run_dir} from {ckpt.name}"
                   + "".join(f"; {_flag(p)}: {a} -> {b}" for p, (a, b) in changes.items()))
             return train(args, run_dir, resume_from=ckpt, exit_on_interrupt=True)
-    except WorkerFailure as err:
-        raise SystemExit(f"error: {err}") from None
+    except WorkerFailure as err:  # a failure at run time, after its checkpoint: exit status 1
+        raise RunFailed(f"error: {err}") from None
     except (ConfigError, FileNotFoundError) as err:
         raise SystemExit(f"error: {err}") from None
     if distributed_rank()[0] > 1 and not parsed.run_dir:
@@ -547,8 +547,8 @@ def main(argv: list[str] | None = None) -> Path:
         return train(parsed, run_dir, exit_on_interrupt=True)
     except ConfigError as err:  # --init-from with networks of other shapes: known once they are built
         raise SystemExit(f"error: {err}") from None
-    except WorkerFailure as err:
-        raise SystemExit(f"error: {err}") from None
+    except WorkerFailure as err:  # a failure at run time, after its checkpoint: exit status 1
+        raise RunFailed(f"error: {err}") from None
 
 
 if __name__ == "__main__":

@@ -150,7 +150,7 @@ def test_a_failed_worker_ends_the_run_naming_it_after_a_checkpoint(tmp_path: Pat
     _wait_or_kill(proc, timeout=60)
     out = log.read_text()
     assert time.monotonic() - t0 < 60
-    assert proc.returncode not in (0, None), out[-2000:]
+    assert proc.returncode == 1, out[-2000:]  # a failure at run time (legged_manip/cli.py)
     assert f"MuJoCo worker 1 (pid {workers[1]})" in out and says in out, out[-2000:]
     saved = _checkpoints(run_dir)
     assert saved and f"saved {saved[-1]} (the last finished iteration)" in out, out[-2000:]

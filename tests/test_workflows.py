@@ -769,7 +769,8 @@ def test_usage_errors_exit_2_with_the_message_on_stderr(argv: list[str], message
 
 
 def test_run_main_statuses() -> None:
-    """run_main: a failed run exits 1, a usage error 2, an integer status passes through; messages go to stderr."""
+    """run_main: a failed run exits 1, a usage error 2, an integer status passes through, an unhandled Ctrl-C 130;
+    messages go to stderr."""
     from legged_manip.cli import RunFailed, run_main
 
     def failing(kind: str) -> None:
@@ -777,9 +778,11 @@ def test_run_main_statuses() -> None:
             raise RunFailed("only 1/10 steps got a fresh action")
         if kind == "usage":
             raise SystemExit("error: --seconds: -1 is outside (0, 3600]")
+        if kind == "ctrl-c":
+            raise KeyboardInterrupt
         raise SystemExit(143)
 
-    for kind, status in (("run", 1), ("usage", 2), ("signal", 143)):
+    for kind, status in (("run", 1), ("usage", 2), ("signal", 143), ("ctrl-c", 130)):
         with pytest.raises(SystemExit) as err:
             run_main(failing, kind)
         assert err.value.code == status
