@@ -10,6 +10,14 @@ captured in one CUDA graph. The ratio of ``legged_manip.bench.physics`` to this 
 
     python -m legged_manip.bench.raw_mjwarp --device cuda:0 --envs 4096 8192 16384 --terrain rough
     python -m legged_manip.bench.raw_mjwarp --device cpu --envs 4 --steps 5          # Warp's CPU device
+
+``--solver ITER:LS_ITER:TOL ...`` measures each solver setting in turn on the same worlds and the same random
+targets, and prints beside its speed what it changes: the mean solver iterations a step used, and the ensemble
+differences from the first setting after the run (mean base height [mm], mean joint angle [rad]), the figures the
+graph-vs-eager test bounds (5 mm, 0.02 rad, or 3x the chaos floor)::
+
+    python -m legged_manip.bench.raw_mjwarp --device cuda:0 --envs 4096 --terrain rough \
+        --solver 100:50:1e-8 20:10:1e-8 10:5:1e-6 4:4:1e-6
 """
 
 from __future__ import annotations
@@ -22,9 +30,26 @@ import numpy as np
 from legged_manip.cli import run_main
 from legged_manip.sim.config import SimCfg, TerrainCfg
 
+SolverSetting = tuple[int, int, float]
+"""(iterations, line-search iterations, tolerance) of MuJoCo's Newton solver."""
 
-def raw_model(terrain: str) -> mujoco.MjModel:
-    """The robot's MuJoCo model on ``terrain`` with Newton's solver settings."""
+NEWTON_SOLVER: SolverSetting = (100, 50, 1e-8)
+"""What Newton's ``SolverMuJoCo`` passes (MuJoCo-Warp raises the tolerance to at least 1e-6)."""
+
+
+def parse_solver(text: str) -> SolverSetting:
+    """``"ITER:LS_ITER:TOL"`` as a solver setting; a clear error names the field and the allowed range."""
+    parts = text.split(":")
+    if len(parts) != 3:
+        raise ValueError(f"--solver {text!r}: expected ITER:LS_ITER:TOL, e.g. 100:50:1e-8")
+    it, ls, tol = int(parts[0]), int(parts[1]), float(parts[2])
+    if it < 1 or ls < 1 or not 0.0 < tol < 1.0:
+        raise ValueError(f"--solver {text!r}: iterations and line-search iterations >= 1, 0 < tolerance < 1")
+    return it, ls, tol
+
+
+def raw_model(terrain: str, solver: SolverSetting = NEWTON_SOLVER) -> mujoco.MjModel:
+    """The robot's MuJoCo model on ``terrain`` with Newton's solver settings (or ``solver``'s)."""
     from legged_manip.sim.mujoco_backend import build_world_spec
 
     cfg = SimCfg(backend="mujoco", terrain=TerrainCfg(kind=terrain))
@@ -32,21 +57,22 @@ def raw_model(terrain: str) -> mujoco.MjModel:
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.solver = mujoco.mjtSolver.mjSOL_NEWTON
     spec.option.cone = mujoco.mjtCone.mjCONE_PYRAMIDAL
-    spec.option.iterations, spec.option.ls_iterations = 100, 50
+    spec.option.iterations, spec.option.ls_iterations, spec.option.tolerance = solver
     return spec.compile()
 
 
 def measure_raw(num_envs: int, device: str, terrain: str, steps: int, warmup: int, graph: bool = True,
-                substeps: int = 4) -> dict[str, float]:
+                substeps: int = 4, solver: SolverSetting = NEWTON_SOLVER) -> dict:
     """Step ``num_envs`` worlds of :func:`raw_model` from the default stand with small random joint targets every
     10 policy steps; returns env-steps/s (a policy step = ``substeps`` physics steps), contacts per world, whether a
-    CUDA graph ran and the final mean base height (a check that the robots stand)."""
+    CUDA graph ran, the final mean base height (a check that the robots stand), the solver iterations of the last
+    step (mean over worlds) and the final ``qpos`` of every world (numpy, for comparing settings)."""
     import mujoco_warp as mjw
     import warp as wp
 
     wp.config.quiet = True
     wp.config.log_level = wp.LOG_WARNING  # no per-module load messages
-    mjm = raw_model(terrain)
+    mjm = raw_model(terrain, solver)
     mjd = mujoco.MjData(mjm)
     mujoco.mj_resetData(mjm, mjd)
     cfg = SimCfg()
@@ -96,9 +122,18 @@ def measure_raw(num_envs: int, device: str, terrain: str, steps: int, warmup: in
         wp.synchronize_device(device)
         dt = time.perf_counter() - t0
         contacts = float(d.nacon.numpy()[0]) / num_envs
-        height = float(d.qpos.numpy()[:, 2].mean())
+        qpos = d.qpos.numpy().copy()
+        niter = float(d.solver_niter.numpy().mean())
     return {"env_steps_per_s": num_envs * steps / dt, "contacts_per_world": contacts,
-            "graph": float(captured is not None), "base_height": height}
+            "graph": float(captured is not None), "base_height": float(qpos[:, 2].mean()), "solver_iterations": niter,
+            "qpos": qpos}
+
+
+def ensemble_differences(a, b) -> dict[str, float]:
+    """Mean base height [m] and mean joint angle [rad] of two final ``qpos`` arrays (worlds x coordinates), as the
+    absolute difference of the ensemble means (the graph-vs-eager test's statistics)."""
+    return {"mean_height": abs(float(a[:, 2].mean() - b[:, 2].mean())),
+            "mean_joint": float(abs(a[:, 7:].mean(axis=0) - b[:, 7:].mean(axis=0)).mean())}
 
 
 def main() -> None:
@@ -107,7 +142,12 @@ def main() -> None:
 
     parser = physics_parser(__doc__)
     parser.add_argument("--no-graph", action="store_true", help="on CUDA, step without a CUDA graph")
+    parser.add_argument("--solver", nargs="+", type=parse_solver, default=None, metavar="ITER:LS_ITER:TOL",
+                        help="solver settings to compare (the first is the reference); default: Newton's only")
     args = parser.parse_args()
+    if args.solver:
+        solver_table(args)
+        return
     print(f"raw MuJoCo-Warp, device {args.device}, 4 substeps of 5 ms a policy step")
     print("| terrain | envs | CUDA graph | env-steps/s | contacts/world | mean base height [m] |")
     print("|---|---|---|---|---|---|")
@@ -116,6 +156,26 @@ def main() -> None:
             r = measure_raw(n, args.device, terrain, args.steps, args.warmup, graph=not args.no_graph)
             print(f"| {terrain} | {n} | {'yes' if r['graph'] else 'no'} | {r['env_steps_per_s']:,.0f} | "
                   f"{r['contacts_per_world']:.1f} | {r['base_height']:.3f} |", flush=True)
+
+
+def solver_table(args) -> None:
+    """Print one row per solver setting of ``args.solver``: speed, iterations used, differences from the first."""
+    print(f"raw MuJoCo-Warp, device {args.device}, {args.steps} policy steps of 4 x 5 ms, solver settings compared "
+          "with the first on the same worlds and targets")
+    print("| terrain | envs | iterations : line search : tolerance | env-steps/s | solver iterations used | "
+          "mean base height vs first [mm] | mean joint vs first [rad] |")
+    print("|---|---|---|---|---|---|---|")
+    for terrain in args.terrain:
+        for n in args.envs:
+            ref = None
+            for setting in args.solver:
+                r = measure_raw(n, args.device, terrain, args.steps, args.warmup, graph=not args.no_graph,
+                                solver=setting)
+                ref = r if ref is None else ref
+                d = ensemble_differences(r["qpos"], ref["qpos"])
+                print(f"| {terrain} | {n} | {setting[0]} : {setting[1]} : {setting[2]:g} | "
+                      f"{r['env_steps_per_s']:,.0f} | {r['solver_iterations']:.1f} | {1e3 * d['mean_height']:.2f} | "
+                      f"{d['mean_joint']:.4f} |", flush=True)
 
 
 if __name__ == "__main__":
