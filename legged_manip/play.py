@@ -36,6 +36,7 @@ import tyro
 from confcheck import ConfigError
 from legged_manip import LOGS_DIR, policies
 from legged_manip.cli import check_device, run_main
+from legged_manip.cli_help import help_registry, plain_help
 from legged_manip.deploy.runtime import POLICY_SUFFIXES
 from legged_manip.envs.config import EnvCfg
 from legged_manip.recorder import Recorder
@@ -101,7 +102,8 @@ class PlayArgs:
 
 def parse_args(argv: list[str]) -> PlayArgs:
     """Parse and check the command line (nothing is built); an unknown flag exits with status 2, naming it."""
-    args = tyro.cli(PlayArgs, args=argv, prog="python -m legged_manip.play", description=__doc__)
+    args = tyro.cli(PlayArgs, args=argv, prog="python -m legged_manip.play", description=plain_help(__doc__),
+                    registry=help_registry())
     check_args(args)
     return args
 

@@ -9,7 +9,8 @@ Every field of the env and agent configs is a flag (--help lists them with their
     cpu-mujoco   MuJoCo C worlds on the CPU's cores, 256 envs x 40 steps x 3000 iterations, flat: learns without a GPU
     paper        5000 envs x 40 steps x 10000 iterations, for a GPU (--device cuda:0)
 
-The default is cpu; on a machine without a GPU, --preset cpu-mujoco is the one that learns (timing: the README).
+Without --preset: cpu-mujoco on a machine without CUDA (one line says so), else cpu; --device or
+--env.sim.backend without --preset keeps cpu. An explicit --preset is always used. Timing: the README.
 A run lives in logs/<task>/<timestamp>_<run-name>/.
 """
 
@@ -33,6 +34,7 @@ import yaml
 
 from confcheck import ConfigError
 from legged_manip.cli import RunFailed, check_device, run_main
+from legged_manip.cli_help import help_registry
 from legged_manip.run_args import TrainArgs, plain
 from legged_manip.runs import (
     ARGS_FILE,
@@ -91,18 +93,45 @@ def parse_args(argv: list[str], devices: bool = True) -> TrainArgs | tuple[str, 
         get_task(task)
     except KeyError as err:
         raise SystemExit(str(err.args[0])) from None
-    preset = "cpu"
     if "--preset" in rest:
         i = rest.index("--preset")
         preset = rest[i + 1] if i + 1 < len(rest) else ""
+    else:
+        preset, note = default_preset(rest)
+        if note and not {"-h", "--help"} & set(rest):
+            print(note, flush=True)
     env, agent = preset_cfgs(task, preset)
     device = PRESET_DEVICES.get(preset, "cpu")
     default = TrainArgs(task=task, preset=preset, device=device, env=env, agent=agent)  # type: ignore[arg-type]
-    args = tyro.cli(TrainArgs, default=default, args=rest, description=__doc__,
+    args = tyro.cli(TrainArgs, default=default, args=rest, description=__doc__, registry=help_registry(),
                     prog=f"python -m legged_manip.train {task}")
     if args.task != task:
         raise SystemExit("the task is the first positional argument; do not pass --task")
     return resolve(args, devices=devices)
+
+
+PINNING_FLAGS = ("--device", "--env.sim.backend", "--env.sim.device")
+"""Flags after which a command line without ``--preset`` keeps the ``cpu`` preset: they choose the simulator."""
+
+
+def default_preset(flags: list[str], cuda: bool | None = None) -> tuple[str, str]:
+    """The preset of a command line without ``--preset``, and a line saying why (empty when there is nothing to say).
+
+    Without CUDA (``cuda``: ``torch.cuda.is_available()`` when None) it is ``cpu-mujoco``, the preset that learns on
+    a CPU; with CUDA, or when ``flags`` choose the device or backend (:data:`PINNING_FLAGS`), it is ``cpu``, the
+    Newton pipeline check. An explicit ``--preset`` is always honoured (the caller does not ask then)."""
+    if any(f == p or f.startswith(p + "=") for f in flags for p in PINNING_FLAGS):
+        return "cpu", ""
+    if cuda is None:
+        import torch
+
+        cuda = torch.cuda.is_available()
+    if cuda:
+        return "cpu", ("no --preset: the cpu preset (Newton, 16 envs x 24 steps x 80 iterations, a pipeline check); "
+                       "--preset paper for the GPU run that learns")
+    return "cpu-mujoco", ("no --preset and no CUDA here: --preset cpu-mujoco, the preset that learns on a CPU "
+                          "(MuJoCo C worlds, 256 envs x 40 steps x 3000 iterations, hours on 2 cores; add "
+                          "--agent.max-iterations 100 for a few minutes, or --preset cpu for the Newton pipeline)")
 
 
 def _leaves(obj: Any, prefix: str = "") -> dict[str, Any]:
@@ -128,7 +157,7 @@ def resume_args(run_dir: Path, flags: list[str]) -> TrainArgs:
     import tyro
 
     stored = load_run_args(run_dir)
-    changed = tyro.cli(TrainArgs, default=stored, args=flags, description=__doc__,
+    changed = tyro.cli(TrainArgs, default=stored, args=flags, description=__doc__, registry=help_registry(),
                        prog=f"python -m legged_manip.train --resume {run_dir}")
     before, after = _leaves(stored), _leaves(changed)
     refused = [p for p in after if after[p] != before[p] and p not in RESUME_OVERRIDES and p != "env.sim.device"]

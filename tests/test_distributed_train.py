@@ -26,8 +26,9 @@ def _free_port() -> int:
 def test_torchrun_two_cpu_ranks(tmp_path: Path) -> None:
     run_dir = tmp_path / "run"
     cmd = [str(TORCHRUN if TORCHRUN.exists() else shutil.which("torchrun")), "--nproc_per_node=2",
-           f"--master_port={_free_port()}", "-m", "legged_manip.train", "widow_go1", "--run-dir", str(run_dir),
-           "--env.sim.num-envs", "2", "--agent.num-steps-per-env", "8", "--agent.max-iterations", "2", "--no-plot"]
+           f"--master_port={_free_port()}", "-m", "legged_manip.train", "widow_go1", "--preset", "cpu",
+           "--run-dir", str(run_dir), "--env.sim.num-envs", "2", "--agent.num-steps-per-env", "8",
+           "--agent.max-iterations", "2", "--no-plot"]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     assert sorted(p.name for p in run_dir.glob("model_*.pt")) == ["model_0.pt", "model_1.pt"]

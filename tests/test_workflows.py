@@ -19,8 +19,8 @@ from legged_manip.run_args import plain
 
 pytestmark = pytest.mark.slow  # builds the simulator, trains or starts processes (make test-fast skips it)
 
-TINY = ["--env.sim.num-envs", "4", "--agent.num-steps-per-env", "8"]
-"""The smallest useful training sizes."""
+TINY = ["--preset", "cpu", "--env.sim.num-envs", "4", "--agent.num-steps-per-env", "8"]
+"""The smallest useful training sizes (of the Newton preset, which a machine without CUDA does not default to)."""
 
 
 def _no_env(*args: Any, **kwargs: Any) -> None:
@@ -54,12 +54,46 @@ def test_train_overrides_and_presets(monkeypatch: pytest.MonkeyPatch) -> None:
                              "--agent.algorithm.no-mixing"])
     assert not isinstance(args, tuple)
     assert (args.agent.seed, args.env.sim.num_envs, args.agent.algorithm.mixing) == (5, 7, False)
-    assert args.preset == "cpu" and args.env.sim.device == "cpu"
+    assert args.preset == "cpu" and args.env.sim.device == "cpu"  # with CUDA, no --preset: the cpu preset
     paper = train.parse_args(["widow_go1", "--preset", "paper", "--device", "cuda:1"])
     assert not isinstance(paper, tuple)
     assert (paper.env.sim.num_envs, paper.agent.num_steps_per_env, paper.agent.max_iterations) == (5000, 40, 10_000)
     assert paper.env.sim.device == "cuda:1"
     assert train.parse_args(["--resume", "logs/x"]) == ("resume", Path("logs/x"))
+
+
+def test_train_without_preset_or_cuda_learns_on_mujoco(monkeypatch: pytest.MonkeyPatch,
+                                                       capsys: pytest.CaptureFixture[str]) -> None:
+    """Without CUDA and without --preset, train uses cpu-mujoco and says so in one line; an explicit --preset, or a
+    --device / --env.sim.backend flag, keeps the cpu preset."""
+    import torch
+
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
+    args = train.parse_args(["widow_go1", "--agent.max-iterations", "3"])
+    assert not isinstance(args, tuple)
+    assert (args.preset, args.env.sim.backend, args.env.sim.num_envs, args.agent.max_iterations) == \
+        ("cpu-mujoco", "mujoco", 256, 3)
+    out = capsys.readouterr().out.splitlines()
+    assert len(out) == 1 and "no --preset and no CUDA here: --preset cpu-mujoco" in out[0]
+    for flags in (["--preset", "cpu"], ["--device", "cpu"], ["--env.sim.backend", "newton"], ["--env.sim.device=cpu"]):
+        args = train.parse_args(["widow_go1", *flags])
+        assert not isinstance(args, tuple)
+        assert (args.preset, args.env.sim.backend) == ("cpu", "newton"), flags
+    assert capsys.readouterr().out == ""
+    assert train.default_preset([], cuda=True)[0] == "cpu"
+    assert train.default_preset(["--device", "cuda:0"], cuda=False) == ("cpu", "")
+
+
+def test_train_help_lists_choices_without_markup(capsys: pytest.CaptureFixture[str]) -> None:
+    """--help shows the backend's choices instead of STR and no Sphinx markup."""
+    with pytest.raises(SystemExit) as err:
+        train.parse_args(["widow_go1", "--preset", "cpu", "--help"])
+    assert err.value.code == 0
+    text = capsys.readouterr().out
+    assert "--env.sim.backend {newton,mujoco}" in text and "--preset {cpu,paper,cpu-mujoco}" in text
+    assert "16 envs x 24 steps" in text and "256 envs x 40 steps" in text and "5000 envs x 40 steps" in text
+    for markup in ("``", ":mod:`", ":class:`", ":attr:`", ":func:`", ":data:`"):
+        assert markup not in text, markup
 
 
 def test_train_unknown_task_lists_registered(no_sim: None) -> None:

@@ -1,12 +1,13 @@
 """Presets: the sizes of a run (envs, steps per env, iterations) on top of a registered task's configs.
 
-``--preset cpu`` is a short run for 2 CPU cores (the default of ``python -m legged_manip.train``); ``--preset paper``
-is the paper's 5000 envs x 40 steps x 10000 iterations, for a GPU; ``--preset cpu-mujoco`` learns on a machine
-without a GPU: the MuJoCo C backend on CPU threads, 256 envs x 40 steps, flat ground, the task's reward streams
-(the loco stream clipped at 0, the penalties ramped in), per-stream advantage normalization and rsl-rl's adaptive
-learning rate (1e-3, desired KL 0.01), 3000 iterations (about 3e7 samples). With the reference code's streams
-instead (none clipped, full penalties from the start) the per-step loco reward is negative and the policy learns to
-end its episodes: 13.7 -> 5.2 steps in 33 iterations of this preset (``docs/results.md``).
+``--preset cpu`` is a short run for 2 CPU cores on Newton (a pipeline check, the default of ``python -m
+legged_manip.train`` where CUDA is available); ``--preset paper`` is the paper's 5000 envs x 40 steps x 10000
+iterations, for a GPU; ``--preset cpu-mujoco`` (the default without CUDA) learns on a machine without a GPU: the MuJoCo
+C backend on CPU threads, 256 envs x 40 steps, flat ground, the task's reward streams (the loco stream clipped at 0, the
+penalties ramped in), per-stream advantage normalization and rsl-rl's adaptive learning rate (1e-3, desired KL 0.01),
+3000 iterations (about 3e7 samples). With the reference code's streams instead (none clipped, full penalties from the
+start) the per-step loco reward is negative and the policy learns to end its episodes: 13.7 -> 5.2 steps in 33
+iterations of this preset (``docs/results.md``).
 """
 
 from __future__ import annotations
@@ -43,7 +44,7 @@ def preset_cfgs(task: str, preset: str) -> tuple[EnvCfg, RunnerCfg]:
                                     algorithm=algorithm)
     else:
         env = spec.env_cfg_factory(num_envs=16, device=PRESET_DEVICES["cpu"])
-        # A short run: 80 iterations of 16 envs x 24 steps (about 2 minutes on 2 cores);
+        # A short run: 80 iterations of 16 envs x 24 steps (5-13 minutes on 2 cores, README);
         # the ROA alternation every 5 updates so both phases run.
         agent = dataclasses.replace(
             agent, num_steps_per_env=24, max_iterations=80, save_interval=20,

@@ -83,7 +83,7 @@ def test_an_expert_run_has_the_mu_row_only_and_refuses_phi(tmp_path: Path) -> No
     from legged_manip.runs import load_run_args
     from legged_manip.tasks.registry import make_env
 
-    run = train.main(["widow_go1", "--env.sim.num-envs", "2", "--agent.num-steps-per-env", "4",
+    run = train.main(["widow_go1", "--preset", "cpu", "--env.sim.num-envs", "2", "--agent.num-steps-per-env", "4",
                       "--agent.max-iterations", "1", "--agent.algorithm.mode", "expert", "--no-plot",
                       "--run-dir", str(tmp_path / "expert")])
     out = main(["latents", str(run), "--worlds", "1", "--seconds", "0.1", "--out", str(tmp_path / "lat")])
