@@ -39,6 +39,7 @@ from legged_manip.cli import check_device, run_main
 from legged_manip.cli_help import help_registry, plain_help
 from legged_manip.deploy.runtime import POLICY_SUFFIXES
 from legged_manip.envs.config import EnvCfg
+from legged_manip.progress import Progress, count
 from legged_manip.recorder import Recorder
 from legged_manip.run_args import TrainArgs
 from legged_manip.runs import checkpoint_path, load_run_args, outputs_dir
@@ -242,6 +243,14 @@ def summary_table(results: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
+def step_bound(args: PlayArgs, num_envs: int, max_episode_steps: int) -> int:
+    """The most policy steps the replay can take: each world ends an episode within ``max_episode_steps``, so
+    ``--episodes K`` over ``num_envs`` worlds have ended after ``ceil(K / num_envs)`` episode lengths; ``--max-steps``
+    caps it."""
+    bound = -(-args.episodes // num_envs) * (max_episode_steps + 1)
+    return min(bound, args.max_steps) if args.max_steps else bound
+
+
 def summarize(results: list[dict[str, Any]]) -> dict[str, float]:
     """Means over the episodes of each numeric result."""
     keys = ("vel_error", "ee_error_cm", "ee_error_sum", "steps", "survival", "timed_out")
@@ -261,7 +270,8 @@ def play(args: PlayArgs) -> dict[str, Any]:
     task = train_args.task if train_args is not None else args.task or "widow_go1"
     env = make_env(env_cfg, task=task)
     policy, source = load_policy(args, env, train_args)
-    print(f"policy: {source}\nenv: {env.num_envs} worlds on {env.device}, episodes of {env.max_episode_length} steps")
+    print(f"policy: {source}\nenv: {count(env.num_envs, 'world')} on {env.device}, episodes of "
+          f"{count(int(env.max_episode_length), 'step')}")
     recorder = Recorder(env, args.record_envs, args.trail, out, args.spawn)
     video = None
     if args.video:
@@ -280,6 +290,8 @@ def play(args: PlayArgs) -> dict[str, Any]:
     prev_ee = torch.zeros(n, device=dev)
     results: list[dict[str, Any]] = []
     step = 0
+    progress = None if args.mode == "teleop" else Progress("play", step_bound(args, n, int(env.max_episode_length)),
+                                                            "step", at_most=True)
     obs = env.get_observations()
     recorder.log_step(step, {"vel_error": prev_vel, "ee_error_cm": prev_ee})
     if video is not None:
@@ -319,6 +331,8 @@ def play(args: PlayArgs) -> dict[str, Any]:
                 if video is not None:
                     video.episode_end(env_id, step)
                 print(format_result(result), flush=True)
+            if progress is not None:
+                progress.update(step, f"{len(results)} of {count(args.episodes, 'episode')} finished")
     if mode is not None:
         mode.close()
     recorder.close()

@@ -35,6 +35,7 @@ import yaml
 from confcheck import ConfigError
 from legged_manip.cli import RunFailed, check_device, run_main
 from legged_manip.cli_help import help_registry
+from legged_manip.progress import count
 from legged_manip.run_args import TrainArgs, plain
 from legged_manip.runs import (
     ARGS_FILE,
@@ -238,13 +239,21 @@ class MetricsWriter:
                "episode_ee_error", "ee_error_cm", "episode_steps", "vel_error_per_step", "term_height",
                "term_tilt", "term_time_out", "term_nonfinite", "penalty_scale", "beta", "lambda", "adaptation_phase",
                "surrogate_loss", "value_loss", "adaptation_loss", "roa_regularizer", "std_leg", "std_arm",
-               "leg_action_change", "terrain_level")
+               "leg_action_change", "terrain_level", "episodes_ended")
+    EPISODE_COLUMNS = ("reward_manip", "reward_loco", "episode_vel_error", "episode_ee_error", "ee_error_cm",
+                       "episode_steps", "vel_error_per_step", "term_height", "term_tilt", "term_time_out",
+                       "term_nonfinite", "leg_action_change")
+    """Means over the episodes that ended in an iteration: left empty in an iteration where none did (the env's
+    summary reads 0 then, which is no episode's value)."""
 
     def __init__(self, path: Path, num_envs: int, steps_per_env: int, max_iterations: int,
-                 first_iteration: int = 0) -> None:
+                 first_iteration: int = 0, resumed: bool = False) -> None:
         """Open (append to) the CSV file; rows of iterations from ``first_iteration`` on, which a run resumed from
-        an earlier checkpoint trains again, are dropped first."""
+        an earlier checkpoint trains again, are dropped first. ``resumed``: the first console line says that the
+        envs restarted (their episodes start over at a resume)."""
         self.path = path
+        self.num_envs = num_envs
+        self.resumed = resumed
         self.batch = num_envs * steps_per_env
         self.max_iterations = max_iterations
         new = not path.exists()
@@ -295,6 +304,12 @@ class MetricsWriter:
                 row[f"term_{cause}"] = sum(values) / len(values)
         if row.get("episode_steps"):
             row["vel_error_per_step"] = row.get("episode_vel_error", float("nan")) / row["episode_steps"]
+        ended = [float(e["Metrics/num_episodes"]) for e in extras if "Metrics/num_episodes" in e]
+        if ended:
+            row["episodes_ended"] = sum(ended)
+            if not row["episodes_ended"]:
+                for col in self.EPISODE_COLUMNS:
+                    row.pop(col, None)
         env = getattr(runner, "env", None)
         if env is not None and hasattr(env, "penalty_factor"):
             row["penalty_scale"] = env.penalty_factor
@@ -312,17 +327,27 @@ class MetricsWriter:
         else:
             eta = (now - self._t_first) / (done - 1) * (self.max_iterations - 1 - it)
             eta_text = f"ETA {eta:,.0f} s"
-        nan = float("nan")
-        vel, ee = row.get("vel_error_per_step", nan), row.get("ee_error_cm", nan)
-        ends = " ".join(f"{c} {100.0 * row.get(f'term_{c}', nan):.0f}%" for c in ("height", "tilt", "time_out"))
         self.last_row = row
-        print(f"[it {it}/{self.max_iterations - 1}] {row['samples_per_s']:,.0f} samples/s | "
-              f"episode {row.get('episode_steps', nan):.1f} steps | vel error/step {vel:.3f} | EE error {ee:.1f} cm | "
-              f"ends: {ends} | {eta_text}", flush=True)
+        restarted = " | the envs restarted at the resume" if self.resumed and done == 1 else ""
+        print(f"[it {it + 1} of {self.max_iterations}] {row['samples_per_s']:,.0f} samples/s | "
+              f"{episode_text(row, self.num_envs)}{restarted} | {eta_text}", flush=True)
 
     def close(self) -> None:
         """Close the CSV file."""
         self._file.close()
+
+
+def episode_text(row: dict[str, float], num_envs: int) -> str:
+    """The episode part of a progress line: length, errors and how episodes ended, or that none ended."""
+    if row.get("episodes_ended") == 0 or "episode_steps" not in row:
+        return f"no episode ended (all {count(num_envs, 'env')} still running)"
+    nan = float("nan")
+    vel, ee = row.get("vel_error_per_step", nan), row.get("ee_error_cm", nan)
+    ends = " ".join(f"{c} {100.0 * row.get(f'term_{c}', nan):.0f}%" for c in ("height", "tilt", "time_out"))
+    n = row.get("episodes_ended")
+    ended = f"{count(int(n), 'episode')} ended, " if n is not None else ""
+    return (f"{ended}{row['episode_steps']:.1f} steps | vel error/step {vel:.3f} | EE error {ee:.1f} cm | "
+            f"ends: {ends}")
 
 
 def _metric_name(key: str) -> str:
@@ -442,7 +467,8 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None, exit_
         # The env's step count drives the penalty ramp and the pushes: continue it where the run stopped
         env.common_step_counter = start * args.agent.num_steps_per_env
     metrics = MetricsWriter(run_dir / METRICS_FILE, env.num_envs * distributed_rank()[0], args.agent.num_steps_per_env,
-                            args.agent.max_iterations, first_iteration=start) if is_main else None
+                            args.agent.max_iterations, first_iteration=start,
+                            resumed=resume_from is not None) if is_main else None
     if metrics is not None:
         runner.iteration_callbacks.append(metrics)
         if args.agent.save_minutes > 0:
@@ -453,7 +479,9 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None, exit_
         print("the first iteration includes Warp's kernel compiles on a cold kernel cache (minutes on a CPU)",
               flush=True)
     if resume_from is not None:
-        print(f"iterations {start} to {args.agent.max_iterations - 1}: {max(remaining, 0)} more" if remaining > 0
+        print(f"iterations {start + 1} to {args.agent.max_iterations} of {args.agent.max_iterations}: "
+              f"{count(max(remaining, 0), 'more iteration')}; the envs restart (all at step 0): until they reach "
+              f"the time limit, only falls end episodes" if remaining > 0
               else f"already at {start} iterations (--agent.max-iterations {args.agent.max_iterations}): nothing to "
                    f"train; pass --agent.max-iterations > {start} (a total) to continue")
     stopped_by: int | None = None
@@ -531,9 +559,13 @@ def run_summary(run_dir: Path, row: dict[str, float]) -> str:
     nan = float("nan")
     lines = [f"run directory: {run_dir}"]
     if row:
-        lines.append(f"last iteration {int(row['iteration'])}: episode {row.get('episode_steps', nan):.1f} steps, "
-                     f"velocity error {row.get('vel_error_per_step', nan):.3f} per step, "
-                     f"EE error {row.get('ee_error_cm', nan):.1f} cm")
+        it = int(row["iteration"])
+        if "episode_steps" in row:
+            episodes = (f"episode {row['episode_steps']:.1f} steps, velocity error "
+                        f"{row.get('vel_error_per_step', nan):.3f} per step, EE error {row.get('ee_error_cm', nan):.1f} cm")
+        else:
+            episodes = "no episode ended in it"
+        lines.append(f"after {count(it + 1, 'iteration')}: {episodes}")
     ckpts = checkpoints(run_dir)
     if ckpts:
         lines.append(f"newest checkpoint: {ckpts[-1].name}; metrics.csv, curves.png and params/ beside it")

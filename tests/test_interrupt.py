@@ -108,7 +108,7 @@ def test_sigint_saves_a_checkpoint_that_resume_continues(tmp_path: Path) -> None
     with open(metrics) as f:
         iterations = [int(r["iteration"]) for r in csv.DictReader(f)]
     assert iterations[-1] == last + 1
-    assert f"iterations {last + 1} to {last + 1}: 1 more" in done.stdout
+    assert f"iterations {last + 2} to {last + 2} of {last + 2}: 1 more iteration" in done.stdout
     # A finished run resumed without more iterations says so instead of training nothing silently
     again = subprocess.run([sys.executable, "-m", "legged_manip.train", "--resume", str(run_dir), "--no-plot"],
                            capture_output=True, text=True, timeout=300)
@@ -133,7 +133,7 @@ def _resume_one_more(run_dir: Path, last: int) -> None:
     done = subprocess.run([sys.executable, "-m", "legged_manip.train", "--resume", str(run_dir), "--no-plot"],
                           capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-2000:]
-    assert f"iterations {last + 1} to {last + 1}: 1 more" in done.stdout
+    assert f"iterations {last + 2} to {last + 2} of {last + 2}: 1 more iteration" in done.stdout
 
 
 @pytest.mark.parametrize(("sig", "says"), [(signal.SIGKILL, "killed by SIGKILL"),

@@ -513,7 +513,7 @@ def test_train_console_is_one_line_per_iteration(tmp_path: Path, capsys: pytest.
     run = train.main(["widow_go1", *TINY, "--agent.max-iterations", "2", "--logs-dir", str(tmp_path), "--no-plot"])
     out = capsys.readouterr().out
     lines = [line for line in out.splitlines() if line.startswith("[it ")]
-    assert [line.split("]")[0] for line in lines] == ["[it 0/1", "[it 1/1"]
+    assert [line.split("]")[0] for line in lines] == ["[it 1 of 2", "[it 2 of 2"]
     # The first iteration's time includes first-use compiles: no ETA from it, one from the second on
     assert lines[0].endswith("ETA from the next iteration") and lines[1].endswith("ETA 0 s")
     assert "Learning iteration" not in out and "Actor Model" not in out

@@ -38,11 +38,11 @@ import os
 import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 from confcheck import ConfigError
 from legged_manip import LOGS_DIR
-from legged_manip.cli import run_main
+from legged_manip.cli import INTERRUPTED, run_main
 from legged_manip.evaluate.baseline import IKBaselineCfg
 from legged_manip.evaluate.checks import deferred_checks
 from legged_manip.evaluate.commands import CommandsEvalCfg, run_commands
@@ -54,6 +54,7 @@ from legged_manip.evaluate.points import read_points
 from legged_manip.evaluate.report import pickup_table
 from legged_manip.evaluate.trials import GripperCfg
 from legged_manip.policies import LATENTS
+from legged_manip.progress import count
 from legged_manip.sim.config import BACKENDS
 
 
@@ -222,6 +223,16 @@ def output_folder(ns: argparse.Namespace, evaluation: str) -> Path:
     return Path(ns.logs_dir) / evaluation / time.strftime("%Y-%m-%d_%H-%M-%S")
 
 
+SYSTEM_NAMES = {"policy": "policy", "ik": "legs + IK baseline"}
+"""How the console names each system of the pick-up evaluation."""
+
+
+def interrupted(what: str) -> NoReturn:
+    """Ctrl-C in an evaluation: one line on stderr saying what was written, and exit status 130 (no traceback)."""
+    print(f"interrupted (Ctrl-C) {what}", file=sys.stderr, flush=True)
+    raise SystemExit(INTERRUPTED)
+
+
 def pickup(ns: argparse.Namespace, cfg: PickupCfg) -> dict[str, Any]:
     """Run the pick-up evaluation; returns ``{"records": [...], "table": str, "out": folder}``."""
     from legged_manip.runs import load_run_args
@@ -244,15 +255,29 @@ def pickup(ns: argparse.Namespace, cfg: PickupCfg) -> dict[str, Any]:
     policy_description: list[str] = []
     make_policy = _policy_loader(ns, cfg.device, train_args, policy_description)
     records: list[dict[str, Any]] = []
+    finished: list[str] = []
+    stopped_in = ""
     for system in systems:
-        records += evaluate_system(system, env_cfg, points, cfg, load_policy=make_policy)
+        try:
+            records += evaluate_system(system, env_cfg, points, cfg, load_policy=make_policy)
+        except KeyboardInterrupt:
+            stopped_in = system
+            break
+        finished.append(system)
     header = (f"Pick-up evaluation (simulation): {source}; {len(points)} points x {cfg.trials} trials, seed "
               f"{cfg.seed}, {cfg.terrain} ground, tolerance {cfg.gripper.tolerance} m, dwell {cfg.gripper.dwell_s} s, "
               f"time limit {cfg.gripper.time_limit_s} s, device {cfg.device}"
               + (f"; policy: {policy_description[0]}" if policy_description else ""))
+    if stopped_in:
+        if not records:
+            interrupted(f"during the {SYSTEM_NAMES[stopped_in]}: no system had finished, nothing written")
+        header += f"; interrupted (Ctrl-C) during the {SYSTEM_NAMES[stopped_in]}: its rows are missing"
     trials_path, table_path = write_results(records, out, cfg, header)
     table = pickup_table(records)
     print(f"\n{header}\n\n{table}\n\ntrials: {trials_path}\ntable: {table_path}\noutput folder: {out}")
+    if stopped_in:
+        done = " and ".join(SYSTEM_NAMES[s] for s in finished)
+        interrupted(f"during the {SYSTEM_NAMES[stopped_in]}: wrote the finished {done}'s trials and table to {out}")
     return {"records": records, "table": table, "out": str(out), "config": dataclasses.asdict(cfg)}
 
 
@@ -263,8 +288,11 @@ def commands(ns: argparse.Namespace, cfg: CommandsEvalCfg) -> dict[str, Any]:
 
     train_args = load_run_args(Path(ns.run_dir))
     described: list[str] = []
-    results = run_commands(train_args.env, cfg, _policy_loader(ns, cfg.device, train_args, described),
-                           video_dir=Path(ns.video) if ns.video else None)
+    try:
+        results = run_commands(train_args.env, cfg, _policy_loader(ns, cfg.device, train_args, described),
+                               video_dir=Path(ns.video) if ns.video else None)
+    except KeyboardInterrupt:  # every command runs at once, in its own worlds: none has finished
+        interrupted("before the measurement ended (all commands run at once): nothing written")
     backend = cfg.backend or train_args.env.sim.backend
     out = output_folder(ns, commands_folder_name(cfg, train_args.env.sim.backend))
     simulator = "Newton" if backend == "newton" else "MuJoCo C worlds"
@@ -287,17 +315,29 @@ def latents(ns: argparse.Namespace, cfg: LatentsEvalCfg) -> dict[str, Any]:
 
     described: list[str] = []
     results = []
+    stopped_in = ""
     for run_dir in ns.run_dirs:
         train_args = load_run_args(Path(run_dir))
         load = _policy_loader(ns, cfg.device, train_args, described, run_dir=run_dir)
-        results += evaluate_run(run_dir, train_args.env, train_args.agent.algorithm.mode, cfg, load)
+        try:
+            evaluate_run(run_dir, train_args.env, train_args.agent.algorithm.mode, cfg, load,
+                         on_result=results.append)  # each latent's row as it finishes: Ctrl-C keeps them
+        except KeyboardInterrupt:
+            stopped_in = run_dir
+            break
     out = output_folder(ns, "latents")
     length = "the runs' episode length" if cfg.seconds is None else f"{cfg.seconds} s episodes"
     header = (f"phi against mu (simulation, each task as trained): {cfg.worlds} worlds, one episode each per "
               f"latent, {length}, seed {cfg.seed}, device {cfg.device}; policies: " + "; ".join(described))
+    if stopped_in:
+        if not results:
+            interrupted(f"during {stopped_in}: no latent had finished, nothing written")
+        header += f"; interrupted (Ctrl-C) during {stopped_in}: the rows after the last one are missing"
     path = write_results(results, out, cfg, header)
     table = latents_table(results)
     print(f"\n{header}\n\n{table}\n\ntable: {path}\noutput folder: {out}")
+    if stopped_in:
+        interrupted(f"during {stopped_in}: wrote the {count(len(results), 'finished row')} to {path}")
     return {"results": results, "table": table, "out": str(out)}
 
 

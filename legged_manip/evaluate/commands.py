@@ -30,6 +30,7 @@ from confcheck import Check, Choice, Length, Range
 from legged_manip.envs.config import EnvCfg
 from legged_manip.evaluate.checks import check_config
 from legged_manip.evaluate.drive import TERRAINS, CommandDriver, evaluation_env_cfg
+from legged_manip.progress import Progress, count
 from legged_manip.sim.config import BACKENDS
 
 COMMANDS_PATH = "commands"
@@ -231,6 +232,7 @@ def run_commands(env_cfg: EnvCfg, cfg: CommandsEvalCfg, load_policy: Callable[[A
         clips = [VideoRecorder(env, clip_path(video_dir, c, cmd), env_id=c * cfg.worlds_per_command)
                  for c, cmd in enumerate(cfg.commands)]
     obs = env.get_observations()
+    progress = Progress("commands", settle + measure, "step", out=log)
     with torch.inference_mode():
         for step in range(settle + measure):
             driver.set_goal_sphere(home)
@@ -249,7 +251,8 @@ def run_commands(env_cfg: EnvCfg, cfg: CommandsEvalCfg, load_policy: Callable[[A
                 valid.append(~fell)
                 change.append((env.last_actions[:, legs] - env.previous_actions[:, legs]).abs().mean(-1))
                 ground.append(env.sim.ground_touches(GROUND_TOUCH_FORCE))
-    log(f"{n} worlds, {settle + measure} steps ({time.monotonic() - started:.0f} s wall)")
+            progress.update(step + 1, "settling" if step < settle else "measuring")
+    log(f"{count(n, 'world')}, {count(settle + measure, 'step')} ({time.monotonic() - started:.0f} s wall)")
     for clip in clips:
         log(f"video: {clip.close()}")
     return summarize(cfg.commands, torch.stack(v_x), torch.stack(yaw), torch.stack(valid), fell,

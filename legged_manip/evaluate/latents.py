@@ -26,6 +26,7 @@ import torch
 from confcheck import Range
 from legged_manip.envs.config import EnvCfg
 from legged_manip.evaluate.checks import check_config
+from legged_manip.progress import Progress, count
 
 LATENTS_PATH = "latents"
 """Name of a :class:`LatentsEvalCfg` in messages of fields without a flag."""
@@ -91,12 +92,13 @@ def episode_means(vel_sum: torch.Tensor, ee_sum: torch.Tensor, steps: torch.Tens
             "episode_steps": float(steps.double().mean()), "timed_out": float(timed_out.double().mean())}
 
 
-def run_episodes(env: Any, policy: Callable[[Any], torch.Tensor]) -> dict[str, torch.Tensor]:
+def run_episodes(env: Any, policy: Callable[[Any], torch.Tensor],
+                 progress: Progress | None = None) -> dict[str, torch.Tensor]:
     """Step ``env`` under ``policy`` until every world has ended its first episode; returns per world the episode
     sums ``vel_sum``, ``ee_sum`` [m], ``steps`` and ``timed_out`` of that first episode.
 
     The env's running sums (``env.episode_sums``, read after each step and before it zeroes the finished worlds)
-    are the ones training logs.
+    are the ones training logs. ``progress`` (its total: the episode limit + 1 steps) hears of every step.
     """
     n, dev = env.num_envs, env.device
     done = torch.zeros(n, dtype=torch.bool, device=dev)
@@ -105,7 +107,7 @@ def run_episodes(env: Any, policy: Callable[[Any], torch.Tensor]) -> dict[str, t
     obs = env.get_observations()
     limit = int(env.max_episode_length) + 1
     with torch.inference_mode():
-        for _ in range(limit):
+        for step in range(limit):
             obs, _, dones, extras = env.step(policy(obs))
             first = dones & ~done
             sums = env.episode_sums
@@ -114,6 +116,8 @@ def run_episodes(env: Any, policy: Callable[[Any], torch.Tensor]) -> dict[str, t
             out["steps"] = torch.where(first, sums["steps"].to(out["steps"].dtype), out["steps"])
             out["timed_out"] = torch.where(first, extras["time_outs"].to(torch.bool), out["timed_out"])
             done |= dones
+            if progress is not None:
+                progress.update(step + 1, f"{int(done.sum())} of {count(n, 'world')} ended their episode")
             if bool(done.all()):
                 break
     if not bool(done.all()):
@@ -123,7 +127,8 @@ def run_episodes(env: Any, policy: Callable[[Any], torch.Tensor]) -> dict[str, t
 
 def evaluate_run(run: str, env_cfg: EnvCfg, mode: str, cfg: LatentsEvalCfg,
                  load_policy: Callable[[Any, str], Callable[[Any], torch.Tensor]],
-                 log: Callable[[str], None] = print) -> list[LatentResult]:
+                 log: Callable[[str], None] = print,
+                 on_result: Callable[[LatentResult], None] | None = None) -> list[LatentResult]:
     """One :class:`LatentResult` per latent the run has (mu alone for an expert-mode run).
 
     Args:
@@ -133,6 +138,7 @@ def evaluate_run(run: str, env_cfg: EnvCfg, mode: str, cfg: LatentsEvalCfg,
         cfg: Evaluation settings.
         load_policy: ``policy = load_policy(env, latent)``.
         log: Progress lines.
+        on_result: Called with each latent's result as soon as it is measured (what a Ctrl-C later keeps).
     """
     from legged_manip.tasks.registry import make_env
 
@@ -146,11 +152,16 @@ def evaluate_run(run: str, env_cfg: EnvCfg, mode: str, cfg: LatentsEvalCfg,
         started = time.monotonic()
         env = make_env(env_cfg)
         policy = load_policy(env, latent)
-        ep = run_episodes(env, policy)
+        progress = Progress(f"{run}, latent {latent}", int(env.max_episode_length) + 1, "step", at_most=True,
+                            out=log)
+        ep = run_episodes(env, policy, progress)
         means = episode_means(ep["vel_sum"], ep["ee_sum"], ep["steps"], ep["timed_out"])
         results.append(LatentResult(run=run, mode=mode, latent=latent, episodes=cfg.worlds,
                                     max_steps=int(env.max_episode_length), **means))
-        log(f"{run} ({mode}), latent {latent}: {cfg.worlds} episodes ({time.monotonic() - started:.0f} s wall)")
+        if on_result is not None:
+            on_result(results[-1])
+        log(f"{run} ({mode}), latent {latent}: {count(cfg.worlds, 'episode')} ({time.monotonic() - started:.0f} s "
+            f"wall)")
     return results
 
 

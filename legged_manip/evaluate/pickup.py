@@ -40,6 +40,7 @@ from legged_manip.evaluate.kinematics import joint_child_links
 from legged_manip.evaluate.points import TABLE3_POINTS, GoalPoint
 from legged_manip.evaluate.report import pickup_table
 from legged_manip.evaluate.trials import END_SUCCESS, GripperCfg, TrialTracker, check_gripper_for_robot
+from legged_manip.progress import Progress, count
 from legged_manip.robot import RobotDescription, get_robot
 
 MEASURED_FINGER = 0
@@ -188,7 +189,8 @@ def run_trials(env: Any, controller: Callable[[Any, torch.Tensor], torch.Tensor]
                                            driver.frame_height).clone()
     tracker = TrialTracker(cfg.gripper, robot, n, dt, device=dev)
     ramp_steps = math.ceil(cfg.ramp_s / dt - 1e-6)
-    started = time.monotonic()
+    progress = Progress("  trials", math.ceil(cfg.gripper.time_limit_s / dt - 1e-6) + 1, "step", at_most=True,
+                        out=log)
     step = 0
     with torch.inference_mode():
         while not tracker.done:
@@ -207,9 +209,11 @@ def run_trials(env: Any, controller: Callable[[Any, torch.Tensor], torch.Tensor]
             if on_step is not None:
                 on_step(frac >= 1.0, running & ~fell)
             sim.set_finger_opening(torch.where(close, torch.full_like(opening, robot.finger_closed), opening))
-            if step % 250 == 0 or tracker.done:
-                log(f"  t = {step * dt:5.1f} s: {int((~tracker.running).sum())}/{n} trials ended, "
-                    f"{int((tracker.end == END_SUCCESS).sum())} succeeded ({time.monotonic() - started:.0f} s wall)")
+            ended, succeeded = int((~tracker.running).sum()), int((tracker.end == END_SUCCESS).sum())
+            note = f"t = {step * dt:.1f} s: {ended} of {count(n, 'trial')} ended, {succeeded} succeeded"
+            if tracker.done:
+                progress.total = step  # the last trial ended: the work is done
+            progress.update(step, note)
     return tracker, targets_world
 
 
