@@ -78,11 +78,27 @@ def has_checkpoint(run_dir: Path) -> bool:
     return any(Path(run_dir).glob(CHECKPOINT_GLOB))
 
 
+def exported_policies(run_dir: Path) -> list[Path]:
+    """The exported policy files of ``run_dir`` (``exported/policy.onnx``, ``exported/policy.pt``, or such files in
+    the folder itself), ONNX first."""
+    run_dir = Path(run_dir)
+    found = [p for folder in (run_dir / "exported", run_dir) for suffix in (".onnx", ".pt")
+             for p in sorted(folder.glob(f"*{suffix}")) if not p.match(CHECKPOINT_GLOB)]
+    return sorted(found, key=lambda p: p.suffix != ".onnx")
+
+
 def latest_checkpoint(run_dir: Path) -> Path:
-    """The checkpoint with the highest iteration in ``run_dir``; raises FileNotFoundError if there is none."""
+    """The checkpoint with the highest iteration in ``run_dir``; raises FileNotFoundError if there is none (naming
+    the command that replays an exported policy of the folder, when it holds one)."""
     ckpts = checkpoints(run_dir)
     if not ckpts:
-        raise FileNotFoundError(f"no checkpoint (model_<it>.pt) in {run_dir}")
+        message = f"no checkpoint (model_<it>.pt) in {run_dir}"
+        exported = exported_policies(run_dir)
+        if exported:
+            message += (f"; it holds the exported policy {exported[0]}: replay it with `python -m legged_manip.play "
+                        f"{run_dir} --policy {exported[0]}` (training, resuming, export and evaluate need a "
+                        f"checkpoint)")
+        raise FileNotFoundError(message)
     return ckpts[-1]
 
 
