@@ -115,10 +115,20 @@ def curves_figure(run_dir: Path) -> Any:
             _draw_penalty_ramp(ax, x, data[PENALTY_COLUMN])
         ax.set_title(title, fontsize=10)
         ax.set_xlabel("environment steps")
+        _short_x_ticks(ax)
         ax.grid(alpha=0.3)
     fig.suptitle(run_title(run_dir, data), fontsize=11)
     fig.tight_layout()
     return fig
+
+
+def _short_x_ticks(ax: Any) -> None:
+    """At most 5 x ticks labelled with a k/M/G suffix (``400k``, ``1.2M``): raw step counts such as ``400000`` run
+    into each other in a panel this narrow."""
+    from matplotlib.ticker import FuncFormatter, MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(nbins=5, steps=[1, 2, 2.5, 5, 10]))
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda value, _pos: _si(value) if value else "0"))
 
 
 def _draw_penalty_ramp(ax: Any, x: list[float], scale: list[float]) -> None:

@@ -108,3 +108,24 @@ def test_optional_columns_get_panels(tmp_path: Path, extra: dict[str, list[str]]
     finally:
         plt.close(fig)
     assert plots.plot_run(run).stat().st_size > 10_000
+
+
+def test_x_ticks_of_a_short_run_are_short(tmp_path: Path) -> None:
+    """A run under 1 M samples (an interrupted ``make train``) labels its x ticks 200k, 400k, ..., not 200000, ...,
+    which ran into each other."""
+    run = write_run(tmp_path / "short", iterations=80)
+    with open(run / "metrics.csv", newline="") as f:
+        rows = list(csv.reader(f))
+    for k, row in enumerate(rows[1:]):
+        row[1] = str((k + 1) * 10_240)  # 819k samples at the end
+    with open(run / "metrics.csv", "w", newline="") as f:
+        csv.writer(f).writerows(rows)
+    fig = plots.curves_figure(run)
+    try:
+        fig.canvas.draw()
+        ax = next(a for a in fig.axes if a.get_title().startswith("Episode length"))
+        low, high = ax.get_xlim()
+        labels = [t.get_text() for t in ax.get_xticklabels() if low <= t.get_position()[0] <= high]
+    finally:
+        plt.close(fig)
+    assert 3 <= len(labels) <= 6 and "400k" in labels and all(len(t) <= 5 for t in labels), labels
