@@ -6,9 +6,12 @@ terrain, checkered: a plane, or patches of the heightfield of :func:`~legged_man
 along the robot's path (laid out as the ``mujoco`` backend's ground; a patch of a few metres renders in a fraction
 of the time of the whole field, and haze hides its edge), under a sky and a light that follows the robot and casts
 its shadows. Each frame sets a simulated pose (root pose and joint positions, policy order) into it, runs
-``mj_forward`` and draws, besides the model, the EE goal (a red sphere, a line to it from the EE) and two arrows
-above the base: the commanded velocity (green) and the measured one (magenta), each from a ball of its colour. The
-camera follows the base and turns with its smoothed heading (:func:`follow_yaw`).
+``mj_forward`` and draws, besides the model, the EE goal (a red sphere, a line to it from the EE), two arrows
+above the base, the commanded velocity (green) and the measured one (magenta), each from a ball of its colour, and
+around each arrow's start an arc of its colour for the yaw rate (:func:`yaw_arc`: counter-clockwise seen from above
+for a left turn, as long as the turn of ``RenderCfg.arc_s`` seconds). The camera follows the base's position at the
+heading its episode started with (:func:`episode_yaw`), so a turn shows as the robot turning in the picture;
+``RenderCfg.follow_heading`` turns it with the robot's smoothed heading instead (:func:`follow_yaw`).
 
 The GL context is headless: ``MUJOCO_GL`` when set (``egl`` or ``osmesa``), else EGL on a machine with an NVIDIA
 device and OSMesa (software GL, ``libosmesa6``: ``make install`` installs it) on one without, EGL where OSMesa is
@@ -19,6 +22,7 @@ figure).
 from __future__ import annotations
 
 import ctypes.util
+import itertools
 import math
 import os
 from collections.abc import Iterator, Sequence
@@ -39,6 +43,10 @@ GL_BACKENDS = ("egl", "osmesa")
 """Headless values of ``MUJOCO_GL`` the renderer can use."""
 GOAL_RGBA = (0.92, 0.1, 0.1, 1.0)
 """Colour of the EE goal marker and of the line from the EE to it."""
+GOAL_RADIUS = 0.05
+"""Radius [m] of the EE goal marker (a little wider than the gripper, so that it shows around it)."""
+GOAL_ALPHA = 0.7
+"""Opacity of the EE goal marker (the gripper stays visible inside it)."""
 COMMAND_RGBA = (0.1, 0.78, 0.2, 1.0)
 """Colour of the commanded-velocity arrow."""
 MEASURED_RGBA = (0.85, 0.2, 0.75, 1.0)
@@ -52,6 +60,10 @@ ARROW_GAP = 0.07
 ARROW_WIDTH = 0.018
 """Shaft radius [m] of the velocity arrows, and radius of the ball at their start (a zero velocity shows as the
 ball alone)."""
+ARC_RADIUS = 0.3
+"""Radius [m] of the commanded yaw-rate arc around the velocity arrows' start (the measured one: 0.8 of it)."""
+ARC_SEGMENTS = 16
+"""Straight pieces of a yaw-rate arc of half a turn (fewer for a shorter arc)."""
 SHADOW_HALF_WIDTH = 5.0
 """Half width [m] of the square around the light's axis (through the robot) in which shadows are drawn."""
 HFIELD_BASE = 0.2
@@ -78,13 +90,18 @@ class RenderCfg:
     """Image height [pixels] (even)."""
     distance: float = 1.9
     """Camera distance from the base [m]."""
-    elevation: float = -20.0
-    """Camera elevation [deg] (negative: from above)."""
+    elevation: float = -32.0
+    """Camera elevation [deg] (negative: from above; steep enough that the yaw-rate arcs read as arcs)."""
     azimuth: float = -105.0
     """Camera azimuth relative to the robot's heading [deg]: -105 looks at the robot's left side, a little from the
     front (-180: from behind)."""
+    follow_heading: bool = False
+    """Turn the camera with the robot's smoothed heading (a turn then hardly shows); False: the camera follows the
+    base's position only, at the heading each episode started with."""
     heading_tau_s: float = 1.0
-    """Time constant [s] of the camera's following of the heading (0: turn with the robot at once)."""
+    """With ``follow_heading``: time constant [s] of the camera's following of the heading (0: at once)."""
+    arc_s: float = 3.0
+    """Yaw-rate arc length per yaw rate [rad per rad/s]: the turn made in this many seconds (capped at 1.9 pi)."""
     arrow_s: float = 0.6
     """Arrow length per velocity [m per m/s]: the distance covered in this many seconds."""
     arrow_height: float = 0.5
@@ -110,6 +127,7 @@ class RenderCfg:
         _check("azimuth", self.azimuth, -360.0, 360.0)
         _check("heading_tau_s", self.heading_tau_s, 0.0, 100.0)
         _check("arrow_s", self.arrow_s, 0.0, 10.0)
+        _check("arc_s", self.arc_s, 0.0, 10.0)
         _check("arrow_height", self.arrow_height, -2.0, 2.0)
         _check("ground_half_width", self.ground_half_width, 0.5, 100.0)
         _check("ground_recentre", self.ground_recentre, 0.0, self.ground_half_width)
@@ -261,6 +279,27 @@ def follow_yaw(headings: Sequence[float], restarts: Sequence[bool], alpha: float
     return out
 
 
+def episode_yaw(headings: Sequence[float], restarts: Sequence[bool]) -> list[float]:
+    """The camera's yaw [rad] per frame when it does not turn with the robot: the heading of the episode's first
+    frame (the first frame, and each frame that starts an episode), held until the next episode."""
+    out: list[float] = []
+    for k, (heading, restart) in enumerate(zip(headings, restarts, strict=True)):
+        out.append(heading if k == 0 or restart else out[-1])
+    return out
+
+
+def yaw_arc(centre: np.ndarray, heading: float, yaw_rate: float, arc_s: float,
+            radius: float = ARC_RADIUS) -> np.ndarray:
+    """(K + 1, 3) points of the yaw-rate arc: a horizontal circle arc around ``centre`` of ``radius`` [m], from the
+    heading ``heading`` [rad] through ``yaw_rate * arc_s`` [rad] (counter-clockwise for a positive rate; at most
+    1.9 pi), in ``ARC_SEGMENTS`` pieces per half turn; a single point at a zero rate."""
+    sweep = float(np.clip(yaw_rate * arc_s, -1.9 * math.pi, 1.9 * math.pi))
+    pieces = max(1, math.ceil(abs(sweep) / math.pi * ARC_SEGMENTS)) if sweep else 0
+    angles = heading + np.linspace(0.0, sweep, pieces + 1)
+    return np.stack([centre[0] + radius * np.cos(angles), centre[1] + radius * np.sin(angles),
+                     np.full_like(angles, centre[2])], axis=-1)
+
+
 class RobotScene:
     """One world as a MuJoCo model: set a simulated pose (:meth:`set_pose`), then :meth:`render` it."""
 
@@ -326,10 +365,12 @@ class RobotScene:
             self._renderer = open_renderer(self.model, self.cfg.width, self.cfg.height)
 
     def render(self, *, goal: np.ndarray, ee: np.ndarray, command_velocity: np.ndarray,
-               measured_velocity: np.ndarray, camera_yaw: float) -> np.ndarray:
+               measured_velocity: np.ndarray, camera_yaw: float, heading: float = 0.0, command_yaw_rate: float = 0.0,
+               measured_yaw_rate: float = 0.0) -> np.ndarray:
         """The (H, W, 3) uint8 image of the current pose with the EE goal, the line from ``ee`` to it, the commanded
-        and measured base velocities (world frame, (3,) [m/s]; their horizontal parts are drawn) as arrows, seen by
-        the camera following the base at ``camera_yaw`` [rad]."""
+        and measured base velocities (world frame, (3,) [m/s]; their horizontal parts are drawn) as arrows, the
+        commanded and measured yaw rates [rad/s] as arcs from the base's ``heading`` [rad] (:func:`yaw_arc`), seen
+        by the camera following the base at ``camera_yaw`` [rad]."""
         self.open()
         assert self._renderer is not None
         base = self.data.body(self.robot.base_body).xpos.copy()
@@ -345,15 +386,21 @@ class RobotScene:
         scene = self._renderer.scene
         scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = self.cfg.shadows
         scene.flags[mujoco.mjtRndFlag.mjRND_FOG] = True
-        _add_geom(scene, mujoco.mjtGeom.mjGEOM_SPHERE, GOAL_RGBA, pos=goal, size=0.03)
+        _add_geom(scene, mujoco.mjtGeom.mjGEOM_SPHERE, (*GOAL_RGBA[:3], GOAL_ALPHA), pos=goal, size=GOAL_RADIUS)
         _add_connector(scene, mujoco.mjtGeom.mjGEOM_LINE, GOAL_RGBA, ee, goal, width=2.0)
-        arrows = ((command_velocity, COMMAND_RGBA, ARROW_GAP), (measured_velocity, MEASURED_RGBA, 0.0))
-        for velocity, rgba, dz in arrows:
+        arrows = ((command_velocity, command_yaw_rate, COMMAND_RGBA, ARROW_GAP),
+                  (measured_velocity, measured_yaw_rate, MEASURED_RGBA, 0.0))
+        for (velocity, yaw_rate, rgba, dz), radius in zip(arrows, (ARC_RADIUS, 0.8 * ARC_RADIUS), strict=True):
             start = base + np.array([0.0, 0.0, self.cfg.arrow_height + dz])
             tip = start + self.cfg.arrow_s * np.array([velocity[0], velocity[1], 0.0])
             _add_geom(scene, mujoco.mjtGeom.mjGEOM_SPHERE, rgba, pos=start, size=ARROW_WIDTH)  # seen at zero too
             if np.linalg.norm(tip - start) > ARROW_WIDTH:
                 _add_connector(scene, mujoco.mjtGeom.mjGEOM_ARROW, rgba, start, tip, width=ARROW_WIDTH)
+            arc = yaw_arc(start, heading, yaw_rate, self.cfg.arc_s, radius)
+            for a, b in itertools.pairwise(arc[:-1]):
+                _add_connector(scene, mujoco.mjtGeom.mjGEOM_CAPSULE, rgba, a, b, width=0.7 * ARROW_WIDTH)
+            if len(arc) >= 2:  # the last piece is the arrowhead: which way it turns
+                _add_connector(scene, mujoco.mjtGeom.mjGEOM_ARROW, rgba, arc[-2], arc[-1], width=ARROW_WIDTH)
         return self._renderer.render()
 
     def close(self) -> None:
@@ -391,4 +438,4 @@ def _add_connector(scene: mujoco.MjvScene, kind: mujoco.mjtGeom, rgba: tuple[flo
 
 
 __all__ = ["COMMAND_RGBA", "GL_BACKENDS", "GOAL_RGBA", "MEASURED_RGBA", "NoGLError", "RenderCfg", "RobotScene",
-           "follow_yaw", "gl_backend", "ground_windows", "open_renderer", "render_spec"]
+           "episode_yaw", "follow_yaw", "gl_backend", "ground_windows", "open_renderer", "render_spec", "yaw_arc"]

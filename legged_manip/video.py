@@ -3,8 +3,9 @@ had, drawn as a stick figure with matplotlib.
 
 Each frame is the simulated state of its policy step (root pose, joint positions, base velocity, EE and its goal,
 the velocity command), set into a MuJoCo model of the robot and its terrain: the shaded robot (legs and arm in two
-colours) with its shadow, the EE goal, the commanded (green) and measured (magenta) base velocity as arrows, a camera
-following the base, and a caption of time, command and EE error (:func:`caption`). The GL context is headless
+colours) with its shadow, the EE goal, the commanded (green) and measured (magenta) base velocity as arrows and
+their yaw rates as arcs, a camera following the base's position (not its heading: a turn shows as the robot
+turning), and a caption of time, command and EE error (:func:`caption`). The GL context is headless
 (``MUJOCO_GL``: ``egl`` with a GPU, ``osmesa`` without; see :func:`legged_manip.rendering.gl_backend`); when none
 works a line says so and the frames are drawn as today's stick figure (matplotlib, no OpenGL).
 
@@ -107,6 +108,8 @@ class Frame:
     """(J,) joint positions, policy order [rad, m]."""
     velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))
     """(3,) measured velocity of the base origin [m/s], world frame."""
+    yaw_rate: float = 0.0
+    """Measured yaw rate of the base [rad/s] (the world z angular velocity)."""
 
 
 class VideoRecorder:
@@ -153,7 +156,8 @@ class VideoRecorder:
             segments=np.asarray(segments), feet=feet, ee=ee, goal=snapshot(env.ee_goal_world()[i]),
             base=base, command=snapshot(env.vel_commands[i]), heading=float(yaw[0]), ground=ground,
             time_s=(step - self._episode_start) * float(env.dt), step=step, root_quat=snapshot(sim.root_quat[i]),
-            joint_pos=snapshot(sim.joint_pos[i]), velocity=snapshot(sim.root_lin_vel_w[i])))
+            joint_pos=snapshot(sim.joint_pos[i]), velocity=snapshot(sim.root_lin_vel_w[i]),
+            yaw_rate=float(sim.root_ang_vel_w[i, 2])))
 
     def episode_end(self, env_id: int, step: int) -> None:
         """Restart the episode clock when the recorded world's episode ends at ``step``.
@@ -208,9 +212,13 @@ class VideoRecorder:
         except rendering.NoGLError as err:
             print(f"video: no OpenGL for MuJoCo's renderer ({err}); drawing the stick figure instead", flush=True)
             return None
-        frame_dt = float(self.env.dt) * self.every
-        alpha = 1.0 if cfg.heading_tau_s == 0 else 1.0 - math.exp(-frame_dt / cfg.heading_tau_s)
-        yaws = rendering.follow_yaw([f.heading for f in self.frames], [f.time_s == 0.0 for f in self.frames], alpha)
+        headings, restarts = [f.heading for f in self.frames], [f.time_s == 0.0 for f in self.frames]
+        if cfg.follow_heading:
+            frame_dt = float(self.env.dt) * self.every
+            alpha = 1.0 if cfg.heading_tau_s == 0 else 1.0 - math.exp(-frame_dt / cfg.heading_tau_s)
+            yaws = rendering.follow_yaw(headings, restarts, alpha)
+        else:  # the position only: a turn shows as the robot turning
+            yaws = rendering.episode_yaw(headings, restarts)
         legend = [(label, getattr(rendering, name)) for label, name in LEGEND]
 
         def images() -> Iterator[np.ndarray]:
@@ -219,7 +227,8 @@ class VideoRecorder:
                     scene.set_pose(f.base, f.root_quat, f.joint_pos)
                     command = f.command[0] * np.array([math.cos(f.heading), math.sin(f.heading), 0.0])
                     image = scene.render(goal=f.goal, ee=f.ee, command_velocity=command, measured_velocity=f.velocity,
-                                         camera_yaw=yaw)
+                                         camera_yaw=yaw, heading=f.heading, command_yaw_rate=float(f.command[1]),
+                                         measured_yaw_rate=f.yaw_rate)
                     yield draw_text(image, caption(f), legend)
             finally:
                 scene.close()

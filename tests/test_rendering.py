@@ -87,6 +87,44 @@ def test_camera_follows_the_wrapped_heading() -> None:
     assert yaws[3] == 0.5
 
 
+def test_camera_keeps_the_episode_heading() -> None:
+    """By default the camera follows the position only: its yaw is the heading of the episode's first frame."""
+    assert rendering.episode_yaw([0.2, 0.9, 1.6, -1.0, 0.3], [False, False, False, True, False]) == \
+        [0.2, 0.2, 0.2, -1.0, -1.0]
+    assert rendering.RenderCfg().follow_heading is False
+
+
+def test_yaw_arc_turns_the_commanded_way() -> None:
+    """The arc starts at the heading on a circle around its centre and sweeps yaw rate x arc_s, counter-clockwise
+    for a left turn; a zero rate is a single point; the sweep stops short of a full circle."""
+    centre = np.array([1.0, 2.0, 0.5])
+    arc = rendering.yaw_arc(centre, heading=0.0, yaw_rate=0.5, arc_s=3.0, radius=0.3)
+    assert arc[0] == pytest.approx([1.3, 2.0, 0.5])
+    assert np.linalg.norm(arc[:, :2] - centre[:2], axis=1) == pytest.approx([0.3] * len(arc))
+    assert arc[-1] == pytest.approx([1.0 + 0.3 * math.cos(1.5), 2.0 + 0.3 * math.sin(1.5), 0.5])
+    assert len(arc) == 1 + math.ceil(1.5 / math.pi * rendering.ARC_SEGMENTS)
+    right = rendering.yaw_arc(centre, heading=math.pi / 2, yaw_rate=-0.5, arc_s=1.0, radius=0.3)
+    assert right[-1][0] > centre[0]  # heading +y, turning right: towards +x
+    assert len(rendering.yaw_arc(centre, 0.0, 0.0, 3.0)) == 1
+    full = rendering.yaw_arc(centre, 0.0, 10.0, 10.0)
+    assert math.atan2(full[-1][1] - 2.0, full[-1][0] - 1.0) == pytest.approx(math.remainder(1.9 * math.pi, 2 * math.pi))
+
+
+def test_a_turning_command_draws_its_arc() -> None:
+    """A yaw command adds pixels of the command's colour (its arc) to the frame, and the goal marker is wide."""
+    scene = rendering.RobotScene(SimCfg(), ROBOT, rendering.RenderCfg(width=320, height=240))
+    scene.set_pose(np.array([0.0, 0.0, 0.33]), np.array([0.0, 0.0, 0.0, 1.0]), STAND)
+    common = {"goal": scene.ee_pos() + np.array([0.0, 0.25, 0.0]), "ee": scene.ee_pos(),
+              "command_velocity": np.array([0.4, 0.0, 0.0]), "measured_velocity": np.zeros(3), "camera_yaw": 0.0}
+    try:
+        straight = scene.render(**common)
+        turning = scene.render(**common, command_yaw_rate=0.8)
+    finally:
+        scene.close()
+    assert shaded_pixels(turning, rendering.COMMAND_RGBA) > shaded_pixels(straight, rendering.COMMAND_RGBA) + 50
+    assert rendering.GOAL_RADIUS >= 0.05
+
+
 def test_gl_backend_respects_mujoco_gl(monkeypatch: pytest.MonkeyPatch) -> None:
     """``MUJOCO_GL`` decides when set; otherwise a headless backend is chosen."""
     monkeypatch.setenv("MUJOCO_GL", "EGL")

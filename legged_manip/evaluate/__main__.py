@@ -296,10 +296,10 @@ def commands(ns: argparse.Namespace, cfg: CommandsEvalCfg) -> dict[str, Any]:
     backend = cfg.backend or train_args.env.sim.backend
     out = output_folder(ns, commands_folder_name(cfg, train_args.env.sim.backend))
     simulator = "Newton" if backend == "newton" else "MuJoCo C worlds"
-    header = (f"Command following (simulation, {simulator}): {ns.run_dir}; {cfg.worlds_per_command} worlds per "
-              f"command, {cfg.settle_s} s settling, {cfg.measure_s} s measured, {cfg.terrain} ground, seed {cfg.seed}, "
-              f"randomization {'on' if cfg.randomize_dynamics else 'off'}, device {cfg.device}, EE goal (l, p, y) "
-              f"{tuple(cfg.home_sphere)}; policy: {described[0]}")
+    header = (f"Command following (simulation, {simulator}): {ns.run_dir}; {count(cfg.worlds_per_command, 'world')} "
+              f"per command, {cfg.settle_s} s settling, {cfg.measure_s} s measured, {cfg.terrain} ground, seed "
+              f"{cfg.seed}, randomization {'on' if cfg.randomize_dynamics else 'off'}, device {cfg.device}, EE goal "
+              f"(l, p, y) {tuple(cfg.home_sphere)}; policy: {described[0]}")
     path = write_results(results, out, cfg, header)
     table = commands_table(results)
     videos = f"\nvideos: {ns.video}" if ns.video else ""
@@ -327,7 +327,7 @@ def latents(ns: argparse.Namespace, cfg: LatentsEvalCfg) -> dict[str, Any]:
             break
     out = output_folder(ns, "latents")
     length = "the runs' episode length" if cfg.seconds is None else f"{cfg.seconds} s episodes"
-    header = (f"phi against mu (simulation, each task as trained): {cfg.worlds} worlds, one episode each per "
+    header = (f"phi against mu (simulation, each task as trained): {count(cfg.worlds, 'world')}, one episode each per "
               f"latent, {length}, seed {cfg.seed}, device {cfg.device}; policies: " + "; ".join(described))
     if stopped_in:
         if not results:

@@ -203,7 +203,8 @@ def run_commands(env_cfg: EnvCfg, cfg: CommandsEvalCfg, load_policy: Callable[[A
         cfg: Evaluation settings.
         load_policy: ``policy = load_policy(env)``, the deployment-mode policy on the env's observations.
         log: Progress lines.
-        video_dir: Where to render one clip per command, of its first world (:func:`clip_path`); None: no video.
+        video_dir: Where to render one clip per command, of its first world (:func:`clip_path`), and its middle
+            frame as a ``.png`` beside it; None: no video.
     """
     from legged_manip import math_utils as mu
     from legged_manip.tasks.registry import make_env
@@ -229,8 +230,9 @@ def run_commands(env_cfg: EnvCfg, cfg: CommandsEvalCfg, load_policy: Callable[[A
     if video_dir is not None:
         from legged_manip.video import VideoRecorder
 
-        clips = [VideoRecorder(env, clip_path(video_dir, c, cmd), env_id=c * cfg.worlds_per_command)
-                 for c, cmd in enumerate(cfg.commands)]
+        paths = [clip_path(video_dir, c, cmd) for c, cmd in enumerate(cfg.commands)]
+        clips = [VideoRecorder(env, path, env_id=c * cfg.worlds_per_command, frame_path=path.with_suffix(".png"))
+                 for c, path in enumerate(paths)]
     obs = env.get_observations()
     progress = Progress("commands", settle + measure, "step", out=log)
     with torch.inference_mode():
