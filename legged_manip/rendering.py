@@ -94,7 +94,8 @@ class RenderCfg:
     """Camera elevation [deg] (negative: from above; steep enough that the yaw-rate arcs read as arcs)."""
     azimuth: float = -105.0
     """Camera azimuth relative to the robot's heading [deg]: -105 looks at the robot's left side, a little from the
-    front (-180: from behind)."""
+    front (0: from behind, looking along the heading; 180: from the front). The camera sits at the heading + 180 +
+    azimuth, seen from the base."""
     follow_heading: bool = False
     """Turn the camera with the robot's smoothed heading (a turn then hardly shows); False: the camera follows the
     base's position only, at the heading each episode started with."""
