@@ -46,7 +46,7 @@ lint: install
 
 .PHONY: train bench
 # The main job: a small CPU training run that learns (the MuJoCo C backend, 100 iterations of the cpu-mujoco preset;
-# timing: README, "Timing on 2 CPU cores"); leaves logs/<task>/<run>/curves.png.
+# timing and its numbers: the README's quick start); leaves logs/<task>/<run>/curves.png.
 train: install
 	$(PY) -m legged_manip.train widow_go1 --preset cpu-mujoco --agent.max-iterations 100
 

@@ -44,7 +44,7 @@ def preset_cfgs(task: str, preset: str) -> tuple[EnvCfg, RunnerCfg]:
                                     algorithm=algorithm)
     else:
         env = spec.env_cfg_factory(num_envs=16, device=PRESET_DEVICES["cpu"])
-        # A short run: 80 iterations of 16 envs x 24 steps (5-13 minutes on 2 cores, README);
+        # A short run: 80 iterations of 16 envs x 24 steps (minutes on 2 cores; docs/performance.md);
         # the ROA alternation every 5 updates so both phases run.
         agent = dataclasses.replace(
             agent, num_steps_per_env=24, max_iterations=80, save_interval=20,
