@@ -562,7 +562,8 @@ def run_summary(run_dir: Path, row: dict[str, float]) -> str:
         it = int(row["iteration"])
         if "episode_steps" in row:
             episodes = (f"episode {row['episode_steps']:.1f} steps, velocity error "
-                        f"{row.get('vel_error_per_step', nan):.3f} per step, EE error {row.get('ee_error_cm', nan):.1f} cm")
+                        f"{row.get('vel_error_per_step', nan):.3f} per step, "
+                        f"EE error {row.get('ee_error_cm', nan):.1f} cm")
         else:
             episodes = "no episode ended in it"
         lines.append(f"after {count(it + 1, 'iteration')}: {episodes}")
