@@ -84,8 +84,9 @@ class SweepCfg:
         return Path(self.logs_dir) / "sweeps" / self.name
 
     def runs(self) -> list[Run]:
-        """Every (variant, seed) run, variants outermost."""
-        return [Run(variant=v, seed=s, overrides=o, cfg=self) for v, o in self.variants.items() for s in self.seeds]
+        """Every (variant, seed) run, seeds outermost: on one device the variants of seed 1 train first, so an
+        interrupted sweep already holds a paired comparison."""
+        return [Run(variant=v, seed=s, overrides=o, cfg=self) for s in self.seeds for v, o in self.variants.items()]
 
 
 @dataclass(kw_only=True)
