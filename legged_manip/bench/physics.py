@@ -62,7 +62,8 @@ def measure_rollout(num_envs: int, terrain: str, threads: int, steps: int, warmu
     """The ceiling of any MuJoCo C backend on this machine: MuJoCo's own threaded ``rollout`` (C++ threads, no
     Python per world, nothing read back but the state) steps the ``mujoco`` backend's worlds, each policy step one
     rollout of ``substeps`` physics steps from the last one's final state, under the same random targets as
-    :func:`measure`. The backend's views are not updated, so this is physics alone."""
+    :func:`measure`. The backend's views are not updated, so this is physics alone. Also returns the contacts per
+    world of the final states (what the physics timed had to resolve)."""
     import mujoco
     import numpy as np
     from mujoco import rollout
@@ -91,8 +92,14 @@ def measure_rollout(num_envs: int, terrain: str, threads: int, steps: int, warmu
             out, _ = pool.rollout(models, scratch, state, ctrl)
             state = out[:, -1]
         dt = time.perf_counter() - t0
+    d = scratch[0]
+    contacts = 0
+    for k, m in enumerate(models):
+        mujoco.mj_setState(m, d, state[k], spec)
+        mujoco.mj_forward(m, d)
+        contacts += d.ncon
     sim.close()
-    return {"env_steps_per_s": num_envs * steps / dt}
+    return {"env_steps_per_s": num_envs * steps / dt, "contacts_per_world": contacts / num_envs}
 
 
 def random_target_run(device: str, graph: bool, num_envs: int = 64, steps: int = 25,
@@ -223,7 +230,7 @@ def main() -> None:
             for n in args.envs:
                 r = measure_rollout(n, terrain, threads, args.steps, args.warmup)
                 print(f"| mujoco rollout, {threads} thread{'s' if threads > 1 else ''} (physics only) | {terrain} | "
-                      f"{n} | no | {r['env_steps_per_s']:,.0f} | | | | |", flush=True)
+                      f"{n} | no | {r['env_steps_per_s']:,.0f} | {r['contacts_per_world']:.1f} | | | |", flush=True)
 
 
 if __name__ == "__main__":
