@@ -603,7 +603,7 @@ def test_the_shipped_policy_loads_from_its_yaml_record() -> None:
 
     shipped = runs.load_run_args(RESOURCES_DIR / "policies" / "widow_go1")
     assert isinstance(shipped, train.TrainArgs) and Path(shipped.env.sim.urdf_path).is_file()
-    assert (shipped.task, shipped.preset, shipped.env.sim.num_envs) == ("widow_go1", "paper", 5000)
+    assert (shipped.task, shipped.preset, shipped.env.sim.num_envs) == ("widow_go1", "paper", 4096)
     assert not list(RESOURCES_DIR.rglob("*.pkl"))
 
 
@@ -669,12 +669,12 @@ def test_play_flags_parse_with_tyro(tmp_path: Path, capsys: pytest.CaptureFixtur
     from legged_manip import RESOURCES_DIR
 
     shipped = str(RESOURCES_DIR / "policies" / "widow_go1")
-    args = play.parse_args([shipped, "--checkpoint", "667", "--episodes", "3", "--num-envs", "2", "--out",
+    args = play.parse_args([shipped, "--checkpoint", "1106", "--episodes", "3", "--num-envs", "2", "--out",
                             str(tmp_path / "r.rrd"), "--device", "cpu", "--episode-length-s", "5", "--max-steps", "9",
                             "--record-envs", "1", "--trail", "7", "--seed", "4", "--video", str(tmp_path / "v.gif"),
                             "--video-every", "3", "--mode", "tags", "--tag-noise", "0.01", "--tag-latency", "0.1",
                             "--two-tags", "--spawn"])
-    assert args == play.PlayArgs(run_dir=shipped, checkpoint=667, episodes=3, num_envs=2, out=str(tmp_path / "r.rrd"),
+    assert args == play.PlayArgs(run_dir=shipped, checkpoint=1106, episodes=3, num_envs=2, out=str(tmp_path / "r.rrd"),
                                  device="cpu", episode_length_s=5.0, max_steps=9, record_envs=1, trail=7, seed=4,
                                  video=str(tmp_path / "v.gif"), video_every=3, mode="tags", tag_noise=0.01,
                                  tag_latency=0.1, two_tags=True, spawn=True)
@@ -751,7 +751,7 @@ def test_play_of_the_shipped_policy_writes_under_logs(tmp_path: Path, capsys: py
     video = tmp_path / "clip.gif"
     result = play.main([str(RESOURCES_DIR / "policies" / "widow_go1"), "--episode-length-s", "0.1", "--max-steps",
                         "3", "--record-envs", "1", "--logs-dir", str(tmp_path / "logs"), "--video", str(video)])
-    expected = tmp_path / "logs" / "evaluations" / "resources" / "policies" / "widow_go1" / "play_model_667.rrd"
+    expected = tmp_path / "logs" / "evaluations" / "resources" / "policies" / "widow_go1" / "play_model_1106.rrd"
     assert Path(result["recording"]) == expected and expected.stat().st_size > 0
     assert result["video"] == str(video) and video.is_file()
     assert runs.git(["status", "--porcelain", "resources/"]) == before  # empty in a clean checkout

@@ -74,20 +74,23 @@ def test_bad_settings_name_the_flag() -> None:
 
 @pytest.mark.slow  # builds the simulator
 def test_shipped_policy_on_two_commands(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    """A short run writes its table and JSON, and a clip per command; on a zero command the robot stands where it
-    is."""
+    """A short run writes its table and JSON, a clip and its middle frame per command; on a zero command the robot
+    stands where it is, at 0.5 m/s it walks (the shipped policy: 0.38 m/s over these 0.4 s)."""
     from legged_manip import rendering
 
     monkeypatch.setattr(rendering, "RenderCfg", functools.partial(rendering.RenderCfg, width=160, height=120))
     out = main(["commands", SHIPPED, "--worlds", "1", "--seconds", "0.4", "--command", "0", "0", "--command", "0.5",
                 "0", "--out", str(tmp_path), "--video", str(tmp_path / "videos")])
-    clips = sorted(p.name for p in (tmp_path / "videos").iterdir())
-    assert clips == ["command_0_vx0.00_yaw+0.00.mp4", "command_1_vx0.50_yaw+0.00.mp4"]
-    assert all((tmp_path / "videos" / c).read_bytes()[4:8] == b"ftyp" for c in clips)
+    names = ["command_0_vx0.00_yaw+0.00", "command_1_vx0.50_yaw+0.00"]
+    files = sorted(p.name for p in (tmp_path / "videos").iterdir())
+    assert files == sorted([f"{n}.{ext}" for n in names for ext in ("mp4", "png")])
+    assert all((tmp_path / "videos" / f"{n}.mp4").read_bytes()[4:8] == b"ftyp" for n in names)
+    assert all((tmp_path / "videos" / f"{n}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for n in names)
     still, forward = out["results"]
     assert (still.standing_error, forward.standing_error) == (0.0, 0.5)
     assert still.fell == forward.fell == 0
     assert abs(still.v_x) < 0.1 and abs(still.yaw) < 0.1
+    assert forward.v_x > 0.2 and forward.leg_action_change > 0.05 and forward.error < forward.standing_error
     assert all(math.isfinite(r.error) for r in out["results"])
     assert all(0.0 <= r.leg_action_change < 10.0 for r in out["results"])
     saved = json.loads((tmp_path / "commands.json").read_text())
@@ -100,7 +103,8 @@ def test_shipped_cpu_policy_walks_forward_in_mujoco_c(tmp_path: Path) -> None:
     """The CPU-trained policy (``resources/policies/widow_go1_cpu``), loaded from its folder as a user does, walks
     forward when asked for 0.9 m/s and stands at a zero command, in MuJoCo C worlds, none falling. A change of the
     observation layout, the action order or the checkpoint format that the folder no longer fits fails here: a
-    policy that receives the wrong inputs falls or stands (the GPU policy, which stands, moves 0.000 m/s)."""
+    policy that receives the wrong inputs falls or stands (``resources/runs/gpu_paper_standing``, which stands, moves
+    0.000 m/s)."""
     out = main(["commands", str(RESOURCES_DIR / "policies" / "widow_go1_cpu"), "--backend", "mujoco", "--worlds", "2",
                 "--seconds", "2", "--command", "0", "0", "--command", "0.9", "0", "--out", str(tmp_path)])
     still, forward = out["results"]

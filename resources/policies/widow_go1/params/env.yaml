@@ -1,15 +1,18 @@
 sim:
-  num_envs: 5000
+  num_envs: 4096
+  backend: newton
+  num_workers: 0
+  worker_timeout_s: 30.0
   device: cuda:0
   robot: widow_go1
-  urdf_path: resources/robots/widow_go1/widow_go1.urdf
+  urdf_path: /work/main/resources/robots/widow_go1/widow_go1.urdf
   physics_dt: 0.005
   substeps: 4
   env_spacing: 0.0
   use_cuda_graph: true
   seed: 0
   terrain:
-    kind: rough
+    kind: flat
     size:
     - 40.0
     - 40.0
@@ -23,6 +26,7 @@ sim:
     friction: 1.0
     levels: 1
     level_blend: 0.5
+    strip_length: 5.0
   pd:
     leg_kp: 50.0
     leg_kd: 1.0
@@ -72,6 +76,7 @@ commands:
     resampling_time: 3.0
     dead_band_lin_vel_x: 0.3
     dead_band_ang_vel_yaw: 0.6
+    turn_in_place_share: 0.25
   ee:
     l_range:
     - 0.2
@@ -122,15 +127,15 @@ rewards:
       params: {}
     tracking_lin_vel_x_l1:
       func: legged_manip.envs.rewards:tracking_lin_vel_x_l1
-      weight: 0.5
+      weight: 2.0
       stream: loco
       params: {}
     tracking_ang_vel_yaw_exp:
       func: legged_manip.envs.rewards:tracking_ang_vel_yaw_exp
-      weight: 0.15
+      weight: 1.2
       stream: loco
       params:
-        sigma: 1.0
+        sigma: 0.3
     survive:
       func: legged_manip.envs.rewards:survive
       weight: 0.2
@@ -147,14 +152,30 @@ rewards:
       stream: loco
       params: {}
     foot_contacts_z:
-      func: legged_manip.envs.rewards:foot_support_z
+      func: legged_manip.envs.rewards:foot_contacts_z
       weight: -0.0001
+      stream: loco
+      params: {}
+    foot_support_z:
+      func: legged_manip.envs.rewards:foot_support_z
+      weight: 0.0
+      stream: loco
+      params: {}
+    feet_air_time:
+      func: legged_manip.envs.rewards:feet_air_time
+      weight: 0.0
+      stream: loco
+      params:
+        target: 0.25
+    leg_action_rate:
+      func: legged_manip.envs.rewards:leg_action_rate
+      weight: 0.0
       stream: loco
       params: {}
   divisor: 100.0
   positive_streams:
   - loco
-  penalty_ramp_steps: 8000
+  penalty_ramp_steps: 0
 termination:
   base_height: 0.23
   roll_limit: 0.2
@@ -198,7 +219,10 @@ reset:
   xy_perturb_range:
   - -0.5
   - 0.5
-  max_footprint_spread: 0.05
+  ledge_distance_range:
+  - 0.5
+  - 1.25
+  max_footprint_spread: 0.03
   spawn_tries: 10
   base_height: 0.33
 history_length: 10
@@ -208,3 +232,4 @@ curriculum:
   promote_ratio: 0.5
   demote_ratio: 0.25
   min_commanded_distance: 1.0
+critic_base_velocity: true

@@ -1,5 +1,5 @@
-num_steps_per_env: 40
-max_iterations: 1000
+num_steps_per_env: 24
+max_iterations: 1500
 save_interval: 500
 seed: 1
 experiment_name: widow_go1
@@ -26,12 +26,12 @@ algorithm:
   lam: 0.95
   value_loss_coef: 1.0
   entropy_coef: 0.0
-  learning_rate: 0.0002
+  learning_rate: 0.001
   max_grad_norm: 1.0
   optimizer: adam
   use_clipped_value_loss: true
-  schedule: fixed
-  desired_kl: null
+  schedule: adaptive
+  desired_kl: 0.01
   normalize_advantage_per_mini_batch: false
   use_mixed_precision: false
   adaptation_interval: 20
@@ -50,7 +50,7 @@ algorithm:
     begin_step: 5000
     duration: 5000
   mixing: true
-  advantage_normalization: joint
+  advantage_normalization: per_stream
 actor:
   class_name: rsl_rl_ext.models:ROAActorModel
   latent_dim: 20

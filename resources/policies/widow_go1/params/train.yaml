@@ -2,8 +2,11 @@ task: widow_go1
 preset: paper
 device: cuda:0
 run_name: ''
-run_dir: logs/gpu/C
-logs_dir: logs
+run_dir: /work/main/logs/sweeps/walking_turning/turn_flat_seed1
+logs_dir: /work/main/logs
+init_from: ''
+init_from_critic: true
+torch_threads: 0
 plot: true
 rsl_rl_console: false
 requested_use_cuda_graph: true
