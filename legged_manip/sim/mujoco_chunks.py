@@ -233,6 +233,9 @@ def _close_pipes(pipes: list[Any]) -> None:
             pass
 
 
+_clock = time.monotonic
+"""The clock of the workers' deadlines (a test moves it to play a suspension)."""
+
 _SUSPENDED_GAP_S = 5.0
 """A wait between two polls (each at most 0.5 s) longer than this means the main process itself was not running."""
 
@@ -280,6 +283,8 @@ class WorldChunks:
         self._pipes: list[Any] = []
         self._procs: list[Any] = []
         self._request = 0
+        self._deadline = 0.0
+        """When the call in progress gives up on a worker that has not answered (``time.monotonic()``)."""
         self._failure: str | None = None
         self._finalizer = weakref.finalize(self, _close_pipes, [])
         if len(parts) == 1:
@@ -324,9 +329,9 @@ class WorldChunks:
         if errors:
             self._fail(errors[0])
         results: list[Any] = []
-        deadline = time.monotonic() + self.timeout_s
+        self._deadline = _clock() + self.timeout_s  # one deadline for all workers, moved by a suspension
         for k, pipe in enumerate(self._pipes):
-            answer = self._answer(k, pipe, request, name, deadline)
+            answer = self._answer(k, pipe, request, name)
             if isinstance(answer, str):
                 errors.append(answer)
                 results.append(None)
@@ -336,21 +341,19 @@ class WorldChunks:
             self._fail(errors[0] if len(errors) == 1 else "; ".join(errors))
         return results
 
-    def _answer(self, k: int, pipe: Any, request: int, name: str, deadline: float) -> tuple[Any] | str:
-        """Worker ``k``'s answer to ``request``: ``(result,)``, or a message saying why there is none."""
+    def _answer(self, k: int, pipe: Any, request: int, name: str) -> tuple[Any] | str:
+        """Worker ``k``'s answer to ``request``: ``(result,)``, or a message saying why there is none. Waits until
+        the call's deadline (``_deadline``), which a suspension of this process moves on for every worker."""
         proc = self._procs[k]
-        last = time.monotonic()
+        last = _clock()
         while True:
-            now = time.monotonic()
+            now = _clock()
             if now - last > _SUSPENDED_GAP_S:  # this process was suspended (Ctrl-Z, a stopped process group):
-                deadline += now - last  # the time it did not run is no worker's fault
+                self._deadline += now - last  # the time it did not run is no worker's fault
             last = now
-            remaining = deadline - now
-            if remaining <= 0.0:
-                return (f"MuJoCo worker {k} (pid {proc.pid}) did not answer {name} within {self.timeout_s:g} s "
-                        f"(process state: {_process_state(proc.pid)}; --env.sim.worker-timeout-s sets the limit)")
+            remaining = self._deadline - now
             try:
-                ready = pipe.poll(min(remaining, 0.5))
+                ready = pipe.poll(min(max(remaining, 0.0), 0.5))  # past the deadline: an answer already in counts
                 if ready:
                     got, status, value = pipe.recv()
             except (EOFError, OSError):
@@ -358,6 +361,10 @@ class WorldChunks:
             if not ready:
                 if not proc.is_alive():
                     return self._dead(k, name)
+                if remaining <= 0.0:
+                    return (f"MuJoCo worker {k} (pid {proc.pid}) did not answer {name} within {self.timeout_s:g} s "
+                            f"(process state: {_process_state(proc.pid)}; --env.sim.worker-timeout-s sets the "
+                            "limit)")
                 continue
             if got != request:  # the answer to a call that failed before it was read
                 continue
