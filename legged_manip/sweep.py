@@ -263,6 +263,10 @@ def _run_in_process(run: Run, argv: list[str]) -> None:
         pass
 
 
+INTERRUPTED_EXIT_CODES = (130, 143)
+"""Exit statuses of a training run stopped by Ctrl-C (SIGINT) or SIGTERM after saving its checkpoint."""
+
+
 def _run_subprocess(run: Run, argv: list[str]) -> None:
     """Train one run as a ``python -m legged_manip.train`` subprocess, its output in ``<run>.log``."""
     log = run.cfg.sweep_dir / f"{run.name}.log"
@@ -272,6 +276,8 @@ def _run_subprocess(run: Run, argv: list[str]) -> None:
         env = {**os.environ, "PYTHONUNBUFFERED": "1"}
         proc = subprocess.run([sys.executable, "-m", "legged_manip.train", *argv], stdout=f,
                               stderr=subprocess.STDOUT, env=env, check=False)
+    if proc.returncode in INTERRUPTED_EXIT_CODES:
+        raise SystemExit(proc.returncode)
     if proc.returncode != 0:
         raise RuntimeError(f"exit status {proc.returncode}; see {log}")
 
@@ -299,8 +305,10 @@ def run_sweep(cfg: SweepCfg, dry_run: bool = False) -> dict[str, str]:
           + (f" on {len(cfg.devices)} devices" if parallel else ""), flush=True)
     lock = threading.Lock()
 
+    stopping = threading.Event()  # a run was interrupted: no further run starts
+
     def work(device: str | None) -> None:
-        while True:
+        while not stopping.is_set():
             try:
                 run, prep = todo.get_nowait()
             except queue.Empty:
@@ -316,7 +324,19 @@ def run_sweep(cfg: SweepCfg, dry_run: bool = False) -> dict[str, str]:
                 (_run_subprocess if parallel else _run_in_process)(run, argv)
             except KeyboardInterrupt:
                 raise
-            except (Exception, SystemExit) as err:  # one failed run does not stop the others
+            except SystemExit as err:
+                if err.code in INTERRUPTED_EXIT_CODES:  # Ctrl-C or SIGTERM: train saved a checkpoint; stop here
+                    outcome[run.name] = "interrupted"
+                    with lock:
+                        print(f"[sweep] {run.name}: interrupted (exit status {err.code}); its checkpoint is saved, "
+                              "run the sweep again to resume it", flush=True)
+                    stopping.set()
+                    return
+                outcome[run.name] = f"failed: {err}"
+                with lock:
+                    print(f"[sweep] {run.name}: failed: {err}", flush=True)
+                continue
+            except Exception as err:  # one failed run does not stop the others
                 outcome[run.name] = f"failed: {err}"
                 with lock:
                     print(f"[sweep] {run.name}: failed: {err}", flush=True)
@@ -338,6 +358,8 @@ def run_sweep(cfg: SweepCfg, dry_run: bool = False) -> dict[str, str]:
             t.join()
     else:
         work(cfg.devices[0] if cfg.devices else None)
+    if stopping.is_set():
+        raise KeyboardInterrupt
     return outcome
 
 

@@ -603,7 +603,7 @@ def test_the_shipped_policy_loads_from_its_yaml_record() -> None:
 
     shipped = runs.load_run_args(RESOURCES_DIR / "policies" / "widow_go1")
     assert isinstance(shipped, train.TrainArgs) and Path(shipped.env.sim.urdf_path).is_file()
-    assert (shipped.task, shipped.preset, shipped.env.sim.num_envs) == ("widow_go1", "paper", 4096)
+    assert (shipped.task, shipped.preset, shipped.env.sim.num_envs) == ("widow_go1", "cpu-mujoco", 256)
     assert not list(RESOURCES_DIR.rglob("*.pkl"))
 
 
@@ -669,12 +669,12 @@ def test_play_flags_parse_with_tyro(tmp_path: Path, capsys: pytest.CaptureFixtur
     from legged_manip import RESOURCES_DIR
 
     shipped = str(RESOURCES_DIR / "policies" / "widow_go1")
-    args = play.parse_args([shipped, "--checkpoint", "1106", "--episodes", "3", "--num-envs", "2", "--out",
+    args = play.parse_args([shipped, "--checkpoint", "400", "--episodes", "3", "--num-envs", "2", "--out",
                             str(tmp_path / "r.rrd"), "--device", "cpu", "--episode-length-s", "5", "--max-steps", "9",
                             "--record-envs", "1", "--trail", "7", "--seed", "4", "--video", str(tmp_path / "v.gif"),
                             "--video-every", "3", "--mode", "tags", "--tag-noise", "0.01", "--tag-latency", "0.1",
                             "--two-tags", "--spawn"])
-    assert args == play.PlayArgs(run_dir=shipped, checkpoint=1106, episodes=3, num_envs=2, out=str(tmp_path / "r.rrd"),
+    assert args == play.PlayArgs(run_dir=shipped, checkpoint=400, episodes=3, num_envs=2, out=str(tmp_path / "r.rrd"),
                                  device="cpu", episode_length_s=5.0, max_steps=9, record_envs=1, trail=7, seed=4,
                                  video=str(tmp_path / "v.gif"), video_every=3, mode="tags", tag_noise=0.01,
                                  tag_latency=0.1, two_tags=True, spawn=True)
@@ -751,7 +751,7 @@ def test_play_of_the_shipped_policy_writes_under_logs(tmp_path: Path, capsys: py
     video = tmp_path / "clip.gif"
     result = play.main([str(RESOURCES_DIR / "policies" / "widow_go1"), "--episode-length-s", "0.1", "--max-steps",
                         "3", "--record-envs", "1", "--logs-dir", str(tmp_path / "logs"), "--video", str(video)])
-    expected = tmp_path / "logs" / "evaluations" / "resources" / "policies" / "widow_go1" / "play_model_1106.rrd"
+    expected = tmp_path / "logs" / "evaluations" / "resources" / "policies" / "widow_go1" / "play_model_400.rrd"
     assert Path(result["recording"]) == expected and expected.stat().st_size > 0
     assert result["video"] == str(video) and video.is_file()
     assert runs.git(["status", "--porcelain", "resources/"]) == before  # empty in a clean checkout
@@ -970,3 +970,27 @@ def test_timed_checkpoints_keep_the_newest_one_off_the_grid(tmp_path: Path, monk
         timed(runner, it, {}, {})
     # model_2 went when model_4 came, model_4 when model_52 came (model_50 is rsl-rl's own save, not made here)
     assert sorted(p.name for p in tmp_path.glob("model_*.pt")) == ["model_52.pt"]
+
+
+def test_an_interrupted_run_stops_the_sweep(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                           capsys: pytest.CaptureFixture[str]) -> None:
+    """Ctrl-C in a sweep's run (train saves its checkpoint and exits 130) stops the sweep instead of starting the
+    next run; a failure of another kind (exit status 1) goes on to the next run."""
+    from legged_manip import train
+
+    calls: list[list[str]] = []
+
+    def fake_train(argv: list[str]) -> None:
+        calls.append(argv)
+        raise SystemExit(130 if len(calls) == 1 else 1)
+
+    monkeypatch.setattr(train, "main", fake_train)
+    path = _sweep_file(tmp_path, name="stop", variants={"a": [], "b": []})
+    with pytest.raises(KeyboardInterrupt):
+        sweep.run_sweep(sweep.load_sweep(path))
+    assert len(calls) == 1
+    assert "a_seed3: interrupted (exit status 130)" in capsys.readouterr().out
+    calls.clear()
+    calls.append([])  # the next first call exits 1: a failed run, and the sweep goes on to the next one
+    outcome = sweep.run_sweep(sweep.load_sweep(path))
+    assert len(calls) == 3 and all(v.startswith("failed") for v in outcome.values())
