@@ -11,7 +11,7 @@
 #     OMP_NUM_THREADS=1 nice -n 10 python -m legged_manip.sweep sweeps/roa_rma_expert_cpu.yaml --no-aggregate
 #
 # Then the gap between deployment with phi and with mu of each run, and the command following with each latent:
-#     python -m legged_manip.evaluate latents logs/sweeps/roa_rma_expert_cpu/*_seed1 --backend mujoco
+#     python -m legged_manip.evaluate latents logs/sweeps/roa_rma_expert_cpu/*_seed1   # each run's own backend
 #     python -m legged_manip.evaluate commands logs/sweeps/roa_rma_expert_cpu/roa_seed1 --backend mujoco --latent mu
 name: roa_rma_expert_cpu
 task: widow_go1
