@@ -75,7 +75,7 @@ def test_bad_settings_name_the_flag() -> None:
 @pytest.mark.slow  # builds the simulator
 def test_shipped_policy_on_two_commands(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """A short run writes its table and JSON, a clip and its middle frame per command; on a zero command the robot
-    stands where it is, at 0.5 m/s it walks (the shipped policy: 0.38 m/s over these 0.4 s)."""
+    stands where it is, at 0.5 m/s it walks (the shipped policy, in its MuJoCo C worlds: 0.44 m/s over these 0.4 s)."""
     from legged_manip import rendering
 
     monkeypatch.setattr(rendering, "RenderCfg", functools.partial(rendering.RenderCfg, width=160, height=120))
