@@ -45,7 +45,7 @@ from legged_manip import LOGS_DIR
 from legged_manip.cli import INTERRUPTED, run_main
 from legged_manip.evaluate.baseline import IKBaselineCfg
 from legged_manip.evaluate.checks import deferred_checks
-from legged_manip.evaluate.commands import CommandsEvalCfg, run_commands
+from legged_manip.evaluate.commands import DEFAULT_COMMANDS, CommandsEvalCfg, run_commands
 from legged_manip.evaluate.drive import TERRAINS
 from legged_manip.evaluate.kinematics import IKCfg
 from legged_manip.evaluate.latents import LatentsEvalCfg, evaluate_run, latents_table
@@ -116,7 +116,8 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--seconds", type=float, default=e.measure_s, metavar="S", help="measured time per command")
     c.add_argument("--command", type=float, nargs=2, action="append", metavar=("VX", "YAW"), default=None,
                    dest="command_list",
-                   help="a (v_x [m/s], yaw rate [rad/s]) command; repeat for several (default: a set of 6)")
+                   help="a (v_x [m/s], yaw rate [rad/s]) command; repeat for several (default: "
+                        + ", ".join(f"({vx:g}, {yaw:+g})" for vx, yaw in DEFAULT_COMMANDS) + ")")
     c.add_argument("--seed", type=int, default=e.seed, help="seed of start states and randomization")
     c.add_argument("--device", default=e.device, help="cpu or cuda:<k>")
     c.add_argument("--terrain", choices=TERRAINS, default=e.terrain, help="ground")
