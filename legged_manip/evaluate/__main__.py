@@ -265,9 +265,10 @@ def pickup(ns: argparse.Namespace, cfg: PickupCfg) -> dict[str, Any]:
             stopped_in = system
             break
         finished.append(system)
-    header = (f"Pick-up evaluation (simulation): {source}; {len(points)} points x {cfg.trials} trials, seed "
-              f"{cfg.seed}, {cfg.terrain} ground, tolerance {cfg.gripper.tolerance} m, dwell {cfg.gripper.dwell_s} s, "
-              f"time limit {cfg.gripper.time_limit_s} s, device {cfg.device}"
+    simulator = "Newton" if env_cfg.sim.backend == "newton" else "MuJoCo C worlds"
+    header = (f"Pick-up evaluation (simulation, {simulator}): {source}; {len(points)} points x {cfg.trials} trials, "
+              f"seed {cfg.seed}, {cfg.terrain} ground, tolerance {cfg.gripper.tolerance} m, dwell "
+              f"{cfg.gripper.dwell_s} s, time limit {cfg.gripper.time_limit_s} s, device {cfg.device}"
               + (f"; policy: {policy_description[0]}" if policy_description else ""))
     if stopped_in:
         if not records:
