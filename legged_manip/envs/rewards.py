@@ -106,10 +106,16 @@ RewardFunc = Callable[..., torch.Tensor]
 # ---------------------------------------------------------------------------------------------------------------------
 
 
-def tracking_lin_vel_x_l1(state: RewardState) -> torch.Tensor:
-    """|v_x^cmd| - |v_x^cmd - v_x|: at most |v_x^cmd|, reached on perfect tracking; 0 when standing still."""
+def tracking_lin_vel_x_l1(state: RewardState, *,
+                          zero_command_scale: Annotated[float, Range(0.0, 10.0)] = 1.0) -> torch.Tensor:
+    """|v_x^cmd| - |v_x^cmd - v_x|: at most |v_x^cmd|, reached on perfect tracking; 0 when standing still. Under a
+    zero v_x command (standing, or a pure turn) the term is -|v_x|, the cost of drifting, times
+    ``zero_command_scale`` (1: the reference code's term; below 1 lets a turn on the spot drift for less)."""
     cmd = state.vel_commands[:, VEL_CMD_LIN_X]
-    return cmd.abs() - (cmd - state.base_lin_vel_b[:, _AXIS_X]).abs()
+    term = cmd.abs() - (cmd - state.base_lin_vel_b[:, _AXIS_X]).abs()
+    if zero_command_scale == 1.0:
+        return term
+    return torch.where(cmd == 0.0, zero_command_scale * term, term)
 
 
 def tracking_ang_vel_yaw_exp(state: RewardState, *,

@@ -55,8 +55,10 @@ def reward_terms() -> dict[str, RewardTermCfg]:
         ),
         # sum over the 6 arm joints of |tau q_dot| [W] (reference code: -0.004)
         "arm_energy_abs_sum": RewardTermCfg(func=func_ref(rw.arm_energy_abs_sum), weight=-0.004, stream="manip"),
-        # |v_x^cmd| - |v_x^cmd - v_x| (reference code: 0.5)
-        "tracking_lin_vel_x_l1": RewardTermCfg(func=func_ref(rw.tracking_lin_vel_x_l1), weight=0.5, stream="loco"),
+        # |v_x^cmd| - |v_x^cmd - v_x| (reference code: 0.5); under a zero v_x command the drift cost -|v_x| times
+        # zero_command_scale (reference: 1)
+        "tracking_lin_vel_x_l1": RewardTermCfg(func=func_ref(rw.tracking_lin_vel_x_l1), weight=0.5, stream="loco",
+                                               params={"zero_command_scale": 1.0}),
         # exp(-|w^cmd - w_z| / sigma) (reference code: 0.15, ``tracking_sigma`` 1 [rad/s])
         "tracking_ang_vel_yaw_exp": RewardTermCfg(
             func=func_ref(rw.tracking_ang_vel_yaw_exp), weight=0.15, stream="loco", params={"sigma": 1.0},

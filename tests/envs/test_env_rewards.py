@@ -306,3 +306,11 @@ def test_feet_air_time_pays_long_steps_under_a_command() -> None:
     assert rw.feet_air_time(moving, target=0.4).tolist() == pytest.approx([0.2, 1.0])  # env 1: 2 x (0.9 - 0.4)
     grounded = dataclasses.replace(moving, foot_air_time_landed=torch.zeros(2, 4))
     assert rw.feet_air_time(grounded, target=0.4).tolist() == [0.0, 0.0]
+
+
+def test_the_drift_cost_under_a_zero_v_x_command_scales() -> None:
+    """zero_command_scale multiplies the v_x term only where v_x^cmd is 0: env 0 (command 0.8, v_x 0.5) keeps
+    0.8 - 0.3 = 0.5; env 1 (command 0, v_x 0.2) pays 0.25 x -0.2 = -0.05 instead of -0.2."""
+    state = fabricated_state()
+    torch.testing.assert_close(rw.tracking_lin_vel_x_l1(state, zero_command_scale=0.25), torch.tensor([0.5, -0.05]))
+    torch.testing.assert_close(rw.tracking_lin_vel_x_l1(state, zero_command_scale=1.0), torch.tensor([0.5, -0.2]))
