@@ -72,9 +72,10 @@ class Progress:
         return (f"{self.what}: {done:,} {of} {count(self.total, self.unit)} ({100.0 * done / self.total:.0f} %), "
                 f"{duration(now - self.started)} so far, {left}{extra}")
 
-    def update(self, done: int, note: str = "") -> bool:
+    def update(self, done: int, note: str | Callable[[], str] = "") -> bool:
         """Record that ``done`` units are finished; print the line when ``every_s`` passed since the last one or
-        when all are done (once; nothing after that). Returns whether it printed."""
+        when all are done (once; nothing after that). Returns whether it printed. ``note`` may be a function, called
+        only for a line that prints (what it reads, e.g. a count on the GPU, then costs nothing between lines)."""
         now = self.clock()
         if self._first is None:
             self._first = (now, done)
@@ -82,6 +83,6 @@ class Progress:
         if self._finished or (not final and now - self._last_print < self.every_s):
             return False
         self._last_print, self._finished = now, final
-        self.out(self.text(done, note, now))
+        self.out(self.text(done, note() if callable(note) else note, now))
         self.lines += 1
         return True

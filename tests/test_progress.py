@@ -49,6 +49,23 @@ def test_progress_prints_every_few_seconds_with_an_eta() -> None:
         Progress("x", 0, "step")
 
 
+def test_a_note_function_runs_only_for_a_printed_line() -> None:
+    """A callable note (a count read from the GPU, say) is called for the lines that print and for no other update."""
+    now = [0.0]
+    lines: list[str] = []
+    calls: list[int] = []
+
+    def note() -> str:
+        calls.append(1)
+        return f"call {len(calls)}"
+
+    p = Progress("x", 10, "step", every_s=5.0, out=lines.append, clock=lambda: now[0])
+    for step in range(1, 10):
+        now[0] = float(step)
+        p.update(step, note)
+    assert len(calls) == 1 and lines == ["x: 5 of 10 steps (50 %), 5 s so far, ETA 5 s | call 1"]
+
+
 def _runner(extras: list[dict[str, torch.Tensor]]) -> Any:
     """The parts of rsl-rl's runner that MetricsWriter reads."""
     return SimpleNamespace(logger=SimpleNamespace(ep_extras=extras), env=None)

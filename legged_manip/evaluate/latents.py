@@ -117,7 +117,8 @@ def run_episodes(env: Any, policy: Callable[[Any], torch.Tensor],
             out["timed_out"] = torch.where(first, extras["time_outs"].to(torch.bool), out["timed_out"])
             done |= dones
             if progress is not None:
-                progress.update(step + 1, f"{int(done.sum())} of {count(n, 'world')} ended their episode")
+                progress.update(step + 1,
+                                lambda done=done: f"{int(done.sum())} of {count(n, 'world')} ended their episode")
             if bool(done.all()):
                 break
     if not bool(done.all()):

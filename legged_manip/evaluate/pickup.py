@@ -209,11 +209,11 @@ def run_trials(env: Any, controller: Callable[[Any, torch.Tensor], torch.Tensor]
             if on_step is not None:
                 on_step(frac >= 1.0, running & ~fell)
             sim.set_finger_opening(torch.where(close, torch.full_like(opening, robot.finger_closed), opening))
-            ended, succeeded = int((~tracker.running).sum()), int((tracker.end == END_SUCCESS).sum())
-            note = f"t = {step * dt:.1f} s: {ended} of {count(n, 'trial')} ended, {succeeded} succeeded"
             if tracker.done:
                 progress.total = step  # the last trial ended: the work is done
-            progress.update(step, note)
+            progress.update(step, lambda step=step: (f"t = {step * dt:.1f} s: {int((~tracker.running).sum())} of "
+                                           f"{count(n, 'trial')} ended, {int((tracker.end == END_SUCCESS).sum())} "
+                                           "succeeded"))
     return tracker, targets_world
 
 
