@@ -99,6 +99,14 @@ class RobotDescription:
     """Base height over flat ground at the default pose [m]."""
     hip_kind: str = "hip"
     """The leg-joint kind of the abduction joints (penalized by the hip reward term)."""
+    mirror_leg_pairs: tuple[tuple[str, str], ...] = ()
+    """Legs that swap places under the left-right mirror (the base's xz-plane), every leg in exactly one pair;
+    empty: the robot declares no mirror (:meth:`joint_mirror` raises)."""
+    mirror_negated_kinds: tuple[str, ...] = ()
+    """Leg-joint kinds whose angle changes sign under the mirror: those about the base's x or z axis."""
+    mirror_negated_arm_joints: tuple[str, ...] = ()
+    """Arm joints (on the mirror plane) whose angle changes sign under the mirror: those about x or z. The two
+    fingers slide along one axis in opposite directions, so they swap and change sign."""
 
     def __post_init__(self) -> None:
         """Check that the name tuples and the per-joint values agree; raises ValueError naming the field."""
@@ -123,6 +131,16 @@ class RobotDescription:
         if not 0.0 <= self.finger_closed < self.finger_open:
             raise ValueError(f"robot {self.name!r}: finger_closed {self.finger_closed} must lie in "
                              f"[0, finger_open {self.finger_open})")
+        paired = [leg for pair in self.mirror_leg_pairs for leg in pair]
+        if self.mirror_leg_pairs and sorted(paired) != sorted(self.legs):
+            raise ValueError(f"robot {self.name!r}: mirror_leg_pairs {self.mirror_leg_pairs} must hold every leg of "
+                             f"{self.legs} exactly once")
+        for field_name, names, known in (("mirror_negated_kinds", self.mirror_negated_kinds, self.leg_joint_kinds),
+                                         ("mirror_negated_arm_joints", self.mirror_negated_arm_joints,
+                                          self.arm_joints)):
+            unknown = [n for n in names if n not in known]
+            if unknown:
+                raise ValueError(f"robot {self.name!r}: {field_name} names {unknown}, not among {known}")
 
     # -- derived names and orders ---------------------------------------------------------------------------------
     @cached_property
@@ -196,6 +214,50 @@ class RobotDescription:
         return tuple(f"{leg}_calf" for leg in self.legs)
 
     @property
+    def has_mirror(self) -> bool:
+        """Whether the robot declares its left-right mirror (``mirror_leg_pairs``)."""
+        return bool(self.mirror_leg_pairs)
+
+    def joint_mirror(self) -> tuple[tuple[int, float], ...]:
+        """The left-right mirror of a full joint vector (:attr:`all_joints` order): entry ``i`` is ``(j, sign)``,
+        so that the mirrored vector's joint ``i`` is ``sign x`` joint ``j`` of the original. Vectors over the
+        actuated joints use the first :attr:`num_actuated` entries (the fingers map to themselves).
+
+        Raises:
+            ValueError: the robot declares no mirror.
+        """
+        if not self.has_mirror:
+            raise ValueError(f"robot {self.name!r} declares no left-right mirror (mirror_leg_pairs is empty)")
+        partner = {}
+        for a, b in self.mirror_leg_pairs:
+            partner[a], partner[b] = b, a
+        index = {name: i for i, name in enumerate(self.all_joints)}
+        out = []
+        for leg in self.legs:
+            for kind in self.leg_joint_kinds:
+                sign = -1.0 if kind in self.mirror_negated_kinds else 1.0
+                out.append((index[f"{partner[leg]}_{kind}_joint"], sign))
+        for joint in self.arm_joints:
+            out.append((index[joint], -1.0 if joint in self.mirror_negated_arm_joints else 1.0))
+        left, right = self.finger_joints
+        out += [(index[right], -1.0), (index[left], -1.0)]
+        return tuple(out)
+
+    @cached_property
+    def leg_mirror(self) -> tuple[int, ...]:
+        """The left-right mirror of a per-leg vector (``legs`` order): entry ``i`` is the leg it takes from.
+
+        Raises:
+            ValueError: the robot declares no mirror.
+        """
+        if not self.has_mirror:
+            raise ValueError(f"robot {self.name!r} declares no left-right mirror (mirror_leg_pairs is empty)")
+        partner = {}
+        for a, b in self.mirror_leg_pairs:
+            partner[a], partner[b] = b, a
+        return tuple(self.legs.index(partner[leg]) for leg in self.legs)
+
+    @property
     def default_actuated_pos(self) -> tuple[float, ...]:
         """Default targets of the actuated joints [rad], legs then arm."""
         return self.default_leg_pos + self.default_arm_pos
@@ -267,6 +329,11 @@ def widow_go1() -> RobotDescription:
         },
         init_base_height=0.42,  # robot_facts C.3
         nominal_stand_height=0.3018 + foot_radius,  # robot_facts B.1: feet 0.3018 m below the hips
+        # The left-right mirror: the Go1 is symmetric about its xz-plane and the arm sits on it (robot_facts C.1,
+        # y = 0); the abduction joints turn about x, the waist about z, the forearm roll and wrist rotate about x
+        mirror_leg_pairs=(("FR", "FL"), ("RR", "RL")),
+        mirror_negated_kinds=("hip",),
+        mirror_negated_arm_joints=("widow_waist", "widow_forearm_roll", "widow_wrist_rotate"),
     )
 
 

@@ -239,7 +239,7 @@ class MetricsWriter:
                "episode_ee_error", "ee_error_cm", "episode_steps", "vel_error_per_step", "term_height",
                "term_tilt", "term_time_out", "term_nonfinite", "penalty_scale", "beta", "lambda", "adaptation_phase",
                "surrogate_loss", "value_loss", "adaptation_loss", "roa_regularizer", "std_leg", "std_arm",
-               "leg_action_change", "terrain_level", "episodes_ended")
+               "leg_action_change", "terrain_level", "episodes_ended", "mirror_loss")
     EPISODE_COLUMNS = ("reward_manip", "reward_loco", "episode_vel_error", "episode_ee_error", "ee_error_cm",
                        "episode_steps", "vel_error_per_step", "term_height", "term_tilt", "term_time_out",
                        "term_nonfinite", "leg_action_change")
@@ -354,7 +354,8 @@ def _metric_name(key: str) -> str:
     key = key.split("/")[-1]
     aliases = {"surrogate": "surrogate_loss", "value": "value_loss", "value_function": "value_loss",
                "adaptation": "adaptation_loss", "regularizer": "roa_regularizer", "roa_regulariser": "roa_regularizer",
-               "mean_std_leg": "std_leg", "mean_std_arm": "std_arm", "is_adaptation_iteration": "adaptation_phase"}
+               "mirror": "mirror_loss", "mean_std_leg": "std_leg", "mean_std_arm": "std_arm",
+               "is_adaptation_iteration": "adaptation_phase"}
     return aliases.get(key, key)
 
 

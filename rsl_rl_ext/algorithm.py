@@ -29,6 +29,7 @@ from rsl_rl_ext.losses import (
     bootstrap_time_outs,
     clipped_surrogate,
     clipped_value_loss,
+    mirror_loss,
     mix_advantages,
     multi_stream_gae,
     normalize_advantages,
@@ -95,6 +96,8 @@ class MixedAdvantageROAPPO(PPO):
         roa_lambda_schedule: LinearSchedule | dict[str, Any] | None = None,
         mixing: bool = True,
         advantage_normalization: str = "joint",
+        mirror_loss_coef: float = 0.0,
+        mirror: Any = None,
     ) -> None:
         """Build the algorithm.
 
@@ -116,6 +119,9 @@ class MixedAdvantageROAPPO(PPO):
                 ``mode == "roa"``).
             mixing: ``False`` trains both heads on the plain summed advantage.
             advantage_normalization: One of :data:`rsl_rl_ext.layout.ADVANTAGE_NORMALIZATIONS`.
+            mirror_loss_coef: Weight of :func:`~rsl_rl_ext.losses.mirror_loss` in the policy phase (0: off).
+            mirror: The task's mirror, with ``observations(TensorDict) -> TensorDict`` and
+                ``actions(Tensor) -> Tensor``; needed when ``mirror_loss_coef > 0``.
         """
         # Validate what PPO does not check
         if rnd_cfg is not None or symmetry_cfg is not None:
@@ -125,7 +131,14 @@ class MixedAdvantageROAPPO(PPO):
             )
 
         validate_fields(AlgorithmCfg, {"mode": mode, "adaptation_interval": adaptation_interval,
-                                       "advantage_normalization": advantage_normalization}, ALGORITHM_PATH)
+                                       "advantage_normalization": advantage_normalization,
+                                       "mirror_loss_coef": mirror_loss_coef}, ALGORITHM_PATH)
+        if mirror_loss_coef > 0.0 and not (callable(getattr(mirror, "observations", None))
+                                           and callable(getattr(mirror, "actions", None))):
+            raise ValueError(
+                f"mirror_loss_coef={mirror_loss_coef} needs the task's mirror (an object with observations() and"
+                f" actions()), got {type(mirror).__name__}."
+            )
         if not isinstance(actor, ROAActorModel):
             raise TypeError(f"The actor must be a rsl_rl_ext.models.ROAActorModel, got {type(actor).__name__}.")
         if not isinstance(actor.distribution, HeadwiseGaussian):
@@ -181,6 +194,8 @@ class MixedAdvantageROAPPO(PPO):
         )
         self.mixing = mixing
         self.advantage_normalization = advantage_normalization
+        self.mirror_loss_coef = float(mirror_loss_coef)
+        self.mirror = mirror if self.mirror_loss_coef > 0.0 else None
         self.num_updates = 0
         """Completed calls of :meth:`update` (policy and adaptation alike): the step of every schedule."""
 
@@ -315,6 +330,8 @@ class MixedAdvantageROAPPO(PPO):
         sums = {"surrogate": 0.0, "value": 0.0, "entropy": 0.0}
         if actor.has_adaptation:
             sums["roa_regulariser"] = 0.0
+        if self.mirror is not None:
+            sums["mirror"] = 0.0
         num_steps = 0
 
         for batch in self.storage.mini_batch_generator(self.num_mini_batches, self.num_learning_epochs):
@@ -358,6 +375,15 @@ class MixedAdvantageROAPPO(PPO):
                     if roa_lambda > 0.0:
                         loss = loss + roa_lambda * regulariser
                     sums["roa_regulariser"] += regulariser.item()
+
+                # Mirror loss: the action for the mirrored state should be the mirrored action (mu's latent of the
+                # mirrored e_t); a deterministic call, which leaves the distribution's state as it is
+                if self.mirror is not None:
+                    mean = self.actor.output_mean
+                    mean_of_mirrored = self.actor(self.mirror.observations(batch.observations))
+                    symmetry = mirror_loss(mean_of_mirrored, self.mirror.actions(mean))
+                    loss = loss + self.mirror_loss_coef * symmetry
+                    sums["mirror"] += symmetry.item()
 
             # Gradient step; one norm clip over everything this optimiser updates (as the reference code)
             self.optimizer.zero_grad()
@@ -516,9 +542,15 @@ class MixedAdvantageROAPPO(PPO):
         for key in ("rnd_cfg", "symmetry_cfg"):
             if alg_cfg.get(key) is not None:
                 raise ValueError(
-                    f"MixedAdvantageROAPPO does not support '{key}'; remove it from the algorithm config."
+                    f"MixedAdvantageROAPPO does not support '{key}'; remove it from the algorithm config"
+                    + (" (its mirror loss is 'mirror_loss_coef')." if key == "symmetry_cfg" else ".")
                 )
             alg_cfg.pop(key, None)
+        if alg_cfg.get("mirror_loss_coef", 0.0) > 0.0:
+            try:
+                alg_cfg["mirror"] = env.mirror  # type: ignore[attr-defined]
+            except (AttributeError, ValueError) as err:
+                raise ValueError(f"mirror_loss_coef > 0 needs the env's mirror (env.mirror): {err}") from err
 
         mode = alg_cfg.get("mode", "roa")
         validate_fields(AlgorithmCfg, {"mode": mode}, ALGORITHM_PATH)

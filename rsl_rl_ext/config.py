@@ -120,6 +120,10 @@ class AlgorithmCfg:
     """Advantage mixing on (supplementary section 5); ``False`` is the no-mixing ablation (supplementary Fig. 2)."""
     advantage_normalization: Annotated[str, Choice(*ADVANTAGE_NORMALIZATIONS)] = "joint"
     """``joint`` (reference code: one mean/std over both streams), ``per_stream`` or ``none``."""
+    mirror_loss_coef: Annotated[float, Range(0.0, 1e3)] = 0.0
+    """Weight of the mirror loss: the mean squared gap between the policy's mean action on the mirrored observations
+    and the mirror of its mean action, in the policy phase (ours; 0: off, as the reference). The env provides the
+    mirror (``env.mirror``, :class:`legged_manip.envs.symmetry.TaskMirror`)."""
 
     def cross_checks(self, path: str) -> None:
         """The adaptive learning-rate schedule needs a target KL."""

@@ -166,3 +166,17 @@ def adaptation_loss(z_mu: torch.Tensor, z_phi: torch.Tensor) -> torch.Tensor:
     An L2 norm, not its square; the gradient reaches only ``z_phi``.
     """
     return torch.linalg.vector_norm(z_mu.detach() - z_phi, ord=2, dim=-1).mean()
+
+
+def mirror_loss(mean_of_mirrored: torch.Tensor, mirrored_mean: torch.Tensor) -> torch.Tensor:
+    """Mean squared gap between the policy's mean action on mirrored observations and the mirror of its mean action
+    on the originals (Mittal et al., ICRA 2024); the second is the target and carries no gradient.
+
+    Args:
+        mean_of_mirrored: ``(B, A)`` mean actions for the mirrored observations.
+        mirrored_mean: ``(B, A)`` the mirrored mean actions for the original observations.
+
+    Returns:
+        A scalar: the mean over samples and actions of the squared difference.
+    """
+    return (mean_of_mirrored - mirrored_mean.detach()).square().mean()

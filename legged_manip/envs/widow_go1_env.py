@@ -13,6 +13,8 @@ Every step returns fresh observation tensors (rsl-rl keeps a reference across ``
 
 from __future__ import annotations
 
+import functools
+
 import gymnasium as gym
 import numpy as np
 import torch
@@ -39,6 +41,7 @@ from legged_manip.envs.rewards import (
     joint_slices,
     penalty_scale,
 )
+from legged_manip.envs.symmetry import TaskMirror
 from legged_manip.robot import RobotDescription
 from legged_manip.sim.backends import build_sim
 from legged_manip.sim.terrain import level_centre_y
@@ -188,6 +191,19 @@ class WidowGo1Env(VecEnv):
     @episode_length_buf.setter
     def episode_length_buf(self, value: torch.Tensor) -> None:
         self._episode_length.copy_(value.to(self._episode_length))
+
+    @functools.cached_property
+    def mirror(self) -> TaskMirror:
+        """The left-right mirror of this env's observation groups and actions (the learner's mirror loss).
+
+        Raises:
+            ValueError: the robot declares no mirror.
+        """
+        critic_blocks = self.obs_layouts.policy.blocks + self.obs_layouts.privileged.blocks
+        if self.cfg.critic_base_velocity:
+            critic_blocks += (("base_lin_vel", CRITIC_VELOCITY_DIM),)
+        return TaskMirror(self.robot, self.obs_layouts.policy, self.obs_layouts.privileged, critic_blocks,
+                          self.default_joint_pos, self.device)
 
     def get_observations(self) -> TensorDict:
         """The observations of the current step (no reset, no stepping)."""

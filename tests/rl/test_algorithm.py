@@ -190,6 +190,52 @@ def test_variants_run(overrides: dict) -> None:
     assert all(math.isfinite(v) for losses, _ in results for v in losses.values())
 
 
+class _ReverseMirror:
+    """A mirror for the DummyEnv: every group and the actions reversed, every other entry negated."""
+
+    @staticmethod
+    def _flip(x: torch.Tensor) -> torch.Tensor:
+        sign = torch.ones(x.shape[-1])
+        sign[1::2] = -1.0
+        return x.flip(-1) * sign
+
+    def observations(self, obs):
+        return obs.apply(self._flip)
+
+    def actions(self, actions: torch.Tensor) -> torch.Tensor:
+        return self._flip(actions)
+
+
+def test_mirror_loss_trains_the_policy_toward_its_mirror() -> None:
+    """With the env's mirror and a large weight, the policy's mirror gap on fixed observations ends below that of the
+    same training without the loss, and the logged loss falls; without the weight it is not computed; a weight
+    without an env mirror is refused with the reason."""
+    from rsl_rl_ext.losses import mirror_loss
+
+    probe = DummyEnv(num_envs=64, seed=5).get_observations()
+    mirror = _ReverseMirror()
+
+    def trained_gap(coef: float) -> tuple[float, list[dict]]:
+        env = DummyEnv()
+        env.mirror = mirror  # type: ignore[attr-defined]
+        runner = make_runner(small_agent_cfg("expert", mirror_loss_coef=coef), env)
+        results = _record(runner)
+        runner.learn(8)
+        actor = runner.alg.get_policy()
+        with torch.no_grad():
+            gap = float(mirror_loss(actor(mirror.observations(probe)), mirror.actions(actor(probe))))
+        return gap, [r[0] for r in results]
+
+    with_loss, logged = trained_gap(50.0)
+    without, plain = trained_gap(0.0)
+    print(f"mirror gap after 8 updates: {with_loss:.4g} with the loss, {without:.4g} without")
+    assert with_loss < 0.5 * without
+    assert logged[-1]["mirror"] < logged[0]["mirror"]
+    assert "mirror" not in plain[0]
+    with pytest.raises(ValueError, match="needs the env's mirror"):
+        make_runner(small_agent_cfg("expert", mirror_loss_coef=1.0), DummyEnv())
+
+
 def test_missing_or_nonfinite_reward_streams_raise() -> None:
     """A clear error when extras['reward_streams'] is missing or holds NaN."""
     runner = make_runner(small_agent_cfg(), DummyEnv(emit_streams=False))

@@ -13,6 +13,7 @@ from rsl_rl_ext.losses import (
     bootstrap_time_outs,
     clipped_surrogate,
     clipped_value_loss,
+    mirror_loss,
     mix_advantages,
     mixing_matrix,
     multi_stream_gae,
@@ -172,3 +173,15 @@ def test_roa_regulariser_and_adaptation_loss_are_l2_norms_with_stop_gradients() 
     loss.backward()
     assert z_mu.grad is None
     torch.testing.assert_close(z_phi.grad, torch.tensor([[-0.3, 0.4], [0.0, 0.0]]))
+
+
+def test_mirror_loss_is_the_mean_squared_gap_and_moves_only_the_mirrored_branch() -> None:
+    # gaps (0.5, -1.0) and (0.0, 2.0): squares 0.25, 1, 0, 4, mean 5.25 / 4 = 1.3125
+    of_mirrored = torch.tensor([[1.0, 0.0], [2.0, 3.0]], requires_grad=True)
+    mirrored = torch.tensor([[0.5, 1.0], [2.0, 1.0]], requires_grad=True)
+    loss = mirror_loss(of_mirrored, mirrored)
+    assert float(loss.detach()) == pytest.approx(1.3125)
+    loss.backward()
+    # d/dx mean((x - t)^2) = 2 (x - t) / 4
+    torch.testing.assert_close(of_mirrored.grad, torch.tensor([[0.25, -0.5], [0.0, 1.0]]))
+    assert mirrored.grad is None
