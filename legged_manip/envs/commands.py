@@ -165,10 +165,21 @@ def path_collides(start: torch.Tensor, end: torch.Tensor, cfg: EEGoalCfg) -> tor
 
 def sample_goal_spheres(cfg: EEGoalCfg, n: int, generator: torch.Generator | None,
                         device: torch.device | str) -> torch.Tensor:
-    """Draw ``n`` goals uniformly in the (l, p, y) box of ``cfg``, without collision checks. Returns (n, 3)."""
+    """Draw ``n`` goals uniformly in the (l, p, y) box of ``cfg``, without collision checks. Returns (n, 3).
+
+    With ``cfg.low_goal_share`` > 0, that share of the goals (chosen at random) is drawn from the low box instead
+    (``low_l_range`` x ``low_p_range`` x ``y_range``). The extra numbers are drawn only then, so the default draws
+    the reference's stream unchanged.
+    """
     low = (cfg.l_range[0], cfg.p_range[0], cfg.y_range[0])
     high = (cfg.l_range[1], cfg.p_range[1], cfg.y_range[1])
-    return sample_uniform(low, high, (n, 3), generator, device)
+    goals = sample_uniform(low, high, (n, 3), generator, device)
+    if cfg.low_goal_share <= 0.0:
+        return goals
+    chosen = torch.rand((n, 1), generator=generator, device=device) < cfg.low_goal_share
+    low_goals = sample_uniform((cfg.low_l_range[0], cfg.low_p_range[0], cfg.y_range[0]),
+                               (cfg.low_l_range[1], cfg.low_p_range[1], cfg.y_range[1]), (n, 3), generator, device)
+    return torch.where(chosen, low_goals, goals)
 
 
 def sample_goals_with_rejection(start: torch.Tensor, cfg: EEGoalCfg,

@@ -143,6 +143,15 @@ class EEGoalCfg:
     """Points checked along each start-to-end path, endpoints included (reference code: 10)."""
     init_start_sphere: Annotated[tuple[float, float, float], Range(-10.0, 10.0)] = (0.0, 0.0, 0.0)
     """Start (l, p, y) of the very first goal path, before any goal exists (reference code: zeros)."""
+    low_goal_share: Annotated[float, Range(0.0, 1.0)] = 0.0
+    """Share of the drawn goals that are low: l ~ U(``low_l_range``), p ~ U(``low_p_range``), y ~ U(``y_range``)
+    (ours, off by default: under the reference's uniform draw about 2 % of the goals lie within 10 cm of the floor,
+    where Table 3's ground points are; ``docs/fidelity.md``). The rejection rules apply to them as to any goal."""
+    low_l_range: Annotated[tuple[float, float], Pair(0.0, 5.0)] = (0.5, 0.7)
+    """Radius range of the low goals [m]."""
+    low_p_range: Annotated[tuple[float, float], Pair(-math.pi / 2.0, math.pi / 2.0)] = (-2.0 * math.pi / 5.0, -0.95)
+    """Pitch range of the low goals [rad] (at l = 0.6 m: 0.49-0.57 m below the goal frame, i.e. 4 cm to the floor
+    with the frame at 0.53 m)."""
 
     def __post_init__(self) -> None:
         """Store sequences as tuples (validated by :class:`EnvCfg`)."""

@@ -184,6 +184,30 @@ def test_goals_in_ranges_and_deterministic() -> None:
     assert ((a.end_sphere >= lo) & (a.end_sphere <= hi)).all()
 
 
+def test_low_goal_share() -> None:
+    """A 0.4 share of the goals comes from the low box (l in [0.5, 0.7], p in [-2 pi/5, -0.95]); the others follow
+    the reference draw number for number; with rejection, the kept low goals stay above the underground limit."""
+    cfg = EEGoalCfg(low_goal_share=0.4)
+    a = cmd.sample_goal_spheres(cfg, 5000, gen(4), "cpu")
+    torch.testing.assert_close(a, cmd.sample_goal_spheres(cfg, 5000, gen(4), "cpu"))
+    base = cmd.sample_goal_spheres(EEGoalCfg(), 5000, gen(4), "cpu")
+    same = (a == base).all(dim=-1)
+    # A reference goal falls in the low box with probability (0.2 / 0.5) x (0.307 / 1.885) = 0.065, so the low share
+    # overall is 0.4 + 0.6 x 0.065 = 0.44; the goals that differ from the reference draw are the chosen 0.4
+    assert abs((~same).float().mean().item() - 0.4) < 0.03
+    low = a[~same]
+    assert ((low[:, 0] >= 0.5) & (low[:, 0] <= 0.7)).all()
+    assert ((low[:, 1] >= -2.0 * math.pi / 5.0) & (low[:, 1] <= -0.95)).all()
+    assert ((low[:, 2] >= cfg.y_range[0]) & (low[:, 2] <= cfg.y_range[1])).all()
+    # Goal-frame z of a low goal: l sin p in [0.7 sin(-1.257), 0.5 sin(-0.95)] = [-0.666, -0.407]
+    z = sphere_to_cart(low)[:, 2]
+    assert float(z.min()) >= -0.667 and float(z.max()) <= -0.406
+    start = torch.tensor([[0.5, 0.35, 0.0]]).expand(2000, 3)
+    kept = cmd.sample_goals_with_rejection(start, cfg, gen(5))
+    below = sphere_to_cart(kept)[:, 2] < cfg.underground_limit
+    assert below.float().mean().item() < 0.01  # only envs whose 10 tries all collided keep a low path
+
+
 def test_path_collision_known_paths() -> None:
     """A yaw sweep through the body box and a path into the ground collide; a path in front does not."""
     cfg = EEGoalCfg()
