@@ -51,8 +51,8 @@ def sample_velocity_commands(cfg: VelocityCommandCfg, n: int, generator: torch.G
     """Draw ``n`` velocity commands: v_x ~ U(lin_vel_x_range), yaw rate ~ U(ang_vel_yaw_range), then the dead band.
 
     With ``cfg.turn_in_place_share`` > 0, that share of the commands (chosen at random) turns on the spot instead:
-    v_x = 0, |yaw rate| ~ U(dead_band_ang_vel_yaw, max |yaw range|) with a random sign. The extra numbers are drawn
-    only then, so the default draws the reference's stream unchanged.
+    v_x ~ U(``turn_lin_vel_x_range``) (default 0), |yaw rate| ~ U(dead_band_ang_vel_yaw, max |yaw range|) with a
+    random sign. The extra numbers are drawn only then, so the default draws the reference's stream unchanged.
 
     Returns:
         (n, 2) commands (v_x [m/s], yaw rate [rad/s]).
@@ -66,7 +66,11 @@ def sample_velocity_commands(cfg: VelocityCommandCfg, n: int, generator: torch.G
     yaw_max = max(abs(cfg.ang_vel_yaw_range[0]), abs(cfg.ang_vel_yaw_range[1]))
     yaw_min = min(cfg.dead_band_ang_vel_yaw, yaw_max)
     magnitude = yaw_min + (yaw_max - yaw_min) * extra[:, 1]
-    turn = torch.stack((torch.zeros_like(magnitude), torch.where(extra[:, 2] < 0.5, -magnitude, magnitude)), dim=-1)
+    lo, hi = cfg.turn_lin_vel_x_range
+    v_x = torch.zeros_like(magnitude)
+    if hi > lo or lo > 0.0:  # drawn only then: the default's stream is unchanged
+        v_x = lo + (hi - lo) * torch.rand((n,), generator=generator, device=device)
+    turn = torch.stack((v_x, torch.where(extra[:, 2] < 0.5, -magnitude, magnitude)), dim=-1)
     return torch.where((extra[:, 0] < cfg.turn_in_place_share).unsqueeze(-1), turn, commands)
 
 

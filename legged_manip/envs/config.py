@@ -107,6 +107,9 @@ class VelocityCommandCfg:
     """Share of the drawn commands that turn on the spot: v_x = 0 and |yaw rate| ~ U(``dead_band_ang_vel_yaw``, the
     range's largest |yaw rate|), either sign (ours, off by default: the reference's uniform draw almost never asks
     for a pure turn; ``docs/fidelity.md``)."""
+    turn_lin_vel_x_range: Annotated[tuple[float, float], Pair(0.0, 10.0)] = (0.0, 0.0)
+    """v_x of the ``turn_in_place_share`` commands [m/s], drawn uniformly (ours; default (0, 0): on the spot). A range
+    such as (0, 0.3) adds slow turns, between the walking turns the policy makes and the turn on the spot."""
 
     def __post_init__(self) -> None:
         """Store sequences as tuples (validated by :class:`EnvCfg`)."""

@@ -71,6 +71,19 @@ def test_turn_in_place_share() -> None:
     torch.testing.assert_close(a[kept], base[kept])
 
 
+def test_slow_turns_of_the_turn_share() -> None:
+    """With ``turn_lin_vel_x_range`` (0, 0.3) the turn share's v_x spreads over [0, 0.3] (mean 0.15) with the same
+    yaw rates as the turns on the spot; the dead band keeps them (|yaw| >= 0.6)."""
+    spot = cmd.sample_velocity_commands(VelocityCommandCfg(turn_in_place_share=1.0), 4000, gen(6), "cpu")
+    slow_cfg = VelocityCommandCfg(turn_in_place_share=1.0, turn_lin_vel_x_range=(0.0, 0.3))
+    slow = cmd.sample_velocity_commands(slow_cfg, 4000, gen(6), "cpu")
+    assert (spot[:, 0] == 0.0).all()
+    torch.testing.assert_close(slow[:, 1], spot[:, 1])
+    assert ((slow[:, 0] >= 0.0) & (slow[:, 0] <= 0.3)).all()
+    assert abs(slow[:, 0].mean().item() - 0.15) < 0.01
+    assert (slow[:, 1].abs() >= 0.6).all()
+
+
 def test_resample_only_masked_envs() -> None:
     """Masked envs get new commands, the others keep theirs exactly."""
     cfg = VelocityCommandCfg(lin_vel_x_range=(0.5, 0.9))  # always active, so new commands differ
