@@ -13,15 +13,22 @@ Training writes it (:func:`new_run_dir`, :func:`write_configs`, :func:`write_git
 through :func:`load_run_args`, :func:`latest_checkpoint` / :func:`checkpoint_path`, :func:`read_metrics` and
 :func:`last_iteration`. What play and evaluate write about a run goes to :func:`outputs_dir`. Nothing here imports
 the simulator or torch at import time.
+
+A path the records name inside the repository is written relative to its root (``logs``,
+``resources/robots/widow_go1/widow_go1.urdf``: :func:`portable_path`, :func:`portable_argv`), one outside it as an
+absolute path; reading a record resolves the relative ones against the root (:func:`recorded_path`), so a run reads
+the same from any working directory and in any checkout.
 """
 
 from __future__ import annotations
 
 import csv
 import datetime
+import os
 import shlex
 import subprocess
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 import yaml
@@ -53,6 +60,58 @@ ROBOTS_MARKER = "resources/robots/"
 """Path component below which a run's robot file lives in any checkout."""
 EVALUATIONS_DIR = "evaluations"
 """Folder of the logs directory that holds the outputs about read-only runs (:func:`outputs_dir`)."""
+RECORD_PATHS = ((ENV_RECORD, ("sim", "urdf_path")), (TRAIN_RECORD, ("logs_dir",)), (TRAIN_RECORD, ("run_dir",)),
+                (TRAIN_RECORD, ("init_from",)))
+"""The fields of a run's records that name files or folders (record file, keys): written by :func:`portable_path`,
+read back by :func:`recorded_path`."""
+
+
+# ------------------------------------------------------------------------------------------------------------------
+# Paths in records
+# ------------------------------------------------------------------------------------------------------------------
+def portable_path(path: str | Path) -> str:
+    """How a record names ``path`` (read back by :func:`recorded_path`): relative to the repository root when it lies
+    inside it (``logs``, ``resources/robots/widow_go1/widow_go1.urdf``, ``logs/sweeps/<name>/<run>``), so that the
+    record reads the same in every checkout; else its absolute path (``/tmp/x`` stays ``/tmp/x``; a relative one is
+    taken from the working directory). An empty path stays empty."""
+    if str(path) == "":
+        return ""
+    absolute = Path(os.path.abspath(path))
+    for candidate in (absolute, absolute.resolve()):
+        if candidate.is_relative_to(REPO_ROOT):
+            return candidate.relative_to(REPO_ROOT).as_posix()
+    return str(absolute)
+
+
+def recorded_path(text: str) -> str:
+    """A path read from a record, usable from any working directory: one relative to the repository root (what
+    :func:`portable_path` writes) joined to it, an absolute one (the form of older records) as it is; empty stays
+    empty."""
+    if not text or Path(text).is_absolute():
+        return text
+    return str(REPO_ROOT / text)
+
+
+def portable_argv(argv: list[str]) -> list[str]:
+    """A command line for a record: every absolute path in it (a token, or the value of ``--flag=PATH``) as
+    :func:`portable_path` writes it; the other tokens as given."""
+    out = []
+    for token in argv:
+        flag, sep, value = token.partition("=") if token.startswith("--") else ("", "", token)
+        if not sep:
+            flag, value = "", token
+        out.append(flag + sep + (portable_path(value) if Path(value).is_absolute() else value))
+    return out
+
+
+def _map_record_paths(records: dict[str, dict], convert: Callable[[str], str]) -> None:
+    """Apply ``convert`` to every :data:`RECORD_PATHS` field (a string) of ``records`` (record file -> its data)."""
+    for name, keys in RECORD_PATHS:
+        data = records.get(name)
+        for key in keys[:-1]:
+            data = data.get(key) if isinstance(data, dict) else None
+        if isinstance(data, dict) and isinstance(data.get(keys[-1]), str):
+            data[keys[-1]] = convert(data[keys[-1]])
 
 
 # ------------------------------------------------------------------------------------------------------------------
@@ -169,8 +228,10 @@ def write_configs(run_dir: Path, args: TrainArgs) -> None:
     """A run's resolved configs as its YAML record: ``params/env.yaml``, ``agent.yaml``, ``train.yaml`` (read back by
     :func:`load_run_args`) and ``rsl_rl.yaml`` (:mod:`legged_manip.run_args`). ``env.yaml`` shows what the run does
     (``sim.use_cuda_graph`` reads false off CUDA; ``train.yaml`` keeps the request), and ``train.yaml`` names the
-    run's directory as ``run_dir``."""
-    for name, data in args_to_record(args, str(run_dir)).items():
+    run's directory as ``run_dir``. Paths name the repository's files relative to it (:func:`portable_path`)."""
+    records = args_to_record(args, str(run_dir))
+    _map_record_paths(records, portable_path)
+    for name, data in records.items():
         with open(Path(run_dir) / "params" / name, "w") as f:
             yaml.safe_dump(data, f, sort_keys=False)
 
@@ -187,7 +248,8 @@ def device_name(device: str) -> str:
 
 def record_session(run_dir: Path, argv: list[str], device: str) -> dict:
     """Append this training session (UTC start time, the command, the device and its name, the package versions)
-    to ``params/sessions.yaml``; returns the entry."""
+    to ``params/sessions.yaml``; returns the entry. Paths in the repository are written relative to it
+    (:func:`portable_argv`)."""
     from importlib import metadata
 
     versions = {}
@@ -197,7 +259,7 @@ def record_session(run_dir: Path, argv: list[str], device: str) -> dict:
         except metadata.PackageNotFoundError:
             versions[name] = None
     entry = {"started": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
-             "command": shlex.join(["python", "-m", "legged_manip.train", *argv]), "device": device,
+             "command": shlex.join(["python", "-m", "legged_manip.train", *portable_argv(argv)]), "device": device,
              "device_name": device_name(device), "versions": versions}
     path = Path(run_dir) / SESSIONS_FILE
     entries = read_sessions(run_dir)
@@ -236,8 +298,9 @@ def write_git_state(run_dir: Path) -> None:
 # Reading a run
 # ------------------------------------------------------------------------------------------------------------------
 def load_run_args(run_dir: Path) -> TrainArgs:
-    """The resolved configs a run was started with, from its YAML record (``params/*.yaml``), its robot file found
-    in this checkout (:func:`local_robot_file`)."""
+    """The resolved configs a run was started with, from its YAML record (``params/*.yaml``): its paths resolved
+    against the repository root where relative (:func:`recorded_path`), its robot file found in this checkout
+    (:func:`local_robot_file`)."""
     run_dir = Path(run_dir)
     if not run_dir.exists():
         raise FileNotFoundError(f"run directory {run_dir} does not exist")
@@ -256,6 +319,7 @@ def load_run_args(run_dir: Path) -> TrainArgs:
             raise FileNotFoundError(f"{run_dir}: {path.relative_to(run_dir)} is missing (a run records its configs "
                                     f"in params/{ENV_RECORD}, {AGENT_RECORD} and {TRAIN_RECORD})")
         records[name] = yaml.safe_load(path.read_text()) or {}
+    _map_record_paths(records, recorded_path)
     if "network_cfg" in records[AGENT_RECORD].get("actor", {}):
         raise ConfigError(f"{run_dir} was made by an older version of legged-manip (params/{AGENT_RECORD} holds the "
                           f"rsl-rl dict, not the agent config); train it again")

@@ -48,7 +48,7 @@ import yaml
 from confcheck import ConfigError
 from legged_manip import LOGS_DIR
 from legged_manip.cli import RunFailed, run_main
-from legged_manip.runs import has_checkpoint, is_run_dir, last_iteration
+from legged_manip.runs import has_checkpoint, is_run_dir, last_iteration, portable_argv, portable_path
 from legged_manip.sweep_report import DONE_FILE, RUN_DIR_RE, SWEEP_COPY, SweepError, aggregate, find_runs, publish
 
 NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
@@ -226,8 +226,10 @@ def is_finished(run_dir: Path, max_iterations: int) -> bool:
 
 
 def write_done(run_dir: Path, argv: Sequence[str], max_iterations: int, seconds: float) -> None:
-    """Write the ``done`` marker (JSON: the command line, the iterations, when, how long)."""
-    info = {"argv": list(argv), "max_iterations": max_iterations, "last_iteration": last_iteration(run_dir),
+    """Write the ``done`` marker (JSON: the command line, its paths in the repository relative to it, the iterations,
+    when, how long)."""
+    info = {"argv": portable_argv(list(argv)), "max_iterations": max_iterations,
+            "last_iteration": last_iteration(run_dir),
             "finished": datetime.datetime.now().isoformat(timespec="seconds"), "seconds": round(seconds, 1)}
     (run_dir / DONE_FILE).write_text(json.dumps(info, indent=2) + "\n")
 
@@ -271,7 +273,7 @@ def _run_subprocess(run: Run, argv: list[str]) -> None:
     """Train one run as a ``python -m legged_manip.train`` subprocess, its output in ``<run>.log``."""
     log = run.cfg.sweep_dir / f"{run.name}.log"
     with open(log, "a") as f:
-        f.write(f"$ python -m legged_manip.train {' '.join(argv)}\n")
+        f.write(f"$ python -m legged_manip.train {' '.join(portable_argv(argv))}\n")
         f.flush()
         env = {**os.environ, "PYTHONUNBUFFERED": "1"}
         proc = subprocess.run([sys.executable, "-m", "legged_manip.train", *argv], stdout=f,
@@ -288,7 +290,7 @@ def run_sweep(cfg: SweepCfg, dry_run: bool = False) -> dict[str, str]:
     if not dry_run:
         cfg.sweep_dir.mkdir(parents=True, exist_ok=True)
         copy = {"name": cfg.name, "task": cfg.task, "base": cfg.base, "variants": cfg.variants, "seeds": cfg.seeds,
-                "devices": cfg.devices, "logs_dir": cfg.logs_dir}
+                "devices": cfg.devices, "logs_dir": portable_path(cfg.logs_dir)}
         (cfg.sweep_dir / SWEEP_COPY).write_text(yaml.safe_dump(copy, sort_keys=False))
     parallel = len(cfg.devices) > 1
     todo: queue.Queue[tuple[Run, list[str]]] = queue.Queue()

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import json
 import math
 import shutil
 import time
@@ -157,6 +158,7 @@ def test_train_run_directory(trained_run: Path) -> None:
     assert env_yaml["sim"]["num_envs"] == 4
     assert env_yaml["sim"]["device"] == "cpu" and env_yaml["sim"]["use_cuda_graph"] is False  # what the run did
     assert yaml.safe_load((trained_run / "params/train.yaml").read_text())["run_dir"] == str(trained_run)
+    assert env_yaml["sim"]["urdf_path"] == "resources/robots/widow_go1/widow_go1.urdf"  # the repository's file
     assert runs.load_run_args(trained_run).env.sim.use_cuda_graph  # the request survives for a CUDA resume
     assert yaml.safe_load((trained_run / "params/agent.yaml").read_text())["num_steps_per_env"] == 8
     rows = _rows(trained_run / "metrics.csv")
@@ -196,6 +198,7 @@ def test_train_resume_continues(trained_run: Path, tmp_path: Path, monkeypatch: 
     shutil.copytree(trained_run, run)
     args = runs.load_run_args(run)
     runs.write_configs(run, dataclasses.replace(args, agent=dataclasses.replace(args.agent, max_iterations=3)))
+    monkeypatch.chdir(tmp_path)  # the record's robot file is relative to the repository, not to here
     assert train.main(["--resume", str(run)]) == run
     assert "cpu" in loads and None not in loads
     assert [int(r["iteration"]) for r in _rows(run / "metrics.csv")] == [0, 1, 2]
@@ -291,9 +294,11 @@ def test_sweep_runs_resumes_and_aggregates(tmp_path: Path) -> None:
     sweep_dir = tmp_path / "logs" / "sweeps" / "mix"
     assert result["sweep_dir"] == sweep_dir
     assert result["runs"] == {"mixing_seed3": "done", "no_mixing_seed3": "done"}
+    assert yaml.safe_load((sweep_dir / sweep.SWEEP_COPY).read_text())["logs_dir"] == str(tmp_path / "logs")
     for name in ("mixing_seed3", "no_mixing_seed3"):
         run = sweep_dir / name
         assert (run / sweep.DONE_FILE).is_file() and (run / "model_0.pt").is_file()
+        assert json.loads((run / sweep.DONE_FILE).read_text())["argv"][-2:] == ["--run-dir", str(run)]
         assert runs.load_run_args(run).agent.seed == 3
         assert [int(r["iteration"]) for r in _rows(run / "metrics.csv")] == [0]
     assert runs.load_run_args(sweep_dir / "mixing_seed3").agent.algorithm.mixing is True
@@ -622,7 +627,8 @@ def test_the_yaml_record_gives_back_the_same_args(tmp_path: Path, task: str, pre
     recorded = yaml.safe_load((tmp_path / "params" / "env.yaml").read_text())["sim"]
     assert recorded["use_cuda_graph"] is False
     # the robot's physics as it ran: no null gain, armature or opening, the robot file named
-    assert all(v is not None for v in recorded["pd"].values()) and Path(recorded["urdf_path"]).is_file()
+    assert all(v is not None for v in recorded["pd"].values())
+    assert recorded["urdf_path"] == "resources/robots/widow_go1/widow_go1.urdf"  # relative to the repository
     assert recorded["pd"]["leg_kp"] == env.sim.resolved_pd.leg_kp
     sim = dataclasses.replace(env.sim, pd=env.sim.resolved_pd, urdf_path=env.sim.resolved_urdf_path)
     assert runs.load_run_args(tmp_path) == dataclasses.replace(args, env=env.replace(sim=sim))
@@ -641,6 +647,66 @@ def test_a_record_with_null_robot_values_still_loads_and_says_so(capsys: pytest.
     err = capsys.readouterr().err
     assert "sim.pd.leg_kp" in err and "sim.urdf_path" in err and "robot description's values" in err
     assert args.env.sim.resolved_pd.leg_kp == args.env.sim.description.leg_kp
+
+
+def test_run_records_name_repository_paths_relative_to_it(tmp_path: Path) -> None:
+    """A path inside the repository is recorded relative to its root, one outside it (a tmp_path) as it is; the
+    command of a session likewise; a record reads back the same from any working directory."""
+    from legged_manip import LOGS_DIR, REPO_ROOT
+    from legged_manip.tasks.presets import preset_cfgs
+
+    env, agent = preset_cfgs("widow_go1", "cpu")
+    outside = tmp_path / "elsewhere" / "model_1.pt"
+    args = train.TrainArgs(env=env, agent=agent, run_dir=str(tmp_path), logs_dir=str(LOGS_DIR),
+                           init_from=str(outside))
+    (tmp_path / "params").mkdir()
+    runs.write_configs(tmp_path, args)
+    top = yaml.safe_load((tmp_path / "params" / "train.yaml").read_text())
+    assert (top["logs_dir"], top["run_dir"], top["init_from"]) == ("logs", str(tmp_path), str(outside))
+    sim = yaml.safe_load((tmp_path / "params" / "env.yaml").read_text())["sim"]
+    assert sim["urdf_path"] == "resources/robots/widow_go1/widow_go1.urdf"
+    assert not any(str(REPO_ROOT) in f.read_text() for f in (tmp_path / "params").glob("*.yaml"))
+
+    run = str(LOGS_DIR / "sweeps" / "x" / "a_seed1")
+    entry = runs.record_session(tmp_path, ["--resume", run, f"--run-dir={run}", "--logs-dir", str(tmp_path)], "cpu")
+    assert entry["command"] == ("python -m legged_manip.train --resume logs/sweeps/x/a_seed1 "
+                                f"--run-dir=logs/sweeps/x/a_seed1 --logs-dir {tmp_path}")
+    assert runs.read_sessions(tmp_path)[-1]["command"] == entry["command"]
+
+    sweep.write_done(tmp_path, ["--resume", run], 10, 1.0)
+    assert json.loads((tmp_path / sweep.DONE_FILE).read_text())["argv"] == ["--resume", "logs/sweeps/x/a_seed1"]
+
+
+def test_old_absolute_and_new_relative_records_read_back_the_same(tmp_path: Path,
+                                                                  monkeypatch: pytest.MonkeyPatch) -> None:
+    """A record of the old form (absolute paths into the repository) and one of the new (relative to it) give the same
+    resolved paths, from any working directory."""
+    from legged_manip import LOGS_DIR, REPO_ROOT
+    from legged_manip.tasks.presets import preset_cfgs
+
+    env, agent = preset_cfgs("widow_go1", "cpu")
+    init = LOGS_DIR / "widow_go1" / "run" / "model_3.pt"
+    new, old = tmp_path / "new", tmp_path / "old"
+    for folder in (new, old):
+        (folder / "params").mkdir(parents=True)
+        runs.write_configs(folder, train.TrainArgs(env=env, agent=agent, run_dir=str(folder), init_from=str(init)))
+    train_yaml, env_yaml = old / "params" / "train.yaml", old / "params" / "env.yaml"
+    top, record = yaml.safe_load(train_yaml.read_text()), yaml.safe_load(env_yaml.read_text())
+    assert (top["logs_dir"], top["init_from"]) == ("logs", "logs/widow_go1/run/model_3.pt")
+    top.update(logs_dir=str(LOGS_DIR), init_from=str(init))
+    record["sim"]["urdf_path"] = str(REPO_ROOT / record["sim"]["urdf_path"])
+    train_yaml.write_text(yaml.safe_dump(top, sort_keys=False))
+    env_yaml.write_text(yaml.safe_dump(record, sort_keys=False))
+
+    monkeypatch.chdir(tmp_path)  # not the repository root
+    read_new, read_old = runs.load_run_args(new), runs.load_run_args(old)
+    for args in (read_new, read_old):
+        assert args.logs_dir == str(LOGS_DIR) and args.init_from == str(init)
+        assert Path(args.env.sim.urdf_path).is_absolute() and Path(args.env.sim.urdf_path).is_file()
+    assert read_new == dataclasses.replace(read_old, run_dir=str(new))
+    assert runs.recorded_path("logs") == runs.recorded_path(str(LOGS_DIR)) == str(LOGS_DIR)
+    assert runs.recorded_path(str(tmp_path)) == str(tmp_path) and runs.recorded_path("") == ""
+    assert runs.portable_path(LOGS_DIR) == "logs" and runs.portable_path(tmp_path) == str(tmp_path)
 
 
 def test_a_record_with_an_unknown_field_or_an_old_pickle_is_refused(tmp_path: Path) -> None:
