@@ -33,4 +33,4 @@ devices:
 - cuda:0
 - cuda:0
 - cuda:0
-logs_dir: /work/main/logs
+logs_dir: logs

@@ -43,4 +43,4 @@ seeds:
 devices:
 - cuda:0
 - cuda:0
-logs_dir: /work/main/logs
+logs_dir: logs

@@ -3,7 +3,7 @@ preset: cpu-mujoco
 device: cpu
 run_name: ''
 run_dir: logs/cpu_mujoco/yaw_x8_from3000
-logs_dir: /work/main/logs
+logs_dir: logs
 init_from: logs/cpu_mujoco/critic_velocity_x4_flat/model_2999.pt
 init_from_critic: true
 plot: true

@@ -3,7 +3,7 @@ preset: cpu-mujoco
 device: cpu
 run_name: ''
 run_dir: logs/cpu_mujoco/air_time_from_tilt05
-logs_dir: /work/main/logs
+logs_dir: logs
 init_from: logs/cpu_mujoco/tracking_x4_tilt05_flat
 plot: true
 rsl_rl_console: false

@@ -3,7 +3,7 @@ preset: cpu-mujoco
 device: cpu
 run_name: ''
 run_dir: logs/cpu_mujoco/tracking_x4_from400
-logs_dir: /work/main/logs
+logs_dir: logs
 init_from: resources/runs/cpu_mujoco/per_stream_flat/model_400.pt
 plot: true
 rsl_rl_console: false

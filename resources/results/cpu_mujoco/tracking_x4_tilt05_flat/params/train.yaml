@@ -3,7 +3,7 @@ preset: cpu-mujoco
 device: cpu
 run_name: ''
 run_dir: logs/cpu_mujoco/tracking_x4_tilt05_flat
-logs_dir: /work/main/logs
+logs_dir: logs
 init_from: ''
 plot: true
 rsl_rl_console: false

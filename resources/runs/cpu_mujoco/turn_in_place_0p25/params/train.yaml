@@ -3,7 +3,7 @@ preset: cpu-mujoco
 device: cpu
 run_name: ''
 run_dir: logs/cpu_mujoco/turn_in_place_0p25
-logs_dir: /work/main/logs
+logs_dir: logs
 init_from: resources/policies/widow_go1_cpu/model_1499.pt
 init_from_critic: true
 plot: true

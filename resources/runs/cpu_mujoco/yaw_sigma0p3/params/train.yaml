@@ -3,7 +3,7 @@ preset: cpu-mujoco
 device: cpu
 run_name: ''
 run_dir: logs/cpu_mujoco/yaw_sigma0p3
-logs_dir: /work/main/logs
+logs_dir: logs
 init_from: logs/cpu_mujoco/turn_in_place_0p25/model_795.pt
 init_from_critic: true
 torch_threads: 0

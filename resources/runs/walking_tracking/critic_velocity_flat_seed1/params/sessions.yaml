@@ -3,7 +3,7 @@
     4096 --agent.num-steps-per-env 24 --agent.max-iterations 1500 --env.sim.terrain.kind
     flat --agent.algorithm.advantage-normalization per_stream --agent.algorithm.schedule
     adaptive --agent.algorithm.desired-kl 0.01 --agent.algorithm.learning-rate 1e-3
-    --env.critic-base-velocity --agent.seed 1 --device cuda:0 --run-dir /work/main/logs/sweeps/walking_tracking/critic_velocity_flat_seed1
+    --env.critic-base-velocity --agent.seed 1 --device cuda:0 --run-dir logs/sweeps/walking_tracking/critic_velocity_flat_seed1
   device: cuda:0
   device_name: NVIDIA H100 80GB HBM3
   versions:
@@ -14,7 +14,7 @@
     mujoco-warp: 3.17.0
     rsl-rl-lib: 6.1.0
 - started: '2026-12-21T18:53:40+00:00'
-  command: python -m legged_manip.train --resume /work/main/logs/sweeps/walking_tracking/critic_velocity_flat_seed1
+  command: python -m legged_manip.train --resume logs/sweeps/walking_tracking/critic_velocity_flat_seed1
   device: cuda:0
   device_name: NVIDIA H100 80GB HBM3
   versions:

@@ -2,8 +2,8 @@ task: widow_go1
 preset: paper
 device: cuda:0
 run_name: ''
-run_dir: /work/main/logs/sweeps/walking_tracking/critic_velocity_flat_seed1
-logs_dir: /work/main/logs
+run_dir: logs/sweeps/walking_tracking/critic_velocity_flat_seed1
+logs_dir: logs
 init_from: ''
 init_from_critic: true
 plot: true

@@ -5,7 +5,7 @@
     --agent.algorithm.learning-rate 1e-3 --env.critic-base-velocity --env.rewards.terms.tracking-lin-vel-x-l1.weight
     2.0 --env.rewards.terms.tracking-ang-vel-yaw-exp.weight 1.2 --env.rewards.terms.tracking-ang-vel-yaw-exp.params.sigma
     0.3 --env.rewards.penalty-ramp-steps 0 --env.commands.velocity.turn-in-place-share
-    0.25 --env.sim.terrain.kind flat --agent.seed 1 --device cuda:0 --run-dir /work/main/logs/sweeps/walking_turning/turn_flat_seed1
+    0.25 --env.sim.terrain.kind flat --agent.seed 1 --device cuda:0 --run-dir logs/sweeps/walking_turning/turn_flat_seed1
   device: cuda:0
   device_name: NVIDIA H200
   versions:
@@ -16,7 +16,7 @@
     mujoco-warp: 3.17.0
     rsl-rl-lib: 6.1.0
 - started: '2026-12-21T21:42:39+00:00'
-  command: python -m legged_manip.train --resume /work/main/logs/sweeps/walking_turning/turn_flat_seed1
+  command: python -m legged_manip.train --resume logs/sweeps/walking_turning/turn_flat_seed1
   device: cuda:0
   device_name: NVIDIA H200
   versions:
@@ -27,7 +27,7 @@
     mujoco-warp: 3.17.0
     rsl-rl-lib: 6.1.0
 - started: '2026-12-21T21:51:15+00:00'
-  command: python -m legged_manip.train --resume /work/main/logs/sweeps/walking_turning/turn_flat_seed1
+  command: python -m legged_manip.train --resume logs/sweeps/walking_turning/turn_flat_seed1
   device: cuda:0
   device_name: NVIDIA H200
   versions:

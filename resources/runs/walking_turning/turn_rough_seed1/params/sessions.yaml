@@ -6,7 +6,7 @@
     2.0 --env.rewards.terms.tracking-ang-vel-yaw-exp.weight 1.2 --env.rewards.terms.tracking-ang-vel-yaw-exp.params.sigma
     0.3 --env.rewards.penalty-ramp-steps 0 --env.commands.velocity.turn-in-place-share
     0.25 --env.sim.terrain.kind rough --env.sim.terrain.levels 10 --env.curriculum.enabled
-    --agent.seed 1 --device cuda:0 --run-dir /work/main/logs/sweeps/walking_turning/turn_rough_seed1
+    --agent.seed 1 --device cuda:0 --run-dir logs/sweeps/walking_turning/turn_rough_seed1
   device: cuda:0
   device_name: NVIDIA H200
   versions:
@@ -17,7 +17,7 @@
     mujoco-warp: 3.17.0
     rsl-rl-lib: 6.1.0
 - started: '2026-12-21T21:42:39+00:00'
-  command: python -m legged_manip.train --resume /work/main/logs/sweeps/walking_turning/turn_rough_seed1
+  command: python -m legged_manip.train --resume logs/sweeps/walking_turning/turn_rough_seed1
   device: cuda:0
   device_name: NVIDIA H200
   versions:
@@ -28,7 +28,7 @@
     mujoco-warp: 3.17.0
     rsl-rl-lib: 6.1.0
 - started: '2026-12-21T21:51:15+00:00'
-  command: python -m legged_manip.train --resume /work/main/logs/sweeps/walking_turning/turn_rough_seed1
+  command: python -m legged_manip.train --resume logs/sweeps/walking_turning/turn_rough_seed1
   device: cuda:0
   device_name: NVIDIA H200
   versions:
