@@ -218,19 +218,24 @@ class RobotDescription:
         """Whether the robot declares its left-right mirror (``mirror_leg_pairs``)."""
         return bool(self.mirror_leg_pairs)
 
-    def joint_mirror(self) -> tuple[tuple[int, float], ...]:
-        """The left-right mirror of a full joint vector (:attr:`all_joints` order): entry ``i`` is ``(j, sign)``,
-        so that the mirrored vector's joint ``i`` is ``sign x`` joint ``j`` of the original. Vectors over the
-        actuated joints use the first :attr:`num_actuated` entries (the fingers map to themselves).
-
-        Raises:
-            ValueError: the robot declares no mirror.
-        """
+    def _mirror_partners(self) -> dict[str, str]:
+        """Each leg's mirror partner; raises ValueError when the robot declares no mirror."""
         if not self.has_mirror:
             raise ValueError(f"robot {self.name!r} declares no left-right mirror (mirror_leg_pairs is empty)")
         partner = {}
         for a, b in self.mirror_leg_pairs:
             partner[a], partner[b] = b, a
+        return partner
+
+    def joint_mirror(self) -> tuple[tuple[int, float], ...]:
+        """The left-right mirror of a full joint vector (:attr:`all_joints` order): entry ``i`` is ``(j, sign)``,
+        so that the mirrored vector's joint ``i`` is ``sign x`` joint ``j`` of the original. Vectors over the
+        actuated joints use the first :attr:`num_actuated` entries (no actuated joint maps to a finger).
+
+        Raises:
+            ValueError: the robot declares no mirror.
+        """
+        partner = self._mirror_partners()
         index = {name: i for i, name in enumerate(self.all_joints)}
         out = []
         for leg in self.legs:
@@ -250,11 +255,7 @@ class RobotDescription:
         Raises:
             ValueError: the robot declares no mirror.
         """
-        if not self.has_mirror:
-            raise ValueError(f"robot {self.name!r} declares no left-right mirror (mirror_leg_pairs is empty)")
-        partner = {}
-        for a, b in self.mirror_leg_pairs:
-            partner[a], partner[b] = b, a
+        partner = self._mirror_partners()
         return tuple(self.legs.index(partner[leg]) for leg in self.legs)
 
     @property
