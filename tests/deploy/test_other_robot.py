@@ -21,15 +21,17 @@ from legged_manip.robot import RobotDescription, widow_go1
 
 
 def with_arm(arm_joints: tuple[str, ...], name: str) -> RobotDescription:
-    """The Go1 + WidowX with ``arm_joints`` (names of its arm, or new ones): defaults, efforts and the wrapped joint
-    replaced consistently, finger range narrowed so that a Go1 value is out of it."""
+    """The Go1 + WidowX with ``arm_joints`` (names of its arm, or new ones): defaults, efforts, the wrapped joint and
+    the mirror's sign flips replaced consistently, finger range narrowed so that a Go1 value is out of it."""
     go1 = widow_go1()
     efforts = {j: v for j, v in go1.effort_limits.items() if j not in go1.arm_joints}
     efforts.update({j: go1.effort_limits.get(j, 3.0) for j in arm_joints})
     return dataclasses.replace(go1, name=name, arm_joints=arm_joints,
                                default_arm_pos=tuple(0.1 * k for k in range(len(arm_joints))),
                                effort_limits=efforts, wrapped_joint=arm_joints[1], finger_open=0.03,
-                               finger_closed=0.01)
+                               finger_closed=0.01,
+                               mirror_negated_arm_joints=tuple(j for j in go1.mirror_negated_arm_joints
+                                                               if j in arm_joints))
 
 
 FIVE = with_arm(("widow_shoulder", "widow_waist", "widow_elbow", "widow_wrist_angle", "widow_wrist_rotate"),

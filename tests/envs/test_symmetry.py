@@ -117,7 +117,7 @@ def test_every_mirror_is_its_own_inverse_on_every_group(critic_velocity: bool) -
                       "history": torch.randn(5, 7, LAYOUTS.policy.dim, generator=g),
                       "critic": torch.randn(5, critic_dim, generator=g)}, batch_size=[5])
     twice = mirror.observations(mirror.observations(obs))
-    for key in obs:
+    for key in list(obs.keys()):
         torch.testing.assert_close(twice[key], obs[key])
         assert not torch.allclose(mirror.observations(obs)[key], obs[key])
     history = mirror.observations(obs)["history"]
