@@ -41,7 +41,8 @@ def test_arm_links_come_from_the_description() -> None:
         arm_and_body_indices(names[:-1], ROBOT)
     # Another description with two legs: only those count as leg bodies.
     two_legs = dataclasses.replace(ROBOT, name="two_legs", legs=ROBOT.legs[:2],
-                                   nominal_feet_xy=ROBOT.nominal_feet_xy[:2], default_leg_pos=ROBOT.default_leg_pos[:6])
+                                   nominal_feet_xy=ROBOT.nominal_feet_xy[:2], default_leg_pos=ROBOT.default_leg_pos[:6],
+                                   mirror_leg_pairs=(("FR", "FL"),))
     _, body = arm_and_body_indices(names, two_legs)
     assert [names[i] for i in body] == names[:1 + 3 * 2]
 
