@@ -89,6 +89,9 @@ class RewardState:
     foot_air_time_landed: torch.Tensor
     """(N, 4) [s]: for a foot that touched down this step (support contact after none), how long it was in the air;
     0 for every other foot (feet FR, FL, RR, RL)."""
+    foot_contact: torch.Tensor
+    """(N, 4) bool: support contact of each foot after this step (``WidowGo1Sim.foot_contact``), feet FR, FL, RR,
+    RL."""
     ee_sphere: torch.Tensor
     """End-effector position in goal-frame spherical coordinates (N, 3): l [m], p [rad], y [rad]."""
     ee_goal_sphere: torch.Tensor
@@ -162,6 +165,15 @@ def feet_air_time(state: RewardState, *, target: Annotated[float, Range(0.0, 10.
     stepped = (landed - target) * (landed > 0.0).to(landed.dtype)
     moving = (state.vel_commands != 0.0).any(dim=-1).to(landed.dtype)
     return stepped.sum(dim=-1) * moving
+
+
+def stance_under_command(state: RewardState) -> torch.Tensor:
+    """1 while every foot has support contact under an active command (the robot stands where it was asked to move
+    or turn), else 0; 0 under a zero (dead-band) command. Ours, not in the reference code: a negative weight makes
+    standing still cost against stepping, the first move of a turn on the spot."""
+    all_down = state.foot_contact.all(dim=-1)
+    moving = (state.vel_commands != 0.0).any(dim=-1)
+    return (all_down & moving).to(state.base_lin_vel_b.dtype)
 
 
 def leg_action_rate(state: RewardState) -> torch.Tensor:

@@ -344,7 +344,8 @@ class WidowGo1Env(VecEnv):
             torques=sim.torques, joint_vel=sim.joint_vel[:, : self.num_actions], actions=self.applied_actions,
             policy_actions=self.last_actions, previous_policy_actions=self.previous_actions,
             foot_force_z=forces_local[..., 2], foot_sensor_z=sim.foot_sensor_forces[..., 2],
-            foot_air_time_landed=self._air_time_landed, ee_sphere=self.ee_sphere(state["yaw"]),
+            foot_air_time_landed=self._air_time_landed, foot_contact=self._foot_contact_before,
+            ee_sphere=self.ee_sphere(state["yaw"]),
             ee_goal_sphere=self.ee_goal.current_sphere, joints=self._joint_slices,
         )
 

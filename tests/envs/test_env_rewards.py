@@ -43,6 +43,7 @@ def fabricated_state() -> rw.RewardState:
         foot_force_z=torch.tensor([[30.0, 40.0, 0.0, 0.0], [35.0, 35.0, 35.0, 35.0]]),
         foot_sensor_z=torch.tensor([[10.0, 20.0, 0.0, -5.0], [0.0, 0.0, 0.0, 0.0]]),
         foot_air_time_landed=torch.tensor([[0.7, 0.0, 0.3, 0.0], [0.9, 0.9, 0.0, 0.0]]),
+        foot_contact=torch.tensor([[True, True, True, True], [True, True, True, True]]),
         ee_sphere=torch.tensor([[0.5, 0.1, 0.2], [0.4, -0.3, 1.0]]),
         ee_goal_sphere=torch.tensor([[0.6, -0.1, 0.5], [0.4, -0.3, 1.0]]),
         joints=rw.joint_slices(widow_go1()),
@@ -60,6 +61,7 @@ def fabricated_state() -> rw.RewardState:
 # leg_action_rate: env 0 12 x 0.5^2 = 3; env 1 0
 # feet_air_time (target 0.25 s): env 0 (0.7 - 0.25) + (0.3 - 0.25) = 0.5 for FR and RR, the others did not land;
 #   env 1 two landings of 0.9 s, but its command is zero (standing): 0
+# stance_under_command: env 0 all four feet down under the command (0.8, 0.5): 1; env 1 all down, zero command: 0
 # tracking_ee_sphere: env 0 errors (0.1, 0.2, 0.3) x weights (2, 5/(3 pi), 5/(6 pi))
 #   = 0.2 + 1/(3 pi) + 0.25/pi = 0.2 + (7/12)/pi -> exp(-(0.2 + 7/(12 pi))); env 1 exp(0) = 1
 # arm_energy_abs_sum: env 0 |1| + |-2| + |1.5| + 0 + |0 x 9| + 0 = 4.5; env 1 0
@@ -74,6 +76,7 @@ EXPECTED = {
     "foot_support_z": [2500.0, 4900.0],
     "leg_action_rate": [3.0, 0.0],
     "feet_air_time": [0.5, 0.0],
+    "stance_under_command": [1.0, 0.0],
     "tracking_ee_sphere": [math.exp(-EE_ERR_0), 1.0],
     "arm_energy_abs_sum": [4.5, 0.0],
 }
@@ -87,6 +90,7 @@ STREAM_OF = {
     "foot_support_z": "loco",
     "leg_action_rate": "loco",
     "feet_air_time": "loco",
+    "stance_under_command": "loco",
     "tracking_ee_sphere": "manip",
     "arm_energy_abs_sum": "manip",
 }
@@ -108,7 +112,8 @@ def test_streams_order_and_assignment() -> None:
     assert {name: term.stream for name, term in reward_terms().items()} == STREAM_OF
     assert list(reward_terms())[:2] == ["tracking_ee_sphere", "arm_energy_abs_sum"]
     terms = rw.build_reward_terms(RewardsCfg(terms=reward_terms()))
-    off = {"foot_support_z", "leg_action_rate", "feet_air_time"}  # selectable, weight 0 by default
+    # selectable, weight 0 by default
+    off = {"foot_support_z", "leg_action_rate", "feet_air_time", "stance_under_command"}
     assert {t.name: t.stream for t in terms} == {k: v for k, v in STREAM_OF.items() if k not in off}
     assert {t.name: t.weight for t in terms} == {
         "tracking_lin_vel_x_l1": 0.5,
@@ -306,6 +311,16 @@ def test_feet_air_time_pays_long_steps_under_a_command() -> None:
     assert rw.feet_air_time(moving, target=0.4).tolist() == pytest.approx([0.2, 1.0])  # env 1: 2 x (0.9 - 0.4)
     grounded = dataclasses.replace(moving, foot_air_time_landed=torch.zeros(2, 4))
     assert rw.feet_air_time(grounded, target=0.4).tolist() == [0.0, 0.0]
+
+
+def test_stance_under_command_costs_only_four_feet_down_under_a_command() -> None:
+    """One lifted foot, or a zero command, and the term is 0; a pure turn with all four feet down counts."""
+    state = fabricated_state()
+    state.vel_commands = torch.tensor([[0.0, 0.8], [0.0, -0.7]])  # two pure turns
+    state.foot_contact = torch.tensor([[True, True, True, True], [True, False, True, True]])  # env 1 steps (FL up)
+    torch.testing.assert_close(rw.stance_under_command(state), torch.tensor([1.0, 0.0]))
+    state.vel_commands = torch.zeros(2, 2)  # standing commands: nothing to pay, whatever the feet do
+    torch.testing.assert_close(rw.stance_under_command(state), torch.tensor([0.0, 0.0]))
 
 
 def test_the_drift_cost_under_a_zero_v_x_command_scales() -> None:

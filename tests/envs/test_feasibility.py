@@ -88,6 +88,7 @@ def test_standing_loco_reward_is_positive_by_hand() -> None:
         torques=torch.full((1, 18), 3.0), joint_vel=torch.zeros(1, 18), actions=torch.zeros(1, 18),
         policy_actions=torch.zeros(1, 18), previous_policy_actions=torch.zeros(1, 18),
         foot_force_z=torch.full((1, 4), fz), foot_sensor_z=torch.zeros(1, 4), foot_air_time_landed=torch.zeros(1, 4),
+        foot_contact=torch.ones(1, 4, dtype=torch.bool),
         ee_sphere=torch.tensor([[0.5, 0.0, 0.0]]), ee_goal_sphere=torch.tensor([[0.5, 0.0, 0.0]]),
         joints=rw.joint_slices(ROBOT),
     )
