@@ -481,15 +481,15 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None, exit_
               flush=True)
     if resume_from is not None:
         print(f"iterations {start + 1} to {args.agent.max_iterations} of {args.agent.max_iterations}: "
-              f"{count(max(remaining, 0), 'more iteration')}; the envs restart (all at step 0): until they reach "
-              f"the time limit, only falls end episodes" if remaining > 0
+              f"{count(max(remaining, 0), 'more iteration')}; the envs restart, at random steps of their episodes "
+              f"as at a run's start, so that their time-outs stay spread" if remaining > 0
               else f"already at {start} iterations (--agent.max-iterations {args.agent.max_iterations}): nothing to "
                    f"train; pass --agent.max-iterations > {start} (a total) to continue")
     stopped_by: int | None = None
     try:
         with _stop_on_signals():
             if remaining > 0:
-                runner.learn(num_learning_iterations=remaining, init_at_random_ep_len=resume_from is None)
+                runner.learn(num_learning_iterations=remaining, init_at_random_ep_len=True)
     except KeyboardInterrupt as err:
         stopped_by = err.signum if isinstance(err, Interrupted) else signal.SIGINT  # raised by other code
         if is_main:

@@ -182,8 +182,11 @@ def test_train_run_dir_refuses_an_existing_run(no_sim: None, trained_run: Path) 
 
 def test_train_resume_continues(trained_run: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """Resuming with a raised max_iterations trains iteration 2 and continues the ROA update counter; the
-    checkpoint is mapped onto the run's device (a GPU run resumes on a CPU-only machine)."""
+    checkpoint is mapped onto the run's device (a GPU run resumes on a CPU-only machine); the restarted envs start
+    at random steps of their episodes, as at a run's start, so that their time-outs stay spread."""
     import torch
+
+    from rsl_rl_ext.runner import ROAOnPolicyRunner
 
     loads: list[object] = []
     real_load = torch.load
@@ -193,6 +196,14 @@ def test_train_resume_continues(trained_run: Path, tmp_path: Path, monkeypatch: 
         return real_load(*a, **kw)
 
     monkeypatch.setattr(torch, "load", recording_load)
+    learn_kwargs: list[dict] = []
+    real_learn = ROAOnPolicyRunner.learn
+
+    def recording_learn(self, *a, **kw):
+        learn_kwargs.append(kw)
+        return real_learn(self, *a, **kw)
+
+    monkeypatch.setattr(ROAOnPolicyRunner, "learn", recording_learn)
 
     run = tmp_path / trained_run.name
     shutil.copytree(trained_run, run)
@@ -206,6 +217,7 @@ def test_train_resume_continues(trained_run: Path, tmp_path: Path, monkeypatch: 
     assert newest.name == "model_2.pt"
     ckpt = torch.load(newest, weights_only=False, map_location="cpu")
     assert ckpt["iter"] == 2 and ckpt["num_updates"] == 3
+    assert [kw.get("init_at_random_ep_len") for kw in learn_kwargs] == [True]
 
 
 # ------------------------------------------------------------------------------------------------------------------
