@@ -14,7 +14,8 @@ writes ``trials.jsonl`` (one JSON line per trial), ``table.md`` (the table) and 
 ``commands`` holds fixed velocity commands on groups of worlds and tables what the base does
 (``legged_manip.evaluate.commands``): measured v_x and yaw rate, the tracking error per step and that of a robot
 standing still. It writes ``commands.md`` and ``commands.json`` into ``--out`` (default ``<outputs>/commands``);
-``--video DIR`` also renders one clip per command (its first world) into ``DIR``.
+``--video DIR`` also renders one clip per command (its first world) into ``DIR``. All commands run at once: Ctrl-C
+while measuring writes the table of the steps measured so far (its header says how many seconds).
 
 ``latents`` plays one episode per world of the task as trained, once with the latent of the adaptation module phi
 and once with that of the privileged encoder mu, for each run given (``legged_manip.evaluate.latents``), and tables
@@ -285,27 +286,37 @@ def pickup(ns: argparse.Namespace, cfg: PickupCfg) -> dict[str, Any]:
 
 def commands(ns: argparse.Namespace, cfg: CommandsEvalCfg) -> dict[str, Any]:
     """Run the command-following evaluation; returns ``{"results": [...], "table": str, "out": folder}``."""
-    from legged_manip.evaluate.commands import commands_table, write_results
+    from legged_manip.evaluate.commands import CommandsInterrupted, commands_table, write_results
     from legged_manip.runs import load_run_args
 
     train_args = load_run_args(Path(ns.run_dir))
     described: list[str] = []
+    stopped: CommandsInterrupted | None = None
     try:
         results = run_commands(train_args.env, cfg, _policy_loader(ns, cfg.device, train_args, described),
                                video_dir=Path(ns.video) if ns.video else None)
-    except KeyboardInterrupt:  # every command runs at once, in its own worlds: none has finished
-        interrupted("before the measurement ended (all commands run at once): nothing written")
+    except CommandsInterrupted as err:  # every command runs at once: the window measured so far, if any
+        if not err.results:
+            interrupted("before the measurement began (the worlds were settling): nothing written")
+        results, stopped = err.results, err
+    except KeyboardInterrupt:  # while building the env or loading the policy
+        interrupted("before the measurement began: nothing written")
     backend = cfg.backend or train_args.env.sim.backend
     out = output_folder(ns, commands_folder_name(cfg, train_args.env.sim.backend))
     simulator = "Newton" if backend == "newton" else "MuJoCo C worlds"
+    measured = (f"{cfg.measure_s} s measured" if stopped is None else
+                f"interrupted (Ctrl-C) after {stopped.measured_s:.2f} s of the {cfg.measure_s} s measured")
     header = (f"Command following (simulation, {simulator}): {ns.run_dir}; {count(cfg.worlds_per_command, 'world')} "
-              f"per command, {cfg.settle_s} s settling, {cfg.measure_s} s measured, {cfg.terrain} ground, seed "
+              f"per command, {cfg.settle_s} s settling, {measured}, {cfg.terrain} ground, seed "
               f"{cfg.seed}, randomization {'on' if cfg.randomize_dynamics else 'off'}, device {cfg.device}, EE goal "
               f"(l, p, y) {tuple(cfg.home_sphere)}; policy: {described[0]}")
-    path = write_results(results, out, cfg, header)
+    path = write_results(results, out, cfg, header, None if stopped is None else stopped.measured_s)
     table = commands_table(results)
     videos = f"\nvideos: {ns.video}" if ns.video else ""
     print(f"\n{header}\n\n{table}\n\ntable: {path}\noutput folder: {out}{videos}")
+    if stopped is not None:
+        interrupted(f"after {stopped.measured_s:.2f} s of the {cfg.measure_s} s measurement: wrote the table of the "
+                    f"steps measured so far to {out}")
     return {"results": results, "table": table, "out": str(out), "videos": ns.video or None}
 
 

@@ -125,6 +125,16 @@ class CommandResult:
     """Per body that touched: the share of the measured world-steps it did, largest first."""
 
 
+class CommandsInterrupted(KeyboardInterrupt):
+    """Ctrl-C during :func:`run_commands` after part of the measured window: ``results`` summarize the
+    ``measured_s`` seconds measured until then (empty when the worlds were still settling)."""
+
+    def __init__(self, results: list[CommandResult], measured_s: float) -> None:
+        super().__init__(f"interrupted after {measured_s:.2f} s of measurement")
+        self.results = results
+        self.measured_s = measured_s
+
+
 def summarize(commands: Sequence[tuple[float, float]], v_x: torch.Tensor, yaw: torch.Tensor, valid: torch.Tensor,
               fell: torch.Tensor, action_change: torch.Tensor | None = None, ground: torch.Tensor | None = None,
               body_names: Sequence[str] = ()) -> list[CommandResult]:
@@ -196,7 +206,8 @@ def clip_path(video_dir: Path, index: int, command: tuple[float, float]) -> Path
 
 def run_commands(env_cfg: EnvCfg, cfg: CommandsEvalCfg, load_policy: Callable[[Any], Callable[[Any], torch.Tensor]],
                  log: Callable[[str], None] = print, video_dir: Path | None = None) -> list[CommandResult]:
-    """Build the evaluation env, hold every group's command and the home EE goal, measure, summarize.
+    """Build the evaluation env, hold every group's command and the home EE goal, measure, summarize. Ctrl-C
+    raises :class:`CommandsInterrupted` with the summary of the steps measured until then.
 
     Args:
         env_cfg: The run's env config; :func:`~legged_manip.evaluate.drive.evaluation_env_cfg` adapts it.
@@ -206,7 +217,6 @@ def run_commands(env_cfg: EnvCfg, cfg: CommandsEvalCfg, load_policy: Callable[[A
         video_dir: Where to render one clip per command, of its first world (:func:`clip_path`), and its middle
             frame as a ``.png`` beside it; None: no video.
     """
-    from legged_manip import math_utils as mu
     from legged_manip.tasks.registry import make_env
 
     n = len(cfg.commands) * cfg.worlds_per_command
@@ -224,8 +234,7 @@ def run_commands(env_cfg: EnvCfg, cfg: CommandsEvalCfg, load_policy: Callable[[A
     settle = math.ceil(cfg.settle_s / env.dt - 1e-6)
     measure = math.ceil(cfg.measure_s / env.dt - 1e-6)
     fell = torch.zeros(n, dtype=torch.bool, device=dev)
-    v_x, yaw, valid, change, ground = [], [], [], [], []
-    legs = env.robot.leg_slice
+    series: tuple[list[torch.Tensor], ...] = ([], [], [], [], [])  # v_x, yaw, valid, leg-action change, ground
     clips = []
     if video_dir is not None:
         from legged_manip.video import VideoRecorder
@@ -235,8 +244,38 @@ def run_commands(env_cfg: EnvCfg, cfg: CommandsEvalCfg, load_policy: Callable[[A
                  for c, path in enumerate(paths)]
     obs = env.get_observations()
     progress = Progress("commands", settle + measure, "step", out=log)
+
+    def summary() -> list[CommandResult]:
+        steps = min(len(s) for s in series)  # a Ctrl-C may land between two appends
+        if steps == 0:
+            return []
+        v_x, yaw, valid, change, ground = (torch.stack(s[:steps]) for s in series)
+        return summarize(cfg.commands, v_x, yaw, valid, fell, change, ground, env.sim.body_names)
+
+    try:
+        _drive(env, policy, obs, driver, command, home, settle + measure, settle, fell, clips, progress, series)
+    except KeyboardInterrupt:
+        for clip in clips:
+            log(f"video: {clip.close()}")
+        results = summary()
+        raise CommandsInterrupted(results, min(len(s) for s in series) * env.dt) from None
+    log(f"{count(n, 'world')}, {count(settle + measure, 'step')} ({time.monotonic() - started:.0f} s wall)")
+    for clip in clips:
+        log(f"video: {clip.close()}")
+    return summary()
+
+
+def _drive(env: Any, policy: Callable[[Any], torch.Tensor], obs: Any, driver: CommandDriver, command: torch.Tensor,
+           home: torch.Tensor, steps: int, settle: int, fell: torch.Tensor, clips: list[Any], progress: Progress,
+           series: tuple[list[torch.Tensor], ...]) -> None:
+    """Step ``env`` ``steps`` times under the held commands, appending each measured step (after ``settle``) to the
+    lists of ``series`` (v_x, yaw rate, valid, leg-action change, ground touches) and or-ing falls into ``fell``."""
+    from legged_manip import math_utils as mu
+
+    v_x, yaw, valid, change, ground = series
+    legs = env.robot.leg_slice
     with torch.inference_mode():
-        for step in range(settle + measure):
+        for step in range(steps):
             driver.set_goal_sphere(home)
             driver.set_velocity(command)
             obs, _, dones, _ = env.step(policy(obs))
@@ -254,19 +293,17 @@ def run_commands(env_cfg: EnvCfg, cfg: CommandsEvalCfg, load_policy: Callable[[A
                 change.append((env.last_actions[:, legs] - env.previous_actions[:, legs]).abs().mean(-1))
                 ground.append(env.sim.ground_touches(GROUND_TOUCH_FORCE))
             progress.update(step + 1, "settling" if step < settle else "measuring")
-    log(f"{count(n, 'world')}, {count(settle + measure, 'step')} ({time.monotonic() - started:.0f} s wall)")
-    for clip in clips:
-        log(f"video: {clip.close()}")
-    return summarize(cfg.commands, torch.stack(v_x), torch.stack(yaw), torch.stack(valid), fell,
-                     torch.stack(change), torch.stack(ground), env.sim.body_names)
 
 
-def write_results(results: Sequence[CommandResult], out: Path, cfg: CommandsEvalCfg, header: str) -> Path:
-    """Write ``commands.md`` (header and table) and ``commands.json`` (config and results) into ``out``; returns the
-    table's path."""
+def write_results(results: Sequence[CommandResult], out: Path, cfg: CommandsEvalCfg, header: str,
+                  measured_s: float | None = None) -> Path:
+    """Write ``commands.md`` (header and table) and ``commands.json`` (config, seconds measured, results) into
+    ``out``; returns the table's path. ``measured_s``: the seconds measured when a Ctrl-C cut the window short
+    (None: all of ``cfg.measure_s``)."""
     out.mkdir(parents=True, exist_ok=True)
     table = out / "commands.md"
     table.write_text(f"{header}\n\n{commands_table(results)}\n")
     (out / "commands.json").write_text(json.dumps(
-        {"config": dataclasses.asdict(cfg), "results": [dataclasses.asdict(r) for r in results]}, indent=1))
+        {"config": dataclasses.asdict(cfg), "measured_s": cfg.measure_s if measured_s is None else measured_s,
+         "results": [dataclasses.asdict(r) for r in results]}, indent=1))
     return table

@@ -112,3 +112,42 @@ def test_shipped_cpu_policy_walks_forward_in_mujoco_c(tmp_path: Path) -> None:
     assert abs(still.v_x) < 0.05 and still.leg_action_change < 0.01
     assert forward.v_x > 0.2, f"the CPU policy moved {forward.v_x:+.3f} m/s at the 0.9 m/s command"
     assert forward.leg_action_change > 0.05 and forward.error < forward.standing_error
+
+
+@pytest.mark.slow  # builds the simulator
+def test_ctrl_c_while_measuring_writes_the_window_measured_so_far(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    """Ctrl-C after 5 measured steps (0.1 s): the table of those steps is written, its header says so, and the exit
+    status is 130; Ctrl-C while the worlds settle writes nothing."""
+    from legged_manip.evaluate import commands as commands_module
+
+    def progress_interrupted_at(measured: int) -> type:
+        class InterruptedProgress(commands_module.Progress):
+            seen = 0
+
+            def update(self, done: int, note: str = "") -> bool:  # type: ignore[override]
+                if note == "measuring":
+                    InterruptedProgress.seen += 1
+                    if InterruptedProgress.seen == measured:
+                        raise KeyboardInterrupt
+                return False
+        return InterruptedProgress
+
+    argv = ["commands", SHIPPED, "--worlds", "1", "--seconds", "0.4", "--command", "0", "0", "--command", "0.5", "0"]
+    monkeypatch.setattr(commands_module, "Progress", progress_interrupted_at(5))
+    with pytest.raises(SystemExit) as err:
+        main([*argv, "--out", str(tmp_path / "part")])
+    assert err.value.code == 130
+    assert "after 0.10 s of the 0.4 s measurement: wrote the table" in capsys.readouterr().err
+    assert "interrupted (Ctrl-C) after 0.10 s of the 0.4 s measured" in (tmp_path / "part" / "commands.md").read_text()
+    saved = json.loads((tmp_path / "part" / "commands.json").read_text())
+    assert [r["v_x_cmd"] for r in saved["results"]] == [0.0, 0.5] and saved["measured_s"] == pytest.approx(0.1)
+
+    def interrupted_while_settling(*args: object, **kwargs: object) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(commands_module, "_drive", interrupted_while_settling)
+    with pytest.raises(SystemExit) as err:
+        main([*argv, "--out", str(tmp_path / "none")])
+    assert err.value.code == 130 and not (tmp_path / "none").exists()
+    assert "the worlds were settling): nothing written" in capsys.readouterr().err
