@@ -35,7 +35,7 @@ import tyro
 
 from confcheck import ConfigError
 from legged_manip import LOGS_DIR, policies
-from legged_manip.cli import check_device, run_main
+from legged_manip.cli import INTERRUPTED, check_device, run_main
 from legged_manip.cli_help import help_registry, plain_help
 from legged_manip.deploy.runtime import POLICY_SUFFIXES
 from legged_manip.envs.config import EnvCfg
@@ -263,6 +263,8 @@ def play(args: PlayArgs) -> dict[str, Any]:
 
     Each episode dict has ``episode``, ``env``, ``vel_error`` (episode sum), ``ee_error_cm`` (episode mean [cm]),
     ``ee_error_sum`` (episode sum [m]), ``steps``, ``max_steps``, ``survival`` (steps / max_steps) and ``timed_out``.
+    Ctrl-C stops the replay: the recording and the video are closed with every step run, the finished episodes'
+    table is printed, and ``SystemExit(130)`` follows.
     """
     check_args(args)
     env_cfg, train_args = env_config(args)
@@ -296,48 +298,55 @@ def play(args: PlayArgs) -> dict[str, Any]:
     recorder.log_step(step, {"vel_error": prev_vel, "ee_error_cm": prev_ee})
     if video is not None:
         video.log_step(step)
-    with torch.inference_mode():
-        while len(results) < args.episodes and (args.max_steps == 0 or step < args.max_steps):
-            if mode is not None:
-                mode.before_step(step)
-            actions = policy(obs)
-            obs, _, dones, extras = env.step(actions)
-            step += 1
-            sums = env.episode_sums  # this step's episode sums, before the env zeroed the finished envs
-            vel_sum, ee_sum, steps_sum = sums["vel_error"], sums["ee_error"], sums["steps"]
-            errors = {"vel_error": vel_sum - prev_vel, "ee_error_cm": 100.0 * (ee_sum - prev_ee)}
-            prev_vel = vel_sum.masked_fill(dones, 0.0)
-            prev_ee = ee_sum.masked_fill(dones, 0.0)
-            recorder.log_step(step, errors)
-            if video is not None:
-                video.log_step(step)
-            if mode is not None and mode.after_step(step, recorder):
-                break
-            time_outs = extras["time_outs"]
-            for env_id in dones.nonzero().flatten().tolist():
-                if len(results) >= args.episodes:
-                    break
-                steps = int(steps_sum[env_id])
-                result = {
-                    "episode": len(results), "env": env_id,
-                    "vel_error": float(vel_sum[env_id]),
-                    "ee_error_cm": 100.0 * float(ee_sum[env_id]) / max(steps, 1),
-                    "ee_error_sum": float(ee_sum[env_id]),
-                    "steps": steps, "max_steps": int(env.max_episode_length),
-                    "survival": steps / float(env.max_episode_length), "timed_out": bool(time_outs[env_id]),
-                }
-                results.append(result)
-                recorder.episode_end(env_id, format_result(result))
+    interrupted = False
+    try:
+        with torch.inference_mode():
+            while len(results) < args.episodes and (args.max_steps == 0 or step < args.max_steps):
+                if mode is not None:
+                    mode.before_step(step)
+                actions = policy(obs)
+                obs, _, dones, extras = env.step(actions)
+                step += 1
+                sums = env.episode_sums  # this step's episode sums, before the env zeroed the finished envs
+                vel_sum, ee_sum, steps_sum = sums["vel_error"], sums["ee_error"], sums["steps"]
+                errors = {"vel_error": vel_sum - prev_vel, "ee_error_cm": 100.0 * (ee_sum - prev_ee)}
+                prev_vel = vel_sum.masked_fill(dones, 0.0)
+                prev_ee = ee_sum.masked_fill(dones, 0.0)
+                recorder.log_step(step, errors)
                 if video is not None:
-                    video.episode_end(env_id, step)
-                print(format_result(result), flush=True)
-            if progress is not None:
-                progress.update(step, f"{len(results)} of {count(args.episodes, 'episode')} finished")
+                    video.log_step(step)
+                if mode is not None and mode.after_step(step, recorder):
+                    break
+                time_outs = extras["time_outs"]
+                for env_id in dones.nonzero().flatten().tolist():
+                    if len(results) >= args.episodes:
+                        break
+                    steps = int(steps_sum[env_id])
+                    result = {
+                        "episode": len(results), "env": env_id,
+                        "vel_error": float(vel_sum[env_id]),
+                        "ee_error_cm": 100.0 * float(ee_sum[env_id]) / max(steps, 1),
+                        "ee_error_sum": float(ee_sum[env_id]),
+                        "steps": steps, "max_steps": int(env.max_episode_length),
+                        "survival": steps / float(env.max_episode_length), "timed_out": bool(time_outs[env_id]),
+                    }
+                    results.append(result)
+                    recorder.episode_end(env_id, format_result(result))
+                    if video is not None:
+                        video.episode_end(env_id, step)
+                    print(format_result(result), flush=True)
+                if progress is not None:
+                    progress.update(step, f"{len(results)} of {count(args.episodes, 'episode')} finished")
+    except KeyboardInterrupt:  # Ctrl-C: keep the recording, the video and the finished episodes
+        interrupted = True
     if mode is not None:
         mode.close()
     recorder.close()
     video_path = video.close() if video is not None else None
-    if len(results) < args.episodes:
+    if interrupted:
+        print(f"\ninterrupted (Ctrl-C) after {count(step, 'step')}: {len(results)} of {args.episodes} episodes "
+              f"finished; the recording and the video keep every step run")
+    elif len(results) < args.episodes:
         print(f"stopped after --max-steps {args.max_steps}: {len(results)} of {args.episodes} episodes finished")
     print()
     print(summary_table(results))
@@ -345,6 +354,8 @@ def play(args: PlayArgs) -> dict[str, Any]:
         print(f"\nrecording: {out} (open with `rerun {out}`)")
     if video_path is not None:
         print(f"video: {video_path}" + (f" (frame: {args.frame})" if args.frame else ""))
+    if interrupted:
+        raise SystemExit(INTERRUPTED)
     return {"episodes": results, "summary": summarize(results), "recording": None if out is None else str(out),
             "steps": step, "policy": source, "video": None if video_path is None else str(video_path)}
 

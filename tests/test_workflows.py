@@ -248,6 +248,30 @@ def test_play_records_and_reports(trained_run: Path, tmp_path: Path) -> None:
         assert name in entities, name
 
 
+def test_ctrl_c_in_play_keeps_the_recording(trained_run: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                            capsys: pytest.CaptureFixture[str]) -> None:
+    """Ctrl-C at the fifth step: the recording is closed with the steps run, the summary is printed, exit 130."""
+    from legged_manip.recorder import Recorder
+
+    real_log_step = Recorder.log_step
+
+    def log_step_until_ctrl_c(self: Recorder, step: int, *args: object, **kwargs: object) -> None:
+        if step == 5:
+            raise KeyboardInterrupt
+        real_log_step(self, step, *args, **kwargs)
+
+    monkeypatch.setattr(Recorder, "log_step", log_step_until_ctrl_c)
+    out = tmp_path / "replay.rrd"
+    with pytest.raises(SystemExit) as err:
+        play.main([str(trained_run), "--episodes", "3", "--num-envs", "1", "--episode-length-s", "2",
+                   "--out", str(out)])
+    assert err.value.code == 130
+    printed = capsys.readouterr().out
+    assert "interrupted (Ctrl-C) after 5 steps: 0 of 3 episodes finished" in printed
+    assert f"recording: {out}" in printed
+    assert "/world/env_0/bodies" in _entities(out)
+
+
 def test_play_exported_policy_without_run(trained_run: Path, tmp_path: Path) -> None:
     """An exported ONNX policy replays on the registered task's defaults, with no run directory."""
     from legged_manip.tasks.registry import make_env
