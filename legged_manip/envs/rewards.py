@@ -128,6 +128,14 @@ def tracking_ang_vel_yaw_exp(state: RewardState, *,
     return torch.exp(-error / sigma)
 
 
+def tracking_ang_vel_yaw_l1(state: RewardState) -> torch.Tensor:
+    """|w^cmd| - |w^cmd - w_z|, the yaw rate's analogue of :func:`tracking_lin_vel_x_l1`: at most |w^cmd|, reached
+    on perfect tracking, and a constant slope towards it however far the turn is from the command (the exponential
+    kernel's slope vanishes far from it); -|w_z| under a zero yaw command. Ours, not in the reference code."""
+    cmd = state.vel_commands[:, VEL_CMD_YAW]
+    return cmd.abs() - (cmd - state.base_ang_vel_b[:, _AXIS_Z]).abs()
+
+
 def survive(state: RewardState) -> torch.Tensor:
     """1 per step."""
     return torch.ones_like(state.base_lin_vel_b[:, _AXIS_X])

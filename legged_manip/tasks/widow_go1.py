@@ -63,6 +63,9 @@ def reward_terms() -> dict[str, RewardTermCfg]:
         "tracking_ang_vel_yaw_exp": RewardTermCfg(
             func=func_ref(rw.tracking_ang_vel_yaw_exp), weight=0.15, stream="loco", params={"sigma": 1.0},
         ),
+        # |w^cmd| - |w^cmd - w_z|, a linear yaw tracking term beside the kernel (ours; off)
+        "tracking_ang_vel_yaw_l1": RewardTermCfg(func=func_ref(rw.tracking_ang_vel_yaw_l1), weight=0.0,
+                                                 stream="loco"),
         # 1 per step (reference code: 0.2)
         "survive": RewardTermCfg(func=func_ref(rw.survive), weight=0.2, stream="loco"),
         # sum over the 12 leg joints of (tau q_dot)^2 [W^2] (reference code: -6e-5)

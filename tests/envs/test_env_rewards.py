@@ -53,6 +53,7 @@ def fabricated_state() -> rw.RewardState:
 # Hand-computed values of every term for the two envs of fabricated_state()
 # tracking_lin_vel_x_l1: env 0 |0.8| - |0.8 - 0.5| = 0.5; env 1 |0| - |0 - 0.2| = -0.2
 # tracking_ang_vel_yaw_exp: env 0 exp(-|0.5 - 0.2| / 1) = exp(-0.3); env 1 exp(-|0 + 0.4|) = exp(-0.4)
+# tracking_ang_vel_yaw_l1: env 0 |0.5| - |0.5 - 0.2| = 0.2; env 1 |0| - |0 + 0.4| = -0.4
 # survive: 1, 1
 # energy_square: env 0 12 joints x (2 x 0.5)^2 = 12; env 1 0
 # hip_action_l2: env 0 0.25 + 1 + 1 + 4 = 6.25; env 1 4 x 0.01 = 0.04
@@ -69,6 +70,7 @@ EE_ERR_0 = 0.2 + 7.0 / (12.0 * math.pi)
 EXPECTED = {
     "tracking_lin_vel_x_l1": [0.5, -0.2],
     "tracking_ang_vel_yaw_exp": [math.exp(-0.3), math.exp(-0.4)],
+    "tracking_ang_vel_yaw_l1": [0.2, -0.4],
     "survive": [1.0, 1.0],
     "energy_square": [12.0, 0.0],
     "hip_action_l2": [6.25, 0.04],
@@ -83,6 +85,7 @@ EXPECTED = {
 STREAM_OF = {
     "tracking_lin_vel_x_l1": "loco",
     "tracking_ang_vel_yaw_exp": "loco",
+    "tracking_ang_vel_yaw_l1": "loco",
     "survive": "loco",
     "energy_square": "loco",
     "hip_action_l2": "loco",
@@ -113,7 +116,7 @@ def test_streams_order_and_assignment() -> None:
     assert list(reward_terms())[:2] == ["tracking_ee_sphere", "arm_energy_abs_sum"]
     terms = rw.build_reward_terms(RewardsCfg(terms=reward_terms()))
     # selectable, weight 0 by default
-    off = {"foot_support_z", "leg_action_rate", "feet_air_time", "stance_under_command"}
+    off = {"foot_support_z", "leg_action_rate", "feet_air_time", "stance_under_command", "tracking_ang_vel_yaw_l1"}
     assert {t.name: t.stream for t in terms} == {k: v for k, v in STREAM_OF.items() if k not in off}
     assert {t.name: t.weight for t in terms} == {
         "tracking_lin_vel_x_l1": 0.5,
