@@ -577,13 +577,7 @@ class WidowGo1Sim(StateViews):
         onto the ground with a contact force above ``min_force`` [N] (a calf's box, a knee, the trunk). Reads the
         solver's contacts, as :meth:`bodies_touching`."""
         nb, per_world = self._bodies_per_world, self._shapes_per_world
-        if self.observables.contact_f is None:
-            raise RuntimeError("the solver observables hold no contact forces (CONTACT_F was not requested)")
-        shape0 = wp.to_torch(self.contacts.rigid_contact_shape0).long()
-        shape1 = wp.to_torch(self.contacts.rigid_contact_shape1).long()
-        count = wp.to_torch(self.contacts.rigid_contact_count)
-        force = wp.to_torch(self.observables.contact_f)[:, 0:3].norm(dim=-1)
-        shape_body = wp.to_torch(self.model.shape_body).long()
+        shape0, shape1, count, force, shape_body = self._contacts_of_last_substep()
         robot_shapes = per_world * self.num_envs  # the robots' shapes come first, the ground after them
         foot = torch.zeros(per_world, dtype=torch.bool, device=self.device)
         foot[list(self._foot_shapes)] = True
@@ -596,6 +590,18 @@ class WidowGo1Sim(StateViews):
             body = shape_body[mine.clamp(min=0)].clamp(min=0)
             out.index_put_((body,), hit.float(), accumulate=True)
         return out.view(self.num_envs, nb) > 0
+
+    def _contacts_of_last_substep(self) -> tuple[torch.Tensor, ...]:
+        """The solver's contacts of the last substep, as torch views: ``shape0``, ``shape1`` (C,) global shape ids
+        (-1: unused slot), ``count`` (1,) of the slots in use, ``force`` (C,) the norm of the linear contact force
+        [N], and ``shape_body``, the global body id of every shape (-1: the ground)."""
+        if self.observables.contact_f is None:
+            raise RuntimeError("the solver observables hold no contact forces (CONTACT_F was not requested)")
+        return (wp.to_torch(self.contacts.rigid_contact_shape0).long(),
+                wp.to_torch(self.contacts.rigid_contact_shape1).long(),
+                wp.to_torch(self.contacts.rigid_contact_count),
+                wp.to_torch(self.observables.contact_f)[:, 0:3].norm(dim=-1),
+                wp.to_torch(self.model.shape_body).long())
 
     @property
     def mujoco_model(self) -> mujoco.MjModel:
@@ -615,13 +621,7 @@ class WidowGo1Sim(StateViews):
         carry no force and do not count. Body indices are per world (positions in :attr:`body_names`).
         """
         nb = self._bodies_per_world
-        if self.observables.contact_f is None:
-            raise RuntimeError("the solver observables hold no contact forces (CONTACT_F was not requested)")
-        shape0 = wp.to_torch(self.contacts.rigid_contact_shape0).long()  # (C,) global shape ids, -1: unused
-        shape1 = wp.to_torch(self.contacts.rigid_contact_shape1).long()
-        count = wp.to_torch(self.contacts.rigid_contact_count)  # (1,)
-        force = wp.to_torch(self.observables.contact_f)[:, 0:3].norm(dim=-1)  # (C,) linear part
-        shape_body = wp.to_torch(self.model.shape_body).long()  # global body id per shape, -1: the ground
+        shape0, shape1, count, force, shape_body = self._contacts_of_last_substep()
         body0 = shape_body[shape0.clamp(min=0)]
         body1 = shape_body[shape1.clamp(min=0)]
         in_a = torch.zeros(nb, dtype=torch.bool, device=self.device)

@@ -7,9 +7,12 @@ Warp's CPU device share one sim of each backend and are marked slow.
 
 from __future__ import annotations
 
+import math
+
 import mujoco
 import numpy as np
 import pytest
+import torch
 
 from legged_manip.robot import widow_go1
 from legged_manip.sim.inertia import MassProperties, fused_mass_properties, link_mass_properties, merge
@@ -160,3 +163,26 @@ def test_landing_peaks_agree_per_foot(sims) -> None:
     peak_n, peak_m = r["newton"]["peak"], r["mujoco"]["peak"]
     assert float(peak_m.min()) > 0.5
     assert float(((peak_n - peak_m).abs() / peak_m).max()) < 0.10
+
+
+@pytest.mark.slow
+def test_ground_touches_agree(sims) -> None:
+    """A settled stand touches the ground with its feet only; the robot dropped on its right side comes to rest on
+    its right hips and the gripper, the same bodies in both backends (measured: FR_hip, RR_hip, gripper_link)."""
+    from legged_manip.bench.parity import STAND_STEPS, _reset_to_default
+
+    touching = {}
+    for backend, sim in sims.items():
+        _reset_to_default(sim, torch.tensor([[0.0, 0.0, sim.robot.init_base_height, 0.0, 0.0, 0.0, 1.0]]),
+                          torch.zeros(1, 6))
+        for _ in range(STAND_STEPS):
+            sim.step()
+        assert not bool(sim.ground_touches(1.0).any()), backend
+        side = math.sin(math.pi / 4)
+        _reset_to_default(sim, torch.tensor([[0.0, 0.0, 0.25, side, 0.0, 0.0, side]]), torch.zeros(1, 6))
+        for _ in range(STAND_STEPS):
+            sim.step()
+        touches = sim.ground_touches(1.0)[0]
+        touching[backend] = {name for name, t in zip(sim.body_names, touches.tolist(), strict=True) if t}
+    assert {"FR_hip", "RR_hip"} <= touching["mujoco"], touching
+    assert touching["newton"] == touching["mujoco"]
