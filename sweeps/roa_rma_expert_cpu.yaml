@@ -10,6 +10,11 @@
 #
 #     OMP_NUM_THREADS=1 nice -n 10 python -m legged_manip.sweep sweeps/roa_rma_expert_cpu.yaml --no-aggregate
 #
+# Two runs train at once (devices: cpu twice, each a train subprocess logging to <run>.log): a run leaves its
+# two cores half idle (the PPO update, one thread, about as long as the rollout, while the MuJoCo workers wait), so
+# two together train about 1.6-2x the samples per second of one (2,550 alone; 2,260 + 1,880 side by side,
+# measured on two vCPUs). With one device the runs train one after the other in the sweep's process.
+#
 # Then the gap between deployment with phi and with mu of each run, and the command following with each latent:
 #     python -m legged_manip.evaluate latents logs/sweeps/roa_rma_expert_cpu/*_seed1   # each run's own backend
 #     python -m legged_manip.evaluate commands logs/sweeps/roa_rma_expert_cpu/roa_seed1 --backend mujoco --latent mu
@@ -24,3 +29,4 @@ variants:
   rma: ["--agent.algorithm.mode", "rma"]
   expert: ["--agent.algorithm.mode", "expert"]
 seeds: [1]
+devices: ["cpu", "cpu"]
