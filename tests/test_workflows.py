@@ -826,15 +826,19 @@ def test_diagnose_set_reaches_fields_and_reward_entries() -> None:
         _apply_override(cfg, "rewards.terms.surviv.weight", "0.5")
 
 
-@pytest.mark.parametrize("name", ["advantage_mixing", "walking", "walking_tracking"])
+@pytest.mark.parametrize("name", ["advantage_mixing", "walking", "walking_tracking", "advantage_mixing_cpu",
+                                  "roa_rma_expert_cpu"])
 def test_shipped_sweep_files_parse(name: str, no_sim: None) -> None:
-    """The sweep files in ``sweeps/`` load and every run's train command line parses (nothing is built)."""
+    """The sweep files in ``sweeps/`` load and every run's train command line parses (nothing is built); the CPU
+    sweeps train two runs at once on the CPU."""
     cfg = sweep.load_sweep(Path(__file__).resolve().parents[1] / "sweeps" / f"{name}.yaml")
     iterations = sweep.check_runs(cfg, dry_run=True)
     assert set(iterations) == {run.name for run in cfg.runs()}
-    # the walking comparisons' arms; else the paper preset's
-    expected = {"walking": 300, "walking_tracking": 1500}.get(name, 10_000)
+    # the walking comparisons' arms and the CPU sweeps; else the paper preset's
+    expected = {"walking": 300, "walking_tracking": 1500}.get(name, 1000 if name.endswith("_cpu") else 10_000)
     assert all(n == expected for n in iterations.values())
+    if name.endswith("_cpu"):
+        assert cfg.devices == ["cpu", "cpu"]
 
 
 # ------------------------------------------------------------------------------------------------------------------
