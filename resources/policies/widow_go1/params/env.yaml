@@ -77,6 +77,9 @@ commands:
     dead_band_lin_vel_x: 0.3
     dead_band_ang_vel_yaw: 0.6
     turn_in_place_share: 0.25
+    turn_lin_vel_x_range:
+    - 0.0
+    - 0.0
   ee:
     l_range:
     - 0.2
@@ -109,6 +112,13 @@ commands:
     - 0.0
     - 0.0
     - 0.0
+    low_goal_share: 0.0
+    low_l_range:
+    - 0.5
+    - 0.7
+    low_p_range:
+    - -1.2566370614359172
+    - -0.95
 rewards:
   terms:
     tracking_ee_sphere:
@@ -129,7 +139,8 @@ rewards:
       func: legged_manip.envs.rewards:tracking_lin_vel_x_l1
       weight: 2.0
       stream: loco
-      params: {}
+      params:
+        zero_command_scale: 0.25
     tracking_ang_vel_yaw_exp:
       func: legged_manip.envs.rewards:tracking_ang_vel_yaw_exp
       weight: 1.2
@@ -167,6 +178,11 @@ rewards:
       stream: loco
       params:
         target: 0.25
+    stance_under_command:
+      func: legged_manip.envs.rewards:stance_under_command
+      weight: -0.3
+      stream: loco
+      params: {}
     leg_action_rate:
       func: legged_manip.envs.rewards:leg_action_rate
       weight: 0.0

@@ -1,5 +1,5 @@
 num_steps_per_env: 40
-max_iterations: 600
+max_iterations: 1200
 save_interval: 50
 seed: 1
 experiment_name: widow_go1
@@ -51,6 +51,7 @@ algorithm:
     duration: 5000
   mixing: true
   advantage_normalization: per_stream
+  mirror_loss_coef: 1.0
 actor:
   class_name: rsl_rl_ext.models:ROAActorModel
   latent_dim: 20
