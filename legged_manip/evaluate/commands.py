@@ -245,8 +245,7 @@ def run_commands(env_cfg: EnvCfg, cfg: CommandsEvalCfg, load_policy: Callable[[A
     obs = env.get_observations()
     progress = Progress("commands", settle + measure, "step", out=log)
 
-    def summary() -> list[CommandResult]:
-        steps = min(len(s) for s in series)  # a Ctrl-C may land between two appends
+    def summary(steps: int) -> list[CommandResult]:
         if steps == 0:
             return []
         v_x, yaw, valid, change, ground = (torch.stack(s[:steps]) for s in series)
@@ -257,12 +256,12 @@ def run_commands(env_cfg: EnvCfg, cfg: CommandsEvalCfg, load_policy: Callable[[A
     except KeyboardInterrupt:
         for clip in clips:
             log(f"video: {clip.close()}")
-        results = summary()
-        raise CommandsInterrupted(results, min(len(s) for s in series) * env.dt) from None
+        measured = min(len(s) for s in series)  # a Ctrl-C may land between two appends
+        raise CommandsInterrupted(summary(measured), measured * env.dt) from None
     log(f"{count(n, 'world')}, {count(settle + measure, 'step')} ({time.monotonic() - started:.0f} s wall)")
     for clip in clips:
         log(f"video: {clip.close()}")
-    return summary()
+    return summary(measure)
 
 
 def _drive(env: Any, policy: Callable[[Any], torch.Tensor], obs: Any, driver: CommandDriver, command: torch.Tensor,
