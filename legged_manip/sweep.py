@@ -234,6 +234,16 @@ def write_done(run_dir: Path, argv: Sequence[str], max_iterations: int, seconds:
     (run_dir / DONE_FILE).write_text(json.dumps(info, indent=2) + "\n")
 
 
+def shown(token: str | Path) -> str:
+    """How the console shows a path or command-line token: an absolute path inside the working directory relative to
+    it (what the user can paste back from where they ran the sweep), anything else as given."""
+    text = str(token)
+    if not Path(text).is_absolute():
+        return text
+    path, cwd = Path(text), Path.cwd()
+    return path.relative_to(cwd).as_posix() if path.is_relative_to(cwd) and path != cwd else text
+
+
 def _prepare(run: Run, max_iterations: int, dry_run: bool = False) -> list[str] | None:
     """The train command line that (re)starts ``run``; None when it is finished (``dry_run``: change nothing)."""
     run_dir = run.run_dir
@@ -303,7 +313,7 @@ def run_sweep(cfg: SweepCfg, dry_run: bool = False) -> dict[str, str]:
         else:
             todo.put((run, prep))
     total = todo.qsize()
-    print(f"[sweep] {cfg.sweep_dir}: {total} of {len(outcome) + total} runs to train"
+    print(f"[sweep] {shown(cfg.sweep_dir)}: {total} of {len(outcome) + total} runs to train"
           + (f" on {len(cfg.devices)} devices" if parallel else ""), flush=True)
     lock = threading.Lock()
 
@@ -317,7 +327,7 @@ def run_sweep(cfg: SweepCfg, dry_run: bool = False) -> dict[str, str]:
                 return
             argv = prep if prep[0] == "--resume" else [*run.train_argv(device), *prep]
             with lock:
-                print(f"[sweep] {run.name}: python -m legged_manip.train {' '.join(argv)}", flush=True)
+                print(f"[sweep] {run.name}: python -m legged_manip.train {' '.join(map(shown, argv))}", flush=True)
             if dry_run:
                 outcome[run.name] = "dry run"
                 continue

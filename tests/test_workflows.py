@@ -410,6 +410,15 @@ def test_sweep_dry_run_changes_nothing(tmp_path: Path, capsys: pytest.CaptureFix
     assert not (tmp_path / "logs").exists()
 
 
+def test_sweep_console_paths_relative_to_working_dir(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The console names paths under the working directory relative to it; others and flags as given."""
+    monkeypatch.chdir(tmp_path)
+    assert sweep.shown(tmp_path / "logs" / "sweeps" / "s" / "a_seed1") == "logs/sweeps/s/a_seed1"
+    assert sweep.shown(str(tmp_path)) == str(tmp_path)  # the working directory itself stays absolute
+    assert sweep.shown("/elsewhere/run") == "/elsewhere/run"
+    assert sweep.shown("--agent.seed") == "--agent.seed"
+
+
 def test_training_time_by_hand() -> None:
     """Iterations of 100 env steps at 50 and 200 samples/s take 2 s and 0.5 s; a missing rate counts nothing."""
     from legged_manip.sweep_report import training_wall_s
