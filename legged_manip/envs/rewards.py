@@ -212,6 +212,16 @@ def tracking_ee_sphere(state: RewardState, *, weights: SphereWeights) -> torch.T
     return torch.exp(-ee_sphere_error(state, weights))
 
 
+def tracking_ee_cartesian_exp(state: RewardState, *,
+                              sigma: Annotated[float, Range(0.0, None, low_open=True)]) -> torch.Tensor:
+    """exp(-|x_ee - x_goal| / sigma), in (0, 1], on the Cartesian distance [m] between the EE and its current goal
+    (ours, not in the reference code). Beside :func:`tracking_ee_sphere`, whose exponent changes by only 0.53 per
+    radian of pitch and 0.27 per radian of yaw (at l = 0.6 m, 0.1 rad is 6 cm), a ``sigma`` of a few centimetres
+    pays for the last centimetres to the goal."""
+    error = torch.linalg.vector_norm(sphere_to_cart(state.ee_sphere) - sphere_to_cart(state.ee_goal_sphere), dim=-1)
+    return torch.exp(-error / sigma)
+
+
 def arm_energy_abs_sum(state: RewardState) -> torch.Tensor:
     """Sum over the 6 arm joints of the absolute mechanical power |tau q_dot| [W]."""
     arm = state.joints.arm

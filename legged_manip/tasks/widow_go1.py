@@ -55,6 +55,9 @@ def reward_terms() -> dict[str, RewardTermCfg]:
         ),
         # sum over the 6 arm joints of |tau q_dot| [W] (reference code: -0.004)
         "arm_energy_abs_sum": RewardTermCfg(func=func_ref(rw.arm_energy_abs_sum), weight=-0.004, stream="manip"),
+        # exp(-|x_ee - x_goal| / sigma), the Cartesian distance [m] on a kernel of a few centimetres (ours; off)
+        "tracking_ee_cartesian_exp": RewardTermCfg(func=func_ref(rw.tracking_ee_cartesian_exp), weight=0.0,
+                                                   stream="manip", params={"sigma": 0.05}),
         # |v_x^cmd| - |v_x^cmd - v_x| (reference code: 0.5); under a zero v_x command the drift cost -|v_x| times
         # zero_command_scale (reference: 1)
         "tracking_lin_vel_x_l1": RewardTermCfg(func=func_ref(rw.tracking_lin_vel_x_l1), weight=0.5, stream="loco",

@@ -66,7 +66,12 @@ def fabricated_state() -> rw.RewardState:
 # tracking_ee_sphere: env 0 errors (0.1, 0.2, 0.3) x weights (2, 5/(3 pi), 5/(6 pi))
 #   = 0.2 + 1/(3 pi) + 0.25/pi = 0.2 + (7/12)/pi -> exp(-(0.2 + 7/(12 pi))); env 1 exp(0) = 1
 # arm_energy_abs_sum: env 0 |1| + |-2| + |1.5| + 0 + |0 x 9| + 0 = 4.5; env 1 0
+# tracking_ee_cartesian_exp (sigma 0.05 m): env 0 the chord between (0.5, 0.1, 0.2) and (0.6, -0.1, 0.5) by the
+#   law of cosines, d^2 = l1^2 + l2^2 - 2 l1 l2 (cos p1 cos p2 cos(y1 - y2) + sin p1 sin p2) -> exp(-d / 0.05);
+#   env 1 on target: 1
 EE_ERR_0 = 0.2 + 7.0 / (12.0 * math.pi)
+EE_CHORD_0 = math.sqrt(0.25 + 0.36 - 0.6 * (math.cos(0.1) * math.cos(-0.1) * math.cos(-0.3)
+                                            + math.sin(0.1) * math.sin(-0.1)))
 EXPECTED = {
     "tracking_lin_vel_x_l1": [0.5, -0.2],
     "tracking_ang_vel_yaw_exp": [math.exp(-0.3), math.exp(-0.4)],
@@ -81,6 +86,7 @@ EXPECTED = {
     "stance_under_command": [1.0, 0.0],
     "tracking_ee_sphere": [math.exp(-EE_ERR_0), 1.0],
     "arm_energy_abs_sum": [4.5, 0.0],
+    "tracking_ee_cartesian_exp": [math.exp(-EE_CHORD_0 / 0.05), 1.0],
 }
 STREAM_OF = {
     "tracking_lin_vel_x_l1": "loco",
@@ -96,6 +102,7 @@ STREAM_OF = {
     "stance_under_command": "loco",
     "tracking_ee_sphere": "manip",
     "arm_energy_abs_sum": "manip",
+    "tracking_ee_cartesian_exp": "manip",
 }
 
 
@@ -116,7 +123,8 @@ def test_streams_order_and_assignment() -> None:
     assert list(reward_terms())[:2] == ["tracking_ee_sphere", "arm_energy_abs_sum"]
     terms = rw.build_reward_terms(RewardsCfg(terms=reward_terms()))
     # selectable, weight 0 by default
-    off = {"foot_support_z", "leg_action_rate", "feet_air_time", "stance_under_command", "tracking_ang_vel_yaw_l1"}
+    off = {"foot_support_z", "leg_action_rate", "feet_air_time", "stance_under_command", "tracking_ang_vel_yaw_l1",
+           "tracking_ee_cartesian_exp"}
     assert {t.name: t.stream for t in terms} == {k: v for k, v in STREAM_OF.items() if k not in off}
     assert {t.name: t.weight for t in terms} == {
         "tracking_lin_vel_x_l1": 0.5,
