@@ -188,6 +188,7 @@ def run_trials(env: Any, controller: Callable[[Any, torch.Tensor], torch.Tensor]
     targets_world = mu.goal_frame_to_world(mu.sphere_to_cart(target_sphere), sim.root_pos, driver.base_yaw(),
                                            driver.frame_height).clone()
     tracker = TrialTracker(cfg.gripper, robot, n, dt, device=dev)
+    tracker.update_base(sim.root_pos[:, :2], driver.base_yaw(), tracker.running)
     ramp_steps = math.ceil(cfg.ramp_s / dt - 1e-6)
     progress = Progress("  trials", math.ceil(cfg.gripper.time_limit_s / dt - 1e-6) + 1, "step", at_most=True,
                         out=log)
@@ -205,6 +206,7 @@ def run_trials(env: Any, controller: Callable[[Any, torch.Tensor], torch.Tensor]
             collided = sim.bodies_touching(arm_bodies, robot_bodies)
             fell = dones | (fell_settling if step == 1 else torch.zeros_like(dones))
             running = tracker.running
+            tracker.update_base(sim.root_pos[:, :2], driver.base_yaw(), running & ~fell)
             close = tracker.update(error, finger, collided, fell)
             if on_step is not None:
                 on_step(frac >= 1.0, running & ~fell)

@@ -19,6 +19,7 @@ import torch
 
 from confcheck import ConfigError, Range
 from legged_manip.evaluate.checks import check_config
+from legged_manip.math_utils import wrap_to_pi
 from legged_manip.robot import RobotDescription
 
 END_RUNNING, END_SUCCESS, END_TIME_LIMIT, END_FELL = 0, 1, 2, 3
@@ -101,6 +102,9 @@ class TrialTracker:
     arm link touched the trunk or a leg, and whether the env ended the episode; it returns the finger command.
     Per-trial results: :attr:`end` (``END_*``), :attr:`ttc_s` (NaN unless successful), :attr:`self_collision`,
     :attr:`min_error` and :attr:`final_error` [m], :attr:`close_commands` (how often the fingers were told to close).
+    With :meth:`update_base` called every step as well, :attr:`base_travel` [m] and :attr:`base_yaw_change` [rad]:
+    how far the base went on the ground and turned from where it stood when the trial began, at the trial's last step
+    (a robot that walks or turns away from a goal fixed in the world shows here).
     """
 
     def __init__(self, cfg: GripperCfg, robot: RobotDescription, num_trials: int, dt: float,
@@ -138,6 +142,10 @@ class TrialTracker:
         self.min_error = torch.full((n,), math.inf, device=dev)
         self.final_error = torch.full((n,), math.nan, device=dev)
         self.close_commands = torch.zeros(n, dtype=torch.long, device=dev)
+        self.base_start: tuple[torch.Tensor, torch.Tensor] | None = None
+        """(xy (N, 2) [m], yaw (N,) [rad]) of the base when the trials began (the first :meth:`update_base`)."""
+        self.base_travel = torch.full((n,), math.nan, device=dev)
+        self.base_yaw_change = torch.full((n,), math.nan, device=dev)
 
     @property
     def running(self) -> torch.Tensor:
@@ -195,9 +203,27 @@ class TrialTracker:
         self.close_cmd = torch.where(run, command, self.close_cmd)
         return self.close_cmd.clone()
 
+    def update_base(self, xy: torch.Tensor, yaw: torch.Tensor, running: torch.Tensor) -> None:
+        """Account for the base pose after a step: the first call stores the start, later calls the distance and the
+        turn from it of the trials in ``running``.
+
+        Args:
+            xy: (N, 2) base position on the ground [m].
+            yaw: (N,) base yaw [rad].
+            running: (N,) bool, the trials that ran through the step and did not fall in it (a fallen world's state
+                is the reset one).
+        """
+        if self.base_start is None:
+            self.base_start = (xy.clone(), yaw.clone())
+            return
+        start_xy, start_yaw = self.base_start
+        self.base_travel = torch.where(running, (xy - start_xy).norm(dim=-1), self.base_travel)
+        self.base_yaw_change = torch.where(running, wrap_to_pi(yaw - start_yaw), self.base_yaw_change)
+
     def records(self) -> list[dict[str, object]]:
         """One dict per trial: ``end``, ``success``, ``ttc_s`` (None unless successful), ``self_collision``,
-        ``first_collision_s``, ``min_error_m``, ``final_error_m``, ``close_commands``."""
+        ``first_collision_s``, ``min_error_m``, ``final_error_m``, ``close_commands``, ``base_travel_m`` and
+        ``base_yaw_change_rad`` (None without :meth:`update_base`)."""
         out: list[dict[str, object]] = []
         for i in range(self.num_trials):
             ttc, first, final = float(self.ttc_s[i]), float(self.first_collision_s[i]), float(self.final_error[i])
@@ -209,5 +235,13 @@ class TrialTracker:
                 "min_error_m": round(float(self.min_error[i]), 5),
                 "final_error_m": None if math.isnan(final) else round(final, 5),
                 "close_commands": int(self.close_commands[i]),
+                "base_travel_m": _rounded(self.base_travel[i]),
+                "base_yaw_change_rad": _rounded(self.base_yaw_change[i]),
             })
         return out
+
+
+def _rounded(value: torch.Tensor, digits: int = 4) -> float | None:
+    """A 0-dim tensor as a rounded float for a record; None for NaN (not measured)."""
+    v = float(value)
+    return None if math.isnan(v) else round(v, digits)

@@ -110,6 +110,21 @@ def test_a_fall_ends_the_trial_and_later_contacts_are_ignored() -> None:
     assert records[0]["end"] == "fell" and records[0]["success"] is False and records[0]["ttc_s"] is None
 
 
+def test_base_travel_and_turn_since_the_trial_began() -> None:
+    """Trial 0 steps (0.3, 0.4) away and turns from yaw 3.0 to -3.0 (+0.283 rad across pi), then falls: its reset
+    pose does not count. Trial 1 never moves. Without update_base the record holds None."""
+    tracker = TrialTracker(GripperCfg(), ROBOT, 2, DT)
+    assert tracker.records()[0]["base_travel_m"] is None
+    yaw0 = torch.tensor([3.0, 0.5])
+    tracker.update_base(torch.zeros(2, 2), yaw0, tracker.running)
+    tracker.update_base(torch.tensor([[0.3, 0.4], [0.0, 0.0]]), torch.tensor([-3.0, 0.5]), torch.tensor([True, True]))
+    tracker.update_base(torch.tensor([[5.0, 5.0], [0.0, 0.0]]), yaw0, torch.tensor([False, True]))  # 0 fell
+    records = tracker.records()
+    assert records[0]["base_travel_m"] == pytest.approx(0.5)
+    assert records[0]["base_yaw_change_rad"] == pytest.approx(2.0 * math.pi - 6.0, abs=1e-4)
+    assert records[1]["base_travel_m"] == 0.0 and records[1]["base_yaw_change_rad"] == 0.0
+
+
 def test_bad_gripper_config_names_the_field() -> None:
     with pytest.raises(ConfigError, match=r"gripper\.tolerance"):
         GripperCfg(tolerance=-0.01)
