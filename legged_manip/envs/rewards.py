@@ -57,7 +57,7 @@ def joint_slices(robot: RobotDescription) -> JointSlices:
     """The joint groups of ``robot`` as slices; raises RuntimeError if its hips are not evenly spaced."""
     return JointSlices(legs=robot.leg_slice, arm=robot.arm_slice, hips=_evenly_spaced_slice(robot.hip_indices))
 
-_AXIS_X, _AXIS_Z = 0, 2
+_AXIS_X, _AXIS_Y, _AXIS_Z = 0, 1, 2
 """Axis columns of a 3-vector."""
 
 
@@ -182,6 +182,15 @@ def stance_under_command(state: RewardState) -> torch.Tensor:
     all_down = state.foot_contact.all(dim=-1)
     moving = (state.vel_commands != 0.0).any(dim=-1)
     return (all_down & moving).to(state.base_lin_vel_b.dtype)
+
+
+def standing_drift(state: RewardState) -> torch.Tensor:
+    """|v_xy| [m/s], the base's speed over the ground, under a zero (dead-band) command; 0 while a command is active.
+    Ours, not in the reference code, whose only drift cost is -|v_x| from the v_x term (sideways walking is free): a
+    negative weight makes the robot hold its place while it reaches, as the pick-up trials' goals fixed in the world
+    ask."""
+    standing = (state.vel_commands == 0.0).all(dim=-1).to(state.base_lin_vel_b.dtype)
+    return torch.linalg.vector_norm(state.base_lin_vel_b[:, _AXIS_X:_AXIS_Y + 1], dim=-1) * standing
 
 
 def leg_action_rate(state: RewardState) -> torch.Tensor:

@@ -86,6 +86,8 @@ def reward_terms() -> dict[str, RewardTermCfg]:
                                        params={"target": 0.25}),
         # 1 while all four feet are down under an active command: standing where asked to move (ours; off)
         "stance_under_command": RewardTermCfg(func=func_ref(rw.stance_under_command), weight=0.0, stream="loco"),
+        # |v_xy| under a zero command: drifting or walking off while asked to stand (ours; off)
+        "standing_drift": RewardTermCfg(func=func_ref(rw.standing_drift), weight=0.0, stream="loco"),
         # sum over the 12 leg joints of the squared change of the policy's action (legged_gym's action_rate; off)
         "leg_action_rate": RewardTermCfg(func=func_ref(rw.leg_action_rate), weight=0.0, stream="loco"),
     }

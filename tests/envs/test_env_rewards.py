@@ -59,6 +59,7 @@ def fabricated_state() -> rw.RewardState:
 # hip_action_l2: env 0 0.25 + 1 + 1 + 4 = 6.25; env 1 4 x 0.01 = 0.04
 # foot_contacts_z (sensor): env 0 100 + 400 + 0 + 25 = 525; env 1 0
 # foot_support_z (support force): env 0 900 + 1600 = 2500; env 1 4 x 35^2 = 4900
+# standing_drift: env 0 under a command: 0; env 1 zero command, |(0.2, 0)| = 0.2
 # leg_action_rate: env 0 12 x 0.5^2 = 3; env 1 0
 # feet_air_time (target 0.25 s): env 0 (0.7 - 0.25) + (0.3 - 0.25) = 0.5 for FR and RR, the others did not land;
 #   env 1 two landings of 0.9 s, but its command is zero (standing): 0
@@ -81,6 +82,7 @@ EXPECTED = {
     "hip_action_l2": [6.25, 0.04],
     "foot_contacts_z": [525.0, 0.0],
     "foot_support_z": [2500.0, 4900.0],
+    "standing_drift": [0.0, 0.2],
     "leg_action_rate": [3.0, 0.0],
     "feet_air_time": [0.5, 0.0],
     "stance_under_command": [1.0, 0.0],
@@ -97,6 +99,7 @@ STREAM_OF = {
     "hip_action_l2": "loco",
     "foot_contacts_z": "loco",
     "foot_support_z": "loco",
+    "standing_drift": "loco",
     "leg_action_rate": "loco",
     "feet_air_time": "loco",
     "stance_under_command": "loco",
@@ -124,7 +127,7 @@ def test_streams_order_and_assignment() -> None:
     terms = rw.build_reward_terms(RewardsCfg(terms=reward_terms()))
     # selectable, weight 0 by default
     off = {"foot_support_z", "leg_action_rate", "feet_air_time", "stance_under_command", "tracking_ang_vel_yaw_l1",
-           "tracking_ee_cartesian_exp"}
+           "tracking_ee_cartesian_exp", "standing_drift"}
     assert {t.name: t.stream for t in terms} == {k: v for k, v in STREAM_OF.items() if k not in off}
     assert {t.name: t.weight for t in terms} == {
         "tracking_lin_vel_x_l1": 0.5,
@@ -340,3 +343,11 @@ def test_the_drift_cost_under_a_zero_v_x_command_scales() -> None:
     state = fabricated_state()
     torch.testing.assert_close(rw.tracking_lin_vel_x_l1(state, zero_command_scale=0.25), torch.tensor([0.5, -0.05]))
     torch.testing.assert_close(rw.tracking_lin_vel_x_l1(state, zero_command_scale=1.0), torch.tensor([0.5, -0.2]))
+
+
+def test_standing_drift_counts_sideways_motion() -> None:
+    """Under a zero command the drift is the planar speed |(0.3, 0.4)| = 0.5, sideways included (the v_x term alone
+    sees only 0.3); a yaw-only command is active: 0."""
+    state = dataclasses.replace(fabricated_state(), base_lin_vel_b=torch.tensor([[0.3, 0.4, 0.1], [0.3, 0.4, 0.1]]),
+                                vel_commands=torch.tensor([[0.0, 0.0], [0.0, 0.8]]))
+    torch.testing.assert_close(rw.standing_drift(state), torch.tensor([0.5, 0.0]))
