@@ -86,7 +86,11 @@ def test_frames_keep_their_own_step(replay: dict[str, Any]) -> None:
         np.testing.assert_allclose(f.base, base.numpy(), atol=1e-6)
         np.testing.assert_allclose(f.command, command.numpy(), atol=1e-6)
         assert np.isfinite(f.segments).all()
-    assert np.linalg.norm(frames[5].base - frames[6].base) > 0.5  # the reset moved the robot to a new spawn
+    # The reset moved the robot to a new spawn: a jump between frames 5 and 6 (0.04 s apart) larger than 0.1 m and than
+    # any move between two frames inside an episode (frames 0-5 and 6-11; at walking speed about 0.04 m)
+    moves = [float(np.linalg.norm(frames[i].base - frames[i + 1].base)) for i in (*range(5), *range(6, 11))]
+    jump = float(np.linalg.norm(frames[5].base - frames[6].base))
+    assert jump > 0.1 and jump > 3.0 * max(moves), (jump, moves)
 
 
 def test_captions_follow_the_command(replay: dict[str, Any]) -> None:

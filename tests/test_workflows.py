@@ -866,7 +866,7 @@ def test_play_of_the_shipped_policy_writes_under_logs(tmp_path: Path, capsys: py
     video = tmp_path / "clip.gif"
     result = play.main([str(RESOURCES_DIR / "policies" / "widow_go1"), "--episode-length-s", "0.1", "--max-steps",
                         "3", "--record-envs", "1", "--logs-dir", str(tmp_path / "logs"), "--video", str(video)])
-    expected = tmp_path / "logs" / "evaluations" / "resources" / "policies" / "widow_go1" / "play_model_1199.rrd"
+    expected = tmp_path / "logs" / "evaluations" / "resources" / "policies" / "widow_go1" / "play_model_599.rrd"
     assert Path(result["recording"]) == expected and expected.stat().st_size > 0
     assert result["video"] == str(video) and video.is_file()
     assert runs.git(["status", "--porcelain", "resources/"]) == before  # empty in a clean checkout

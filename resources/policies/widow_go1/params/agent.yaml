@@ -1,5 +1,5 @@
 num_steps_per_env: 40
-max_iterations: 1200
+max_iterations: 600
 save_interval: 50
 save_minutes: 2.0
 seed: 1
@@ -41,10 +41,10 @@ algorithm:
   adaptation_num_mini_batches: 4
   adaptation_max_grad_norm: 1.0
   beta_schedule:
-    start: 0.0
+    start: 0.2
     end: 1.0
     begin_step: 0
-    duration: 3000
+    duration: 400
   roa_lambda_schedule:
     start: 0.0
     end: 1.0

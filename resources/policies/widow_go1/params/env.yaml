@@ -112,7 +112,7 @@ commands:
     - 0.0
     - 0.0
     - 0.0
-    low_goal_share: 0.0
+    low_goal_share: 0.2
     low_l_range:
     - 0.5
     - 0.7
@@ -147,6 +147,11 @@ rewards:
       stream: loco
       params:
         sigma: 0.3
+    tracking_ang_vel_yaw_l1:
+      func: legged_manip.envs.rewards:tracking_ang_vel_yaw_l1
+      weight: 0.0
+      stream: loco
+      params: {}
     survive:
       func: legged_manip.envs.rewards:survive
       weight: 0.2
@@ -180,7 +185,7 @@ rewards:
         target: 0.25
     stance_under_command:
       func: legged_manip.envs.rewards:stance_under_command
-      weight: -0.3
+      weight: -0.6
       stream: loco
       params: {}
     leg_action_rate:

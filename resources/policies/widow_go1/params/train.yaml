@@ -2,9 +2,9 @@ task: widow_go1
 preset: cpu-mujoco
 device: cpu
 run_name: ''
-run_dir: logs/cpu_mujoco/stance_0p3
+run_dir: logs/cpu_mujoco/beta_ramp_1
 logs_dir: logs
-init_from: resources/runs/cpu_mujoco/slow_turn_1/model_400.pt
+init_from: logs/cpu_mujoco/stance_0p6_low/model_599.pt
 init_from_critic: true
 torch_threads: 0
 plot: true
