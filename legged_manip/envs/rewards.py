@@ -227,8 +227,7 @@ def tracking_ee_cartesian_exp(state: RewardState, *,
     (ours, not in the reference code). Beside :func:`tracking_ee_sphere`, whose exponent changes by only 0.53 per
     radian of pitch and 0.27 per radian of yaw (at l = 0.6 m, 0.1 rad is 6 cm), a ``sigma`` of a few centimetres
     pays for the last centimetres to the goal."""
-    error = torch.linalg.vector_norm(sphere_to_cart(state.ee_sphere) - sphere_to_cart(state.ee_goal_sphere), dim=-1)
-    return torch.exp(-error / sigma)
+    return torch.exp(-ee_position_error(state) / sigma)
 
 
 def arm_energy_abs_sum(state: RewardState) -> torch.Tensor:
