@@ -9,8 +9,9 @@ from __future__ import annotations
 
 import torch
 
+from legged_manip import math_utils as mu
 from legged_manip.envs.config import EEGoalCfg, VelocityCommandCfg
-from legged_manip.math_utils import sample_uniform, sphere_to_cart
+from legged_manip.math_utils import cart_to_sphere, sample_uniform, sphere_to_cart
 
 VEL_CMD_DIM = 2
 """Width of the velocity command: (v_x [m/s], yaw rate [rad/s])."""
@@ -209,6 +210,25 @@ def sample_goals_with_rejection(start: torch.Tensor, cfg: EEGoalCfg,
         goals = torch.where(accepted.unsqueeze(-1), goals, candidates)
         accepted = accepted | ~path_collides(start, goals, cfg)
     return goals
+
+
+def hold_goal_in_world(goal_sphere: torch.Tensor, anchor_pos: torch.Tensor, anchor_yaw: torch.Tensor,
+                       base_pos: torch.Tensor, base_yaw: torch.Tensor, frame_height: float) -> torch.Tensor:
+    """A goal given in a frozen goal frame (the anchor's), re-expressed in the base's current goal frame.
+
+    Args:
+        goal_sphere: Goals (N, 3) as (l, p, y) in the goal frame of the anchor pose.
+        anchor_pos: Base positions (N, 3) where the goal frame froze [m] (only x, y are used).
+        anchor_yaw: Base yaw (N,) where the goal frame froze [rad].
+        base_pos: Current base positions (N, 3) [m].
+        base_yaw: Current base yaw (N,) [rad].
+        frame_height: World height of the goal-frame origin [m].
+
+    Returns:
+        (N, 3) the same world points as (l, p, y) in the current goal frame.
+    """
+    world = mu.goal_frame_to_world(sphere_to_cart(goal_sphere), anchor_pos, anchor_yaw, frame_height)
+    return cart_to_sphere(mu.world_to_goal_frame(world, base_pos, base_yaw, frame_height))
 
 
 class EEGoalCommand:

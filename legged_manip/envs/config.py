@@ -155,6 +155,12 @@ class EEGoalCfg:
     low_p_range: Annotated[tuple[float, float], Pair(-math.pi / 2.0, math.pi / 2.0)] = (-2.0 * math.pi / 5.0, -0.95)
     """Pitch range of the low goals [rad] (at l = 0.6 m: 0.49-0.57 m below the goal frame, i.e. 4 cm to the floor
     with the frame at 0.53 m)."""
+    world_fixed_share: Annotated[float, Range(0.0, 1.0)] = 0.0
+    """Share of the envs (drawn at each reset) whose goal stays fixed in the world while their velocity command is
+    zero: the goal frame freezes at the base pose where the zero command found it, and the goal is re-expressed in
+    the moving goal frame every step, as ``evaluate pickup`` does with a goal on the ground (ours, off by default:
+    in the reference the goal frame always follows the base, so a base that drifts while reaching costs nothing;
+    ``docs/fidelity.md``)."""
 
     def __post_init__(self) -> None:
         """Store sequences as tuples (validated by :class:`EnvCfg`)."""

@@ -122,6 +122,12 @@ class WidowGo1Env(VecEnv):
         self.vel_commands = torch.zeros(n, cmd.VEL_CMD_DIM, device=dev)
         self._vel_resample_steps = cfg.seconds_to_steps(cfg.commands.velocity.resampling_time)
         self.ee_goal = cmd.EEGoalCommand(cfg.commands.ee, n, self.dt, self.generator, dev)
+        self._goal_anchor_pos = torch.zeros(n, 3, device=dev)
+        """(N, 3) base position of each env's frozen goal frame (``commands.ee.world_fixed_share``)."""
+        self._goal_anchor_yaw = torch.zeros(n, device=dev)
+        """(N,) base yaw of each env's frozen goal frame [rad]."""
+        self.goal_world_fixed = torch.zeros(n, dtype=torch.bool, device=dev)
+        """(N,) envs whose goal stays fixed in the world while their velocity command is zero (drawn at reset)."""
         self._push_steps = cfg.seconds_to_steps(cfg.randomization.push_interval_s)
 
         # Observations, rewards, bookkeeping.
@@ -241,6 +247,8 @@ class WidowGo1Env(VecEnv):
         due = cmd.velocity_resample_due(self._episode_length, self._vel_resample_steps)
         self.vel_commands.copy_(cmd.resample_velocity_commands(self.vel_commands, due, cfg.commands.velocity,
                                                                self.generator))
+        if cfg.commands.ee.world_fixed_share > 0.0:
+            self._hold_goals_in_world()
         if cfg.randomization.push_robots and self.common_step_counter % self._push_steps == 0:
             self._push()
 
@@ -313,6 +321,21 @@ class WidowGo1Env(VecEnv):
                                                           c * rel[..., 1] - s * rel[..., 0])
             out["tilt_roll"], out["tilt_pitch"] = roll - ground_roll, pitch - ground_pitch
         return out
+
+    def _hold_goals_in_world(self) -> None:
+        """Re-express the goals of the world-fixed envs standing still in their current goal frame.
+
+        An env's goal frame freezes (its anchor stops following the base) while the env is world-fixed and its
+        velocity command is zero; the goal path, drawn in the goal frame as usual, then lives in the frozen frame,
+        and the goal the policy sees is that world point in the base's current frame. The other envs' anchors
+        follow their base, so a frame freezes where the zero command finds the robot."""
+        _, _, yaw = mu.euler_xyz_from_quat(self.sim.root_quat)
+        held = self.goal_world_fixed & cmd.is_zero_command(self.vel_commands)
+        self._goal_anchor_pos.copy_(torch.where(held.unsqueeze(-1), self._goal_anchor_pos, self.sim.root_pos))
+        self._goal_anchor_yaw.copy_(torch.where(held, self._goal_anchor_yaw, yaw))
+        moved = cmd.hold_goal_in_world(self.ee_goal.current_sphere, self._goal_anchor_pos, self._goal_anchor_yaw,
+                                       self.sim.root_pos, yaw, self.cfg.commands.ee.frame_height)
+        self.ee_goal.current_sphere.copy_(torch.where(held.unsqueeze(-1), moved, self.ee_goal.current_sphere))
 
     def ee_sphere(self, yaw: torch.Tensor) -> torch.Tensor:
         """EE position in the goal frame (base xy, fixed world height, base yaw only), spherical (N, 3)."""
@@ -430,6 +453,13 @@ class WidowGo1Env(VecEnv):
         self.ee_goal.reset(mask)
         self.vel_commands.copy_(cmd.resample_velocity_commands(self.vel_commands, mask & resample_commands,
                                                                cfg.commands.velocity, g))
+        share = cfg.commands.ee.world_fixed_share
+        if share > 0.0:  # drawn only then: the default's random stream is unchanged
+            fixed = torch.rand(n, generator=g, device=dev) < share
+            self.goal_world_fixed.copy_(torch.where(mask, fixed, self.goal_world_fixed))
+            # The frame of a reset env is its spawn pose (yaw 0), where its fresh goal path starts.
+            self._goal_anchor_pos.copy_(torch.where(mask.unsqueeze(-1), pose[:, :3], self._goal_anchor_pos))
+            self._goal_anchor_yaw.masked_fill_(mask, 0.0)
 
     def _observations(self) -> TensorDict:
         """Assemble fresh observation tensors of every group."""

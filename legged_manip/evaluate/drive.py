@@ -29,7 +29,8 @@ TERRAINS = TERRAIN_KINDS
 def evaluation_env_cfg(env_cfg: EnvCfg, *, num_envs: int, device: str, seed: int, terrain: str = "flat",
                        randomize_dynamics: bool = True, episode_length_s: float = 30.0,
                        fall_tilt: float = 1.0, backend: str = "") -> EnvCfg:
-    """The task's env config turned into an evaluation's: ``num_envs`` worlds, no pushes, commands from outside.
+    """The task's env config turned into an evaluation's: ``num_envs`` worlds, no pushes, commands from outside
+    (the EE goal's ``world_fixed_share`` off: the driver writes the goal in the current goal frame).
 
     Args:
         env_cfg: The task's (or the run's) env config.
@@ -54,7 +55,9 @@ def evaluation_env_cfg(env_cfg: EnvCfg, *, num_envs: int, device: str, seed: int
                               backend=backend or env_cfg.sim.backend)
     velocity = dataclasses.replace(env_cfg.commands.velocity, lin_vel_x_range=(0.0, 0.0),
                                    ang_vel_yaw_range=(0.0, 0.0), resampling_time=NEVER_S)
-    commands = dataclasses.replace(env_cfg.commands, velocity=velocity)
+    # The driver writes the goal in the current goal frame every step (a world-fixed one re-expressed there).
+    ee = dataclasses.replace(env_cfg.commands.ee, world_fixed_share=0.0)
+    commands = dataclasses.replace(env_cfg.commands, velocity=velocity, ee=ee)
     randomization = dataclasses.replace(env_cfg.randomization, push_robots=False)
     if not randomize_dynamics:
         randomization = dataclasses.replace(

@@ -221,6 +221,26 @@ def test_low_goal_share() -> None:
     assert below.float().mean().item() < 0.01  # only envs whose 10 tries all collided keep a low path
 
 
+def test_hold_goal_in_world_known_points() -> None:
+    """A goal 0.5 m straight ahead of a frozen frame at the origin (yaw 0), seen from the base moved and turned:
+    from (0.1, 0) it is 0.4 m ahead; from (0.5, -0.3) turned by +pi/2 it is 0.3 m ahead (+y of the world is the
+    base's forward); from the anchor itself it is unchanged; the frame height cancels (it is common to both frames)."""
+    goal = torch.tensor([[0.5, 0.0, 0.0], [0.5, 0.0, 0.0], [0.6, -0.5, 0.4]])
+    anchor = torch.zeros(3, 3)
+    anchor_yaw = torch.zeros(3)
+    base = torch.tensor([[0.1, 0.0, 0.3], [0.5, -0.3, 0.25], [0.0, 0.0, 0.31]])
+    yaw = torch.tensor([0.0, math.pi / 2.0, 0.0])
+    out = cmd.hold_goal_in_world(goal, anchor, anchor_yaw, base, yaw, frame_height=0.53)
+    torch.testing.assert_close(out[0], torch.tensor([0.4, 0.0, 0.0]))
+    torch.testing.assert_close(out[1], torch.tensor([0.3, 0.0, 0.0]), atol=1e-6, rtol=0.0)
+    torch.testing.assert_close(out[2], goal[2])
+    # A goal 0.5 m ahead and 0.3 m down, the base moved 0.1 m back: (0.6, 0, -0.3) -> l = 0.6708, p = -0.4636
+    out = cmd.hold_goal_in_world(torch.tensor([[math.hypot(0.5, 0.3), -math.atan2(0.3, 0.5), 0.0]]),
+                                 torch.zeros(1, 3), torch.zeros(1), torch.tensor([[-0.1, 0.0, 0.3]]), torch.zeros(1),
+                                 frame_height=0.53)
+    torch.testing.assert_close(out, torch.tensor([[0.67082, -0.46365, 0.0]]), atol=1e-5, rtol=0.0)
+
+
 def test_path_collision_known_paths() -> None:
     """A yaw sweep through the body box and a path into the ground collide; a path in front does not."""
     cfg = EEGoalCfg()

@@ -166,3 +166,45 @@ def test_critic_base_velocity_appends_the_base_velocity_to_the_critic_only() -> 
     torch.testing.assert_close(obs["critic"][:, -3:], velocity)
     assert float(velocity[:, 0].abs().min()) > 0.1  # the push shows, not a zero vector
     torch.testing.assert_close(obs["critic"][:, :-3], torch.cat((obs["policy"], obs["privileged"]), dim=-1))
+
+
+def test_world_fixed_goal_stays_put_while_the_base_drifts() -> None:
+    """``commands.ee.world_fixed_share`` 1 with a zero velocity command: the base is pushed 0.4 m/s sideways, and
+    the goal's world point stays where the frozen frame (the spawn pose) puts the goal path, while the goal the
+    policy sees moves in the goal frame; with the share 0 the goal follows the base (MuJoCo C worlds, 2 envs)."""
+    from legged_manip import math_utils as mu
+    from legged_manip.envs import commands as cmd
+
+    base = _flat(widow_go1_env_cfg(num_envs=2))
+    base = dataclasses.replace(base, sim=dataclasses.replace(base.sim, backend="mujoco", num_workers=1),
+                               reset=dataclasses.replace(base.reset, joint_pos_scale_range=(1.0, 1.0)),
+                               termination=dataclasses.replace(base.termination, roll_limit=1.0, pitch_limit=1.0))
+    zero = dataclasses.replace(base.commands.velocity, lin_vel_x_range=(0.0, 0.0), ang_vel_yaw_range=(0.0, 0.0))
+
+    def goal_world_drift(share: float) -> tuple[float, float]:
+        ee = dataclasses.replace(base.commands.ee, world_fixed_share=share)
+        env = WidowGo1Env(dataclasses.replace(base, commands=dataclasses.replace(base.commands, velocity=zero, ee=ee)))
+        spawn = env.sim.root_pos.clone()
+        h = env.cfg.commands.ee.frame_height
+        assert bool(env.goal_world_fixed.all()) == (share == 1.0)
+        worst, travel = 0.0, 0.0
+        for step in range(25):
+            if step % 5 == 0:
+                env.sim.set_root_velocity_xy(torch.tensor([[0.0, 0.4]]).expand(2, 2))
+            _, _, dones, _ = env.step(torch.zeros(2, env.num_actions))
+            assert not dones.any(), env.step_info["causes"]
+            # The goal path (timer, start, end: the goal-frame draw) put in the world by the spawn frame (yaw 0).
+            t = torch.clamp((env.ee_goal.timer.float() - 1.0) / env.ee_goal.traj_steps, 0.0, 1.0).unsqueeze(-1)
+            path = torch.lerp(env.ee_goal.start_sphere, env.ee_goal.end_sphere, t)
+            expected = mu.goal_frame_to_world(mu.sphere_to_cart(path), spawn, torch.zeros(2), h)
+            worst = max(worst, float((env.ee_goal_world() - expected).norm(dim=-1).max()))
+            travel = float((env.sim.root_pos[:, :2] - spawn[:, :2]).norm(dim=-1).min())
+        assert bool(cmd.is_zero_command(env.vel_commands).all())
+        env.close()
+        return worst, travel
+
+    worst, travel = goal_world_drift(1.0)
+    assert travel > 0.05  # the pushes moved the base
+    assert worst < 1e-4
+    worst_following, travel = goal_world_drift(0.0)
+    assert worst_following > 0.8 * travel  # without the share the goal went along with the base
