@@ -41,6 +41,7 @@ from legged_manip.runs import (
     ARGS_FILE,
     METRICS_FILE,
     checkpoint_file,
+    checkpoint_iteration,
     checkpoints,
     latest_checkpoint,
     load_run_args,
@@ -216,6 +217,30 @@ def init_checkpoint(path: str | Path) -> Path:
 INIT_LOAD_CFG = {"actor": True, "critic": True, "optimizer": False, "iteration": False, "adaptation_optimizer": False,
                  "num_updates": False}
 """What ``--init-from`` takes from a checkpoint: the networks only (rsl-rl's ``load_cfg``)."""
+
+
+def source_beta(checkpoint: Path) -> float | None:
+    """The advantage-mixing beta that the run of ``checkpoint`` had reached at its iteration, from the run's
+    ``metrics.csv`` beside it (None when the file or the row is missing or unreadable)."""
+    try:
+        iteration = checkpoint_iteration(checkpoint)
+        with open(checkpoint.parent / METRICS_FILE, newline="") as f:
+            for row in csv.DictReader(f):
+                if int(float(row["iteration"])) == iteration:
+                    return float(row["beta"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    return None
+
+
+def beta_restart_note(checkpoint: Path, start_beta: float) -> str | None:
+    """A warning when ``--init-from`` restarts beta below what the checkpoint's run had reached, else None (every
+    schedule of a new run starts at its first update)."""
+    reached = source_beta(checkpoint)
+    if reached is None or start_beta >= reached - 1e-6:
+        return None
+    return (f"note: beta starts at {start_beta:g}, the run of {checkpoint.name} had reached {reached:g}; to carry "
+            f"the mixing on, pass --agent.algorithm.beta-schedule.start {reached:g}")
 
 
 def init_networks(runner: Any, path: Path, device: str, critic: bool = True) -> None:
@@ -462,6 +487,9 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None, exit_
         init_networks(runner, source, args.device, critic=args.init_from_critic)
         print(f"{'actor and critic' if args.init_from_critic else 'actor (a fresh critic)'} from {source}; the "
               f"optimizer, the counters and the schedules start at 0", flush=True)
+        note = beta_restart_note(source, float(runner.alg.current_beta))
+        if note:
+            print(note, flush=True)
     if resume_from is not None:
         runner.load(str(resume_from), map_location=args.device)  # a GPU run may resume on another device
         start = runner.current_learning_iteration + 1 if runner.current_learning_iteration is not None else 0

@@ -1109,3 +1109,23 @@ def test_an_interrupted_run_stops_the_sweep(tmp_path: Path, monkeypatch: pytest.
     calls.append([])  # the next first call exits 1: a failed run, and the sweep goes on to the next one
     outcome = sweep.run_sweep(sweep.load_sweep(path))
     assert len(calls) == 3 and all(v.startswith("failed") for v in outcome.values())
+
+
+def test_init_from_warns_when_beta_restarts_below_the_checkpoints(tmp_path: Path) -> None:
+    """The beta note reads the source run's metrics.csv at the checkpoint's iteration: a new run from model_2.pt
+    of a run whose beta was 0.4 there warns at a start of 0 and names the flag, is silent at 0.4 or above, and is
+    silent when the source has no metrics (an exported checkpoint)."""
+    source = tmp_path / "source"
+    source.mkdir()
+    with open(source / runs.METRICS_FILE, "w", newline="") as f:
+        csv.writer(f).writerows([["iteration", "beta"], [1, 0.2], [2, 0.4], [3, 0.6]])
+    checkpoint = source / "model_2.pt"
+    checkpoint.write_bytes(b"")
+    assert train.source_beta(checkpoint) == 0.4
+    note = train.beta_restart_note(checkpoint, 0.0)
+    assert note is not None and "0.4" in note and "--agent.algorithm.beta-schedule.start 0.4" in note
+    assert train.beta_restart_note(checkpoint, 0.4) is None
+    assert train.beta_restart_note(checkpoint, 1.0) is None
+    lone = tmp_path / "model_7.pt"
+    lone.write_bytes(b"")
+    assert train.source_beta(lone) is None and train.beta_restart_note(lone, 0.0) is None
