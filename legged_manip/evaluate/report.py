@@ -17,12 +17,13 @@ def summarize(records: Sequence[dict[str, Any]]) -> dict[str, float | int | None
 
     Returns:
         ``trials``, ``success_rate``, ``ttc_s`` (mean over the successful trials; None without any),
-        ``ik_failure_rate`` (None when no record carries an IK verdict), ``self_collision_rate``.
+        ``ik_failure_rate`` (None when no record carries an IK verdict), ``self_collision_rate``, and the medians
+        ``base_travel_m`` and ``base_yaw_change_rad`` over the records that carry them (None without any).
     """
     n = len(records)
     if n == 0:
         return {"trials": 0, "success_rate": None, "ttc_s": None, "ik_failure_rate": None,
-                "self_collision_rate": None}
+                "self_collision_rate": None, "base_travel_m": None, "base_yaw_change_rad": None}
     ttcs = [float(r["ttc_s"]) for r in records if r["success"]]
     ik = [bool(r["ik_failure"]) for r in records if r.get("ik_failure") is not None]
     return {
@@ -31,7 +32,22 @@ def summarize(records: Sequence[dict[str, Any]]) -> dict[str, float | int | None
         "ttc_s": sum(ttcs) / len(ttcs) if ttcs else None,
         "ik_failure_rate": sum(ik) / len(ik) if ik else None,
         "self_collision_rate": sum(bool(r["self_collision"]) for r in records) / n,
+        "base_travel_m": _median([r.get("base_travel_m") for r in records]),
+        "base_yaw_change_rad": _median([r.get("base_yaw_change_rad") for r in records]),
     }
+
+
+def _median(values: Sequence[Any]) -> float | None:
+    """Median of the finite numbers among ``values`` (None when there are none)."""
+    kept = sorted(float(v) for v in values if v is not None and math.isfinite(float(v)))
+    if not kept:
+        return None
+    mid = len(kept) // 2
+    return kept[mid] if len(kept) % 2 else 0.5 * (kept[mid - 1] + kept[mid])
+
+
+def _travel(metres: float | None, radians: float | None) -> str:
+    return "-" if metres is None or radians is None else f"{metres:.2f} m, {radians:.2f} rad"
 
 
 def _rate(value: float | int | None) -> str:
@@ -50,7 +66,8 @@ def pickup_table(records: Sequence[dict[str, Any]]) -> str:
     """A Markdown table: one row group per difficulty (in order of appearance), one row per system.
 
     Each record needs ``system``, ``difficulty``, ``point`` (l, p, y), ``success``, ``ttc_s``, ``self_collision``
-    and optionally ``ik_failure``.
+    and optionally ``ik_failure``, ``base_travel_m`` and ``base_yaw_change_rad`` (the last column, ours: how far
+    the base went from where the trial began, and how far it turned; Table 3 has no such column).
     """
     difficulties: list[str] = []
     for r in records:
@@ -58,8 +75,9 @@ def pickup_table(records: Sequence[dict[str, Any]]) -> str:
             difficulties.append(r["difficulty"])
     systems = [s for s in SYSTEM_ORDER if any(r["system"] == s for r in records)]
     systems += sorted({r["system"] for r in records} - set(systems))
-    lines = ["| | Ground points (l, p, y) | Success rate ↑ | TTC ↓ | IK failure rate ↓ | Self-collision rate ↓ |",
-             "|---|---|---|---|---|---|"]
+    lines = ["| | Ground points (l, p, y) | Success rate ↑ | TTC ↓ | IK failure rate ↓ | Self-collision rate ↓ "
+             "| Base travel, turn (median) |",
+             "|---|---|---|---|---|---|---|"]
     for difficulty in difficulties:
         group = [r for r in records if r["difficulty"] == difficulty]
         points: list[tuple[float, float, float]] = []
@@ -70,7 +88,7 @@ def pickup_table(records: Sequence[dict[str, Any]]) -> str:
         trials = {s: sum(1 for r in group if r["system"] == s) for s in systems}
         per_point = sorted({v // max(len(points), 1) for v in trials.values() if v})
         count = f", {_plural(per_point[0], 'trial')} each" if len(per_point) == 1 else ""
-        lines.append(f"| *{difficulty.capitalize()} tasks ({_plural(len(points), 'point')}{count})* | | | | | |")
+        lines.append(f"| *{difficulty.capitalize()} tasks ({_plural(len(points), 'point')}{count})* | | | | | | |")
         cell = "<br>".join(f"({p[0]:.2f}, {p[1]:.2f}, {p[2]:.2f})" for p in points)
         for k, system in enumerate(systems):
             s = summarize([r for r in group if r["system"] == system])
@@ -78,5 +96,6 @@ def pickup_table(records: Sequence[dict[str, Any]]) -> str:
                 continue
             lines.append(f"| {SYSTEM_LABELS.get(system, system)} | {cell if k == 0 else ''} | "
                          f"{_rate(s['success_rate'])} | {_seconds(s['ttc_s'])} | {_rate(s['ik_failure_rate'])} | "
-                         f"{_rate(s['self_collision_rate'])} |")
+                         f"{_rate(s['self_collision_rate'])} | "
+                         f"{_travel(s['base_travel_m'], s['base_yaw_change_rad'])} |")
     return "\n".join(lines)

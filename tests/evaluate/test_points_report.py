@@ -64,16 +64,22 @@ def test_summary_and_table() -> None:
         _record("policy", "hard", b, False, None, False, None),
         _record("ik", "hard", b, False, None, True, False),
     ]
+    # Base travel on the easy policy trials only: medians 0.5 m and 0.2 rad (one record without it is skipped)
+    for r, travel, turn in zip(records[:3], (0.2, 0.8, None), (0.1, 0.3, None), strict=True):
+        r.update(base_travel_m=travel, base_yaw_change_rad=turn)
     s = summarize(records[3:6])
     assert s["success_rate"] == pytest.approx(1 / 3)
     assert s["ttc_s"] == pytest.approx(17.0)
     assert s["ik_failure_rate"] == pytest.approx(1 / 3)
     assert s["self_collision_rate"] == pytest.approx(2 / 3)
     assert summarize(records[:3])["ik_failure_rate"] is None
+    assert summarize(records[:3])["base_travel_m"] == pytest.approx(0.5)
+    assert summarize(records[:3])["base_yaw_change_rad"] == pytest.approx(0.2)
+    assert s["base_travel_m"] is None
     lines = pickup_table(records).splitlines()
-    assert lines[2] == "| *Easy tasks (1 point, 3 trials each)* | | | | | |"
-    assert lines[3] == "| Unified policy (ours) | (0.62, -1.27, -1.11) | 0.67 | 5.0 s | - | 0.00 |"
-    assert lines[4] == "| Legs + IK (baseline) |  | 0.33 | 17.0 s | 0.33 | 0.67 |"
-    assert lines[5] == "| *Hard tasks (1 point, 1 trial each)* | | | | | |"
-    assert lines[6] == "| Unified policy (ours) | (0.72, -0.51, 0.34) | 0.00 | - | - | 0.00 |"
-    assert lines[7] == "| Legs + IK (baseline) |  | 0.00 | - | 0.00 | 1.00 |"
+    assert lines[2] == "| *Easy tasks (1 point, 3 trials each)* | | | | | | |"
+    assert lines[3] == "| Unified policy (ours) | (0.62, -1.27, -1.11) | 0.67 | 5.0 s | - | 0.00 | 0.50 m, 0.20 rad |"
+    assert lines[4] == "| Legs + IK (baseline) |  | 0.33 | 17.0 s | 0.33 | 0.67 | - |"
+    assert lines[5] == "| *Hard tasks (1 point, 1 trial each)* | | | | | | |"
+    assert lines[6] == "| Unified policy (ours) | (0.72, -0.51, 0.34) | 0.00 | - | - | 0.00 | - |"
+    assert lines[7] == "| Legs + IK (baseline) |  | 0.00 | - | 0.00 | 1.00 | - |"
