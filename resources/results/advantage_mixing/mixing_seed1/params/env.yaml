@@ -5,7 +5,7 @@ sim:
   worker_timeout_s: 30.0
   device: cpu
   robot: widow_go1
-  urdf_path: /work/main/resources/robots/widow_go1/widow_go1.urdf
+  urdf_path: resources/robots/widow_go1/widow_go1.urdf
   physics_dt: 0.005
   substeps: 4
   env_spacing: 0.0

@@ -2,7 +2,7 @@
   command: python -m legged_manip.train widow_go1 --preset cpu-mujoco --agent.max-iterations
     1000 --agent.algorithm.beta-schedule.duration 300 --env.critic-base-velocity --env.rewards.terms.tracking-lin-vel-x-l1.weight
     2.0 --env.rewards.terms.tracking-ang-vel-yaw-exp.weight 1.2 --agent.algorithm.mixing
-    --agent.seed 1 --run-dir /work/main/logs/sweeps/advantage_mixing_cpu/mixing_seed1
+    --agent.seed 1 --run-dir logs/sweeps/advantage_mixing_cpu/mixing_seed1
   device: cpu
   device_name: cpu
   versions:
@@ -13,7 +13,7 @@
     mujoco-warp: 3.17.0
     rsl-rl-lib: 6.1.0
 - started: '2026-12-21T22:49:26+00:00'
-  command: python -m legged_manip.train --resume /work/main/logs/sweeps/advantage_mixing_cpu/mixing_seed1
+  command: python -m legged_manip.train --resume logs/sweeps/advantage_mixing_cpu/mixing_seed1
   device: cpu
   device_name: cpu
   versions:
@@ -24,7 +24,7 @@
     mujoco-warp: 3.17.0
     rsl-rl-lib: 6.1.0
 - started: '2026-12-23T19:03:01+00:00'
-  command: python -m legged_manip.train --resume /work/main/logs/sweeps/advantage_mixing_cpu/mixing_seed1
+  command: python -m legged_manip.train --resume logs/sweeps/advantage_mixing_cpu/mixing_seed1
   device: cpu
   device_name: cpu
   versions:

@@ -2,8 +2,8 @@ task: widow_go1
 preset: cpu-mujoco
 device: cpu
 run_name: ''
-run_dir: /work/main/logs/sweeps/advantage_mixing_cpu/mixing_seed1
-logs_dir: /work/main/logs
+run_dir: logs/sweeps/advantage_mixing_cpu/mixing_seed1
+logs_dir: logs
 init_from: ''
 init_from_critic: true
 torch_threads: 0
