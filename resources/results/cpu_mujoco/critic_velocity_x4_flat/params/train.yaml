@@ -1,0 +1,11 @@
+task: widow_go1
+preset: cpu-mujoco
+device: cpu
+run_name: ''
+run_dir: logs/cpu_mujoco/critic_velocity_x4_flat
+logs_dir: logs
+init_from: ''
+init_from_critic: true
+plot: true
+rsl_rl_console: false
+requested_use_cuda_graph: true

@@ -1,0 +1,12 @@
+task: widow_go1
+preset: cpu-mujoco
+device: cpu
+run_name: ''
+run_dir: logs/cpu_mujoco/drift_0p25
+logs_dir: logs
+init_from: logs/cpu_mujoco/feet_air_time_2/model_413.pt
+init_from_critic: true
+torch_threads: 0
+plot: true
+rsl_rl_console: false
+requested_use_cuda_graph: true

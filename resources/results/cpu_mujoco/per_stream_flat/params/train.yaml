@@ -1,0 +1,9 @@
+task: widow_go1
+preset: cpu-mujoco
+device: cpu
+run_name: ''
+run_dir: logs/cpu_mujoco/per_stream_flat
+logs_dir: logs
+plot: true
+rsl_rl_console: false
+requested_use_cuda_graph: true
