@@ -85,6 +85,23 @@ def test_evaluation_env_on_the_mujoco_backend() -> None:
         evaluation_env_cfg(base, num_envs=2, device="cpu", seed=0, backend="bullet")
 
 
+
+def test_evaluation_env_writes_the_goal_itself() -> None:
+    """A run trained with world-fixed goals is evaluated with the share off (the driver re-expresses a world goal in
+    the current frame every step; the env must not move it again); the other goal settings stay the run's."""
+    import dataclasses
+
+    from legged_manip.evaluate.drive import evaluation_env_cfg
+    from legged_manip.tasks.widow_go1 import widow_go1_env_cfg
+
+    base = widow_go1_env_cfg(num_envs=4)
+    ee = dataclasses.replace(base.commands.ee, world_fixed_share=1.0, low_goal_share=0.2)
+    run = dataclasses.replace(base, commands=dataclasses.replace(base.commands, ee=ee))
+    cfg = evaluation_env_cfg(run, num_envs=2, device="cpu", seed=0)
+    assert cfg.commands.ee.world_fixed_share == 0.0
+    assert cfg.commands.ee == dataclasses.replace(ee, world_fixed_share=0.0)
+
+
 def test_a_second_replay_of_a_checkpoint_keeps_the_first_recording(tmp_path) -> None:
     """The default recording of a replayed checkpoint gets a new name when one is there already."""
     args = play.parse_args([SHIPPED, "--logs-dir", str(tmp_path)])
