@@ -247,13 +247,13 @@ class WidowGo1Env(VecEnv):
         due = cmd.velocity_resample_due(self._episode_length, self._vel_resample_steps)
         self.vel_commands.copy_(cmd.resample_velocity_commands(self.vel_commands, due, cfg.commands.velocity,
                                                                self.generator))
-        if cfg.commands.ee.world_fixed_share > 0.0:
-            self._hold_goals_in_world()
         if cfg.randomization.push_robots and self.common_step_counter % self._push_steps == 0:
             self._push()
 
         # Terminations.
         state = self._state()
+        if cfg.commands.ee.world_fixed_share > 0.0:
+            self._hold_goals_in_world(state["yaw"])
         nonfinite = term.nonfinite_mask(self.sim.root_pos, self.sim.root_quat, self.sim.joint_pos,
                                         self.sim.joint_vel, self.sim.root_lin_vel_w)
         height = term.height_terminated(state["base_height"], cfg.termination)
@@ -322,14 +322,13 @@ class WidowGo1Env(VecEnv):
             out["tilt_roll"], out["tilt_pitch"] = roll - ground_roll, pitch - ground_pitch
         return out
 
-    def _hold_goals_in_world(self) -> None:
+    def _hold_goals_in_world(self, yaw: torch.Tensor) -> None:
         """Re-express the goals of the world-fixed envs standing still in their current goal frame.
 
         An env's goal frame freezes (its anchor stops following the base) while the env is world-fixed and its
         velocity command is zero; the goal path, drawn in the goal frame as usual, then lives in the frozen frame,
         and the goal the policy sees is that world point in the base's current frame. The other envs' anchors
-        follow their base, so a frame freezes where the zero command finds the robot."""
-        _, _, yaw = mu.euler_xyz_from_quat(self.sim.root_quat)
+        follow their base, so a frame freezes where the zero command finds the robot. ``yaw``: the base yaw (N,)."""
         held = self.goal_world_fixed & cmd.is_zero_command(self.vel_commands)
         self._goal_anchor_pos.copy_(torch.where(held.unsqueeze(-1), self._goal_anchor_pos, self.sim.root_pos))
         self._goal_anchor_yaw.copy_(torch.where(held, self._goal_anchor_yaw, yaw))

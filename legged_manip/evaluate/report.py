@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import statistics
 from collections.abc import Sequence
 from typing import Any
 
@@ -39,11 +40,8 @@ def summarize(records: Sequence[dict[str, Any]]) -> dict[str, float | int | None
 
 def _median(values: Sequence[Any]) -> float | None:
     """Median of the finite numbers among ``values`` (None when there are none)."""
-    kept = sorted(float(v) for v in values if v is not None and math.isfinite(float(v)))
-    if not kept:
-        return None
-    mid = len(kept) // 2
-    return kept[mid] if len(kept) % 2 else 0.5 * (kept[mid - 1] + kept[mid])
+    kept = [float(v) for v in values if v is not None and math.isfinite(float(v))]
+    return statistics.median(kept) if kept else None
 
 
 def _travel(metres: float | None, radians: float | None) -> str:
