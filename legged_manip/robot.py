@@ -11,7 +11,8 @@ paper's supplementary material (gains, default pose).
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+import xml.etree.ElementTree as ET
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -336,6 +337,42 @@ def widow_go1() -> RobotDescription:
         mirror_negated_kinds=("hip",),
         mirror_negated_arm_joints=("widow_waist", "widow_forearm_roll", "widow_wrist_rotate"),
     )
+
+
+def joint_child_links(urdf_path: Path | str, joints: Sequence[str]) -> tuple[str, ...]:
+    """The child link of every joint of ``joints``, in that order, parsed from the URDF.
+
+    Raises:
+        ValueError: naming the joints the URDF lacks.
+    """
+    tree = ET.parse(urdf_path).getroot()
+    child = {j.attrib["name"]: j.find("child").attrib["link"] for j in tree.iter("joint")}  # type: ignore[union-attr]
+    missing = [name for name in joints if name not in child]
+    if missing:
+        raise ValueError(f"{urdf_path} has no joint(s) {missing}")
+    return tuple(child[name] for name in joints)
+
+
+def arm_link_bodies(robot: RobotDescription) -> tuple[str, ...]:
+    """The arm's moving links of ``robot``: the child links of its arm and finger joints, in joint order (the arm's
+    base link is welded to the base body and merged into it in simulation)."""
+    return joint_child_links(robot.urdf_path, robot.arm_joints + robot.finger_joints)
+
+
+def arm_and_body_indices(body_names: Sequence[str], robot: RobotDescription) -> tuple[list[int], list[int]]:
+    """Per-world indices of the arm's links (:func:`arm_link_bodies`) and of the base body plus the leg links
+    (bodies named ``{leg}_*``), from the simulator's body names: the two sides of a self-collision.
+
+    Raises:
+        ValueError: naming the arm links the simulator lacks.
+    """
+    links = arm_link_bodies(robot)
+    missing = [b for b in links if b not in body_names]
+    if missing:
+        raise ValueError(f"the simulator has no bodies {missing} of robot {robot.name!r}'s arm")
+    arm = [body_names.index(b) for b in links]
+    body = [i for i, b in enumerate(body_names) if b == robot.base_body or b.split("_")[0] in robot.legs]
+    return arm, body
 
 
 ROBOTS: dict[str, Callable[[], RobotDescription]] = {"widow_go1": widow_go1}

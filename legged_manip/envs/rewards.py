@@ -98,6 +98,10 @@ class RewardState:
     """Current (interpolated) EE goal in the same coordinates (N, 3)."""
     joints: JointSlices
     """The robot's joint groups inside the joint vectors above (:func:`joint_slices`)."""
+    arm_self_contact: torch.Tensor | None = None
+    """(N,) bool: in the last physics step an arm link touched the trunk or a leg with a contact force (the pick-up
+    evaluation's self-collision); None when no term reads it (the env measures it only for :func:`arm_self_contact`
+    with a non-zero weight)."""
 
 
 RewardFunc = Callable[..., torch.Tensor]
@@ -228,6 +232,20 @@ def tracking_ee_cartesian_exp(state: RewardState, *,
     radian of pitch and 0.27 per radian of yaw (at l = 0.6 m, 0.1 rad is 6 cm), a ``sigma`` of a few centimetres
     pays for the last centimetres to the goal."""
     return torch.exp(-ee_position_error(state) / sigma)
+
+
+def arm_self_contact(state: RewardState) -> torch.Tensor:
+    """1 while an arm link touches the trunk or a leg (the self-collision the pick-up trials count), else 0 (ours, not
+    in the reference code, whose arm is free to strike the body). A negative weight teaches the arm to reach the
+    floor past the front legs instead of through them.
+
+    Raises:
+        ValueError: when the state carries no contact flags (``arm_self_contact`` is None).
+    """
+    if state.arm_self_contact is None:
+        raise ValueError("reward term arm_self_contact needs RewardState.arm_self_contact (the env measures it when "
+                         "the term has a non-zero weight)")
+    return state.arm_self_contact.to(state.base_lin_vel_b.dtype)
 
 
 def arm_energy_abs_sum(state: RewardState) -> torch.Tensor:

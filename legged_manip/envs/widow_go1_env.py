@@ -36,13 +36,14 @@ from legged_manip.envs.randomization import privileged_obs, push_velocities, sam
 from legged_manip.envs.rewards import (
     RewardLogger,
     RewardState,
+    arm_self_contact,
     build_reward_terms,
     compute_rewards,
     joint_slices,
     penalty_scale,
 )
 from legged_manip.envs.symmetry import TaskMirror
-from legged_manip.robot import RobotDescription
+from legged_manip.robot import RobotDescription, arm_and_body_indices
 from legged_manip.sim.backends import build_sim
 from legged_manip.sim.terrain import level_centre_y
 
@@ -135,6 +136,10 @@ class WidowGo1Env(VecEnv):
         self.history = HistoryBuffer(n, cfg.history_length, policy_dim, dev)
         self.reward_terms = build_reward_terms(cfg.rewards)
         self.reward_logger = RewardLogger(self.reward_terms, n, dev)
+        self._self_contact_bodies = (arm_and_body_indices(self.sim.body_names, self.robot)
+                                     if any(t.func is arm_self_contact for t in self.reward_terms) else None)
+        """Per-world (arm link, trunk and leg) body indices when a reward term reads self-contacts, else None (the
+        contact query costs a pass over each world's contacts a step)."""
         self.nonfinite_resets = torch.zeros((), dtype=torch.long, device=dev)
         """Envs reset because their state turned non-finite, since construction."""
         # Spaces (gymnasium), from the named layouts.
@@ -369,6 +374,8 @@ class WidowGo1Env(VecEnv):
             foot_air_time_landed=self._air_time_landed, foot_contact=self._foot_contact_before,
             ee_sphere=self.ee_sphere(state["yaw"]),
             ee_goal_sphere=self.ee_goal.current_sphere, joints=self._joint_slices,
+            arm_self_contact=(None if self._self_contact_bodies is None
+                              else sim.bodies_touching(*self._self_contact_bodies)),
         )
 
     @property

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ET
-from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated
@@ -81,20 +80,6 @@ def read_chain(urdf_path: Path | str, root: str, tip: str) -> list[ChainJoint]:
         link = j.find("parent").attrib["link"]  # type: ignore[union-attr]
     chain.reverse()
     return chain
-
-
-def joint_child_links(urdf_path: Path | str, joints: Sequence[str]) -> tuple[str, ...]:
-    """The child link of every joint of ``joints``, in that order, parsed from the URDF.
-
-    Raises:
-        ValueError: naming the joints the URDF lacks.
-    """
-    tree = ET.parse(urdf_path).getroot()
-    child = {j.attrib["name"]: j.find("child").attrib["link"] for j in tree.iter("joint")}  # type: ignore[union-attr]
-    missing = [name for name in joints if name not in child]
-    if missing:
-        raise ValueError(f"{urdf_path} has no joint(s) {missing}")
-    return tuple(child[name] for name in joints)
 
 
 def _rpy_matrix(rpy: tuple[float, float, float]) -> torch.Tensor:

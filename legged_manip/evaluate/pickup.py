@@ -36,12 +36,11 @@ from legged_manip.envs.config import EnvCfg
 from legged_manip.evaluate.baseline import IKBaseline, IKBaselineCfg
 from legged_manip.evaluate.checks import check_config
 from legged_manip.evaluate.drive import CommandDriver, evaluation_env_cfg
-from legged_manip.evaluate.kinematics import joint_child_links
 from legged_manip.evaluate.points import TABLE3_POINTS, GoalPoint
 from legged_manip.evaluate.report import pickup_table
 from legged_manip.evaluate.trials import END_SUCCESS, GripperCfg, TrialTracker, check_gripper_for_robot
 from legged_manip.progress import Progress, count
-from legged_manip.robot import RobotDescription, get_robot
+from legged_manip.robot import RobotDescription, arm_and_body_indices, get_robot
 
 MEASURED_FINGER = 0
 """Column of the finger the gripper rule reads in the finger block of the joint vector: the first of
@@ -110,28 +109,6 @@ def trial_layout(points: Sequence[GoalPoint], trials: int) -> list[tuple[int, in
 def ramp_fraction(step: int, ramp_steps: int) -> float:
     """How far along the home-to-goal ramp the command is after ``step`` control steps of the trial (0 to 1)."""
     return 1.0 if ramp_steps <= 0 else min(step / ramp_steps, 1.0)
-
-
-def arm_link_bodies(robot: RobotDescription) -> tuple[str, ...]:
-    """The arm's moving links of ``robot``: the child links of its arm and finger joints, in joint order (the arm's
-    base link is welded to the base body and merged into it in simulation)."""
-    return joint_child_links(robot.urdf_path, robot.arm_joints + robot.finger_joints)
-
-
-def arm_and_body_indices(body_names: Sequence[str], robot: RobotDescription) -> tuple[list[int], list[int]]:
-    """Per-world indices of the arm's links (:func:`arm_link_bodies`) and of the base body plus the leg links
-    (bodies named ``{leg}_*``), from the simulator's body names.
-
-    Raises:
-        ValueError: naming the arm links the simulator lacks.
-    """
-    links = arm_link_bodies(robot)
-    missing = [b for b in links if b not in body_names]
-    if missing:
-        raise ValueError(f"the simulator has no bodies {missing} of robot {robot.name!r}'s arm")
-    arm = [body_names.index(b) for b in links]
-    body = [i for i, b in enumerate(body_names) if b == robot.base_body or b.split("_")[0] in robot.legs]
-    return arm, body
 
 
 def run_trials(env: Any, controller: Callable[[Any, torch.Tensor], torch.Tensor], points: Sequence[GoalPoint],

@@ -58,6 +58,8 @@ def reward_terms() -> dict[str, RewardTermCfg]:
         # exp(-|x_ee - x_goal| / sigma), the Cartesian distance [m] on a kernel of a few centimetres (ours; off)
         "tracking_ee_cartesian_exp": RewardTermCfg(func=func_ref(rw.tracking_ee_cartesian_exp), weight=0.0,
                                                    stream="manip", params={"sigma": 0.05}),
+        # 1 while an arm link touches the trunk or a leg, the pick-up trials' self-collision (ours; off)
+        "arm_self_contact": RewardTermCfg(func=func_ref(rw.arm_self_contact), weight=0.0, stream="manip"),
         # |v_x^cmd| - |v_x^cmd - v_x| (reference code: 0.5); under a zero v_x command the drift cost -|v_x| times
         # zero_command_scale (reference: 1)
         "tracking_lin_vel_x_l1": RewardTermCfg(func=func_ref(rw.tracking_lin_vel_x_l1), weight=0.5, stream="loco",

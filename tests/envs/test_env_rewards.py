@@ -47,6 +47,7 @@ def fabricated_state() -> rw.RewardState:
         ee_sphere=torch.tensor([[0.5, 0.1, 0.2], [0.4, -0.3, 1.0]]),
         ee_goal_sphere=torch.tensor([[0.6, -0.1, 0.5], [0.4, -0.3, 1.0]]),
         joints=rw.joint_slices(widow_go1()),
+        arm_self_contact=torch.tensor([True, False]),
     )
 
 
@@ -70,6 +71,7 @@ def fabricated_state() -> rw.RewardState:
 # tracking_ee_cartesian_exp (sigma 0.05 m): env 0 the chord between (0.5, 0.1, 0.2) and (0.6, -0.1, 0.5) by the
 #   law of cosines, d^2 = l1^2 + l2^2 - 2 l1 l2 (cos p1 cos p2 cos(y1 - y2) + sin p1 sin p2) -> exp(-d / 0.05);
 #   env 1 on target: 1
+# arm_self_contact: env 0 its arm touches the body: 1; env 1 0
 EE_ERR_0 = 0.2 + 7.0 / (12.0 * math.pi)
 EE_CHORD_0 = math.sqrt(0.25 + 0.36 - 0.6 * (math.cos(0.1) * math.cos(-0.1) * math.cos(-0.3)
                                             + math.sin(0.1) * math.sin(-0.1)))
@@ -89,6 +91,7 @@ EXPECTED = {
     "tracking_ee_sphere": [math.exp(-EE_ERR_0), 1.0],
     "arm_energy_abs_sum": [4.5, 0.0],
     "tracking_ee_cartesian_exp": [math.exp(-EE_CHORD_0 / 0.05), 1.0],
+    "arm_self_contact": [1.0, 0.0],
 }
 STREAM_OF = {
     "tracking_lin_vel_x_l1": "loco",
@@ -106,6 +109,7 @@ STREAM_OF = {
     "tracking_ee_sphere": "manip",
     "arm_energy_abs_sum": "manip",
     "tracking_ee_cartesian_exp": "manip",
+    "arm_self_contact": "manip",
 }
 
 
@@ -127,7 +131,7 @@ def test_streams_order_and_assignment() -> None:
     terms = rw.build_reward_terms(RewardsCfg(terms=reward_terms()))
     # selectable, weight 0 by default
     off = {"foot_support_z", "leg_action_rate", "feet_air_time", "stance_under_command", "tracking_ang_vel_yaw_l1",
-           "tracking_ee_cartesian_exp", "standing_drift"}
+           "tracking_ee_cartesian_exp", "standing_drift", "arm_self_contact"}
     assert {t.name: t.stream for t in terms} == {k: v for k, v in STREAM_OF.items() if k not in off}
     assert {t.name: t.weight for t in terms} == {
         "tracking_lin_vel_x_l1": 0.5,
@@ -343,6 +347,13 @@ def test_the_drift_cost_under_a_zero_v_x_command_scales() -> None:
     state = fabricated_state()
     torch.testing.assert_close(rw.tracking_lin_vel_x_l1(state, zero_command_scale=0.25), torch.tensor([0.5, -0.05]))
     torch.testing.assert_close(rw.tracking_lin_vel_x_l1(state, zero_command_scale=1.0), torch.tensor([0.5, -0.2]))
+
+
+def test_arm_self_contact_needs_the_contact_flags() -> None:
+    """Without the env's contact flags the term refuses to guess and names the field it needs."""
+    state = dataclasses.replace(fabricated_state(), arm_self_contact=None)
+    with pytest.raises(ValueError, match=r"RewardState\.arm_self_contact"):
+        rw.arm_self_contact(state)
 
 
 def test_standing_drift_counts_sideways_motion() -> None:

@@ -208,3 +208,42 @@ def test_world_fixed_goal_stays_put_while_the_base_drifts() -> None:
     assert worst < 1e-4
     worst_following, travel = goal_world_drift(0.0)
     assert worst_following > 0.8 * travel  # without the share the goal went along with the base
+
+
+REACH_UNDER = (0.0, 1.0, 1.2, 0.0, 1.7, 0.0)
+"""Arm targets that bend the arm down in front of the trunk, the wrist folded in: the arm strikes the body."""
+
+
+def test_arm_self_contact_term_pays_for_the_arm_on_the_body() -> None:
+    """``arm_self_contact`` at weight -1: the world whose arm is bent down onto the body collects -1 / divisor a
+    step of contact in the manip stream, the one standing with the default arm nothing; at weight 0 the env never
+    queries the contacts (MuJoCo C worlds, 2 envs)."""
+    base = _flat(widow_go1_env_cfg(num_envs=2))
+    base = dataclasses.replace(base, sim=dataclasses.replace(base.sim, backend="mujoco", num_workers=1),
+                               reset=dataclasses.replace(base.reset, joint_pos_scale_range=(1.0, 1.0)),
+                               termination=dataclasses.replace(base.termination, roll_limit=1.0, pitch_limit=1.0))
+    terms = dict(base.rewards.terms)
+    terms["arm_self_contact"] = dataclasses.replace(terms["arm_self_contact"], weight=-1.0)
+    rewards = dataclasses.replace(base.rewards, terms=terms, penalty_ramp_steps=0)  # penalties at full weight
+    env = WidowGo1Env(dataclasses.replace(base, rewards=rewards))
+    arm = env.robot.arm_slice
+    actions = torch.zeros(2, env.num_actions)
+    actions[1, arm] = (torch.tensor(REACH_UNDER) - env.default_q[arm]) / env.action_scale[arm]
+    steps = 40  # the arm gets there within about 10 steps (0.2 s)
+    for _ in range(steps):
+        _, _, dones, _ = env.step(actions)
+        assert not dones.any(), env.step_info["causes"]
+    paid = env.reward_logger.episode_values()["Episode_Reward/manip/arm_self_contact"]
+    per_step = -1.0 / env.cfg.rewards.divisor
+    assert float(paid[0]) == 0.0
+    assert per_step * steps <= float(paid[1]) <= 0.5 * per_step * steps
+    env.close()
+
+    off = WidowGo1Env(base)
+
+    def no_query(*args, **kwargs):
+        raise AssertionError("contacts queried with the term off")
+
+    off.sim.bodies_touching = no_query
+    off.step(actions)
+    off.close()

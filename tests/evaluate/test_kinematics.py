@@ -10,8 +10,8 @@ import pytest
 import torch
 import yourdfpy
 
-from legged_manip.evaluate.kinematics import ArmKinematics, IKCfg, ik_failure, joint_child_links, read_chain, solve_ik
-from legged_manip.robot import get_robot
+from legged_manip.evaluate.kinematics import ArmKinematics, IKCfg, ik_failure, read_chain, solve_ik
+from legged_manip.robot import get_robot, joint_child_links
 
 ROBOT = get_robot("widow_go1")
 """The robot of the hand numbers below."""

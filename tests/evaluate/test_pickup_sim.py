@@ -11,9 +11,10 @@ import torch
 from legged_manip.evaluate.baseline import IKBaseline, IKBaselineCfg
 from legged_manip.evaluate.drive import evaluation_env_cfg
 from legged_manip.evaluate.interactive import TagMode
-from legged_manip.evaluate.pickup import PickupCfg, arm_and_body_indices, run_trials
+from legged_manip.evaluate.pickup import PickupCfg, run_trials
 from legged_manip.evaluate.points import GoalPoint
 from legged_manip.evaluate.trials import GripperCfg
+from legged_manip.robot import arm_and_body_indices
 from legged_manip.tasks.registry import make_env
 from legged_manip.tasks.widow_go1 import widow_go1_env_cfg
 

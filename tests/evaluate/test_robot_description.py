@@ -12,9 +12,9 @@ import torch
 import legged_manip.evaluate as evaluate
 from confcheck import ConfigError
 from legged_manip.evaluate.interactive import finger_opening
-from legged_manip.evaluate.pickup import PickupCfg, arm_and_body_indices, arm_link_bodies, check_pickup_for_robot
+from legged_manip.evaluate.pickup import PickupCfg, check_pickup_for_robot
 from legged_manip.evaluate.trials import GripperCfg
-from legged_manip.robot import get_robot
+from legged_manip.robot import arm_and_body_indices, arm_link_bodies, get_robot
 
 ROBOT = get_robot("widow_go1")
 WIDOW_ARM_LINKS = ("shoulder_link", "upper_arm_link", "upper_forearm_link", "lower_forearm_link", "wrist_link",
