@@ -24,6 +24,7 @@ import dataclasses
 import json
 import math
 import time
+from collections import Counter
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -164,7 +165,8 @@ def run_trials(env: Any, controller: Callable[[Any, torch.Tensor], torch.Tensor]
 
     targets_world = mu.goal_frame_to_world(mu.sphere_to_cart(target_sphere), sim.root_pos, driver.base_yaw(),
                                            driver.frame_height).clone()
-    tracker = TrialTracker(cfg.gripper, robot, n, dt, device=dev)
+    pair_names = [f"{sim.body_names[a]}-{sim.body_names[b]}" for a in arm_bodies for b in robot_bodies]
+    tracker = TrialTracker(cfg.gripper, robot, n, dt, device=dev, contact_pair_names=pair_names)
     tracker.update_base(sim.root_pos[:, :2], driver.base_yaw(), tracker.running)
     ramp_steps = math.ceil(cfg.ramp_s / dt - 1e-6)
     progress = Progress("  trials", math.ceil(cfg.gripper.time_limit_s / dt - 1e-6) + 1, "step", at_most=True,
@@ -180,10 +182,12 @@ def run_trials(env: Any, controller: Callable[[Any, torch.Tensor], torch.Tensor]
             step += 1
             error = (sim.ee_pos() - targets_world).norm(dim=-1)
             finger = sim.joint_pos[:, robot.finger_slice][:, MEASURED_FINGER]
-            collided = sim.bodies_touching(arm_bodies, robot_bodies)
+            pairs = sim.contact_pairs(arm_bodies, robot_bodies).flatten(1)
+            collided = pairs.any(dim=-1)
             fell = dones | (fell_settling if step == 1 else torch.zeros_like(dones))
             running = tracker.running
             tracker.update_base(sim.root_pos[:, :2], driver.base_yaw(), running & ~fell)
+            tracker.update_contact_pairs(pairs, running & ~fell)
             close = tracker.update(error, finger, collided, fell)
             if on_step is not None:
                 on_step(frac >= 1.0, running & ~fell)
@@ -263,6 +267,10 @@ def evaluate_system(system: str, env_cfg: EnvCfg, points: Sequence[GoalPoint], c
             else round(float(ik_residual[w]), 5),
             "target_world": [round(float(v), 4) for v in targets[w]],
         })
+    struck = Counter(pair for r in records for pair in (r["collision_pairs"] or ()))
+    if struck:
+        log(f"{system}: self-collisions, trials per pair (arm link-body): "
+            + ", ".join(f"{pair} {k}" for pair, k in struck.most_common(6)))
     log(f"{system}: done in {time.monotonic() - started:.0f} s")
     return records
 

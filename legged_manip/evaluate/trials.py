@@ -12,6 +12,7 @@ arm link touched the trunk or a leg at any step of it. The finger positions are 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Annotated
 
@@ -108,7 +109,7 @@ class TrialTracker:
     """
 
     def __init__(self, cfg: GripperCfg, robot: RobotDescription, num_trials: int, dt: float,
-                 device: torch.device | str = "cpu") -> None:
+                 device: torch.device | str = "cpu", contact_pair_names: Sequence[str] = ()) -> None:
         """All trials start now, running, fingers open.
 
         Args:
@@ -117,6 +118,8 @@ class TrialTracker:
             num_trials: Trials N.
             dt: Control step [s].
             device: Torch device of the per-trial tensors.
+            contact_pair_names: Names of the (arm link, body) pairs whose contacts :meth:`update_contact_pairs`
+                reports, in its column order; empty: the records name no pairs.
 
         Raises:
             ConfigError: when ``cfg.closed_margin`` exceeds the robot's finger stroke.
@@ -146,6 +149,9 @@ class TrialTracker:
         """(xy (N, 2) [m], yaw (N,) [rad]) of the base when the trials began (the first :meth:`update_base`)."""
         self.base_travel = torch.full((n,), math.nan, device=dev)
         self.base_yaw_change = torch.full((n,), math.nan, device=dev)
+        self.contact_pair_names = tuple(contact_pair_names)
+        self.contact_pairs_seen = torch.zeros(n, len(self.contact_pair_names), dtype=torch.bool, device=dev)
+        """(N, P) bool: the pairs of :attr:`contact_pair_names` that touched while the trial ran."""
 
     @property
     def running(self) -> torch.Tensor:
@@ -220,10 +226,16 @@ class TrialTracker:
         self.base_travel = torch.where(running, (xy - start_xy).norm(dim=-1), self.base_travel)
         self.base_yaw_change = torch.where(running, wrap_to_pi(yaw - start_yaw), self.base_yaw_change)
 
+    def update_contact_pairs(self, pairs: torch.Tensor, running: torch.Tensor) -> None:
+        """Note the (arm link, body) pairs (N, P) bool that touched in the step just simulated, for the trials of
+        ``running`` (N,) bool (those running through the step that did not fall in it)."""
+        self.contact_pairs_seen |= pairs & running.unsqueeze(-1)
+
     def records(self) -> list[dict[str, object]]:
         """One dict per trial: ``end``, ``success``, ``ttc_s`` (None unless successful), ``self_collision``,
         ``first_collision_s``, ``min_error_m``, ``final_error_m``, ``close_commands``, ``base_travel_m`` and
-        ``base_yaw_change_rad`` (None without :meth:`update_base`)."""
+        ``base_yaw_change_rad`` (None without :meth:`update_base`), ``collision_pairs`` (the names of the pairs that
+        touched, ``arm link-body``; None without :attr:`contact_pair_names`)."""
         out: list[dict[str, object]] = []
         for i in range(self.num_trials):
             ttc, first, final = float(self.ttc_s[i]), float(self.first_collision_s[i]), float(self.final_error[i])
@@ -237,6 +249,9 @@ class TrialTracker:
                 "close_commands": int(self.close_commands[i]),
                 "base_travel_m": _rounded(self.base_travel[i]),
                 "base_yaw_change_rad": _rounded(self.base_yaw_change[i]),
+                "collision_pairs": None if not self.contact_pair_names else
+                [name for name, seen in zip(self.contact_pair_names, self.contact_pairs_seen[i].tolist(), strict=True)
+                 if seen],
             })
         return out
 

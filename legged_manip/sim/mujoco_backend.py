@@ -401,6 +401,17 @@ class MujocoWorlds(StateViews):
         out[[w for part in hits for w in part]] = True
         return out
 
+    def contact_pairs(self, bodies_a: Sequence[int], bodies_b: Sequence[int], min_force: float = 0.0) -> torch.Tensor:
+        """(N, len(bodies_a), len(bodies_b)) bool: in the last physics step, body ``bodies_a[i]`` touched body
+        ``bodies_b[j]`` in that world with a contact force above ``min_force`` [N] (body indices in
+        :attr:`body_names`); :meth:`bodies_touching` is its any() over the pairs."""
+        hits = self._chunks.call("touching_pairs", [b + 1 for b in bodies_a], [b + 1 for b in bodies_b], min_force)
+        out = torch.zeros(self.num_envs, len(bodies_a), len(bodies_b), dtype=torch.bool)
+        for part in hits:
+            for w, i, j in part:
+                out[w, i, j] = True
+        return out
+
     def ground_touches(self, min_force: float = 1.0) -> torch.Tensor:
         """(N, B) bool: in the last physics step, body ``b`` (:attr:`body_names`) pressed a geom other than a foot
         sphere onto the ground with a contact force above ``min_force`` [N] (a calf's box, a knee, the trunk)."""

@@ -200,6 +200,31 @@ class Chunk:
 
 
 
+    def touching_pairs(self, bodies_a: Sequence[int], bodies_b: Sequence[int],
+                       min_force: float) -> list[tuple[int, int, int]]:
+        """(world, position in ``bodies_a``, position in ``bodies_b``) of every body pair of the two lists (MuJoCo
+        body ids) that touched with a contact force above ``min_force`` [N] in the last physics step, each once."""
+        pos_a = {b: i for i, b in enumerate(bodies_a)}
+        pos_b = {b: i for i, b in enumerate(bodies_b)}
+        hits, wrench = set(), np.zeros(6)
+        for w, d in self.datas.items():
+            m = self.models[w]
+            for i in range(d.ncon):
+                c = d.contact[i]
+                b1, b2 = int(m.geom_bodyid[c.geom1]), int(m.geom_bodyid[c.geom2])
+                if b1 in pos_a and b2 in pos_b:
+                    pair = (w, pos_a[b1], pos_b[b2])
+                elif b2 in pos_a and b1 in pos_b:
+                    pair = (w, pos_a[b2], pos_b[b1])
+                else:
+                    continue
+                if pair in hits:
+                    continue
+                mujoco.mj_contactForce(m, d, i, wrench)
+                if np.linalg.norm(wrench[:3]) > min_force:
+                    hits.add(pair)
+        return sorted(hits)
+
 def _serve(conn: Any, chunk: Chunk) -> None:
     """A worker process: run the chunk's methods as the main process asks, until it closes the pipe; each answer
     carries its request's number. Ctrl-C reaches the whole process group; the main process handles it (a

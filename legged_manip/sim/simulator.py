@@ -637,5 +637,28 @@ class WidowGo1Sim(StateViews):
 
 
 
+    def contact_pairs(self, bodies_a: Sequence[int], bodies_b: Sequence[int], min_force: float = 0.0) -> torch.Tensor:
+        """(N, len(bodies_a), len(bodies_b)) bool: in the last substep, body ``bodies_a[i]`` touched body
+        ``bodies_b[j]`` in that world with a contact force above ``min_force`` [N] (the contacts and rules of
+        :meth:`bodies_touching`, which is its any() over the pairs). Body indices are per world."""
+        nb, na, nbb = self._bodies_per_world, len(bodies_a), len(bodies_b)
+        shape0, shape1, count, force, shape_body = self._contacts_of_last_substep()
+        body0 = shape_body[shape0.clamp(min=0)]
+        body1 = shape_body[shape1.clamp(min=0)]
+        pos_a = torch.full((nb,), -1, dtype=torch.long, device=self.device)
+        pos_b = torch.full((nb,), -1, dtype=torch.long, device=self.device)
+        pos_a[list(bodies_a)] = torch.arange(na, device=self.device)
+        pos_b[list(bodies_b)] = torch.arange(nbb, device=self.device)
+        local0, local1 = body0.remainder(nb), body1.remainder(nb)
+        active = torch.arange(shape0.shape[0], device=self.device) < count
+        valid = active & (shape0 >= 0) & (shape1 >= 0) & (body0 >= 0) & (body1 >= 0) & (force > min_force)
+        world = body0.clamp(min=0) // nb
+        out = torch.zeros(self.num_envs * na * nbb, dtype=torch.bool, device=self.device)
+        for ia, ib in ((pos_a[local0], pos_b[local1]), (pos_a[local1], pos_b[local0])):
+            hit = valid & (ia >= 0) & (ib >= 0)
+            out[((world * na + ia.clamp(min=0)) * nbb + ib.clamp(min=0))[hit]] = True
+        return out.view(self.num_envs, na, nbb)
+
+
 
 __all__ = ["ROOT_COORDS", "ROOT_DOFS", "ROOT_POS", "ROOT_QUAT", "WidowGo1Sim"]

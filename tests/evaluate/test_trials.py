@@ -125,6 +125,16 @@ def test_base_travel_and_turn_since_the_trial_began() -> None:
     assert records[1]["base_travel_m"] == 0.0 and records[1]["base_yaw_change_rad"] == 0.0
 
 
+def test_contact_pairs_are_named_per_trial_while_it_runs() -> None:
+    """Pairs are noted only for the trials running through the step: trial 0 strikes pair b, then a after its end
+    (ignored); trial 1 strikes a. Without pair names the records hold None."""
+    assert TrialTracker(GripperCfg(), ROBOT, 1, DT).records()[0]["collision_pairs"] is None
+    tracker = TrialTracker(GripperCfg(), ROBOT, 2, DT, contact_pair_names=("a", "b"))
+    tracker.update_contact_pairs(torch.tensor([[False, True], [True, False]]), torch.tensor([True, True]))
+    tracker.update_contact_pairs(torch.tensor([[True, False], [False, False]]), torch.tensor([False, True]))
+    assert [r["collision_pairs"] for r in tracker.records()] == [["b"], ["a"]]
+
+
 def test_bad_gripper_config_names_the_field() -> None:
     with pytest.raises(ConfigError, match=r"gripper\.tolerance"):
         GripperCfg(tolerance=-0.01)

@@ -186,3 +186,29 @@ def test_ground_touches_agree(sims) -> None:
         touching[backend] = {name for name, t in zip(sim.body_names, touches.tolist(), strict=True) if t}
     assert {"FR_hip", "RR_hip"} <= touching["mujoco"], touching
     assert touching["newton"] == touching["mujoco"]
+
+
+@pytest.mark.slow
+def test_contact_pairs_agree(sims) -> None:
+    """The robot on its feet, the arm folded back onto the trunk (shoulder -1.88, elbow 1.6 rad): both backends
+    report the upper arm on the trunk among the (arm link, body) pairs, the same pairs, and bodies_touching is their
+    any()."""
+    from legged_manip.bench.parity import _default_joints, _reset_to_default
+    from legged_manip.robot import arm_and_body_indices
+
+    pairs = {}
+    for backend, sim in sims.items():
+        robot = sim.robot
+        arm, body = arm_and_body_indices(sim.body_names, robot)
+        q = _default_joints(sim, 1)[0][0].clone()
+        q[robot.arm_slice] = torch.tensor([0.0, -1.88, 1.6, 0.0, 0.0, 0.0])
+        _reset_to_default(sim, torch.tensor([[0.0, 0.0, 0.33, 0.0, 0.0, 0.0, 1.0]]), torch.zeros(1, 6), q)
+        sim.q_target[0] = q[: robot.num_actuated]
+        for _ in range(3):
+            sim.step()
+        touching = sim.contact_pairs(arm, body)
+        assert touching.shape == (1, len(arm), len(body))
+        assert sim.bodies_touching(arm, body).tolist() == touching.flatten(1).any(dim=-1).tolist()
+        pairs[backend] = {(sim.body_names[arm[i]], sim.body_names[body[j]]) for i, j in touching[0].nonzero().tolist()}
+    assert ("upper_arm_link", "trunk") in pairs["mujoco"], pairs
+    assert pairs["newton"] == pairs["mujoco"]
