@@ -61,6 +61,10 @@ class TrainArgs:
     init_from_critic: bool = True
     """With ``init_from``, also take the checkpoint's critic; ``--no-init-from-critic`` starts a fresh critic (e.g.
     when ``--env.critic-base-velocity`` changes its input)."""
+    init_from_env_state: bool = True
+    """With ``init_from``, also restore the env state the checkpoint saved: the terrain curriculum's levels, when
+    this run has a curriculum with the same number of envs and rows (otherwise nothing changes), so a fine-tune of a
+    curriculum run starts on the rows its source reached; ``--no-init-from-env-state`` starts at the initial levels."""
     torch_threads: int = 0
     """Intra-op threads of the training process's torch. 0: chosen for the cores there are: with the MuJoCo C backend
     the cores the worker processes leave (at least 1; they take all by default), else torch's own default. torch's

@@ -257,6 +257,20 @@ def init_networks(runner: Any, path: Path, device: str, critic: bool = True) -> 
                           f"the actor and critic configs must match the checkpoint's run") from None
 
 
+def init_env_state(env: Any, path: Path) -> bool:
+    """Hand the env state saved in checkpoint ``path`` (``infos["env_state"]``, e.g. the curriculum's levels) to
+    ``env.load_state_dict`` (``--init-from`` with ``--init-from-env-state``); False when the checkpoint holds none or
+    the env keeps no state. The env itself ignores a state that does not fit it."""
+    import torch
+
+    infos = torch.load(path, weights_only=False, map_location="cpu").get("infos")
+    restore = getattr(env, "load_state_dict", None)
+    if not callable(restore) or not isinstance(infos, dict) or "env_state" not in infos:
+        return False
+    restore(infos["env_state"])
+    return True
+
+
 class MetricsWriter:
     """Per-iteration scalars to ``metrics.csv`` and a one-line summary on the console (an iteration callback)."""
 
@@ -490,6 +504,10 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None, exit_
         note = beta_restart_note(source, float(runner.alg.current_beta))
         if note:
             print(note, flush=True)
+        if args.init_from_env_state and init_env_state(env, source) and args.env.curriculum.enabled:
+            levels = env.terrain_levels.float()
+            print(f"terrain levels from {source.name}: mean row {float(levels.mean()):.2f}, highest "
+                  f"{int(levels.max())} (--no-init-from-env-state starts at the initial levels)", flush=True)
     if resume_from is not None:
         runner.load(str(resume_from), map_location=args.device)  # a GPU run may resume on another device
         start = runner.current_learning_iteration + 1 if runner.current_learning_iteration is not None else 0

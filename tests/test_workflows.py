@@ -1129,3 +1129,32 @@ def test_init_from_warns_when_beta_restarts_below_the_checkpoints(tmp_path: Path
     lone = tmp_path / "model_7.pt"
     lone.write_bytes(b"")
     assert train.source_beta(lone) is None and train.beta_restart_note(lone, 0.0) is None
+
+
+def test_init_from_hands_the_checkpoints_env_state_to_the_env(tmp_path: Path) -> None:
+    """``init_env_state`` gives the env the curriculum levels a checkpoint saved (``infos["env_state"]``), and the
+    task env takes them only when its curriculum has the same envs and rows; a checkpoint without env state, or an
+    env that keeps none, changes nothing."""
+    import dataclasses
+
+    import torch
+
+    from legged_manip.envs.widow_go1_env import WidowGo1Env
+    from legged_manip.tasks.widow_go1 import widow_go1_env_cfg
+
+    saved = tmp_path / "model_5.pt"
+    torch.save({"infos": {"env_state": {"terrain_levels": torch.tensor([3, 1])}}}, saved)
+    bare = tmp_path / "model_6.pt"
+    torch.save({"infos": None}, bare)
+    cfg = widow_go1_env_cfg(num_envs=2)
+    terrain = dataclasses.replace(cfg.sim.terrain, kind="rough", levels=4)
+    cfg = dataclasses.replace(cfg, sim=dataclasses.replace(cfg.sim, backend="mujoco", num_workers=1, terrain=terrain),
+                              curriculum=dataclasses.replace(cfg.curriculum, enabled=True))
+    env = WidowGo1Env(cfg)
+    try:
+        assert env.terrain_levels.tolist() == [0, 0]
+        assert not train.init_env_state(env, bare) and env.terrain_levels.tolist() == [0, 0]
+        assert train.init_env_state(env, saved) and env.terrain_levels.tolist() == [3, 1]
+    finally:
+        env.close()
+    assert not train.init_env_state(object(), saved)  # an env without state
