@@ -122,6 +122,9 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--seed", type=int, default=e.seed, help="seed of start states and randomization")
     c.add_argument("--device", default=e.device, help="cpu or cuda:<k>")
     c.add_argument("--terrain", choices=TERRAINS, default=e.terrain, help="ground")
+    c.add_argument("--roughness", type=float, default=e.roughness, metavar="SHARE",
+                   help="with --terrain rough: the share of the task's noise amplitude, in (0, 1] (default 1: the "
+                        "task's ground; 0.5: every height halved)")
     c.add_argument("--randomization", action="store_true", help="keep the task's dynamics randomization")
     c.add_argument("--backend", choices=BACKENDS, default=None,
                    help="simulation backend (mujoco: MuJoCo C on CPU threads, --device cpu; default: the run's)")
@@ -163,7 +166,8 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, PickupCfg | Command
         extra = {"commands": tuple(tuple(c) for c in ns.command_list)} if ns.command_list else {}
         return ns, CommandsEvalCfg(worlds_per_command=ns.worlds, measure_s=ns.seconds, seed=ns.seed,
                                    device=ns.device, terrain=ns.terrain, randomize_dynamics=ns.randomization,
-                                   backend=ns.backend or "", home_sphere=tuple(ns.ee_goal), **extra)
+                                   backend=ns.backend or "", home_sphere=tuple(ns.ee_goal), roughness=ns.roughness,
+                                   **extra)
     if not ns.run_dir and ns.baseline == "none":
         raise ConfigError("nothing to evaluate: give a run directory, or --baseline ik")
     _check_run_dir(ns.run_dir)
@@ -206,6 +210,8 @@ def commands_folder_name(cfg: CommandsEvalCfg, run_backend: str) -> str:
         parts.append(cfg.backend)
     if cfg.terrain != default.terrain:
         parts.append(cfg.terrain)
+    if cfg.roughness != default.roughness:
+        parts.append(f"x{cfg.roughness:g}")
     if tuple(cfg.home_sphere) != tuple(default.home_sphere):
         parts.append("ee" + "_".join(f"{v:+.2f}" for v in cfg.home_sphere))
     if cfg.seed != default.seed:
@@ -304,10 +310,11 @@ def commands(ns: argparse.Namespace, cfg: CommandsEvalCfg) -> dict[str, Any]:
     backend = cfg.backend or train_args.env.sim.backend
     out = output_folder(ns, commands_folder_name(cfg, train_args.env.sim.backend))
     simulator = "Newton" if backend == "newton" else "MuJoCo C worlds"
+    ground = f"{cfg.terrain} ground" + (f" at {cfg.roughness:g} of its amplitude" if cfg.roughness != 1.0 else "")
     measured = (f"{cfg.measure_s} s measured" if stopped is None else
                 f"interrupted (Ctrl-C) after {stopped.measured_s:.2f} s of the {cfg.measure_s} s measured")
     header = (f"Command following (simulation, {simulator}): {ns.run_dir}; {count(cfg.worlds_per_command, 'world')} "
-              f"per command, {cfg.settle_s} s settling, {measured}, {cfg.terrain} ground, seed "
+              f"per command, {cfg.settle_s} s settling, {measured}, {ground}, seed "
               f"{cfg.seed}, randomization {'on' if cfg.randomize_dynamics else 'off'}, device {cfg.device}, EE goal "
               f"(l, p, y) {tuple(cfg.home_sphere)}; policy: {described[0]}")
     path = write_results(results, out, cfg, header, None if stopped is None else stopped.measured_s)

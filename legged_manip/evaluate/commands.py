@@ -38,6 +38,7 @@ COMMANDS_PATH = "commands"
 COMMANDS_FLAGS: dict[str, str] = {
     "worlds_per_command": "--worlds", "measure_s": "--seconds", "seed": "--seed", "device": "--device",
     "terrain": "--terrain", "commands": "--command", "backend": "--backend", "home_sphere": "--ee-goal",
+    "roughness": "--roughness",
 }
 """Field path -> the flag of ``python -m legged_manip.evaluate commands`` that sets it."""
 
@@ -80,6 +81,9 @@ class CommandsEvalCfg:
     """Simulation and policy device."""
     terrain: Annotated[str, Check(_terrain)] = "flat"
     """``flat``, ``rough`` (the task's terrain) or ``reference`` (the authors' released field)."""
+    roughness: Annotated[float, Range(0.0, 1.0, low_open=True)] = 1.0
+    """With ``terrain`` rough: the share of the task's noise amplitude (1: the task's ground at full roughness,
+    where the curriculum's last row is; 0.5: every height halved)."""
     randomize_dynamics: bool = False
     """Keep the task's randomization of friction, base mass and COM, payload and motor strength."""
     home_sphere: Annotated[tuple[float, float, float], Range(-math.pi, math.pi)] = (0.5, 0.35, 0.0)
@@ -223,7 +227,7 @@ def run_commands(env_cfg: EnvCfg, cfg: CommandsEvalCfg, load_policy: Callable[[A
     eval_cfg = evaluation_env_cfg(env_cfg, num_envs=n, device=cfg.device, seed=cfg.seed, terrain=cfg.terrain,
                                   randomize_dynamics=cfg.randomize_dynamics,
                                   episode_length_s=cfg.settle_s + cfg.measure_s + 1.0, fall_tilt=cfg.fall_tilt,
-                                  backend=cfg.backend)
+                                  backend=cfg.backend, roughness=cfg.roughness)
     started = time.monotonic()
     env = make_env(eval_cfg)
     policy = load_policy(env)

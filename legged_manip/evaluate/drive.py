@@ -28,7 +28,7 @@ TERRAINS = TERRAIN_KINDS
 
 def evaluation_env_cfg(env_cfg: EnvCfg, *, num_envs: int, device: str, seed: int, terrain: str = "flat",
                        randomize_dynamics: bool = True, episode_length_s: float = 30.0,
-                       fall_tilt: float = 1.0, backend: str = "") -> EnvCfg:
+                       fall_tilt: float = 1.0, backend: str = "", roughness: float = 1.0) -> EnvCfg:
     """The task's env config turned into an evaluation's: ``num_envs`` worlds, no pushes, commands from outside
     (the EE goal's ``world_fixed_share`` off: the driver writes the goal in the current goal frame).
 
@@ -45,13 +45,20 @@ def evaluation_env_cfg(env_cfg: EnvCfg, *, num_envs: int, device: str, seed: int
         fall_tilt: Roll or pitch [rad] at which the robot counts as fallen (the task's tilt rule, which ends
             training episodes at 0.2 rad on the side away from the goal, is relaxed to this).
         backend: Simulation backend, ``newton`` or ``mujoco`` (``--env.sim.backend``); empty: the run's.
+        roughness: ``rough`` only: the share of the task's noise amplitude the ground has (1: the task's ground,
+            0.5: every height halved), to see how rough a ground a policy still walks on.
     """
     if terrain not in TERRAINS:
         raise ConfigError(f"--terrain: {terrain!r} must be one of {list(TERRAINS)}")
     if backend not in ("", *BACKENDS):
         raise ConfigError(f"--backend: {backend!r} must be one of {list(BACKENDS)}")
-    sim = dataclasses.replace(env_cfg.sim, num_envs=num_envs, device=device, seed=seed,
-                              terrain=dataclasses.replace(env_cfg.sim.terrain, kind=terrain, levels=1),
+    if not 0.0 < roughness <= 1.0:
+        raise ConfigError(f"--roughness: {roughness!r} must be in (0, 1]")
+    if roughness != 1.0 and terrain != "rough":
+        raise ConfigError(f"--roughness: {roughness!r} applies to --terrain rough only (got {terrain!r})")
+    ground = dataclasses.replace(env_cfg.sim.terrain, kind=terrain, levels=1,
+                                 amplitude=env_cfg.sim.terrain.amplitude * roughness)
+    sim = dataclasses.replace(env_cfg.sim, num_envs=num_envs, device=device, seed=seed, terrain=ground,
                               backend=backend or env_cfg.sim.backend)
     velocity = dataclasses.replace(env_cfg.commands.velocity, lin_vel_x_range=(0.0, 0.0),
                                    ang_vel_yaw_range=(0.0, 0.0), resampling_time=NEVER_S)

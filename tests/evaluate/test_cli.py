@@ -86,6 +86,27 @@ def test_evaluation_env_on_the_mujoco_backend() -> None:
 
 
 
+def test_evaluation_ground_at_a_share_of_its_roughness() -> None:
+    """``--roughness`` scales the rough ground's noise amplitude (the task's 0.15 m to 0.075 m at 0.5), one row of it
+    everywhere; out of (0, 1], or on another ground, it is refused by name before anything is built."""
+    from legged_manip.evaluate.commands import CommandsEvalCfg
+    from legged_manip.evaluate.drive import evaluation_env_cfg
+    from legged_manip.tasks.widow_go1 import widow_go1_env_cfg
+
+    base = widow_go1_env_cfg(num_envs=4)
+    half = evaluation_env_cfg(base, num_envs=2, device="cpu", seed=0, terrain="rough", roughness=0.5).sim.terrain
+    assert (half.kind, half.levels) == ("rough", 1)
+    assert half.amplitude == pytest.approx(0.5 * base.sim.terrain.amplitude) == pytest.approx(0.075)
+    assert evaluation_env_cfg(base, num_envs=2, device="cpu", seed=0, terrain="rough").sim.terrain.amplitude == \
+        base.sim.terrain.amplitude
+    with pytest.raises(ConfigError, match=r"--roughness: 0\.5 applies to --terrain rough only"):
+        evaluation_env_cfg(base, num_envs=2, device="cpu", seed=0, terrain="flat", roughness=0.5)
+    with pytest.raises(ConfigError, match=r"--roughness: 1\.5 must be in"):
+        evaluation_env_cfg(base, num_envs=2, device="cpu", seed=0, terrain="rough", roughness=1.5)
+    with pytest.raises(ConfigError, match="--roughness"):
+        CommandsEvalCfg(terrain="rough", roughness=0.0)
+
+
 def test_evaluation_env_writes_the_goal_itself() -> None:
     """A run trained with world-fixed goals is evaluated with the share off (the driver re-expresses a world goal in
     the current frame every step; the env must not move it again); the other goal settings stay the run's."""

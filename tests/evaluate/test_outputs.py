@@ -89,6 +89,7 @@ def test_commands_with_other_settings_keep_both_tables() -> None:
     assert commands_folder_name(side, "newton") == "commands_ee+0.60_-0.60_+1.00"
     assert commands_folder_name(CommandsEvalCfg(backend="mujoco", terrain="rough", seed=3), "newton") == \
         "commands_mujoco_rough_seed3"
+    assert commands_folder_name(CommandsEvalCfg(terrain="rough", roughness=0.5), "newton") == "commands_rough_x0.5"
 
 
 def test_pickup_on_the_shipped_policy_writes_under_logs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
