@@ -1,0 +1,25 @@
+- started: '2026-12-24T06:51:27+00:00'
+  command: python -m legged_manip.train widow_go1 --preset cpu-mujoco --agent.max-iterations
+    1000 --agent.algorithm.beta-schedule.duration 300 --env.critic-base-velocity --env.rewards.terms.tracking-lin-vel-x-l1.weight
+    2.0 --env.rewards.terms.tracking-ang-vel-yaw-exp.weight 1.2 --agent.algorithm.no-mixing
+    --agent.seed 3 --device cpu --run-dir logs/sweeps/advantage_mixing_cpu/no_mixing_seed3
+  device: cpu
+  device_name: cpu
+  versions:
+    torch: 2.13.0+cpu
+    warp-lang: 1.20.1
+    newton: 1.8.0
+    mujoco: 3.17.0
+    mujoco-warp: 3.17.0
+    rsl-rl-lib: 6.1.0
+- started: '2026-12-24T07:27:17+00:00'
+  command: python -m legged_manip.train --resume logs/sweeps/advantage_mixing_cpu/no_mixing_seed3
+  device: cpu
+  device_name: cpu
+  versions:
+    torch: 2.13.0+cpu
+    warp-lang: 1.20.1
+    newton: 1.8.0
+    mujoco: 3.17.0
+    mujoco-warp: 3.17.0
+    rsl-rl-lib: 6.1.0

@@ -1,0 +1,12 @@
+task: widow_go1
+preset: cpu-mujoco
+device: cpu
+run_name: ''
+run_dir: logs/sweeps/advantage_mixing_cpu/no_mixing_seed3
+logs_dir: logs
+init_from: ''
+init_from_critic: true
+torch_threads: 0
+plot: true
+rsl_rl_console: false
+requested_use_cuda_graph: true
