@@ -10,6 +10,9 @@
 #
 #     OMP_NUM_THREADS=1 nice -n 10 python -m legged_manip.sweep sweeps/roa_rma_expert_cpu.yaml --no-aggregate
 #
+# beta (advantage mixing) keeps the task's ramp over 3000 updates in all three runs (0.33 at iteration 999), unlike
+# sweeps/advantage_mixing_cpu.yaml's 300: the three modes share it, so their phi - mu gaps compare.
+#
 # Two runs train at once (devices: cpu twice, each a train subprocess logging to <run>.log): a run leaves its
 # two cores half idle (the PPO update, one thread, about as long as the rollout, while the MuJoCo workers wait), so
 # two together train about 1.6-2x the samples per second of one (2,550 alone; 2,260 + 1,880 side by side,
