@@ -1,0 +1,3 @@
+- time: '2026-12-24T10:01:20'
+  checkpoint: model_436.pt
+  changes: {}
