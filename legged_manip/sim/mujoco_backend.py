@@ -395,16 +395,14 @@ class MujocoWorlds(StateViews):
 
     def bodies_touching(self, bodies_a: Sequence[int], bodies_b: Sequence[int], min_force: float = 0.0) -> torch.Tensor:
         """(N,) bool: in the last physics step, a body of ``bodies_a`` touched a body of ``bodies_b`` in that world
-        with a contact force above ``min_force`` [N] (body indices in :attr:`body_names`)."""
-        hits = self._chunks.call("touching", {b + 1 for b in bodies_a}, {b + 1 for b in bodies_b}, min_force)
-        out = torch.zeros(self.num_envs, dtype=torch.bool)
-        out[[w for part in hits for w in part]] = True
-        return out
+        with a contact force above ``min_force`` [N] (the any() of :meth:`contact_pairs`; indices in
+        :attr:`body_names`)."""
+        return self.contact_pairs(bodies_a, bodies_b, min_force).flatten(1).any(dim=-1)
 
     def contact_pairs(self, bodies_a: Sequence[int], bodies_b: Sequence[int], min_force: float = 0.0) -> torch.Tensor:
         """(N, len(bodies_a), len(bodies_b)) bool: in the last physics step, body ``bodies_a[i]`` touched body
         ``bodies_b[j]`` in that world with a contact force above ``min_force`` [N] (body indices in
-        :attr:`body_names`); :meth:`bodies_touching` is its any() over the pairs."""
+        :attr:`body_names`)."""
         hits = self._chunks.call("touching_pairs", [b + 1 for b in bodies_a], [b + 1 for b in bodies_b], min_force)
         out = torch.zeros(self.num_envs, len(bodies_a), len(bodies_b), dtype=torch.bool)
         for part in hits:

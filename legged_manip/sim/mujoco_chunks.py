@@ -181,25 +181,6 @@ class Chunk:
                     hits.add((w, int(m.geom_bodyid[other])))
         return sorted(hits)
 
-    def touching(self, bodies_a: set[int], bodies_b: set[int], min_force: float) -> list[int]:
-        """The chunk's worlds where a body of ``bodies_a`` touched one of ``bodies_b`` (MuJoCo body ids) with a
-        contact force above ``min_force`` [N] in the last physics step."""
-        hits, wrench = [], np.zeros(6)
-        for w, d in self.datas.items():
-            m = self.models[w]
-            for i in range(d.ncon):
-                c = d.contact[i]
-                b1, b2 = m.geom_bodyid[c.geom1], m.geom_bodyid[c.geom2]
-                if not ((b1 in bodies_a and b2 in bodies_b) or (b1 in bodies_b and b2 in bodies_a)):
-                    continue
-                mujoco.mj_contactForce(m, d, i, wrench)
-                if np.linalg.norm(wrench[:3]) > min_force:
-                    hits.append(w)
-                    break
-        return hits
-
-
-
     def touching_pairs(self, bodies_a: Sequence[int], bodies_b: Sequence[int],
                        min_force: float) -> list[tuple[int, int, int]]:
         """(world, position in ``bodies_a``, position in ``bodies_b``) of every body pair of the two lists (MuJoCo
@@ -224,6 +205,7 @@ class Chunk:
                 if np.linalg.norm(wrench[:3]) > min_force:
                     hits.add(pair)
         return sorted(hits)
+
 
 def _serve(conn: Any, chunk: Chunk) -> None:
     """A worker process: run the chunk's methods as the main process asks, until it closes the pipe; each answer

@@ -614,33 +614,19 @@ class WidowGo1Sim(StateViews):
         return wp.to_torch(self.solver.mjw_data.nacon)[0].clone()
 
     def bodies_touching(self, bodies_a: Sequence[int], bodies_b: Sequence[int], min_force: float = 0.0) -> torch.Tensor:
-        """(N,) bool: in the last substep, a body of ``bodies_a`` touched a body of ``bodies_b`` in that world.
-
-        Reads the solver's contacts (MuJoCo-Warp's, exported into :attr:`contacts` on the last substep) and counts a
-        pair when the norm of its contact force exceeds ``min_force`` [N]; pairs merely within the detection gap
-        carry no force and do not count. Body indices are per world (positions in :attr:`body_names`).
+        """(N,) bool: in the last substep, a body of ``bodies_a`` touched a body of ``bodies_b`` in that world (the
+        any() of :meth:`contact_pairs` over the pairs). Body indices are per world (positions in :attr:`body_names`).
         """
-        nb = self._bodies_per_world
-        shape0, shape1, count, force, shape_body = self._contacts_of_last_substep()
-        body0 = shape_body[shape0.clamp(min=0)]
-        body1 = shape_body[shape1.clamp(min=0)]
-        in_a = torch.zeros(nb, dtype=torch.bool, device=self.device)
-        in_b = torch.zeros(nb, dtype=torch.bool, device=self.device)
-        in_a[list(bodies_a)] = True
-        in_b[list(bodies_b)] = True
-        local0, local1 = body0.remainder(nb), body1.remainder(nb)
-        pair = (in_a[local0] & in_b[local1]) | (in_b[local0] & in_a[local1])
-        active = torch.arange(shape0.shape[0], device=self.device) < count
-        hit = active & (shape0 >= 0) & (shape1 >= 0) & (body0 >= 0) & (body1 >= 0) & pair & (force > min_force)
-        hits = torch.zeros(self.num_envs, device=self.device).index_add_(0, body0.clamp(min=0) // nb, hit.float())
-        return hits > 0
-
-
+        return self.contact_pairs(bodies_a, bodies_b, min_force).flatten(1).any(dim=-1)
 
     def contact_pairs(self, bodies_a: Sequence[int], bodies_b: Sequence[int], min_force: float = 0.0) -> torch.Tensor:
         """(N, len(bodies_a), len(bodies_b)) bool: in the last substep, body ``bodies_a[i]`` touched body
-        ``bodies_b[j]`` in that world with a contact force above ``min_force`` [N] (the contacts and rules of
-        :meth:`bodies_touching`, which is its any() over the pairs). Body indices are per world."""
+        ``bodies_b[j]`` in that world. Body indices are per world.
+
+        Reads the solver's contacts (MuJoCo-Warp's, exported into :attr:`contacts` on the last substep) and counts a
+        pair when the norm of its contact force exceeds ``min_force`` [N]; pairs merely within the detection gap
+        carry no force and do not count. No host sync: the contacts that match no pair go to a spare slot.
+        """
         nb, na, nbb = self._bodies_per_world, len(bodies_a), len(bodies_b)
         shape0, shape1, count, force, shape_body = self._contacts_of_last_substep()
         body0 = shape_body[shape0.clamp(min=0)]
@@ -653,12 +639,12 @@ class WidowGo1Sim(StateViews):
         active = torch.arange(shape0.shape[0], device=self.device) < count
         valid = active & (shape0 >= 0) & (shape1 >= 0) & (body0 >= 0) & (body1 >= 0) & (force > min_force)
         world = body0.clamp(min=0) // nb
-        out = torch.zeros(self.num_envs * na * nbb, dtype=torch.bool, device=self.device)
+        spare = self.num_envs * na * nbb
+        out = torch.zeros(spare + 1, dtype=torch.bool, device=self.device)
         for ia, ib in ((pos_a[local0], pos_b[local1]), (pos_a[local1], pos_b[local0])):
             hit = valid & (ia >= 0) & (ib >= 0)
-            out[((world * na + ia.clamp(min=0)) * nbb + ib.clamp(min=0))[hit]] = True
-        return out.view(self.num_envs, na, nbb)
-
+            out.scatter_(0, torch.where(hit, (world * na + ia.clamp(min=0)) * nbb + ib.clamp(min=0), spare), True)
+        return out[:spare].view(self.num_envs, na, nbb)
 
 
 __all__ = ["ROOT_COORDS", "ROOT_DOFS", "ROOT_POS", "ROOT_QUAT", "WidowGo1Sim"]
