@@ -394,6 +394,12 @@ class EnvCfg:
     the velocity-tracking reward is then a function of what the critic sees (legged_gym's critic observes it; the
     reference code's critic reads s_t and e_t only, and no part of s_t measures the base's velocity). The policy's
     input is unchanged, so a policy trained with it deploys as any other. Ours; off by default."""
+    critic_height_scan: bool = False
+    """Append a height scan to the critic's input (after the base velocity when both are on): the base's height
+    above the ground at 35 points of a 0.9 m x 0.6 m grid around it in its yaw frame, less ``reset.base_height``
+    (:func:`legged_manip.envs.observations.height_scan`). On rough ground the critic then knows the ground the
+    returns depend on (legged_gym's critic and policy see such heights; the reference task's are blind). The
+    policy stays blind and deploys as any other. Ours; off by default."""
 
     def __post_init__(self) -> None:
         """Validate the whole tree (flags ``--env.*``)."""

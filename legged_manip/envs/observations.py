@@ -7,7 +7,7 @@ then the fingers; :func:`obs_layouts` builds the layouts of one robot.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import torch
@@ -126,6 +126,47 @@ def compute_policy_obs(layouts: ObsLayouts, *, roll: torch.Tensor, pitch: torch.
             "ee_goal_orn_delta": torch.zeros_like(ee_goal_sphere),
         }
     )
+
+
+HEIGHT_SCAN_X = (-0.45, -0.3, -0.15, 0.0, 0.15, 0.3, 0.45)
+"""Forward offsets [m] of the critic's height-scan points from the base, in the base's yaw frame."""
+HEIGHT_SCAN_Y = (-0.3, -0.15, 0.0, 0.15, 0.3)
+"""Lateral offsets [m] of the height-scan points (symmetric: the mirror maps y to -y)."""
+HEIGHT_SCAN_DIM = len(HEIGHT_SCAN_X) * len(HEIGHT_SCAN_Y)
+"""Width of the height scan (points x-major: all y of the first x, then the next x)."""
+
+
+def height_scan_points() -> torch.Tensor:
+    """(HEIGHT_SCAN_DIM, 2) offsets (x, y) [m] of the scan points in the base's yaw frame, x-major."""
+    xs, ys = torch.tensor(HEIGHT_SCAN_X), torch.tensor(HEIGHT_SCAN_Y)
+    return torch.stack(torch.meshgrid(xs, ys, indexing="ij"), dim=-1).reshape(-1, 2)
+
+
+def height_scan_mirror() -> tuple[tuple[int, float], ...]:
+    """The left-right mirror of the height scan as ``(source, sign)`` pairs: point (x, y) takes (x, -y)."""
+    ny = len(HEIGHT_SCAN_Y)
+    return tuple((ix * ny + (ny - 1 - iy), 1.0) for ix in range(len(HEIGHT_SCAN_X)) for iy in range(ny))
+
+
+def height_scan(root_pos: torch.Tensor, yaw: torch.Tensor, terrain_height: Callable[[torch.Tensor], torch.Tensor],
+                points: torch.Tensor, offset: float = 0.0) -> torch.Tensor:
+    """The base's height [m] above the ground at each scan point less ``offset``, clipped to [-1, 1] (legged_gym's
+    measured heights, unscaled and with the opposite sign: a bump ahead reads lower).
+
+    Args:
+        root_pos: (N, 3) base positions in the world [m].
+        yaw: (N,) base yaw [rad]; the points turn with it (roll and pitch do not tilt them).
+        terrain_height: Ground height under world xy (..., 2) -> (...), e.g. ``sim.terrain_height``.
+        points: (P, 2) offsets in the base's yaw frame, e.g. :func:`height_scan_points`.
+        offset: Subtracted from every height [m] (the nominal base height, so that flat ground reads about 0).
+
+    Returns:
+        (N, P) base z minus the ground height under each point, minus ``offset``.
+    """
+    c, s = torch.cos(yaw).unsqueeze(-1), torch.sin(yaw).unsqueeze(-1)  # (N, 1)
+    px, py = points[:, 0].to(root_pos), points[:, 1].to(root_pos)
+    world_xy = torch.stack((root_pos[:, :1] + c * px - s * py, root_pos[:, 1:2] + s * px + c * py), dim=-1)
+    return (root_pos[:, 2:3] - terrain_height(world_xy) - offset).clamp(-1.0, 1.0)
 
 
 class HistoryBuffer:

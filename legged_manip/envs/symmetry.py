@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import torch
 from tensordict import TensorDict
 
-from legged_manip.envs.observations import Layout
+from legged_manip.envs.observations import Layout, height_scan_mirror
 from legged_manip.robot import RobotDescription
 
 
@@ -65,7 +65,7 @@ def block_rules(robot: RobotDescription) -> dict[str, tuple[tuple[int, float], .
     """The mirror of every named observation block, as ``(source, sign)`` pairs local to the block.
 
     Blocks of :func:`legged_manip.obs_layout.policy_blocks`, :func:`~legged_manip.obs_layout.privileged_blocks` and
-    the critic's base velocity (``base_lin_vel``).
+    the critic's extra inputs (``base_lin_vel``, ``height_scan``).
     """
     joints = robot.joint_mirror()
     actuated = joints[: robot.num_actuated]
@@ -87,8 +87,9 @@ def block_rules(robot: RobotDescription) -> dict[str, tuple[tuple[int, float], .
         "payload": _signs(1.0),
         "friction": _signs(1.0),
         "motor_strength": tuple((j, 1.0) for j, _ in actuated),  # a gain per joint: it moves with its joint
-        # the critic's extra input
+        # the critic's extra inputs
         "base_lin_vel": _signs(1.0, -1.0, 1.0),
+        "height_scan": height_scan_mirror(),  # point (x, y) takes (x, -y)
     }
 
 
@@ -119,7 +120,8 @@ class TaskMirror:
         robot: The robot (it must declare its mirror, :meth:`RobotDescription.joint_mirror`).
         policy: The layout of s_t (also each frame of the history).
         privileged: The layout of e_t.
-        critic_blocks: The critic input's blocks in order: s_t's, e_t's, then ``("base_lin_vel", 3)`` if present.
+        critic_blocks: The critic input's blocks in order: s_t's, e_t's, then the extra ones
+            (:meth:`legged_manip.envs.widow_go1_env.WidowGo1Env.critic_blocks`).
         default_joint_pos: The pose joint offsets are taken from (20,); it must be its own mirror, else the
             mirrored offsets would not be offsets of the mirrored pose.
         device: Where the permutations live.

@@ -27,9 +27,12 @@ from legged_manip.envs import terminations as term
 from legged_manip.envs.config import FIELD_EDGE_MARGIN, EnvCfg
 from legged_manip.envs.curriculum import initial_levels, update_levels
 from legged_manip.envs.observations import (
+    HEIGHT_SCAN_DIM,
     OBS_CLAMP,
     HistoryBuffer,
     compute_policy_obs,
+    height_scan,
+    height_scan_points,
     obs_layouts,
 )
 from legged_manip.envs.randomization import privileged_obs, push_velocities, sample_randomization
@@ -142,12 +145,14 @@ class WidowGo1Env(VecEnv):
         contact query costs a pass over each world's contacts a step)."""
         self.nonfinite_resets = torch.zeros((), dtype=torch.long, device=dev)
         """Envs reset because their state turned non-finite, since construction."""
+        self._scan_points = height_scan_points().to(dev)
+        """(P, 2) height-scan offsets in the base's yaw frame (``critic_height_scan``)."""
         # Spaces (gymnasium), from the named layouts.
         box = lambda *shape: gym.spaces.Box(-np.inf, np.inf, shape=shape, dtype=np.float32)  # noqa: E731
         self.observation_space = gym.spaces.Dict({
             "policy": box(policy_dim), "privileged": box(privileged_dim),
             "history": box(cfg.history_length, policy_dim),
-            "critic": box(policy_dim + privileged_dim + (CRITIC_VELOCITY_DIM if cfg.critic_base_velocity else 0)),
+            "critic": box(sum(width for _, width in self.critic_blocks)),
         })
         """Per-env observation space of each group (the batch dimension is not included)."""
         clip = cfg.control.action_clip
@@ -210,11 +215,19 @@ class WidowGo1Env(VecEnv):
         Raises:
             ValueError: the robot declares no mirror.
         """
-        critic_blocks = self.obs_layouts.policy.blocks + self.obs_layouts.privileged.blocks
-        if self.cfg.critic_base_velocity:
-            critic_blocks += (("base_lin_vel", CRITIC_VELOCITY_DIM),)
-        return TaskMirror(self.robot, self.obs_layouts.policy, self.obs_layouts.privileged, critic_blocks,
+        return TaskMirror(self.robot, self.obs_layouts.policy, self.obs_layouts.privileged, self.critic_blocks,
                           self.default_joint_pos, self.device)
+
+    @property
+    def critic_blocks(self) -> tuple[tuple[str, int], ...]:
+        """The critic input's blocks ``(name, width)`` in order: s_t's, e_t's, then the base velocity
+        (``critic_base_velocity``) and the height scan (``critic_height_scan``) when on."""
+        blocks = self.obs_layouts.policy.blocks + self.obs_layouts.privileged.blocks
+        if self.cfg.critic_base_velocity:
+            blocks += (("base_lin_vel", CRITIC_VELOCITY_DIM),)
+        if self.cfg.critic_height_scan:
+            blocks += (("height_scan", HEIGHT_SCAN_DIM),)
+        return blocks
 
     def get_observations(self) -> TensorDict:
         """The observations of the current step (no reset, no stepping)."""
@@ -484,6 +497,10 @@ class WidowGo1Env(VecEnv):
         critic = (policy, privileged)
         if self.cfg.critic_base_velocity:
             critic += (torch.nan_to_num(state["lin_vel_b"]).clamp(-OBS_CLAMP, OBS_CLAMP),)
+        if self.cfg.critic_height_scan:
+            scan = height_scan(self.sim.root_pos, state["yaw"], self.sim.terrain_height, self._scan_points,
+                               offset=self.cfg.reset.base_height)
+            critic += (torch.nan_to_num(scan),)
         return TensorDict(
             {"policy": policy, "privileged": privileged, "history": history, "critic": torch.cat(critic, dim=-1)},
             batch_size=[self.num_envs], device=self.device,

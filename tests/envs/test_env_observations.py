@@ -8,10 +8,13 @@ import pytest
 import torch
 
 from legged_manip.envs.observations import (
+    HEIGHT_SCAN_DIM,
     JOINT_VEL_SCALE,
     HistoryBuffer,
     Layout,
     compute_policy_obs,
+    height_scan,
+    height_scan_points,
     obs_layouts,
 )
 from legged_manip.robot import widow_go1
@@ -146,3 +149,21 @@ def test_history_shifts_refills_and_resets() -> None:
     torch.testing.assert_close(hist.get()[:, :, 0], torch.tensor([[0.0, 0.0, 0.0], [4.0, 4.0, 4.0]]))
     with pytest.raises(ValueError, match="frame"):
         hist.push(torch.zeros(2, 5), torch.tensor([3, 3]))
+
+
+def test_height_scan_by_hand() -> None:
+    """A ground sloping up along world x (h = 0.1 x) and a base at (1, 2, 0.5) yawed 90 degrees: its scan point
+    (x 0.3, y -0.15) of the yaw frame lies at world (1.15, 2.3), where the ground is 0.115 high; less the offset
+    0.33 the scan reads 0.5 - 0.115 - 0.33 = 0.055. Points beyond 1 m are clipped."""
+    points = height_scan_points()
+    assert points.shape == (HEIGHT_SCAN_DIM, 2) == (35, 2)
+    assert points[0].tolist() == pytest.approx([-0.45, -0.3]) and points[1].tolist() == pytest.approx([-0.45, -0.15])
+    slope = lambda xy: 0.1 * xy[..., 0]  # noqa: E731
+    root = torch.tensor([[1.0, 2.0, 0.5]])
+    scan = height_scan(root, torch.tensor([math.pi / 2]), slope, points, offset=0.33)
+    k = next(i for i, p in enumerate(points.tolist()) if p == pytest.approx([0.3, -0.15]))
+    assert float(scan[0, k]) == pytest.approx(0.055, abs=1e-6)
+    # Yaw 90 degrees: the points' x runs along world y, so the heights vary only with the lateral offset.
+    assert float(scan[0].max() - scan[0].min()) == pytest.approx(0.1 * 0.6, abs=1e-6)
+    high = height_scan(torch.tensor([[0.0, 0.0, 5.0]]), torch.zeros(1), slope, points)
+    assert torch.all(high == 1.0)

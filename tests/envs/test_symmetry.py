@@ -11,7 +11,7 @@ import pytest
 import torch
 from tensordict import TensorDict
 
-from legged_manip.envs.observations import obs_layouts
+from legged_manip.envs.observations import HEIGHT_SCAN_DIM, height_scan_points, obs_layouts
 from legged_manip.envs.symmetry import SignedPermutation, TaskMirror, block_rules, layout_mirror
 from legged_manip.robot import widow_go1
 from legged_manip.sim.config import TerrainCfg
@@ -23,9 +23,10 @@ REFLECT = np.diag([1.0, -1.0, 1.0])
 """The mirror through the base's xz-plane."""
 
 
-def _task_mirror(critic_velocity: bool = False) -> TaskMirror:
+def _task_mirror(critic_velocity: bool = False, critic_scan: bool = False) -> TaskMirror:
     default = torch.tensor((*ROBOT.default_actuated_pos, ROBOT.finger_open, -ROBOT.finger_open))
     critic = LAYOUTS.policy.blocks + LAYOUTS.privileged.blocks + ((("base_lin_vel", 3),) if critic_velocity else ())
+    critic += (("height_scan", HEIGHT_SCAN_DIM),) if critic_scan else ()
     return TaskMirror(ROBOT, LAYOUTS.policy, LAYOUTS.privileged, critic, default)
 
 
@@ -107,11 +108,22 @@ def test_privileged_mirror_by_hand() -> None:
     assert float(strength.abs().sum()) == pytest.approx(0.1)
 
 
-@pytest.mark.parametrize("critic_velocity", [False, True])
-def test_every_mirror_is_its_own_inverse_on_every_group(critic_velocity: bool) -> None:
-    mirror = _task_mirror(critic_velocity)
+def test_height_scan_mirror_by_hand() -> None:
+    """The mirrored scan at point (x, y) reads the original's (x, -y); the middle column (y 0) stays."""
+    mirror = _task_mirror(critic_velocity=True, critic_scan=True)
+    points = height_scan_points()
+    scan = points[:, 0] + 10.0 * points[:, 1]  # a value that names its point
+    critic = torch.cat((torch.zeros(LAYOUTS.policy.dim + LAYOUTS.privileged.dim + 3), scan)).unsqueeze(0)
+    mirrored = mirror.critic(critic)[0, -HEIGHT_SCAN_DIM:]
+    torch.testing.assert_close(mirrored, points[:, 0] - 10.0 * points[:, 1])
+
+
+@pytest.mark.parametrize(("critic_velocity", "critic_scan"), [(False, False), (True, False), (True, True)])
+def test_every_mirror_is_its_own_inverse_on_every_group(critic_velocity: bool, critic_scan: bool) -> None:
+    mirror = _task_mirror(critic_velocity, critic_scan)
     g = torch.Generator().manual_seed(0)
-    critic_dim = LAYOUTS.policy.dim + LAYOUTS.privileged.dim + (3 if critic_velocity else 0)
+    critic_dim = (LAYOUTS.policy.dim + LAYOUTS.privileged.dim + (3 if critic_velocity else 0)
+                  + (HEIGHT_SCAN_DIM if critic_scan else 0))
     obs = TensorDict({"policy": torch.randn(5, LAYOUTS.policy.dim, generator=g),
                       "privileged": torch.randn(5, LAYOUTS.privileged.dim, generator=g),
                       "history": torch.randn(5, 7, LAYOUTS.policy.dim, generator=g),

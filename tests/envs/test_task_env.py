@@ -168,6 +168,31 @@ def test_critic_base_velocity_appends_the_base_velocity_to_the_critic_only() -> 
     torch.testing.assert_close(obs["critic"][:, :-3], torch.cat((obs["policy"], obs["privileged"]), dim=-1))
 
 
+def test_critic_height_scan_reads_the_rough_ground_under_the_base() -> None:
+    """``critic_height_scan`` with the base velocity: the critic's input is s_t, e_t, the velocity, then 35 heights;
+    on rough ground they are the base's height above the ground under each scan point less 0.33 m, and they differ
+    from point to point; the policy's input is unchanged (MuJoCo C worlds, 2 envs)."""
+    from legged_manip.envs.observations import height_scan, height_scan_points
+
+    base = widow_go1_env_cfg(num_envs=2)
+    base = dataclasses.replace(base, sim=dataclasses.replace(base.sim, backend="mujoco", num_workers=1,
+                                                             terrain=TerrainCfg(kind="rough")),
+                               critic_base_velocity=True)
+    plain = WidowGo1Env(base)
+    env = WidowGo1Env(dataclasses.replace(base, critic_height_scan=True))
+    assert env.observation_space["policy"].shape == plain.observation_space["policy"].shape
+    assert env.observation_space["critic"].shape[0] == plain.observation_space["critic"].shape[0] + 35
+    assert env.critic_blocks[-2:] == (("base_lin_vel", 3), ("height_scan", 35))
+    obs, *_ = env.step(torch.zeros(2, env.num_actions))
+    yaw = env._state()["yaw"]
+    expected = height_scan(env.sim.root_pos, yaw, env.sim.terrain_height, height_scan_points(), offset=0.33)
+    torch.testing.assert_close(obs["critic"][:, -35:], expected)
+    assert float((expected.amax(-1) - expected.amin(-1)).min()) > 0.005  # rough ground: not one flat value
+    torch.testing.assert_close(obs["critic"][:, :-38], torch.cat((obs["policy"], obs["privileged"]), dim=-1))
+    plain.close()
+    env.close()
+
+
 def test_world_fixed_goal_stays_put_while_the_base_drifts() -> None:
     """``commands.ee.world_fixed_share`` 1 with a zero velocity command: the base is pushed 0.4 m/s sideways, and
     the goal's world point stays where the frozen frame (the spawn pose) puts the goal path, while the goal the
