@@ -243,18 +243,47 @@ def beta_restart_note(checkpoint: Path, start_beta: float) -> str | None:
             f"the mixing on, pass --agent.algorithm.beta-schedule.start {reached:g}")
 
 
-def init_networks(runner: Any, path: Path, device: str, critic: bool = True) -> None:
+CRITIC_INPUT_WEIGHT = "mlp.trunk.0.weight"
+"""The critic's first layer in its state dict: (hidden, input width)."""
+
+
+def widen_critic_input(loaded: dict, current: dict, appended: int) -> int:
+    """Widen the first layer of checkpoint ``loaded``'s critic to ``current``'s input, in place, when this run's
+    critic reads the checkpoint's inputs followed by ``appended`` more (``--env.critic-height-scan`` appends its
+    heights last): the new inputs get zero weights, so the widened critic values every state as the old one did.
+
+    Returns:
+        The columns added (0 when the widths match or differ by anything but ``appended``; loading then reports
+        the mismatch).
+    """
+    state = loaded.get("critic_state_dict") or {}
+    old, new = state.get(CRITIC_INPUT_WEIGHT), current.get(CRITIC_INPUT_WEIGHT)
+    if old is None or new is None or appended <= 0 or old.shape[0] != new.shape[0]:
+        return 0
+    if old.shape[1] + appended != new.shape[1]:
+        return 0
+    widened = old.new_zeros(new.shape)
+    widened[:, : old.shape[1]] = old
+    state[CRITIC_INPUT_WEIGHT] = widened
+    return appended
+
+
+def init_networks(runner: Any, path: Path, device: str, critic: bool = True, appended_critic_inputs: int = 0) -> int:
     """Load the actor (and with ``critic`` the critic) weights of checkpoint ``path`` into ``runner``
-    (``--init-from``); a checkpoint of other network shapes raises ConfigError naming the field."""
+    (``--init-from``); a checkpoint of other network shapes raises ConfigError naming the field. A critic that
+    reads ``appended_critic_inputs`` inputs more than the checkpoint's, appended last, is widened
+    (:func:`widen_critic_input`); returns the columns added."""
     import torch
 
     loaded = torch.load(path, weights_only=False, map_location=device)
+    added = widen_critic_input(loaded, runner.alg._raw_critic.state_dict(), appended_critic_inputs) if critic else 0
     try:
         runner.alg.load(loaded, {**INIT_LOAD_CFG, "critic": critic}, strict=True)
     except (RuntimeError, KeyError) as err:
         first = str(err).splitlines()[0]
         raise ConfigError(f"init_from: {path} does not fit this run's networks ({type(err).__name__}: {first}); "
                           f"the actor and critic configs must match the checkpoint's run") from None
+    return added
 
 
 def init_env_state(env: Any, path: Path) -> bool:
@@ -478,6 +507,7 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None, exit_
     """
     import torch
 
+    from legged_manip.envs.observations import HEIGHT_SCAN_DIM
     from rsl_rl_ext.runner import ROAOnPolicyRunner
 
     args = for_rank(args)
@@ -498,9 +528,13 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None, exit_
     start = 0
     if resume_from is None and args.init_from:
         source = init_checkpoint(args.init_from)
-        init_networks(runner, source, args.device, critic=args.init_from_critic)
+        added = init_networks(runner, source, args.device, critic=args.init_from_critic,
+                              appended_critic_inputs=HEIGHT_SCAN_DIM if args.env.critic_height_scan else 0)
         print(f"{'actor and critic' if args.init_from_critic else 'actor (a fresh critic)'} from {source}; the "
               f"optimizer, the counters and the schedules start at 0", flush=True)
+        if added:
+            print(f"the critic reads {added} height-scan inputs more than the checkpoint's: they start with zero "
+                  f"weights", flush=True)
         note = beta_restart_note(source, float(runner.alg.current_beta))
         if note:
             print(note, flush=True)

@@ -1041,6 +1041,37 @@ def test_init_from_with_a_fresh_critic_of_another_input(trained_run: Path, tmp_p
     assert widths[0] == source_widths[0] + 3  # the critic's first layer reads 3 more inputs
 
 
+def test_init_from_widens_the_critic_for_the_height_scan(trained_run: Path, tmp_path: Path) -> None:
+    """``--env.critic-height-scan`` appends 35 inputs to the critic's: ``--init-from`` takes the checkpoint's critic
+    with its first layer widened, the old columns kept and the new ones zero, so the widened critic values a state
+    as the checkpoint's did; after the run's first update (its checkpoint 0) both are still within the few
+    optimizer steps of where they started, far from a fresh layer's random weights."""
+    import torch
+
+    from legged_manip.envs.observations import HEIGHT_SCAN_DIM
+
+    source = torch.load(runs.latest_checkpoint(trained_run), weights_only=False, map_location="cpu")
+    old = source["critic_state_dict"][train.CRITIC_INPUT_WEIGHT]
+    widened = {"critic_state_dict": {train.CRITIC_INPUT_WEIGHT: old.clone()}}
+    current = {train.CRITIC_INPUT_WEIGHT: torch.ones(old.shape[0], old.shape[1] + HEIGHT_SCAN_DIM)}
+    assert train.widen_critic_input(widened, current, HEIGHT_SCAN_DIM) == HEIGHT_SCAN_DIM
+    weight = widened["critic_state_dict"][train.CRITIC_INPUT_WEIGHT]
+    torch.testing.assert_close(weight[:, : old.shape[1]], old)
+    assert torch.all(weight[:, old.shape[1]:] == 0.0)
+    mismatched = {"critic_state_dict": {train.CRITIC_INPUT_WEIGHT: old.clone()}}
+    assert train.widen_critic_input(mismatched, current, HEIGHT_SCAN_DIM - 3) == 0  # not a pure append: left as is
+    assert mismatched["critic_state_dict"][train.CRITIC_INPUT_WEIGHT].shape == old.shape
+
+    run = train.main(["widow_go1", *TINY, "--agent.max-iterations", "1", "--init-from", str(trained_run),
+                      "--env.critic-height-scan", "--run-dir", str(tmp_path / "scan")])
+    first = torch.load(runs.checkpoint_file(run, 0), weights_only=False, map_location="cpu")
+    assert first["critic_state_dict"][train.CRITIC_INPUT_WEIGHT].shape[1] == old.shape[1] + HEIGHT_SCAN_DIM
+    weight = first["critic_state_dict"][train.CRITIC_INPUT_WEIGHT]
+    fresh_bound = old.shape[1] ** -0.5  # a fresh layer's weights are uniform in [-bound, bound]
+    assert float((weight[:, : old.shape[1]] - old).abs().max()) < 0.1 * fresh_bound
+    assert float(weight[:, old.shape[1]:].abs().max()) < 0.1 * fresh_bound
+
+
 def test_torch_threads_leave_the_workers_their_cores(monkeypatch: pytest.MonkeyPatch) -> None:
     """With the MuJoCo C backend the training process takes the cores its workers leave (at least one): 1 on two
     cores with two workers, 6 on eight with two; in-process stepping leaves them all; a number is kept; Newton keeps
