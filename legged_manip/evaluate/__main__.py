@@ -201,13 +201,17 @@ def _policy_loader(ns: argparse.Namespace, device: str, train_args: Any, describ
     return load
 
 
-def commands_folder_name(cfg: CommandsEvalCfg, run_backend: str) -> str:
-    """``commands``, with a suffix for every setting off its default (another backend than the run's, the ground,
-    the EE goal, the seed), so that tables made with other settings never overwrite each other."""
+def commands_folder_name(cfg: CommandsEvalCfg, run_backend: str, latent: str | None = None,
+                         run_latent: str = "phi") -> str:
+    """``commands``, with a suffix for every setting off its default (another backend than the run's, the latent
+    when ``latent`` is not the run's default ``run_latent``, the ground, the EE goal, the seed), so that tables
+    made with other settings never overwrite each other."""
     default = CommandsEvalCfg()
     parts = ["commands"]
     if cfg.backend and cfg.backend != run_backend:
         parts.append(cfg.backend)
+    if latent is not None and latent != run_latent:
+        parts.append(latent)
     if cfg.terrain != default.terrain:
         parts.append(cfg.terrain)
     if cfg.roughness != default.roughness:
@@ -308,7 +312,8 @@ def commands(ns: argparse.Namespace, cfg: CommandsEvalCfg) -> dict[str, Any]:
     except KeyboardInterrupt:  # while building the env or loading the policy
         interrupted("before the measurement began: nothing written")
     backend = cfg.backend or train_args.env.sim.backend
-    out = output_folder(ns, commands_folder_name(cfg, train_args.env.sim.backend))
+    run_latent = "mu" if train_args.agent.algorithm.mode == "expert" else "phi"
+    out = output_folder(ns, commands_folder_name(cfg, train_args.env.sim.backend, ns.latent, run_latent))
     simulator = "Newton" if backend == "newton" else "MuJoCo C worlds"
     ground = f"{cfg.terrain} ground" + (f" at {cfg.roughness:g} of its amplitude" if cfg.roughness != 1.0 else "")
     measured = (f"{cfg.measure_s} s measured" if stopped is None else

@@ -78,7 +78,7 @@ def test_commands_on_the_shipped_policy_write_under_logs(tmp_path: Path, capsys:
 
 
 def test_commands_with_other_settings_keep_both_tables() -> None:
-    """The default goal's table and an ``--ee-goal`` one (or another ground, backend, seed) go to different
+    """The default goal's table and an ``--ee-goal`` one (or another ground, backend, latent, seed) go to different
     folders: no table overwrites another made with other settings."""
     from legged_manip.evaluate.__main__ import commands_folder_name
     from legged_manip.evaluate.commands import CommandsEvalCfg
@@ -90,6 +90,11 @@ def test_commands_with_other_settings_keep_both_tables() -> None:
     assert commands_folder_name(CommandsEvalCfg(backend="mujoco", terrain="rough", seed=3), "newton") == \
         "commands_mujoco_rough_seed3"
     assert commands_folder_name(CommandsEvalCfg(terrain="rough", roughness=0.5), "newton") == "commands_rough_x0.5"
+    # the latent: phi's and mu's tables of one run side by side; the run's own default adds nothing
+    assert commands_folder_name(CommandsEvalCfg(), "mujoco", "mu") == "commands_mu"
+    assert commands_folder_name(CommandsEvalCfg(), "mujoco", "phi") == "commands"
+    assert commands_folder_name(CommandsEvalCfg(), "mujoco", "mu", run_latent="mu") == "commands"
+    assert commands_folder_name(CommandsEvalCfg(), "mujoco", "phi", run_latent="mu") == "commands_phi"
 
 
 def test_pickup_on_the_shipped_policy_writes_under_logs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
