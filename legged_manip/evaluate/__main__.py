@@ -125,6 +125,9 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--roughness", type=float, default=e.roughness, metavar="SHARE",
                    help="with --terrain rough: the share of the task's noise amplitude, in (0, 1] (default 1: the "
                         "task's ground; 0.5: every height halved)")
+    c.add_argument("--terrain-seed", type=int, default=None, metavar="SEED",
+                   help="with --terrain rough or reference: the seed of the ground's noise (default: the run's, the "
+                        "field it trained on; another: a field it has never seen)")
     c.add_argument("--randomization", action="store_true", help="keep the task's dynamics randomization")
     c.add_argument("--backend", choices=BACKENDS, default=None,
                    help="simulation backend (mujoco: MuJoCo C on CPU threads, --device cpu; default: the run's)")
@@ -167,7 +170,7 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, PickupCfg | Command
         return ns, CommandsEvalCfg(worlds_per_command=ns.worlds, measure_s=ns.seconds, seed=ns.seed,
                                    device=ns.device, terrain=ns.terrain, randomize_dynamics=ns.randomization,
                                    backend=ns.backend or "", home_sphere=tuple(ns.ee_goal), roughness=ns.roughness,
-                                   **extra)
+                                   terrain_seed=ns.terrain_seed, **extra)
     if not ns.run_dir and ns.baseline == "none":
         raise ConfigError("nothing to evaluate: give a run directory, or --baseline ik")
     _check_run_dir(ns.run_dir)
@@ -216,6 +219,8 @@ def commands_folder_name(cfg: CommandsEvalCfg, run_backend: str, latent: str | N
         parts.append(cfg.terrain)
     if cfg.roughness != default.roughness:
         parts.append(f"x{cfg.roughness:g}")
+    if cfg.terrain_seed is not None:
+        parts.append(f"ground{cfg.terrain_seed}")
     if tuple(cfg.home_sphere) != tuple(default.home_sphere):
         parts.append("ee" + "_".join(f"{v:+.2f}" for v in cfg.home_sphere))
     if cfg.seed != default.seed:
@@ -315,7 +320,8 @@ def commands(ns: argparse.Namespace, cfg: CommandsEvalCfg) -> dict[str, Any]:
     run_latent = "mu" if train_args.agent.algorithm.mode == "expert" else "phi"
     out = output_folder(ns, commands_folder_name(cfg, train_args.env.sim.backend, ns.latent, run_latent))
     simulator = "Newton" if backend == "newton" else "MuJoCo C worlds"
-    ground = f"{cfg.terrain} ground" + (f" at {cfg.roughness:g} of its amplitude" if cfg.roughness != 1.0 else "")
+    ground = (f"{cfg.terrain} ground" + (f" at {cfg.roughness:g} of its amplitude" if cfg.roughness != 1.0 else "")
+              + (f", noise seed {cfg.terrain_seed}" if cfg.terrain_seed is not None else ""))
     measured = (f"{cfg.measure_s} s measured" if stopped is None else
                 f"interrupted (Ctrl-C) after {stopped.measured_s:.2f} s of the {cfg.measure_s} s measured")
     header = (f"Command following (simulation, {simulator}): {ns.run_dir}; {count(cfg.worlds_per_command, 'world')} "

@@ -38,7 +38,7 @@ COMMANDS_PATH = "commands"
 COMMANDS_FLAGS: dict[str, str] = {
     "worlds_per_command": "--worlds", "measure_s": "--seconds", "seed": "--seed", "device": "--device",
     "terrain": "--terrain", "commands": "--command", "backend": "--backend", "home_sphere": "--ee-goal",
-    "roughness": "--roughness",
+    "roughness": "--roughness", "terrain_seed": "--terrain-seed",
 }
 """Field path -> the flag of ``python -m legged_manip.evaluate commands`` that sets it."""
 
@@ -84,6 +84,9 @@ class CommandsEvalCfg:
     roughness: Annotated[float, Range(0.0, 1.0, low_open=True)] = 1.0
     """With ``terrain`` rough: the share of the task's noise amplitude (1: the task's ground at full roughness,
     where the curriculum's last row is; 0.5: every height halved)."""
+    terrain_seed: Annotated[int | None, Range(0, 2**31 - 1, integer=True)] = None
+    """With ``terrain`` rough or reference: the seed of the ground's noise; None: the run's (the field it trained
+    on), another: a field it has never seen."""
     randomize_dynamics: bool = False
     """Keep the task's randomization of friction, base mass and COM, payload and motor strength."""
     home_sphere: Annotated[tuple[float, float, float], Range(-math.pi, math.pi)] = (0.5, 0.35, 0.0)
@@ -227,7 +230,8 @@ def run_commands(env_cfg: EnvCfg, cfg: CommandsEvalCfg, load_policy: Callable[[A
     eval_cfg = evaluation_env_cfg(env_cfg, num_envs=n, device=cfg.device, seed=cfg.seed, terrain=cfg.terrain,
                                   randomize_dynamics=cfg.randomize_dynamics,
                                   episode_length_s=cfg.settle_s + cfg.measure_s + 1.0, fall_tilt=cfg.fall_tilt,
-                                  backend=cfg.backend, roughness=cfg.roughness)
+                                  backend=cfg.backend, roughness=cfg.roughness,
+                                  terrain_seed=cfg.terrain_seed)
     started = time.monotonic()
     env = make_env(eval_cfg)
     policy = load_policy(env)

@@ -28,7 +28,8 @@ TERRAINS = TERRAIN_KINDS
 
 def evaluation_env_cfg(env_cfg: EnvCfg, *, num_envs: int, device: str, seed: int, terrain: str = "flat",
                        randomize_dynamics: bool = True, episode_length_s: float = 30.0,
-                       fall_tilt: float = 1.0, backend: str = "", roughness: float = 1.0) -> EnvCfg:
+                       fall_tilt: float = 1.0, backend: str = "", roughness: float = 1.0,
+                       terrain_seed: int | None = None) -> EnvCfg:
     """The task's env config turned into an evaluation's: ``num_envs`` worlds, no pushes, commands from outside
     (the EE goal's ``world_fixed_share`` off: the driver writes the goal in the current goal frame).
 
@@ -47,6 +48,8 @@ def evaluation_env_cfg(env_cfg: EnvCfg, *, num_envs: int, device: str, seed: int
         backend: Simulation backend, ``newton`` or ``mujoco`` (``--env.sim.backend``); empty: the run's.
         roughness: ``rough`` only: the share of the task's noise amplitude the ground has (1: the task's ground,
             0.5: every height halved), to see how rough a ground a policy still walks on.
+        terrain_seed: ``rough`` or ``reference``: the seed of the ground's noise; None: the run's own
+            (``sim.terrain.seed``, the field it trained on). Another seed is a ground the policy has never seen.
     """
     if terrain not in TERRAINS:
         raise ConfigError(f"--terrain: {terrain!r} must be one of {list(TERRAINS)}")
@@ -56,8 +59,12 @@ def evaluation_env_cfg(env_cfg: EnvCfg, *, num_envs: int, device: str, seed: int
         raise ConfigError(f"--roughness: {roughness!r} must be in (0, 1]")
     if roughness != 1.0 and terrain != "rough":
         raise ConfigError(f"--roughness: {roughness!r} applies to --terrain rough only (got {terrain!r})")
+    if terrain_seed is not None and terrain == "flat":
+        raise ConfigError(f"--terrain-seed: {terrain_seed!r} applies to --terrain rough or reference only (got "
+                          f"{terrain!r})")
     ground = dataclasses.replace(env_cfg.sim.terrain, kind=terrain, levels=1,
-                                 amplitude=env_cfg.sim.terrain.amplitude * roughness)
+                                 amplitude=env_cfg.sim.terrain.amplitude * roughness,
+                                 seed=env_cfg.sim.terrain.seed if terrain_seed is None else terrain_seed)
     sim = dataclasses.replace(env_cfg.sim, num_envs=num_envs, device=device, seed=seed, terrain=ground,
                               backend=backend or env_cfg.sim.backend)
     velocity = dataclasses.replace(env_cfg.commands.velocity, lin_vel_x_range=(0.0, 0.0),

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import pytest
@@ -105,6 +106,32 @@ def test_evaluation_ground_at_a_share_of_its_roughness() -> None:
         evaluation_env_cfg(base, num_envs=2, device="cpu", seed=0, terrain="rough", roughness=1.5)
     with pytest.raises(ConfigError, match="--roughness"):
         CommandsEvalCfg(terrain="rough", roughness=0.0)
+
+
+def test_evaluation_ground_of_another_noise_seed() -> None:
+    """``--terrain-seed`` gives a rough ground the run never trained on (other heights, the same statistics); the run's
+    own seed by default; on flat ground, or out of range, it is refused by name."""
+    import numpy as np
+
+    from legged_manip.evaluate.commands import CommandsEvalCfg
+    from legged_manip.evaluate.drive import evaluation_env_cfg
+    from legged_manip.sim.terrain import fractal_heights
+    from legged_manip.tasks.widow_go1 import widow_go1_env_cfg
+
+    base = widow_go1_env_cfg(num_envs=4)
+    own = evaluation_env_cfg(base, num_envs=2, device="cpu", seed=0, terrain="rough").sim.terrain
+    other = evaluation_env_cfg(base, num_envs=2, device="cpu", seed=0, terrain="rough", terrain_seed=7).sim.terrain
+    assert own.seed == base.sim.terrain.seed and other.seed == 7
+    assert parse_args(["commands", SHIPPED, "--terrain", "rough", "--terrain-seed", "7"])[1].terrain_seed == 7
+    small = {"size": (4.0, 4.0)}  # a 4 m field: the heights, quickly
+    h_own = fractal_heights(dataclasses.replace(own, **small))
+    h_other = fractal_heights(dataclasses.replace(other, **small))
+    assert not np.allclose(h_own, h_other)
+    assert abs(float(h_own.std()) - float(h_other.std())) < 0.5 * float(h_own.std())
+    with pytest.raises(ConfigError, match=r"--terrain-seed: 7 applies to --terrain rough or reference only"):
+        evaluation_env_cfg(base, num_envs=2, device="cpu", seed=0, terrain="flat", terrain_seed=7)
+    with pytest.raises(ConfigError, match=r"--terrain-seed: -1 is outside the allowed range"):
+        CommandsEvalCfg(terrain="rough", terrain_seed=-1)
 
 
 def test_evaluation_env_writes_the_goal_itself() -> None:
