@@ -1,5 +1,5 @@
 num_steps_per_env: 40
-max_iterations: 1000
+max_iterations: 1100
 save_interval: 50
 save_minutes: 2.0
 seed: 1
@@ -35,7 +35,7 @@ algorithm:
   desired_kl: 0.01
   normalize_advantage_per_mini_batch: false
   use_mixed_precision: false
-  adaptation_interval: 20
+  adaptation_interval: 1
   adaptation_learning_rate: 0.0002
   adaptation_num_learning_epochs: 5
   adaptation_num_mini_batches: 4

@@ -271,3 +271,4 @@ curriculum:
   demote_ratio: 0.25
   min_commanded_distance: 1.0
 critic_base_velocity: true
+critic_height_scan: false

@@ -1,0 +1,48 @@
+- started: '2026-12-24T09:48:28+00:00'
+  command: python -m legged_manip.train widow_go1 --preset cpu-mujoco --agent.max-iterations
+    1000 --env.critic-base-velocity --env.rewards.terms.tracking-lin-vel-x-l1.weight
+    2.0 --env.rewards.terms.tracking-ang-vel-yaw-exp.weight 1.2 --agent.algorithm.mode
+    rma --agent.seed 1 --device cpu --run-dir logs/sweeps/roa_rma_expert_cpu/rma_seed1
+  device: cpu
+  device_name: cpu
+  versions:
+    torch: 2.13.0+cpu
+    warp-lang: 1.20.1
+    newton: 1.8.0
+    mujoco: 3.17.0
+    mujoco-warp: 3.17.0
+    rsl-rl-lib: 6.1.0
+- started: '2026-12-24T10:01:19+00:00'
+  command: python -m legged_manip.train --resume logs/sweeps/roa_rma_expert_cpu/rma_seed1
+  device: cpu
+  device_name: cpu
+  versions:
+    torch: 2.13.0+cpu
+    warp-lang: 1.20.1
+    newton: 1.8.0
+    mujoco: 3.17.0
+    mujoco-warp: 3.17.0
+    rsl-rl-lib: 6.1.0
+- started: '2026-12-24T11:42:00+00:00'
+  command: python -m legged_manip.train --resume logs/sweeps/roa_rma_expert_cpu/rma_seed1
+  device: cpu
+  device_name: cpu
+  versions:
+    torch: 2.13.0+cpu
+    warp-lang: 1.20.1
+    newton: 1.8.0
+    mujoco: 3.17.0
+    mujoco-warp: 3.17.0
+    rsl-rl-lib: 6.1.0
+- started: '2026-12-24T12:18:13+00:00'
+  command: python -m legged_manip.train --resume logs/sweeps/roa_rma_expert_cpu/rma_seed1
+    --agent.algorithm.adaptation-interval 1 --agent.max-iterations 1100
+  device: cpu
+  device_name: cpu
+  versions:
+    torch: 2.13.0+cpu
+    warp-lang: 1.20.1
+    newton: 1.8.0
+    mujoco: 3.17.0
+    mujoco-warp: 3.17.0
+    rsl-rl-lib: 6.1.0
