@@ -19,7 +19,8 @@
 # measured on two vCPUs). With one device the runs train one after the other in the sweep's process.
 #
 # Then the gap between deployment with phi and with mu of each run, and the command following with each latent:
-#     python -m legged_manip.evaluate latents logs/sweeps/roa_rma_expert_cpu/*_seed1   # each run's own backend
+#     python -m legged_manip.evaluate latents logs/sweeps/roa_rma_expert_cpu/*_seed1 --worlds 512   # each run's backend
+# (512 worlds, about 3 min a run on two cores: at 32 the gap's noise, +-0.03 per step, hides every gap measured)
 #     python -m legged_manip.evaluate commands logs/sweeps/roa_rma_expert_cpu/roa_seed1 --backend mujoco --latent mu
 name: roa_rma_expert_cpu
 task: widow_go1
