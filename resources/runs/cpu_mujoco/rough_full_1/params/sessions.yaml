@@ -31,3 +31,15 @@
     mujoco: 3.17.0
     mujoco-warp: 3.17.0
     rsl-rl-lib: 6.1.0
+- started: '2026-12-24T14:02:59+00:00'
+  command: python -m legged_manip.train --resume logs/cpu_mujoco/rough_full_1 --agent.max-iterations
+    1000
+  device: cpu
+  device_name: cpu
+  versions:
+    torch: 2.13.0+cpu
+    warp-lang: 1.20.1
+    newton: 1.8.0
+    mujoco: 3.17.0
+    mujoco-warp: 3.17.0
+    rsl-rl-lib: 6.1.0
