@@ -102,6 +102,10 @@ class RewardState:
     """(N,) bool: in the last physics step an arm link touched the trunk or a leg with a contact force (the pick-up
     evaluation's self-collision); None when no term reads it (the env measures it only for :func:`arm_self_contact`
     with a non-zero weight)."""
+    body_ground_contact: torch.Tensor | None = None
+    """(N,) float: how many trunk and leg bodies (a calf's box, a knee, the trunk; not the foot spheres) pressed on
+    the ground in the last physics step; None when no term reads it (the env measures it only for
+    :func:`body_ground_contact` with a non-zero weight)."""
 
 
 RewardFunc = Callable[..., torch.Tensor]
@@ -195,6 +199,20 @@ def standing_drift(state: RewardState) -> torch.Tensor:
     ask."""
     standing = (state.vel_commands == 0.0).all(dim=-1).to(state.base_lin_vel_b.dtype)
     return torch.linalg.vector_norm(state.base_lin_vel_b[:, _AXIS_X:_AXIS_Y + 1], dim=-1) * standing
+
+
+def body_ground_contact(state: RewardState) -> torch.Tensor:
+    """How many trunk and leg bodies other than the feet press on the ground (legged_gym's ``collision`` term on the
+    calves and thighs, scale 0 in the reference task; ours adds the trunk). A negative weight pays for a stride that
+    keeps the shins off the bumps of rough ground, what ``evaluate commands`` reports as ``body_ground_share``.
+
+    Raises:
+        ValueError: when the state carries no contact counts (``body_ground_contact`` is None).
+    """
+    if state.body_ground_contact is None:
+        raise ValueError("reward term body_ground_contact needs RewardState.body_ground_contact (the env measures it "
+                         "when the term has a non-zero weight)")
+    return state.body_ground_contact.to(state.base_lin_vel_b.dtype)
 
 
 def leg_action_rate(state: RewardState) -> torch.Tensor:

@@ -40,6 +40,7 @@ from legged_manip.envs.rewards import (
     RewardLogger,
     RewardState,
     arm_self_contact,
+    body_ground_contact,
     build_reward_terms,
     compute_rewards,
     joint_slices,
@@ -57,6 +58,9 @@ except ImportError:  # pragma: no cover
 
 SPAWN_MARGIN = 6.0
 """Robots spawn at least this far [m] from the terrain edge."""
+GROUND_CONTACT_FORCE = 0.01
+"""Contact force [N] above which a trunk or leg body counts as on the ground (``body_ground_contact``; the same
+threshold as ``evaluate commands``' ``body_ground_share``)."""
 CRITIC_VELOCITY_DIM = 3
 """Width of the base velocity the critic's input ends with under ``EnvCfg.critic_base_velocity`` (v_x, v_y, v_z in
 the base frame)."""
@@ -143,6 +147,9 @@ class WidowGo1Env(VecEnv):
                                      if any(t.func is arm_self_contact for t in self.reward_terms) else None)
         """Per-world (arm link, trunk and leg) body indices when a reward term reads self-contacts, else None (the
         contact query costs a pass over each world's contacts a step)."""
+        self._ground_contact_bodies = (arm_and_body_indices(self.sim.body_names, self.robot)[1]
+                                       if any(t.func is body_ground_contact for t in self.reward_terms) else None)
+        """Per-world trunk and leg body indices when a reward term reads their ground contacts, else None."""
         self.nonfinite_resets = torch.zeros((), dtype=torch.long, device=dev)
         """Envs reset because their state turned non-finite, since construction."""
         self._scan_points = height_scan_points().to(dev)
@@ -389,6 +396,9 @@ class WidowGo1Env(VecEnv):
             ee_goal_sphere=self.ee_goal.current_sphere, joints=self._joint_slices,
             arm_self_contact=(None if self._self_contact_bodies is None
                               else sim.bodies_touching(*self._self_contact_bodies)),
+            body_ground_contact=(None if self._ground_contact_bodies is None
+                                 else sim.ground_touches(GROUND_CONTACT_FORCE)[:, self._ground_contact_bodies]
+                                 .sum(dim=-1).float()),
         )
 
     @property

@@ -92,6 +92,8 @@ def reward_terms() -> dict[str, RewardTermCfg]:
         "standing_drift": RewardTermCfg(func=func_ref(rw.standing_drift), weight=0.0, stream="loco"),
         # sum over the 12 leg joints of the squared change of the policy's action (legged_gym's action_rate; off)
         "leg_action_rate": RewardTermCfg(func=func_ref(rw.leg_action_rate), weight=0.0, stream="loco"),
+        # how many trunk and leg bodies (not the feet) press on the ground: legged_gym's collision term (ours; off)
+        "body_ground_contact": RewardTermCfg(func=func_ref(rw.body_ground_contact), weight=0.0, stream="loco"),
     }
 
 

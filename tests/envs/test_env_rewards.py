@@ -48,6 +48,7 @@ def fabricated_state() -> rw.RewardState:
         ee_goal_sphere=torch.tensor([[0.6, -0.1, 0.5], [0.4, -0.3, 1.0]]),
         joints=rw.joint_slices(widow_go1()),
         arm_self_contact=torch.tensor([True, False]),
+        body_ground_contact=torch.tensor([2.0, 0.0]),
     )
 
 
@@ -72,6 +73,7 @@ def fabricated_state() -> rw.RewardState:
 #   law of cosines, d^2 = l1^2 + l2^2 - 2 l1 l2 (cos p1 cos p2 cos(y1 - y2) + sin p1 sin p2) -> exp(-d / 0.05);
 #   env 1 on target: 1
 # arm_self_contact: env 0 its arm touches the body: 1; env 1 0
+# body_ground_contact: env 0 two bodies (say a calf and a knee) on the ground: 2; env 1 0
 EE_ERR_0 = 0.2 + 7.0 / (12.0 * math.pi)
 EE_CHORD_0 = math.sqrt(0.25 + 0.36 - 0.6 * (math.cos(0.1) * math.cos(-0.1) * math.cos(-0.3)
                                             + math.sin(0.1) * math.sin(-0.1)))
@@ -92,6 +94,7 @@ EXPECTED = {
     "arm_energy_abs_sum": [4.5, 0.0],
     "tracking_ee_cartesian_exp": [math.exp(-EE_CHORD_0 / 0.05), 1.0],
     "arm_self_contact": [1.0, 0.0],
+    "body_ground_contact": [2.0, 0.0],
 }
 STREAM_OF = {
     "tracking_lin_vel_x_l1": "loco",
@@ -110,6 +113,7 @@ STREAM_OF = {
     "arm_energy_abs_sum": "manip",
     "tracking_ee_cartesian_exp": "manip",
     "arm_self_contact": "manip",
+    "body_ground_contact": "loco",
 }
 
 
@@ -131,7 +135,7 @@ def test_streams_order_and_assignment() -> None:
     terms = rw.build_reward_terms(RewardsCfg(terms=reward_terms()))
     # selectable, weight 0 by default
     off = {"foot_support_z", "leg_action_rate", "feet_air_time", "stance_under_command", "tracking_ang_vel_yaw_l1",
-           "tracking_ee_cartesian_exp", "standing_drift", "arm_self_contact"}
+           "tracking_ee_cartesian_exp", "standing_drift", "arm_self_contact", "body_ground_contact"}
     assert {t.name: t.stream for t in terms} == {k: v for k, v in STREAM_OF.items() if k not in off}
     assert {t.name: t.weight for t in terms} == {
         "tracking_lin_vel_x_l1": 0.5,
@@ -354,6 +358,13 @@ def test_arm_self_contact_needs_the_contact_flags() -> None:
     state = dataclasses.replace(fabricated_state(), arm_self_contact=None)
     with pytest.raises(ValueError, match=r"RewardState\.arm_self_contact"):
         rw.arm_self_contact(state)
+
+
+def test_body_ground_contact_needs_the_contact_counts() -> None:
+    """Without the env's contact counts the term refuses to guess and names the missing field."""
+    state = dataclasses.replace(fabricated_state(), body_ground_contact=None)
+    with pytest.raises(ValueError, match=r"RewardState\.body_ground_contact"):
+        rw.body_ground_contact(state)
 
 
 def test_standing_drift_counts_sideways_motion() -> None:

@@ -272,3 +272,46 @@ def test_arm_self_contact_term_pays_for_the_arm_on_the_body() -> None:
     off.sim.bodies_touching = no_query
     off.step(actions)
     off.close()
+
+
+FOLDED_LEG = (0.0, 0.0, -2.7)
+"""Hip, thigh and calf targets [rad] of a kneeling leg: the thigh straight down, the calf folded up behind it, so
+the robot rests on its knees."""
+
+
+def test_body_ground_contact_term_pays_for_the_knees_on_the_ground() -> None:
+    """``body_ground_contact`` at weight -1: the world whose legs fold under it comes to rest on its knees and pays a
+    step of contact in the loco stream, the standing one nothing; at weight 0 the env never queries the ground
+    contacts (MuJoCo C worlds, 2 envs)."""
+    base = _flat(widow_go1_env_cfg(num_envs=2))
+    base = dataclasses.replace(base, sim=dataclasses.replace(base.sim, backend="mujoco", num_workers=1),
+                               reset=dataclasses.replace(base.reset, joint_pos_scale_range=(1.0, 1.0)),
+                               termination=dataclasses.replace(base.termination, base_height=0.0, roll_limit=1.0,
+                                                               pitch_limit=1.0))
+    terms = dict(base.rewards.terms)
+    terms["body_ground_contact"] = dataclasses.replace(terms["body_ground_contact"], weight=-1.0)
+    rewards = dataclasses.replace(base.rewards, terms=terms, penalty_ramp_steps=0)  # penalties at full weight
+    env = WidowGo1Env(dataclasses.replace(base, rewards=rewards))
+    legs = env.robot.leg_slice
+    actions = torch.zeros(2, env.num_actions)
+    folded = torch.tensor(FOLDED_LEG * env.robot.num_legs)
+    actions[1, legs] = (folded - env.default_q[legs]) / env.action_scale[legs]
+    steps = 50
+    for _ in range(steps):
+        _, _, dones, _ = env.step(actions)
+        assert not dones.any(), env.step_info["causes"]
+    paid = env.reward_logger.episode_values()["Episode_Reward/loco/body_ground_contact"]
+    per_step = -1.0 / env.cfg.rewards.divisor
+    assert float(paid[0]) == 0.0
+    # measured: the knees are down from the 8th step on, two to six thighs and calves at once
+    assert float(paid[1]) <= 2.0 * per_step * (steps - 10)
+    env.close()
+
+    off = WidowGo1Env(base)
+
+    def no_query(*args, **kwargs):
+        raise AssertionError("ground contacts queried with the term off")
+
+    off.sim.ground_touches = no_query
+    off.step(actions)
+    off.close()
