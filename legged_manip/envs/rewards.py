@@ -102,6 +102,9 @@ class RewardState:
     """(N,) bool: in the last physics step an arm link touched the trunk or a leg with a contact force (the pick-up
     evaluation's self-collision); None when no term reads it (the env measures it only for :func:`arm_self_contact`
     with a non-zero weight)."""
+    foot_clearance: torch.Tensor | None = None
+    """(N, 4) [m]: each foot sphere's lowest point above the ground under its centre (feet FR, FL, RR, RL); None
+    where a caller builds the state without the ground (the env always fills it)."""
     body_ground_contact: torch.Tensor | None = None
     """(N,) float: how many trunk and leg bodies (a calf's box, a knee, the trunk; not the foot spheres) pressed on
     the ground in the last physics step; None when no term reads it (the env measures it only for
@@ -181,6 +184,21 @@ def feet_air_time(state: RewardState, *, target: Annotated[float, Range(0.0, 10.
     stepped = (landed - target) * (landed > 0.0).to(landed.dtype)
     moving = (state.vel_commands != 0.0).any(dim=-1).to(landed.dtype)
     return stepped.sum(dim=-1) * moving
+
+
+def feet_clearance(state: RewardState, *, target: Annotated[float, Range(0.0, 1.0, low_open=True)]) -> torch.Tensor:
+    """Sum over the feet in the air of min(clearance, ``target``) / ``target`` while a command asks the base to move,
+    in [0, 4]; 0 under a zero (dead-band) command (ours, not in the reference code). A positive weight pays for
+    swinging the feet high enough to clear the bumps of rough ground, where a blind stride's toes and shins catch.
+
+    Raises:
+        ValueError: when the state carries no clearances (``foot_clearance`` is None).
+    """
+    if state.foot_clearance is None:
+        raise ValueError("reward term feet_clearance needs RewardState.foot_clearance")
+    lifted = state.foot_clearance.clamp(0.0, target) / target * (~state.foot_contact).to(state.foot_clearance.dtype)
+    moving = (state.vel_commands != 0.0).any(dim=-1).to(lifted.dtype)
+    return lifted.sum(dim=-1) * moving
 
 
 def stance_under_command(state: RewardState) -> torch.Tensor:

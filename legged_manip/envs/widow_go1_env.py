@@ -330,7 +330,8 @@ class WidowGo1Env(VecEnv):
         sim = self.sim
         quat = sim.root_quat
         roll, pitch, yaw = mu.euler_xyz_from_quat(quat)
-        feet_xy = sim.foot_pos()[..., :2]
+        feet = sim.foot_pos()
+        feet_xy = feet[..., :2]
         foot_ground = sim.terrain_height(feet_xy)
         out = {
             "quat": quat, "roll": roll, "pitch": pitch, "yaw": yaw,
@@ -338,6 +339,7 @@ class WidowGo1Env(VecEnv):
             "ang_vel_b": mu.quat_rotate_inverse(quat, sim.root_ang_vel_w),
             "base_height": sim.root_pos[:, 2] - foot_ground.mean(-1),
             "tilt_roll": roll, "tilt_pitch": pitch,
+            "foot_clearance": feet[..., 2] - foot_ground - self.robot.foot_radius,
         }
         if self.cfg.termination.tilt_reference == "ground" and self._on_heightfield:
             rel = feet_xy - sim.root_pos[:, None, :2]
@@ -396,6 +398,7 @@ class WidowGo1Env(VecEnv):
             ee_goal_sphere=self.ee_goal.current_sphere, joints=self._joint_slices,
             arm_self_contact=(None if self._self_contact_bodies is None
                               else sim.bodies_touching(*self._self_contact_bodies)),
+            foot_clearance=state["foot_clearance"],
             body_ground_contact=(None if self._ground_contact_bodies is None
                                  else sim.ground_touches(GROUND_CONTACT_FORCE)[:, self._ground_contact_bodies]
                                  .sum(dim=-1).float()),

@@ -86,6 +86,10 @@ def reward_terms() -> dict[str, RewardTermCfg]:
         # uses 0.5 s) while a command is active (legged_gym's feet_air_time; ours, for the walking comparison: off)
         "feet_air_time": RewardTermCfg(func=func_ref(rw.feet_air_time), weight=0.0, stream="loco",
                                        params={"target": 0.25}),
+        # sum over the feet in the air of min(clearance, target) / target under an active command: a high swing
+        # (ours; off; target 0.08 m, about the rough ground's bumps above its mean)
+        "feet_clearance": RewardTermCfg(func=func_ref(rw.feet_clearance), weight=0.0, stream="loco",
+                                        params={"target": 0.08}),
         # 1 while all four feet are down under an active command: standing where asked to move (ours; off)
         "stance_under_command": RewardTermCfg(func=func_ref(rw.stance_under_command), weight=0.0, stream="loco"),
         # |v_xy| under a zero command: drifting or walking off while asked to stand (ours; off)

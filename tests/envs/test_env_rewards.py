@@ -44,6 +44,7 @@ def fabricated_state() -> rw.RewardState:
         foot_sensor_z=torch.tensor([[10.0, 20.0, 0.0, -5.0], [0.0, 0.0, 0.0, 0.0]]),
         foot_air_time_landed=torch.tensor([[0.7, 0.0, 0.3, 0.0], [0.9, 0.9, 0.0, 0.0]]),
         foot_contact=torch.tensor([[True, True, True, True], [True, True, True, True]]),
+        foot_clearance=torch.tensor([[0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]]),
         ee_sphere=torch.tensor([[0.5, 0.1, 0.2], [0.4, -0.3, 1.0]]),
         ee_goal_sphere=torch.tensor([[0.6, -0.1, 0.5], [0.4, -0.3, 1.0]]),
         joints=rw.joint_slices(widow_go1()),
@@ -73,6 +74,7 @@ def fabricated_state() -> rw.RewardState:
 #   law of cosines, d^2 = l1^2 + l2^2 - 2 l1 l2 (cos p1 cos p2 cos(y1 - y2) + sin p1 sin p2) -> exp(-d / 0.05);
 #   env 1 on target: 1
 # arm_self_contact: env 0 its arm touches the body: 1; env 1 0
+# feet_clearance (target 0.08 m): every foot of both envs is down: 0, 0 (a lifted state in its own test below)
 # body_ground_contact: env 0 two bodies (say a calf and a knee) on the ground: 2; env 1 0
 EE_ERR_0 = 0.2 + 7.0 / (12.0 * math.pi)
 EE_CHORD_0 = math.sqrt(0.25 + 0.36 - 0.6 * (math.cos(0.1) * math.cos(-0.1) * math.cos(-0.3)
@@ -94,6 +96,7 @@ EXPECTED = {
     "arm_energy_abs_sum": [4.5, 0.0],
     "tracking_ee_cartesian_exp": [math.exp(-EE_CHORD_0 / 0.05), 1.0],
     "arm_self_contact": [1.0, 0.0],
+    "feet_clearance": [0.0, 0.0],
     "body_ground_contact": [2.0, 0.0],
 }
 STREAM_OF = {
@@ -113,6 +116,7 @@ STREAM_OF = {
     "arm_energy_abs_sum": "manip",
     "tracking_ee_cartesian_exp": "manip",
     "arm_self_contact": "manip",
+    "feet_clearance": "loco",
     "body_ground_contact": "loco",
 }
 
@@ -135,7 +139,8 @@ def test_streams_order_and_assignment() -> None:
     terms = rw.build_reward_terms(RewardsCfg(terms=reward_terms()))
     # selectable, weight 0 by default
     off = {"foot_support_z", "leg_action_rate", "feet_air_time", "stance_under_command", "tracking_ang_vel_yaw_l1",
-           "tracking_ee_cartesian_exp", "standing_drift", "arm_self_contact", "body_ground_contact"}
+           "tracking_ee_cartesian_exp", "standing_drift", "arm_self_contact", "body_ground_contact",
+           "feet_clearance"}
     assert {t.name: t.stream for t in terms} == {k: v for k, v in STREAM_OF.items() if k not in off}
     assert {t.name: t.weight for t in terms} == {
         "tracking_lin_vel_x_l1": 0.5,
@@ -358,6 +363,20 @@ def test_arm_self_contact_needs_the_contact_flags() -> None:
     state = dataclasses.replace(fabricated_state(), arm_self_contact=None)
     with pytest.raises(ValueError, match=r"RewardState\.arm_self_contact"):
         rw.arm_self_contact(state)
+
+
+def test_feet_clearance_pays_the_lifted_feet_up_to_the_target() -> None:
+    """Env 0 (moving) has FR 0.04 m up (half the 0.08 m target: 0.5), RR 0.12 m up (capped: 1), FL in the air at
+    -0.01 m (below the ground's mean under it: 0) and RL down though 0.05 m above it (counts only in the air): 1.5;
+    env 1 lifts a foot 0.1 m under a zero command: 0."""
+    state = dataclasses.replace(
+        fabricated_state(),
+        foot_contact=torch.tensor([[False, False, False, True], [False, True, True, True]]),
+        foot_clearance=torch.tensor([[0.04, -0.01, 0.12, 0.05], [0.1, 0.0, 0.0, 0.0]]),
+    )
+    torch.testing.assert_close(rw.feet_clearance(state, target=0.08), torch.tensor([1.5, 0.0]))
+    with pytest.raises(ValueError, match=r"RewardState\.foot_clearance"):
+        rw.feet_clearance(dataclasses.replace(state, foot_clearance=None), target=0.08)
 
 
 def test_body_ground_contact_needs_the_contact_counts() -> None:

@@ -315,3 +315,23 @@ def test_body_ground_contact_term_pays_for_the_knees_on_the_ground() -> None:
     off.sim.ground_touches = no_query
     off.step(actions)
     off.close()
+
+
+@pytest.mark.parametrize("kind", ["flat", "rough"])
+def test_foot_clearance_of_a_standing_robot_is_about_zero(kind: str) -> None:
+    """Standing on its feet for 1 s (MuJoCo C worlds, 2 envs, zero actions), each foot sphere's lowest point lies on
+    the ground under its centre: on flat ground within the soft contact's sink (measured 1.5-8.6 mm under load, the
+    randomized added mass included) and at most 5 mm above; on rough ground the sphere may also rest on a bump's
+    flank beside the point under its centre, up to 2 cm above it."""
+    base = widow_go1_env_cfg(num_envs=2)
+    base = dataclasses.replace(base, sim=dataclasses.replace(base.sim, backend="mujoco", num_workers=1,
+                                                             terrain=TerrainCfg(kind=kind)))
+    env = WidowGo1Env(base)
+    for _ in range(50):
+        env.step(torch.zeros(2, env.num_actions))
+    clearance = env._reward_state(env._state()).foot_clearance
+    if kind == "flat":
+        assert float(clearance.min()) > -0.012 and float(clearance.max()) < 0.005, clearance
+    else:
+        assert float(clearance.min()) > -0.012 and float(clearance.max()) < 0.02, clearance
+    env.close()
