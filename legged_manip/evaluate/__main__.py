@@ -47,7 +47,7 @@ from legged_manip.cli import INTERRUPTED, run_main
 from legged_manip.evaluate.baseline import IKBaselineCfg
 from legged_manip.evaluate.checks import deferred_checks
 from legged_manip.evaluate.commands import DEFAULT_COMMANDS, CommandsEvalCfg, run_commands
-from legged_manip.evaluate.drive import TERRAINS
+from legged_manip.evaluate.drive import DYNAMICS_FACTORS, TERRAINS
 from legged_manip.evaluate.kinematics import IKCfg
 from legged_manip.evaluate.latents import LatentsEvalCfg, evaluate_run, latents_table
 from legged_manip.evaluate.pickup import DEFAULT_POINTS, PickupCfg, evaluate_system, write_results
@@ -78,6 +78,14 @@ def _add_latent_flag(p: argparse.ArgumentParser) -> None:
                         "(the expert's latent, simulation only; the default of an expert-mode run)")
 
 
+def _randomization_words(cfg: PickupCfg) -> str:
+    """How a pick-up table's worlds were randomized, for its header: ``dynamics randomized``, ``... randomized,
+    motor_strength nominal`` or ``randomization off``."""
+    if not cfg.randomize_dynamics:
+        return "randomization off"
+    return "dynamics randomized" + (f", {' and '.join(cfg.nominal)} nominal" if cfg.nominal else "")
+
+
 def _check_run_dir(run_dir: str) -> None:
     """A ConfigError naming ``run_dir`` when it is given and is not an existing folder."""
     if run_dir and not Path(run_dir).exists():
@@ -104,6 +112,9 @@ def _parser() -> argparse.ArgumentParser:
     _add_latent_flag(p)
     p.add_argument("--terrain", choices=TERRAINS, default=d.terrain, help="ground of the trials")
     p.add_argument("--no-randomization", action="store_true", help="switch off the dynamics randomization")
+    p.add_argument("--nominal", action="append", default=[], choices=DYNAMICS_FACTORS, metavar="FACTOR",
+                   help=f"hold one factor of the dynamics randomization at its nominal value, the others randomized; "
+                        f"repeat for more ({', '.join(DYNAMICS_FACTORS)})")
     p.add_argument("--time-limit", type=float, default=g.time_limit_s, metavar="SECONDS", help="trial time limit")
     p.add_argument("--tolerance", type=float, default=g.tolerance, metavar="METRES", help="EE-on-goal distance")
     p.add_argument("--dwell", type=float, default=g.dwell_s, metavar="SECONDS", help="time on goal before closing")
@@ -178,7 +189,7 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, PickupCfg | Command
     with deferred_checks():  # one check of the whole tree by PickupCfg, naming the flags (pickup.PICKUP_FLAGS)
         cfg = PickupCfg(
             trials=ns.trials, seed=ns.seed, device=ns.device, terrain=ns.terrain,
-            randomize_dynamics=not ns.no_randomization,
+            randomize_dynamics=not ns.no_randomization, nominal=tuple(ns.nominal),
             gripper=GripperCfg(tolerance=ns.tolerance, dwell_s=ns.dwell, time_limit_s=ns.time_limit),
             baseline=IKBaselineCfg(ik=IKCfg(tolerance=ns.ik_tolerance)),
         )
@@ -283,8 +294,9 @@ def pickup(ns: argparse.Namespace, cfg: PickupCfg) -> dict[str, Any]:
         finished.append(system)
     simulator = "Newton" if env_cfg.sim.backend == "newton" else "MuJoCo C worlds"
     header = (f"Pick-up evaluation (simulation, {simulator}): {source}; {len(points)} points x {cfg.trials} trials, "
-              f"seed {cfg.seed}, {cfg.terrain} ground, tolerance {cfg.gripper.tolerance} m, dwell "
-              f"{cfg.gripper.dwell_s} s, time limit {cfg.gripper.time_limit_s} s, device {cfg.device}"
+              f"seed {cfg.seed}, {cfg.terrain} ground, {_randomization_words(cfg)}, tolerance "
+              f"{cfg.gripper.tolerance} m, dwell {cfg.gripper.dwell_s} s, time limit {cfg.gripper.time_limit_s} s, "
+              f"device {cfg.device}"
               + (f"; policy: {policy_description[0]}" if policy_description else ""))
     if stopped_in:
         if not records:

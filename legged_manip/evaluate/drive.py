@@ -8,6 +8,7 @@ written here before each step are the ones the env uses in that step and shows i
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 from typing import Any
 
 import torch
@@ -26,8 +27,13 @@ TERRAINS = TERRAIN_KINDS
 (reference: robots start on a rough strip just before a ledge down to flat ground)."""
 
 
+DYNAMICS_FACTORS: tuple[str, ...] = ("friction", "added_mass", "com_offset", "payload", "motor_strength")
+"""The task's randomized dynamics factors (``RandomizationCfg.randomize_<factor>``), each of which an evaluation can
+hold at its nominal value (``nominal``)."""
+
+
 def evaluation_env_cfg(env_cfg: EnvCfg, *, num_envs: int, device: str, seed: int, terrain: str = "flat",
-                       randomize_dynamics: bool = True, episode_length_s: float = 30.0,
+                       randomize_dynamics: bool = True, nominal: Sequence[str] = (), episode_length_s: float = 30.0,
                        fall_tilt: float = 1.0, backend: str = "", roughness: float = 1.0,
                        terrain_seed: int | None = None) -> EnvCfg:
     """The task's env config turned into an evaluation's: ``num_envs`` worlds, no pushes, commands from outside
@@ -42,6 +48,8 @@ def evaluation_env_cfg(env_cfg: EnvCfg, *, num_envs: int, device: str, seed: int
             rows and the curriculum itself are switched off) or ``reference`` (the authors' field with the task's
             noise settings).
         randomize_dynamics: Keep the task's friction, mass, payload and motor-strength randomization.
+        nominal: Factors of :data:`DYNAMICS_FACTORS` held at their nominal value while the others stay randomized
+            (e.g. ``("motor_strength",)``: every joint at full strength), to find which draw a policy fails on.
         episode_length_s: Episode limit [s]; longer than a trial, so time-outs never cut one short.
         fall_tilt: Roll or pitch [rad] at which the robot counts as fallen (the task's tilt rule, which ends
             training episodes at 0.2 rad on the side away from the goal, is relaxed to this).
@@ -53,6 +61,9 @@ def evaluation_env_cfg(env_cfg: EnvCfg, *, num_envs: int, device: str, seed: int
     """
     if terrain not in TERRAINS:
         raise ConfigError(f"--terrain: {terrain!r} must be one of {list(TERRAINS)}")
+    unknown = [f for f in nominal if f not in DYNAMICS_FACTORS]
+    if unknown:
+        raise ConfigError(f"--nominal: {unknown[0]!r} must be one of {list(DYNAMICS_FACTORS)}")
     if backend not in ("", *BACKENDS):
         raise ConfigError(f"--backend: {backend!r} must be one of {list(BACKENDS)}")
     if not 0.0 < roughness <= 1.0:
@@ -77,6 +88,8 @@ def evaluation_env_cfg(env_cfg: EnvCfg, *, num_envs: int, device: str, seed: int
         randomization = dataclasses.replace(
             randomization, randomize_friction=False, randomize_added_mass=False, randomize_com_offset=False,
             randomize_payload=False, randomize_motor_strength=False)
+    if nominal:
+        randomization = dataclasses.replace(randomization, **{f"randomize_{f}": False for f in nominal})
     termination = dataclasses.replace(env_cfg.termination, episode_length_s=episode_length_s,
                                       roll_limit=fall_tilt, pitch_limit=fall_tilt)
     return dataclasses.replace(env_cfg, sim=sim, commands=commands, randomization=randomization,

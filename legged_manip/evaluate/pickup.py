@@ -75,6 +75,9 @@ class PickupCfg:
     authors' released field)."""
     randomize_dynamics: bool = True
     """Keep the task's randomization of friction, base mass and COM, payload and motor strength."""
+    nominal: tuple[str, ...] = ()
+    """Factors of ``DYNAMICS_FACTORS`` (``friction``, ``added_mass``, ``com_offset``, ``payload``,
+    ``motor_strength``) held at their nominal value while the others stay randomized."""
     settle_s: Annotated[float, Range(0.0, 3600.0)] = 1.0
     """Standing time before a trial begins [s]."""
     ramp_s: Annotated[float, Range(0.0, 3600.0)] = 2.0
@@ -229,7 +232,7 @@ def evaluate_system(system: str, env_cfg: EnvCfg, points: Sequence[GoalPoint], c
     layout = trial_layout(points, cfg.trials)
     eval_cfg = evaluation_env_cfg(
         env_cfg, num_envs=len(layout), device=cfg.device, seed=cfg.seed, terrain=cfg.terrain,
-        randomize_dynamics=cfg.randomize_dynamics,
+        randomize_dynamics=cfg.randomize_dynamics, nominal=cfg.nominal,
         episode_length_s=cfg.settle_s + cfg.gripper.time_limit_s + 1.0, fall_tilt=cfg.fall_tilt)
     check_pickup_for_robot(cfg, get_robot(eval_cfg.sim.robot))  # before anything is built
     started = time.monotonic()

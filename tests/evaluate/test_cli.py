@@ -159,3 +159,23 @@ def test_a_second_replay_of_a_checkpoint_keeps_the_first_recording(tmp_path) -> 
     first.write_bytes(b"x")
     second = play.default_out(args)
     assert second != first and second.name == f"{first.stem}_2.rrd"
+
+
+def test_pickup_holds_named_factors_at_nominal() -> None:
+    """``--nominal motor_strength`` keeps every other factor of the task's randomization and holds the motor strength
+    at 1; the table's header says so; an unknown factor is refused by name before any env is built."""
+    from legged_manip.evaluate.__main__ import _randomization_words
+    from legged_manip.evaluate.drive import DYNAMICS_FACTORS, evaluation_env_cfg
+    from legged_manip.tasks.widow_go1 import widow_go1_env_cfg
+
+    _, cfg = parse_args(["pickup", SHIPPED, "--nominal", "motor_strength"])
+    assert cfg.nominal == ("motor_strength",) and cfg.randomize_dynamics
+    assert _randomization_words(cfg) == "dynamics randomized, motor_strength nominal"
+    assert _randomization_words(parse_args(["pickup", SHIPPED])[1]) == "dynamics randomized"
+    assert _randomization_words(parse_args(["pickup", SHIPPED, "--no-randomization"])[1]) == "randomization off"
+    base = widow_go1_env_cfg(num_envs=4)
+    held = evaluation_env_cfg(base, num_envs=2, device="cpu", seed=0, nominal=cfg.nominal).randomization
+    assert not held.randomize_motor_strength
+    assert all(getattr(held, f"randomize_{f}") for f in DYNAMICS_FACTORS if f != "motor_strength")
+    with pytest.raises(ConfigError, match=r"--nominal: 'speed' must be one of \['friction'"):
+        evaluation_env_cfg(base, num_envs=2, device="cpu", seed=0, nominal=("speed",))
