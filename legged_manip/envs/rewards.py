@@ -111,6 +111,20 @@ class RewardState:
     :func:`body_ground_contact` with a non-zero weight)."""
 
 
+def _measured(state: RewardState, name: str) -> torch.Tensor:
+    """The optional field ``name`` of ``state`` (one the env measures only for the term that reads it), as the state's
+    float dtype.
+
+    Raises:
+        ValueError: naming the field when the state carries None there.
+    """
+    value = getattr(state, name)
+    if value is None:
+        raise ValueError(f"this reward term needs RewardState.{name} (the env measures it when the term has a "
+                         "non-zero weight)")
+    return value.to(state.base_lin_vel_b.dtype)
+
+
 RewardFunc = Callable[..., torch.Tensor]
 """A reward term: ``f(state, **params) -> (N,)``."""
 
@@ -194,9 +208,8 @@ def feet_clearance(state: RewardState, *, target: Annotated[float, Range(0.0, 1.
     Raises:
         ValueError: when the state carries no clearances (``foot_clearance`` is None).
     """
-    if state.foot_clearance is None:
-        raise ValueError("reward term feet_clearance needs RewardState.foot_clearance")
-    lifted = state.foot_clearance.clamp(0.0, target) / target * (~state.foot_contact).to(state.foot_clearance.dtype)
+    clearance = _measured(state, "foot_clearance")
+    lifted = clearance.clamp(0.0, target) / target * (~state.foot_contact).to(clearance.dtype)
     moving = (state.vel_commands != 0.0).any(dim=-1).to(lifted.dtype)
     return lifted.sum(dim=-1) * moving
 
@@ -227,10 +240,7 @@ def body_ground_contact(state: RewardState) -> torch.Tensor:
     Raises:
         ValueError: when the state carries no contact counts (``body_ground_contact`` is None).
     """
-    if state.body_ground_contact is None:
-        raise ValueError("reward term body_ground_contact needs RewardState.body_ground_contact (the env measures it "
-                         "when the term has a non-zero weight)")
-    return state.body_ground_contact.to(state.base_lin_vel_b.dtype)
+    return _measured(state, "body_ground_contact")
 
 
 def leg_action_rate(state: RewardState) -> torch.Tensor:
@@ -278,10 +288,7 @@ def arm_self_contact(state: RewardState) -> torch.Tensor:
     Raises:
         ValueError: when the state carries no contact flags (``arm_self_contact`` is None).
     """
-    if state.arm_self_contact is None:
-        raise ValueError("reward term arm_self_contact needs RewardState.arm_self_contact (the env measures it when "
-                         "the term has a non-zero weight)")
-    return state.arm_self_contact.to(state.base_lin_vel_b.dtype)
+    return _measured(state, "arm_self_contact")
 
 
 def arm_energy_abs_sum(state: RewardState) -> torch.Tensor:

@@ -237,84 +237,81 @@ def test_world_fixed_goal_stays_put_while_the_base_drifts() -> None:
 
 REACH_UNDER = (0.0, 1.0, 1.2, 0.0, 1.7, 0.0)
 """Arm targets that bend the arm down in front of the trunk, the wrist folded in: the arm strikes the body."""
+FOLDED_LEG = (0.0, 0.0, -2.7)
+"""Hip, thigh and calf targets [rad] of a kneeling leg: the thigh straight down, the calf folded up behind it, so
+the robot rests on its knees."""
+
+
+def _contact_term_envs(term: str, base_height: float | None = None):
+    """(config with ``term`` off, env with ``term`` at weight -1, penalties at full weight): 2 MuJoCo C worlds on flat
+    ground, default start pose, tilt rule relaxed to 1 rad (and the height rule to ``base_height`` if given)."""
+    base = _flat(widow_go1_env_cfg(num_envs=2))
+    termination = dataclasses.replace(base.termination, roll_limit=1.0, pitch_limit=1.0)
+    if base_height is not None:
+        termination = dataclasses.replace(termination, base_height=base_height)
+    base = dataclasses.replace(base, sim=dataclasses.replace(base.sim, backend="mujoco", num_workers=1),
+                               reset=dataclasses.replace(base.reset, joint_pos_scale_range=(1.0, 1.0)),
+                               termination=termination)
+    terms = dict(base.rewards.terms)
+    terms[term] = dataclasses.replace(terms[term], weight=-1.0)
+    rewards = dataclasses.replace(base.rewards, terms=terms, penalty_ramp_steps=0)
+    return base, WidowGo1Env(dataclasses.replace(base, rewards=rewards))
+
+
+def _paid_over(env, actions: torch.Tensor, steps: int, key: str) -> torch.Tensor:
+    """Step ``env`` ``steps`` times with ``actions`` (no world may end) and return the episode sums of ``key``."""
+    for _ in range(steps):
+        _, _, dones, _ = env.step(actions)
+        assert not dones.any(), env.step_info["causes"]
+    return env.reward_logger.episode_values()[key]
+
+
+def _assert_not_queried(base, method: str, actions: torch.Tensor) -> None:
+    """With the term off (``base``), a step never calls ``sim.<method>``."""
+    off = WidowGo1Env(base)
+
+    def no_query(*args, **kwargs):
+        raise AssertionError(f"sim.{method} called with the term off")
+
+    setattr(off.sim, method, no_query)
+    off.step(actions)
+    off.close()
 
 
 def test_arm_self_contact_term_pays_for_the_arm_on_the_body() -> None:
     """``arm_self_contact`` at weight -1: the world whose arm is bent down onto the body collects -1 / divisor a
     step of contact in the manip stream, the one standing with the default arm nothing; at weight 0 the env never
     queries the contacts (MuJoCo C worlds, 2 envs)."""
-    base = _flat(widow_go1_env_cfg(num_envs=2))
-    base = dataclasses.replace(base, sim=dataclasses.replace(base.sim, backend="mujoco", num_workers=1),
-                               reset=dataclasses.replace(base.reset, joint_pos_scale_range=(1.0, 1.0)),
-                               termination=dataclasses.replace(base.termination, roll_limit=1.0, pitch_limit=1.0))
-    terms = dict(base.rewards.terms)
-    terms["arm_self_contact"] = dataclasses.replace(terms["arm_self_contact"], weight=-1.0)
-    rewards = dataclasses.replace(base.rewards, terms=terms, penalty_ramp_steps=0)  # penalties at full weight
-    env = WidowGo1Env(dataclasses.replace(base, rewards=rewards))
+    base, env = _contact_term_envs("arm_self_contact")
     arm = env.robot.arm_slice
     actions = torch.zeros(2, env.num_actions)
     actions[1, arm] = (torch.tensor(REACH_UNDER) - env.default_q[arm]) / env.action_scale[arm]
     steps = 40  # the arm gets there within about 10 steps (0.2 s)
-    for _ in range(steps):
-        _, _, dones, _ = env.step(actions)
-        assert not dones.any(), env.step_info["causes"]
-    paid = env.reward_logger.episode_values()["Episode_Reward/manip/arm_self_contact"]
+    paid = _paid_over(env, actions, steps, "Episode_Reward/manip/arm_self_contact")
     per_step = -1.0 / env.cfg.rewards.divisor
     assert float(paid[0]) == 0.0
     assert per_step * steps <= float(paid[1]) <= 0.5 * per_step * steps
     env.close()
-
-    off = WidowGo1Env(base)
-
-    def no_query(*args, **kwargs):
-        raise AssertionError("contacts queried with the term off")
-
-    off.sim.bodies_touching = no_query
-    off.step(actions)
-    off.close()
-
-
-FOLDED_LEG = (0.0, 0.0, -2.7)
-"""Hip, thigh and calf targets [rad] of a kneeling leg: the thigh straight down, the calf folded up behind it, so
-the robot rests on its knees."""
+    _assert_not_queried(base, "bodies_touching", actions)
 
 
 def test_body_ground_contact_term_pays_for_the_knees_on_the_ground() -> None:
     """``body_ground_contact`` at weight -1: the world whose legs fold under it comes to rest on its knees and pays a
     step of contact in the loco stream, the standing one nothing; at weight 0 the env never queries the ground
     contacts (MuJoCo C worlds, 2 envs)."""
-    base = _flat(widow_go1_env_cfg(num_envs=2))
-    base = dataclasses.replace(base, sim=dataclasses.replace(base.sim, backend="mujoco", num_workers=1),
-                               reset=dataclasses.replace(base.reset, joint_pos_scale_range=(1.0, 1.0)),
-                               termination=dataclasses.replace(base.termination, base_height=0.0, roll_limit=1.0,
-                                                               pitch_limit=1.0))
-    terms = dict(base.rewards.terms)
-    terms["body_ground_contact"] = dataclasses.replace(terms["body_ground_contact"], weight=-1.0)
-    rewards = dataclasses.replace(base.rewards, terms=terms, penalty_ramp_steps=0)  # penalties at full weight
-    env = WidowGo1Env(dataclasses.replace(base, rewards=rewards))
+    base, env = _contact_term_envs("body_ground_contact", base_height=0.0)
     legs = env.robot.leg_slice
     actions = torch.zeros(2, env.num_actions)
     folded = torch.tensor(FOLDED_LEG * env.robot.num_legs)
     actions[1, legs] = (folded - env.default_q[legs]) / env.action_scale[legs]
     steps = 50
-    for _ in range(steps):
-        _, _, dones, _ = env.step(actions)
-        assert not dones.any(), env.step_info["causes"]
-    paid = env.reward_logger.episode_values()["Episode_Reward/loco/body_ground_contact"]
+    paid = _paid_over(env, actions, steps, "Episode_Reward/loco/body_ground_contact")
     per_step = -1.0 / env.cfg.rewards.divisor
     assert float(paid[0]) == 0.0
     # measured: the knees are down from the 8th step on, two to six thighs and calves at once
     assert float(paid[1]) <= 2.0 * per_step * (steps - 10)
     env.close()
-
-    off = WidowGo1Env(base)
-
-    def no_query(*args, **kwargs):
-        raise AssertionError("ground contacts queried with the term off")
-
-    off.sim.ground_touches = no_query
-    off.step(actions)
-    off.close()
+    _assert_not_queried(base, "ground_touches", actions)
 
 
 @pytest.mark.parametrize("kind", ["flat", "rough"])
