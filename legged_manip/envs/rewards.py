@@ -61,6 +61,11 @@ _AXIS_X, _AXIS_Y, _AXIS_Z = 0, 1, 2
 """Axis columns of a 3-vector."""
 
 
+GROUND_CONTACT_FORCE = 0.01
+"""Contact force [N] above which a trunk or leg body counts as on the ground: :func:`body_ground_contact`'s count, and
+``evaluate commands``' ``body_ground_share``."""
+
+
 @dataclass(kw_only=True)
 class RewardState:
     """Everything the reward terms read, for N envs, on one device. Joint vectors are in policy order."""
@@ -234,8 +239,9 @@ def standing_drift(state: RewardState) -> torch.Tensor:
 
 def body_ground_contact(state: RewardState) -> torch.Tensor:
     """How many trunk and leg bodies other than the feet press on the ground (legged_gym's ``collision`` term on the
-    calves and thighs, scale 0 in the reference task; ours adds the trunk). A negative weight pays for a stride that
-    keeps the shins off the bumps of rough ground, what ``evaluate commands`` reports as ``body_ground_share``.
+    calves and thighs, scale 0 in the reference task; ours adds the hips and the trunk). A negative weight pays for a
+    stride that keeps the shins off the bumps of rough ground, what ``evaluate commands`` reports as
+    ``body_ground_share``.
 
     Raises:
         ValueError: when the state carries no contact counts (``body_ground_contact`` is None).

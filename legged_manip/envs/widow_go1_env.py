@@ -37,6 +37,7 @@ from legged_manip.envs.observations import (
 )
 from legged_manip.envs.randomization import privileged_obs, push_velocities, sample_randomization
 from legged_manip.envs.rewards import (
+    GROUND_CONTACT_FORCE,
     RewardLogger,
     RewardState,
     arm_self_contact,
@@ -58,9 +59,6 @@ except ImportError:  # pragma: no cover
 
 SPAWN_MARGIN = 6.0
 """Robots spawn at least this far [m] from the terrain edge."""
-GROUND_CONTACT_FORCE = 0.01
-"""Contact force [N] above which a trunk or leg body counts as on the ground (``body_ground_contact``; the same
-threshold as ``evaluate commands``' ``body_ground_share``)."""
 CRITIC_VELOCITY_DIM = 3
 """Width of the base velocity the critic's input ends with under ``EnvCfg.critic_base_velocity`` (v_x, v_y, v_z in
 the base frame)."""

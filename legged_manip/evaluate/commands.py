@@ -28,7 +28,7 @@ import torch
 
 from confcheck import Check, Choice, Length, Range
 from legged_manip.envs.config import EnvCfg
-from legged_manip.envs.widow_go1_env import GROUND_CONTACT_FORCE
+from legged_manip.envs.rewards import GROUND_CONTACT_FORCE
 from legged_manip.evaluate.checks import check_config
 from legged_manip.evaluate.drive import TERRAINS, CommandDriver, evaluation_env_cfg
 from legged_manip.progress import Progress, count
@@ -48,8 +48,8 @@ DEFAULT_COMMANDS: tuple[tuple[float, float], ...] = ((0.0, 0.0), (0.3, 0.0), (0.
 """(v_x [m/s], yaw rate [rad/s]) pairs: standing, four forward speeds of the task's range (the slowest just above
 its dead band), turning on the spot both ways, and a forward turn both ways."""
 GROUND_TOUCH_FORCE = GROUND_CONTACT_FORCE
-"""Contact force [N] above which a body other than the feet counts as on the ground (the env's, which the
-``body_ground_contact`` reward term uses)."""
+"""Contact force [N] above which a body other than the feet counts as on the ground (the ``body_ground_contact``
+reward term's)."""
 
 
 def _terrain(kind: str) -> str | None:

@@ -15,7 +15,7 @@ import torch
 
 from confcheck import ConfigError
 from legged_manip import math_utils as mu
-from legged_manip.envs.config import CurriculumCfg, EnvCfg
+from legged_manip.envs.config import CurriculumCfg, EnvCfg, RandomizationCfg
 from legged_manip.sim.config import BACKENDS, TERRAIN_KINDS
 
 NEVER_S = 1.0e6
@@ -27,9 +27,11 @@ TERRAINS = TERRAIN_KINDS
 (reference: robots start on a rough strip just before a ledge down to flat ground)."""
 
 
-DYNAMICS_FACTORS: tuple[str, ...] = ("friction", "added_mass", "com_offset", "payload", "motor_strength")
-"""The task's randomized dynamics factors (``RandomizationCfg.randomize_<factor>``), each of which an evaluation can
-hold at its nominal value (``nominal``)."""
+DYNAMICS_FACTORS: tuple[str, ...] = tuple(
+    f.name.removeprefix("randomize_") for f in dataclasses.fields(RandomizationCfg) if f.name.startswith("randomize_"))
+"""The task's randomized dynamics factors, one per ``RandomizationCfg.randomize_<factor>`` switch (friction,
+added_mass, com_offset, payload, motor_strength), each of which an evaluation can hold at its nominal value
+(``nominal``)."""
 
 
 def evaluation_env_cfg(env_cfg: EnvCfg, *, num_envs: int, device: str, seed: int, terrain: str = "flat",
@@ -84,12 +86,8 @@ def evaluation_env_cfg(env_cfg: EnvCfg, *, num_envs: int, device: str, seed: int
     ee = dataclasses.replace(env_cfg.commands.ee, world_fixed_share=0.0)
     commands = dataclasses.replace(env_cfg.commands, velocity=velocity, ee=ee)
     randomization = dataclasses.replace(env_cfg.randomization, push_robots=False)
-    if not randomize_dynamics:
-        randomization = dataclasses.replace(
-            randomization, randomize_friction=False, randomize_added_mass=False, randomize_com_offset=False,
-            randomize_payload=False, randomize_motor_strength=False)
-    if nominal:
-        randomization = dataclasses.replace(randomization, **{f"randomize_{f}": False for f in nominal})
+    held = DYNAMICS_FACTORS if not randomize_dynamics else tuple(nominal)
+    randomization = dataclasses.replace(randomization, **{f"randomize_{f}": False for f in held})
     termination = dataclasses.replace(env_cfg.termination, episode_length_s=episode_length_s,
                                       roll_limit=fall_tilt, pitch_limit=fall_tilt)
     return dataclasses.replace(env_cfg, sim=sim, commands=commands, randomization=randomization,
