@@ -87,7 +87,7 @@ def reward_terms() -> dict[str, RewardTermCfg]:
         "feet_air_time": RewardTermCfg(func=func_ref(rw.feet_air_time), weight=0.0, stream="loco",
                                        params={"target": 0.25}),
         # sum over the feet in the air of min(clearance, target) / target under an active command: a high swing
-        # (ours; off; target 0.08 m, about the rough ground's bumps above its mean)
+        # (ours; off; target 0.08 m, just above the rough ground's highest bumps, +0.075 m over its mean)
         "feet_clearance": RewardTermCfg(func=func_ref(rw.feet_clearance), weight=0.0, stream="loco",
                                         params={"target": 0.08}),
         # 1 while all four feet are down under an active command: standing where asked to move (ours; off)
