@@ -203,6 +203,13 @@ def run_trials(env: Any, controller: Callable[[Any, torch.Tensor], torch.Tensor]
     return tracker, targets_world
 
 
+def trial_motor_strengths(motor_strength: torch.Tensor, robot: RobotDescription) -> list[dict[str, float]]:
+    """Each world's motor-strength draw (N, actuated) as ``{joint name: factor}`` (3 decimals), for the trial records:
+    which joints were weak in the trials that failed."""
+    names = robot.actuated_joints
+    return [{name: round(float(v), 3) for name, v in zip(names, row, strict=True)} for row in motor_strength.cpu()]
+
+
 def policy_controller(policy: Callable[[Any], torch.Tensor]) -> Callable[[Any, torch.Tensor], torch.Tensor]:
     """A controller of :func:`run_trials` from a deployment-mode policy (the goal reaches it through obs)."""
     return lambda obs, goal_world: policy(obs)
@@ -257,6 +264,7 @@ def evaluate_system(system: str, env_cfg: EnvCfg, points: Sequence[GoalPoint], c
         f"{env.device} (built in {time.monotonic() - started:.0f} s)")
     tracker, targets = run_trials(env, controller, points, cfg, on_step=on_step, log=log)
     ik_failed = None if ik_residual is None else ik_residual > cfg.baseline.ik.tolerance  # inf: no verdict
+    strengths = trial_motor_strengths(env.randomization.motor_strength, env.robot)
     records = []
     for w, (outcome, (i, k)) in enumerate(zip(tracker.records(), layout, strict=True)):
         point = points[i]
@@ -269,6 +277,7 @@ def evaluate_system(system: str, env_cfg: EnvCfg, points: Sequence[GoalPoint], c
             "ik_residual_m": None if ik_residual is None or not math.isfinite(float(ik_residual[w]))
             else round(float(ik_residual[w]), 5),
             "target_world": [round(float(v), 4) for v in targets[w]],
+            "motor_strength": strengths[w],
         })
     struck = Counter(pair for r in records for pair in (r["collision_pairs"] or ()))
     if struck:

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
 
 from legged_manip import LOGS_DIR, REPO_ROOT, RESOURCES_DIR, export, play, runs
 from legged_manip.evaluate.__main__ import main
+from legged_manip.robot import get_robot
 
 pytestmark = pytest.mark.slow  # builds the simulator, trains or starts processes (make test-fast skips it)
 
@@ -111,6 +113,10 @@ def test_pickup_on_the_shipped_policy_writes_under_logs(tmp_path: Path, capsys: 
     for name in ("trials.jsonl", "table.md", "config.json"):
         assert (expected / name).is_file(), name
     assert _resources_status() == before
+    (record,) = [json.loads(line) for line in (expected / "trials.jsonl").read_text().splitlines()]
+    strengths = record["motor_strength"]  # the trial's draw, joint by joint, to tell which weak joint failed it
+    assert tuple(strengths) == get_robot("widow_go1").actuated_joints
+    assert all(0.7 <= v <= 1.3 for v in strengths.values()) and len(set(strengths.values())) > 1
     console = capsys.readouterr().out
     assert f"output folder: {expected}" in console and "Actor Model" in console  # --verbose
     explicit = tmp_path / "explicit"
