@@ -38,7 +38,7 @@ from legged_manip.evaluate.baseline import IKBaseline, IKBaselineCfg
 from legged_manip.evaluate.checks import check_config
 from legged_manip.evaluate.drive import CommandDriver, evaluation_env_cfg
 from legged_manip.evaluate.points import TABLE3_POINTS, GoalPoint
-from legged_manip.evaluate.report import pickup_table
+from legged_manip.evaluate.report import pickup_table, strength_table
 from legged_manip.evaluate.trials import END_SUCCESS, GripperCfg, TrialTracker, check_gripper_for_robot
 from legged_manip.progress import Progress, count
 from legged_manip.robot import RobotDescription, arm_and_body_indices, get_robot
@@ -288,7 +288,8 @@ def evaluate_system(system: str, env_cfg: EnvCfg, points: Sequence[GoalPoint], c
 
 
 def write_results(records: Sequence[dict[str, Any]], out_dir: Path, cfg: PickupCfg, header: str) -> tuple[Path, Path]:
-    """Write ``trials.jsonl`` (one JSON line per trial), ``table.md`` and ``config.json`` into ``out_dir``."""
+    """Write ``trials.jsonl`` (one JSON line per trial), ``table.md``, ``config.json`` and, where the policy's trials
+    carry their motor-strength draws, ``strengths.md`` (:func:`strength_table`) into ``out_dir``."""
     out_dir.mkdir(parents=True, exist_ok=True)
     trials_path = out_dir / "trials.jsonl"
     with open(trials_path, "w") as f:
@@ -297,6 +298,11 @@ def write_results(records: Sequence[dict[str, Any]], out_dir: Path, cfg: PickupC
     table_path = out_dir / "table.md"
     table_path.write_text(f"{header}\n\n{pickup_table(records)}\n")
     (out_dir / "config.json").write_text(json.dumps(dataclasses.asdict(cfg), indent=2) + "\n")
+    strengths = strength_table(records)
+    if strengths:
+        (out_dir / "strengths.md").write_text(
+            f"{header}\n\nSuccesses of the policy's trials by each joint's motor-strength draw (the factor on its "
+            f"action offset), in three equal slices of the drawn range:\n\n{strengths}\n")
     return trials_path, table_path
 
 

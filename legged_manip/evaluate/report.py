@@ -97,3 +97,31 @@ def pickup_table(records: Sequence[dict[str, Any]]) -> str:
                          f"{_rate(s['self_collision_rate'])} | "
                          f"{_travel(s['base_travel_m'], s['base_yaw_change_rad'])} |")
     return "\n".join(lines)
+
+
+def strength_table(records: Sequence[dict[str, Any]], system: str = "policy", bins: int = 3) -> str:
+    """A Markdown table of ``system``'s success by motor strength: one row per driven joint, per difficulty the
+    successes over the trials whose draw of that joint's strength fell in each of ``bins`` equal slices of the drawn
+    range (from the records' ``motor_strength``, ``{joint: factor}``). A joint whose weak slice fails where its
+    strong slice succeeds is the one the policy cannot make up for. Empty when no record carries the draws."""
+    group = [r for r in records if r["system"] == system and r.get("motor_strength")]
+    if not group:
+        return ""
+    joints = list(group[0]["motor_strength"])
+    values = [v for r in group for v in r["motor_strength"].values()]
+    lo, hi = min(values), max(values)
+    width = (hi - lo) / bins or 1.0
+    edges = [lo + k * width for k in range(bins + 1)]
+    difficulties = list(dict.fromkeys(r["difficulty"] for r in group))
+    slices = [f"[{edges[k]:.2f}, {edges[k + 1]:.2f}{']' if k == bins - 1 else ')'}" for k in range(bins)]
+    header = "| joint | " + " | ".join(f"{d}: {s}" for d in difficulties for s in slices) + " |"
+    lines = [header, "|---|" + "---|" * (len(difficulties) * bins)]
+    for joint in joints:
+        cells = []
+        for difficulty in difficulties:
+            for k in range(bins):
+                chosen = [r for r in group if r["difficulty"] == difficulty
+                          and min(int((r["motor_strength"][joint] - lo) / width + 1e-9), bins - 1) == k]
+                cells.append(f"{sum(bool(r['success']) for r in chosen)}/{len(chosen)}")
+        lines.append(f"| {joint} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)

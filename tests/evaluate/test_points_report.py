@@ -8,7 +8,7 @@ import pytest
 
 from confcheck import ConfigError
 from legged_manip.evaluate.points import TABLE3_POINTS, read_points
-from legged_manip.evaluate.report import pickup_table, summarize
+from legged_manip.evaluate.report import pickup_table, strength_table, summarize
 
 
 def test_table3_points() -> None:
@@ -83,3 +83,20 @@ def test_summary_and_table() -> None:
     assert lines[5] == "| *Hard tasks (1 point, 1 trial each)* | | | | | | |"
     assert lines[6] == "| Unified policy (ours) | (0.72, -0.51, 0.34) | 0.00 | - | - | 0.00 | - |"
     assert lines[7] == "| Legs + IK (baseline) |  | 0.00 | - | 0.00 | 1.00 | - |"
+
+
+def test_strength_table_counts_successes_per_slice_of_the_draw() -> None:
+    """Four ground trials drawn 0.7, 0.8 (weak) and 1.2, 1.3 (strong) at the shoulder, 1.0 at the elbow: the drawn
+    range 0.7-1.3 in three slices of 0.2; the weak shoulders fail, the strong succeed; the elbow's 1.0 counts in the
+    middle slice; the IK system's record is left out; records without draws give no table."""
+    def trial(system: str, shoulder: float, success: bool) -> dict:
+        return {"system": system, "difficulty": "easy", "success": success,
+                "motor_strength": {"shoulder": shoulder, "elbow": 1.0}}
+
+    records = [trial("policy", 0.7, False), trial("policy", 0.8, False), trial("policy", 1.2, True),
+               trial("policy", 1.3, True), trial("ik", 0.7, True)]
+    lines = strength_table(records).splitlines()
+    assert lines[0] == "| joint | easy: [0.70, 0.90) | easy: [0.90, 1.10) | easy: [1.10, 1.30] |"
+    assert lines[2] == "| shoulder | 0/2 | 0/0 | 2/2 |"
+    assert lines[3] == "| elbow | 0/0 | 2/4 | 0/0 |"
+    assert strength_table([{k: v for k, v in r.items() if k != "motor_strength"} for r in records]) == ""
