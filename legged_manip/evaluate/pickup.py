@@ -181,7 +181,8 @@ def run_trials(env: Any, controller: Callable[[Any, torch.Tensor], torch.Tensor]
             command = torch.lerp(home, driver.world_to_sphere(targets_world), frac)
             driver.set_goal_sphere(command)
             driver.set_velocity(zero_velocity)
-            obs, _, dones, _ = env.step(controller(obs, driver.sphere_to_world(command)))
+            actions = controller(obs, driver.sphere_to_world(command))
+            obs, _, dones, _ = env.step(actions)
             step += 1
             error = (sim.ee_pos() - targets_world).norm(dim=-1)
             finger = sim.joint_pos[:, robot.finger_slice][:, MEASURED_FINGER]
@@ -191,6 +192,8 @@ def run_trials(env: Any, controller: Callable[[Any, torch.Tensor], torch.Tensor]
             running = tracker.running
             tracker.update_base(sim.root_pos[:, :2], driver.base_yaw(), running & ~fell)
             tracker.update_contact_pairs(pairs, running & ~fell)
+            tracker.update_closest(error, actions[:, robot.arm_slice], mu.euler_xyz_from_quat(sim.root_quat)[1],
+                                   running & ~fell)
             close = tracker.update(error, finger, collided, fell)
             if on_step is not None:
                 on_step(frac >= 1.0, running & ~fell)

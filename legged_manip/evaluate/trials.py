@@ -149,6 +149,12 @@ class TrialTracker:
         """(xy (N, 2) [m], yaw (N,) [rad]) of the base when the trials began (the first :meth:`update_base`)."""
         self.base_travel = torch.full((n,), math.nan, device=dev)
         self.base_yaw_change = torch.full((n,), math.nan, device=dev)
+        self.closest_error = torch.full((n,), math.inf, device=dev)
+        self.closest_arm_action = torch.full((n, robot.num_arm_joints), math.nan, device=dev)
+        """(N, arm joints) the arm's actions in the step of the trial's closest approach (NaN without
+        :meth:`update_closest`): at +-1 the arm was at the edge of its action range there."""
+        self.closest_base_pitch = torch.full((n,), math.nan, device=dev)
+        """(N,) the base's pitch [rad] (nose down positive) in the step of the closest approach."""
         self.contact_pair_names = tuple(contact_pair_names)
         self.contact_pairs_seen = torch.zeros(n, len(self.contact_pair_names), dtype=torch.bool, device=dev)
         """(N, P) bool: the pairs of :attr:`contact_pair_names` that touched while the trial ran."""
@@ -231,11 +237,22 @@ class TrialTracker:
         ``running`` (N,) bool (those running through the step that did not fall in it)."""
         self.contact_pairs_seen |= pairs & running.unsqueeze(-1)
 
+    def update_closest(self, ee_error: torch.Tensor, arm_action: torch.Tensor, base_pitch: torch.Tensor,
+                       running: torch.Tensor) -> None:
+        """Keep the arm's actions (N, arm joints) and the base pitch (N,) [rad] of the step in which each trial of
+        ``running`` (N,) bool came closest to its goal (``ee_error`` (N,) [m]): how the policy reached, or failed to
+        reach, at its best moment (an arm action at +-1 cannot reach further; a pitching base helps it)."""
+        closer = running & (ee_error < self.closest_error)
+        self.closest_error = torch.where(closer, ee_error, self.closest_error)
+        self.closest_arm_action = torch.where(closer.unsqueeze(-1), arm_action, self.closest_arm_action)
+        self.closest_base_pitch = torch.where(closer, base_pitch, self.closest_base_pitch)
+
     def records(self) -> list[dict[str, object]]:
         """One dict per trial: ``end``, ``success``, ``ttc_s`` (None unless successful), ``self_collision``,
         ``first_collision_s``, ``min_error_m``, ``final_error_m``, ``close_commands``, ``base_travel_m`` and
         ``base_yaw_change_rad`` (None without :meth:`update_base`), ``collision_pairs`` (the names of the pairs that
-        touched, ``arm link-body``; None without :attr:`contact_pair_names`)."""
+        touched, ``arm link-body``; None without :attr:`contact_pair_names`), ``closest_arm_action`` (``{arm joint:
+        action}``) and ``closest_base_pitch_rad`` (None without :meth:`update_closest`)."""
         out: list[dict[str, object]] = []
         for i in range(self.num_trials):
             ttc, first, final = float(self.ttc_s[i]), float(self.first_collision_s[i]), float(self.final_error[i])
@@ -252,6 +269,10 @@ class TrialTracker:
                 "collision_pairs": None if not self.contact_pair_names else
                 [name for name, seen in zip(self.contact_pair_names, self.contact_pairs_seen[i].tolist(), strict=True)
                  if seen],
+                "closest_arm_action": None if math.isnan(float(self.closest_base_pitch[i])) else
+                {name: round(float(a), 3) for name, a in zip(self.robot.arm_joints, self.closest_arm_action[i].tolist(),
+                                                             strict=True)},
+                "closest_base_pitch_rad": _rounded(self.closest_base_pitch[i]),
             })
         return out
 

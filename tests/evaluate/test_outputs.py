@@ -117,6 +117,9 @@ def test_pickup_on_the_shipped_policy_writes_under_logs(tmp_path: Path, capsys: 
     strengths = record["motor_strength"]  # the trial's draw, joint by joint, to tell which weak joint failed it
     assert tuple(strengths) == get_robot("widow_go1").actuated_joints
     assert all(0.7 <= v <= 1.3 for v in strengths.values()) and len(set(strengths.values())) > 1
+    assert tuple(record["closest_arm_action"]) == get_robot("widow_go1").arm_joints  # the arm at its closest approach
+    assert all(-1.0 <= a <= 1.0 for a in record["closest_arm_action"].values())  # the tanh heads' range
+    assert abs(record["closest_base_pitch_rad"]) < 0.5
     console = capsys.readouterr().out
     assert f"output folder: {expected}" in console and "Actor Model" in console  # --verbose
     explicit = tmp_path / "explicit"

@@ -135,6 +135,23 @@ def test_contact_pairs_are_named_per_trial_while_it_runs() -> None:
     assert [r["collision_pairs"] for r in tracker.records()] == [["b"], ["a"]]
 
 
+def test_the_arm_and_the_pitch_at_the_closest_approach() -> None:
+    """Errors 0.3, 0.1, 0.2 for trial 0: the second step's arm actions and pitch are kept; trial 1 stops running after
+    the first step, so its later, closer step does not count; a tracker never told stores None."""
+    tracker = TrialTracker(GripperCfg(), ROBOT, 2, DT)
+    assert tracker.records()[0]["closest_arm_action"] is None and tracker.records()[0]["closest_base_pitch_rad"] is None
+    arms = ROBOT.num_arm_joints
+    for k, (errors, running) in enumerate((([0.3, 0.4], [True, True]), ([0.1, 0.2], [True, False]),
+                                           ([0.2, 0.1], [True, False]))):
+        tracker.update_closest(torch.tensor(errors), torch.full((2, arms), float(k)), torch.full((2,), 0.1 * k),
+                               torch.tensor(running))
+    first, second = tracker.records()
+    assert first["closest_arm_action"] == {name: 1.0 for name in ROBOT.arm_joints}
+    assert first["closest_base_pitch_rad"] == pytest.approx(0.1)
+    assert second["closest_arm_action"] == {name: 0.0 for name in ROBOT.arm_joints}
+    assert second["closest_base_pitch_rad"] == 0.0
+
+
 def test_bad_gripper_config_names_the_field() -> None:
     with pytest.raises(ConfigError, match=r"gripper\.tolerance"):
         GripperCfg(tolerance=-0.01)
