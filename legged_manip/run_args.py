@@ -61,6 +61,10 @@ class TrainArgs:
     init_from_critic: bool = True
     """With ``init_from``, also take the checkpoint's critic; ``--no-init-from-critic`` starts a fresh critic (e.g.
     when ``--env.critic-base-velocity`` changes its input)."""
+    init_from_std: bool = True
+    """With ``init_from``, also take the checkpoint's action std; ``--no-init-from-std`` starts it at this run's
+    ``agent.actor.init_std`` instead (e.g. a lower ``agent.actor.min_std`` for the arm with a matching init: a std
+    pressed against its old floor falls only slowly by itself)."""
     init_from_env_state: bool = True
     """With ``init_from``, also restore the env state the checkpoint saved: the terrain curriculum's levels, when
     this run has a curriculum with the same number of envs and rows (otherwise nothing changes), so a fine-tune of a

@@ -243,6 +243,8 @@ def beta_restart_note(checkpoint: Path, start_beta: float) -> str | None:
             f"the mixing on, pass --agent.algorithm.beta-schedule.start {reached:g}")
 
 
+STD_PARAMETERS = ("std_param", "log_std_param")
+"""Names of the action-std parameters in the actor's state dict (its distribution's ``scalar`` or ``log`` std)."""
 CRITIC_INPUT_WEIGHT = "mlp.trunk.0.weight"
 """The critic's first layer in its state dict: (hidden, input width)."""
 
@@ -268,14 +270,28 @@ def widen_critic_input(loaded: dict, current: dict, appended: int) -> int:
     return appended
 
 
-def init_networks(runner: Any, path: Path, device: str, critic: bool = True, appended_critic_inputs: int = 0) -> int:
+def keep_current_std(loaded: dict, current: dict) -> list[str]:
+    """Replace, in place, the action-std parameters of checkpoint ``loaded``'s actor by those of ``current`` (this
+    run's actor state, its ``agent.actor.init_std``), for ``--no-init-from-std``; returns the keys replaced."""
+    state = loaded.get("actor_state_dict") or {}
+    keys = [k for k in state if k.split(".")[-1] in STD_PARAMETERS and k in current]
+    for key in keys:
+        state[key] = current[key].detach().clone().to(state[key].device)
+    return keys
+
+
+def init_networks(runner: Any, path: Path, device: str, critic: bool = True, appended_critic_inputs: int = 0,
+                  std: bool = True) -> int:
     """Load the actor (and with ``critic`` the critic) weights of checkpoint ``path`` into ``runner``
     (``--init-from``); a checkpoint of other network shapes raises ConfigError naming the field. A critic that
     reads ``appended_critic_inputs`` inputs more than the checkpoint's, appended last, is widened
-    (:func:`widen_critic_input`); returns the columns added."""
+    (:func:`widen_critic_input`); returns the columns added. Without ``std`` the actor keeps its own initial action
+    std (:func:`keep_current_std`)."""
     import torch
 
     loaded = torch.load(path, weights_only=False, map_location=device)
+    if not std:
+        keep_current_std(loaded, runner.alg._raw_actor.state_dict())
     added = widen_critic_input(loaded, runner.alg._raw_critic.state_dict(), appended_critic_inputs) if critic else 0
     try:
         runner.alg.load(loaded, {**INIT_LOAD_CFG, "critic": critic}, strict=True)
@@ -529,8 +545,10 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None, exit_
     if resume_from is None and args.init_from:
         source = init_checkpoint(args.init_from)
         added = init_networks(runner, source, args.device, critic=args.init_from_critic,
-                              appended_critic_inputs=HEIGHT_SCAN_DIM if args.env.critic_height_scan else 0)
-        print(f"{'actor and critic' if args.init_from_critic else 'actor (a fresh critic)'} from {source}; the "
+                              appended_critic_inputs=HEIGHT_SCAN_DIM if args.env.critic_height_scan else 0,
+                              std=args.init_from_std)
+        print(f"{'actor and critic' if args.init_from_critic else 'actor (a fresh critic)'} from {source}"
+              f"{'' if args.init_from_std else ', the action std from agent.actor.init_std'}; the "
               f"optimizer, the counters and the schedules start at 0", flush=True)
         if added:
             print(f"the critic reads {added} height-scan inputs more than the checkpoint's: they start with zero "

@@ -1143,6 +1143,32 @@ def test_an_interrupted_run_stops_the_sweep(tmp_path: Path, monkeypatch: pytest.
     assert len(calls) == 3 and all(v.startswith("failed") for v in outcome.values())
 
 
+def test_init_from_can_start_the_action_std_at_the_runs_init_std(trained_run: Path, tmp_path: Path) -> None:
+    """``--no-init-from-std`` takes the checkpoint's networks but this run's ``agent.actor.init_std``: a state dict's
+    std parameter is replaced and nothing else; a one-iteration run from the trained run with the arm's std started
+    at 0.1 (floor 0.05) saves a checkpoint 0 whose arm std is within an update of 0.1 while the trunk's weights are
+    the source's within the update's few optimizer steps."""
+    import torch
+
+    loaded = {"actor_state_dict": {"distribution.std_param": torch.full((3,), 0.2), "mlp.0.weight": torch.ones(2)}}
+    current = {"distribution.std_param": torch.full((3,), 0.1), "mlp.0.weight": torch.zeros(2)}
+    assert train.keep_current_std(loaded, current) == ["distribution.std_param"]
+    assert loaded["actor_state_dict"]["distribution.std_param"].tolist() == pytest.approx([0.1] * 3)
+    assert loaded["actor_state_dict"]["mlp.0.weight"].tolist() == [1.0, 1.0]
+
+    source = torch.load(runs.latest_checkpoint(trained_run), weights_only=False, map_location="cpu")
+    source_std = source["actor_state_dict"]["distribution.std_param"]
+    legs = [f"{float(v):.4f}" for v in source_std[:12]]
+    run = train.main(["widow_go1", *TINY, "--agent.max-iterations", "1", "--init-from", str(trained_run),
+                      "--no-init-from-std", "--agent.actor.init-std", *legs, *["0.1"] * 6,
+                      "--agent.actor.min-std", *["0.05"] * 18, "--run-dir", str(tmp_path / "std")])
+    first = torch.load(runs.checkpoint_file(run, 0), weights_only=False, map_location="cpu")["actor_state_dict"]
+    assert float((first["distribution.std_param"][12:] - 0.1).abs().max()) < 0.01
+    assert float((source_std[12:] - 0.1).abs().min()) > 0.05  # the source's arm std was elsewhere
+    key = next(k for k, v in first.items() if k.endswith("weight") and v.dim() == 2)
+    assert float((first[key] - source["actor_state_dict"][key]).abs().max()) < 0.05
+
+
 def test_init_from_warns_when_beta_restarts_below_the_checkpoints(tmp_path: Path) -> None:
     """The beta note reads the source run's metrics.csv at the checkpoint's iteration: a new run from model_2.pt
     of a run whose beta was 0.4 there warns at a start of 0 and names the flag, is silent at 0.4 or above, and is
