@@ -103,14 +103,17 @@ def strength_table(records: Sequence[dict[str, Any]], system: str = "policy", bi
     """A Markdown table of ``system``'s success by motor strength: one row per driven joint, per difficulty the
     successes over the trials whose draw of that joint's strength fell in each of ``bins`` equal slices of the drawn
     range (from the records' ``motor_strength``, ``{joint: factor}``). A joint whose weak slice fails where its
-    strong slice succeeds is the one the policy cannot make up for. Empty when no record carries the draws."""
+    strong slice succeeds is the one the policy cannot make up for. Empty when no record carries the draws, or when
+    they are all one value (motor strength not randomized)."""
     group = [r for r in records if r["system"] == system and r.get("motor_strength")]
     if not group:
         return ""
     joints = list(group[0]["motor_strength"])
     values = [v for r in group for v in r["motor_strength"].values()]
     lo, hi = min(values), max(values)
-    width = (hi - lo) / bins or 1.0
+    if hi - lo < 1e-6:
+        return ""
+    width = (hi - lo) / bins
     edges = [lo + k * width for k in range(bins + 1)]
     difficulties = list(dict.fromkeys(r["difficulty"] for r in group))
     slices = [f"[{edges[k]:.2f}, {edges[k + 1]:.2f}{']' if k == bins - 1 else ')'}" for k in range(bins)]

@@ -88,7 +88,7 @@ def test_summary_and_table() -> None:
 def test_strength_table_counts_successes_per_slice_of_the_draw() -> None:
     """Four ground trials drawn 0.7, 0.8 (weak) and 1.2, 1.3 (strong) at the shoulder, 1.0 at the elbow: the drawn
     range 0.7-1.3 in three slices of 0.2; the weak shoulders fail, the strong succeed; the elbow's 1.0 counts in the
-    middle slice; the IK system's record is left out; records without draws give no table."""
+    middle slice; the IK system's record is left out; records without draws, or all at one value, give no table."""
     def trial(system: str, shoulder: float, success: bool) -> dict:
         return {"system": system, "difficulty": "easy", "success": success,
                 "motor_strength": {"shoulder": shoulder, "elbow": 1.0}}
@@ -100,3 +100,4 @@ def test_strength_table_counts_successes_per_slice_of_the_draw() -> None:
     assert lines[2] == "| shoulder | 0/2 | 0/0 | 2/2 |"
     assert lines[3] == "| elbow | 0/0 | 2/4 | 0/0 |"
     assert strength_table([{k: v for k, v in r.items() if k != "motor_strength"} for r in records]) == ""
+    assert strength_table([trial("policy", 1.0, True)]) == ""  # one value throughout: not randomized, no slices
