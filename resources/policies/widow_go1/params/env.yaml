@@ -58,7 +58,7 @@ control:
   - 0.45
   arm_delta_range:
   - 2.1
-  - 1.0
+  - 1.3
   - 1.0
   - 2.1
   - 1.7
@@ -112,13 +112,14 @@ commands:
     - 0.0
     - 0.0
     - 0.0
-    low_goal_share: 0.2
+    low_goal_share: 0.4
     low_l_range:
     - 0.5
     - 0.7
     low_p_range:
     - -1.2566370614359172
     - -0.95
+    world_fixed_share: 1.0
 rewards:
   terms:
     tracking_ee_sphere:
@@ -133,6 +134,17 @@ rewards:
     arm_energy_abs_sum:
       func: legged_manip.envs.rewards:arm_energy_abs_sum
       weight: -0.004
+      stream: manip
+      params: {}
+    tracking_ee_cartesian_exp:
+      func: legged_manip.envs.rewards:tracking_ee_cartesian_exp
+      weight: 0.5
+      stream: manip
+      params:
+        sigma: 0.05
+    arm_self_contact:
+      func: legged_manip.envs.rewards:arm_self_contact
+      weight: 0.0
       stream: manip
       params: {}
     tracking_lin_vel_x_l1:
@@ -183,13 +195,29 @@ rewards:
       stream: loco
       params:
         target: 0.25
+    feet_clearance:
+      func: legged_manip.envs.rewards:feet_clearance
+      weight: 0.0
+      stream: loco
+      params:
+        target: 0.08
     stance_under_command:
       func: legged_manip.envs.rewards:stance_under_command
       weight: -0.6
       stream: loco
       params: {}
+    standing_drift:
+      func: legged_manip.envs.rewards:standing_drift
+      weight: -2.0
+      stream: loco
+      params: {}
     leg_action_rate:
       func: legged_manip.envs.rewards:leg_action_rate
+      weight: 0.0
+      stream: loco
+      params: {}
+    body_ground_contact:
+      func: legged_manip.envs.rewards:body_ground_contact
       weight: 0.0
       stream: loco
       params: {}
@@ -254,3 +282,4 @@ curriculum:
   demote_ratio: 0.25
   min_commanded_distance: 1.0
 critic_base_velocity: true
+critic_height_scan: false

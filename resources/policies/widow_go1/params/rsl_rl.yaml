@@ -40,10 +40,10 @@ algorithm:
   adaptation_num_mini_batches: 4
   adaptation_max_grad_norm: 1.0
   beta_schedule:
-    start: 0.2
+    start: 1.0
     end: 1.0
     begin_step: 0
-    duration: 400
+    duration: 3000
   roa_lambda_schedule:
     start: 0.0
     end: 1.0

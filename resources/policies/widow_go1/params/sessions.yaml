@@ -1,13 +1,15 @@
-- started: '2026-12-24T02:04:58+00:00'
+- started: '2026-12-24T18:11:51+00:00'
   command: python -m legged_manip.train widow_go1 --preset cpu-mujoco --init-from
-    logs/cpu_mujoco/stance_0p6_low/model_599.pt --env.rewards.terms.tracking-lin-vel-x-l1.weight
+    logs/cpu_mujoco/world_low_1/model_499.pt --env.rewards.terms.tracking-lin-vel-x-l1.weight
     2.0 --env.critic-base-velocity --env.rewards.terms.tracking-ang-vel-yaw-exp.weight
     1.2 --env.rewards.terms.tracking-ang-vel-yaw-exp.params.sigma 0.3 --env.rewards.penalty-ramp-steps
     0 --env.commands.velocity.turn-in-place-share 0.25 --env.rewards.terms.feet-air-time.weight
     2.0 --env.rewards.terms.tracking-lin-vel-x-l1.params.zero-command-scale 0.25 --agent.algorithm.mirror-loss-coef
-    1.0 --env.rewards.terms.stance-under-command.weight -0.6 --env.commands.ee.low-goal-share
-    0.2 --agent.algorithm.beta-schedule.start 0.2 --agent.algorithm.beta-schedule.duration
-    400 --agent.max-iterations 600 --run-dir logs/cpu_mujoco/beta_ramp_1
+    1.0 --env.rewards.terms.stance-under-command.weight -0.6 --agent.algorithm.beta-schedule.start
+    1.0 --env.commands.ee.world-fixed-share 1.0 --env.rewards.terms.tracking-ee-cartesian-exp.weight
+    0.5 --env.rewards.terms.standing-drift.weight -2.0 --env.commands.ee.low-goal-share
+    0.4 --env.control.arm-delta-range 2.1 1.3 1.0 2.1 1.7 2.1 --agent.max-iterations
+    600 --run-dir logs/cpu_mujoco/world_reach_1
   device: cpu
   device_name: cpu
   versions:

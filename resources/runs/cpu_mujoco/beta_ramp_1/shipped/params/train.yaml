@@ -1,0 +1,12 @@
+task: widow_go1
+preset: cpu-mujoco
+device: cpu
+run_name: ''
+run_dir: logs/cpu_mujoco/beta_ramp_1
+logs_dir: logs
+init_from: logs/cpu_mujoco/stance_0p6_low/model_599.pt
+init_from_critic: true
+torch_threads: 0
+plot: true
+rsl_rl_console: false
+requested_use_cuda_graph: true
