@@ -47,9 +47,6 @@ DEFAULT_COMMANDS: tuple[tuple[float, float], ...] = ((0.0, 0.0), (0.3, 0.0), (0.
                                                     (0.0, 0.8), (0.0, -0.8), (0.45, 0.5), (0.45, -0.5))
 """(v_x [m/s], yaw rate [rad/s]) pairs: standing, four forward speeds of the task's range (the slowest just above
 its dead band), turning on the spot both ways, and a forward turn both ways."""
-GROUND_TOUCH_FORCE = GROUND_CONTACT_FORCE
-"""Contact force [N] above which a body other than the feet counts as on the ground (the ``body_ground_contact``
-reward term's)."""
 
 
 def _terrain(kind: str) -> str | None:
@@ -129,7 +126,8 @@ class CommandResult:
     """Mean over the measured steps and the leg joints of |a_t - a_{t-1}| of the policy's actions (smoothness)."""
     body_ground_share: float = math.nan
     """Share of the measured world-steps in which a body other than the feet (a calf's box, a knee, the trunk)
-    pressed on the ground (above :data:`GROUND_TOUCH_FORCE`)."""
+    pressed on the ground (above the ``body_ground_contact`` reward term's
+    :data:`~legged_manip.envs.rewards.GROUND_CONTACT_FORCE`)."""
     ground_bodies: dict[str, float] = dataclasses.field(default_factory=dict)
     """Per body that touched: the share of the measured world-steps it did, largest first."""
 
@@ -300,7 +298,7 @@ def _drive(env: Any, policy: Callable[[Any], torch.Tensor], obs: Any, driver: Co
                 yaw.append(w_b[:, 2].clone())
                 valid.append(~fell)
                 change.append((env.last_actions[:, legs] - env.previous_actions[:, legs]).abs().mean(-1))
-                ground.append(env.sim.ground_touches(GROUND_TOUCH_FORCE))
+                ground.append(env.sim.ground_touches(GROUND_CONTACT_FORCE))
             progress.update(step + 1, "settling" if step < settle else "measuring")
 
 
