@@ -295,6 +295,10 @@ class RandomizationCfg:
     """Scale each joint's action offset by a random motor strength; off: 1."""
     motor_strength_range: Annotated[tuple[float, float], Pair(0.0, 10.0)] = (0.7, 1.3)
     """Motor-strength factor of each of the 18 driven joints (reference code: [0.7, 1.3], legs and arm)."""
+    motor_strength_per_reset: bool = False
+    """Draw each env's motor strengths anew at every reset of it (ours, a deviation: the reference code draws them
+    once per env for the whole run, which a few hundred CPU envs make a few hundred fixed draws); off: drawn once at
+    creation. The privileged observation follows the new draw. Evaluations hold each world's draw fixed."""
     push_robots: bool = True
     """Periodically set the base's horizontal velocity to a random value."""
     push_interval_s: Annotated[float, _POSITIVE] = 3.0

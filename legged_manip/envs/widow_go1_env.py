@@ -95,7 +95,8 @@ class WidowGo1Env(VecEnv):
         self.penalty_factor = penalty_scale(0, cfg.rewards.penalty_ramp_steps)
         """Factor on the negative-weight reward terms at the last step (``rewards.penalty_ramp_steps``)."""
 
-        # Randomization: sampled once per env, fixed for the run (reference code); e_t reports it.
+        # Randomization: sampled once per env, fixed for the run (reference code; motor strength optionally anew at
+        # every reset, ``randomization.motor_strength_per_reset``); e_t reports it.
         self.randomization = sample_randomization(cfg.randomization, n, self.num_actions, self.generator, dev,
                                                   nominal_friction=cfg.sim.terrain.friction)
         self.sim.set_friction(self.randomization.friction)
@@ -490,6 +491,12 @@ class WidowGo1Env(VecEnv):
             # The frame of a reset env is its spawn pose (yaw 0), where its fresh goal path starts.
             self._goal_anchor_pos.copy_(torch.where(mask.unsqueeze(-1), pose[:, :3], self._goal_anchor_pos))
             self._goal_anchor_yaw.masked_fill_(mask, 0.0)
+        rz = cfg.randomization
+        if rz.randomize_motor_strength and rz.motor_strength_per_reset:  # drawn only then, as above
+            strength = self.randomization.motor_strength
+            fresh = mu.sample_uniform(*rz.motor_strength_range, tuple(strength.shape), g, dev)
+            strength.copy_(torch.where(mask.unsqueeze(-1), fresh, strength))
+            self.privileged = privileged_obs(self.randomization, self.obs_layouts.privileged)
 
     def _observations(self) -> TensorDict:
         """Assemble fresh observation tensors of every group."""

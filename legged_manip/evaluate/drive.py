@@ -85,7 +85,8 @@ def evaluation_env_cfg(env_cfg: EnvCfg, *, num_envs: int, device: str, seed: int
     # The driver writes the goal in the current goal frame every step (a world-fixed one re-expressed there).
     ee = dataclasses.replace(env_cfg.commands.ee, world_fixed_share=0.0)
     commands = dataclasses.replace(env_cfg.commands, velocity=velocity, ee=ee)
-    randomization = dataclasses.replace(env_cfg.randomization, push_robots=False)
+    # Each world keeps its draw for the evaluation (a trial's recorded strengths are the ones it ran with).
+    randomization = dataclasses.replace(env_cfg.randomization, push_robots=False, motor_strength_per_reset=False)
     held = DYNAMICS_FACTORS if not randomize_dynamics else tuple(nominal)
     randomization = dataclasses.replace(randomization, **{f"randomize_{f}": False for f in held})
     termination = dataclasses.replace(env_cfg.termination, episode_length_s=episode_length_s,

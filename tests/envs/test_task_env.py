@@ -98,6 +98,26 @@ def test_observation_slots_hold_what_they_claim() -> None:
     assert torch.allclose(priv[:, PRIVILEGED_LAYOUT.slice("motor_strength")], env.randomization.motor_strength - 1)
 
 
+def test_motor_strength_per_reset_redraws_only_the_reset_envs() -> None:
+    cfg = _flat(widow_go1_env_cfg(num_envs=3))
+    cfg = dataclasses.replace(cfg, randomization=dataclasses.replace(cfg.randomization, motor_strength_per_reset=True,
+                                                                     motor_strength_range=(0.8, 0.9)))
+    env = WidowGo1Env(cfg)
+    before = env.randomization.motor_strength.clone()
+    assert ((before >= 0.8) & (before <= 0.9)).all()
+    env._reset(torch.tensor([False, True, False]), resample_commands=torch.zeros(3, dtype=torch.bool))
+    after = env.randomization.motor_strength
+    assert torch.equal(after[[0, 2]], before[[0, 2]])
+    assert not torch.equal(after[1], before[1]) and ((after[1] >= 0.8) & (after[1] <= 0.9)).all()
+    priv = env._observations()["privileged"]
+    assert torch.allclose(priv[:, PRIVILEGED_LAYOUT.slice("motor_strength")], after - 1)
+    # Off (the default, the reference's once-per-env draw): a reset keeps every env's strengths.
+    fixed = WidowGo1Env(_flat(widow_go1_env_cfg(num_envs=3)))
+    kept = fixed.randomization.motor_strength.clone()
+    fixed._reset(torch.ones(3, dtype=torch.bool), resample_commands=torch.zeros(3, dtype=torch.bool))
+    assert torch.equal(fixed.randomization.motor_strength, kept)
+
+
 def _blow_up(env: WidowGo1Env, world: int) -> None:
     """Make one world's physics non-finite: a NaN joint velocity on Newton (its state is the sim's own buffers); on
     MuJoCo C, velocities no integrator takes, so that MuJoCo resets the world and the backend reports it."""

@@ -86,6 +86,20 @@ def test_evaluation_env_on_the_mujoco_backend() -> None:
         evaluation_env_cfg(base, num_envs=2, device="cpu", seed=0, backend="bullet")
 
 
+def test_evaluation_env_keeps_each_worlds_motor_strength() -> None:
+    """A run trained with motor strengths drawn at every reset is evaluated on one draw per world (the trial
+    records name it); the draws themselves stay randomized."""
+    import dataclasses
+
+    from legged_manip.evaluate.drive import evaluation_env_cfg
+    from legged_manip.tasks.widow_go1 import widow_go1_env_cfg
+
+    base = widow_go1_env_cfg(num_envs=4)
+    base = dataclasses.replace(base, randomization=dataclasses.replace(base.randomization,
+                                                                       motor_strength_per_reset=True))
+    randomization = evaluation_env_cfg(base, num_envs=2, device="cpu", seed=0).randomization
+    assert not randomization.motor_strength_per_reset and randomization.randomize_motor_strength
+
 
 def test_evaluation_ground_at_a_share_of_its_roughness() -> None:
     """``--roughness`` scales the rough ground's noise amplitude (the task's 0.15 m to 0.075 m at 0.5), one row of it
