@@ -102,7 +102,8 @@ class TrialTracker:
     Call :meth:`update` after every step with the EE distance to the goal, the measured finger slide, whether an
     arm link touched the trunk or a leg, and whether the env ended the episode; it returns the finger command.
     Per-trial results: :attr:`end` (``END_*``), :attr:`ttc_s` (NaN unless successful), :attr:`self_collision`,
-    :attr:`min_error` and :attr:`final_error` [m], :attr:`close_commands` (how often the fingers were told to close).
+    :attr:`min_error` and :attr:`final_error` [m], :attr:`close_commands` (how often the fingers were told to close),
+    :attr:`longest_on_goal_steps` (the longest hold within the tolerance).
     With :meth:`update_base` called every step as well, :attr:`base_travel` [m] and :attr:`base_yaw_change` [rad]:
     how far the base went on the ground and turned from where it stood when the trial began, at the trial's last step
     (a robot that walks or turns away from a goal fixed in the world shows here).
@@ -145,6 +146,9 @@ class TrialTracker:
         self.min_error = torch.full((n,), math.inf, device=dev)
         self.final_error = torch.full((n,), math.nan, device=dev)
         self.close_commands = torch.zeros(n, dtype=torch.long, device=dev)
+        self.longest_on_goal_steps = torch.zeros(n, dtype=torch.long, device=dev)
+        """(N,) the longest run of consecutive steps the EE stayed within the tolerance while the trial ran: a failed
+        trial with a run shorter than the dwell reached its goal without holding it."""
         self.base_start: tuple[torch.Tensor, torch.Tensor] | None = None
         """(xy (N, 2) [m], yaw (N,) [rad]) of the base when the trials began (the first :meth:`update_base`)."""
         self.base_travel = torch.full((n,), math.nan, device=dev)
@@ -211,6 +215,9 @@ class TrialTracker:
         run = run & ~timed_out
         # The gripper script: close after the dwell on the goal, open when off it.
         command = self.script.update(ee_error)
+        self.longest_on_goal_steps = torch.where(run, torch.maximum(self.longest_on_goal_steps,
+                                                                    self.script.on_goal_steps),
+                                                 self.longest_on_goal_steps)
         self.close_commands += (run & command & ~self.close_cmd).long()
         self.close_cmd = torch.where(run, command, self.close_cmd)
         return self.close_cmd.clone()
@@ -249,7 +256,8 @@ class TrialTracker:
 
     def records(self) -> list[dict[str, object]]:
         """One dict per trial: ``end``, ``success``, ``ttc_s`` (None unless successful), ``self_collision``,
-        ``first_collision_s``, ``min_error_m``, ``final_error_m``, ``close_commands``, ``base_travel_m`` and
+        ``first_collision_s``, ``min_error_m``, ``final_error_m``, ``close_commands``, ``longest_on_goal_s`` (the
+        longest time the EE stayed within the tolerance, against the dwell the close needs), ``base_travel_m`` and
         ``base_yaw_change_rad`` (None without :meth:`update_base`), ``collision_pairs`` (the names of the pairs that
         touched, ``arm link-body``; None without :attr:`contact_pair_names`), ``closest_arm_action`` (``{arm joint:
         action}``) and ``closest_base_pitch_rad`` (None without :meth:`update_closest`)."""
@@ -264,6 +272,7 @@ class TrialTracker:
                 "min_error_m": round(float(self.min_error[i]), 5),
                 "final_error_m": None if math.isnan(final) else round(final, 5),
                 "close_commands": int(self.close_commands[i]),
+                "longest_on_goal_s": round(int(self.longest_on_goal_steps[i]) * self.dt, 4),
                 "base_travel_m": _rounded(self.base_travel[i]),
                 "base_yaw_change_rad": _rounded(self.base_yaw_change[i]),
                 "collision_pairs": None if not self.contact_pair_names else

@@ -120,6 +120,7 @@ def test_pickup_on_the_shipped_policy_writes_under_logs(tmp_path: Path, capsys: 
     assert tuple(record["closest_arm_action"]) == get_robot("widow_go1").arm_joints  # the arm at its closest approach
     assert all(-1.0 <= a <= 1.0 for a in record["closest_arm_action"].values())  # the tanh heads' range
     assert abs(record["closest_base_pitch_rad"]) < 0.5
+    assert 0.0 <= record["longest_on_goal_s"] <= 0.1  # a hold within the trial's 0.1 s
     console = capsys.readouterr().out
     assert f"output folder: {expected}" in console and "Actor Model" in console  # --verbose
     explicit = tmp_path / "explicit"

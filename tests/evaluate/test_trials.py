@@ -71,6 +71,18 @@ def test_leaving_the_goal_reopens_and_restarts_the_dwell() -> None:
     assert tracker.ttc_s[0].item() == pytest.approx(0.30)
 
 
+def test_longest_hold_on_the_goal() -> None:
+    # Trial 0: on the goal 3 steps, off 1, on 2, off to the 1 s limit (dwell 5 never reached): longest hold 3 x 0.02 =
+    # 0.06 s. Trial 1 never within 5 cm: 0. Trial 2 holds through the dwell and succeeds: the hold counts the 5 steps
+    # of the dwell and the steps on the goal until the fingers close (5 + 4, the fingers closed after step 10).
+    cfg = GripperCfg(tolerance=0.05, dwell_s=0.1, time_limit_s=1.0, closed_margin=0.0005)
+    on, off = 0.01, 0.08
+    errors = [[on, off, on]] * 3 + [[off, off, on]] + [[on, off, on]] * 2 + [[off, off, on]] * 50
+    tracker = _run(errors, cfg)
+    assert tracker.end.tolist() == [END_TIME_LIMIT, END_TIME_LIMIT, END_SUCCESS]
+    assert [r["longest_on_goal_s"] for r in tracker.records()] == pytest.approx([0.06, 0.0, 0.18])
+
+
 def test_fingers_closing_off_the_goal_do_not_count() -> None:
     # The close command comes after step 5; the EE drifts off at step 7, which opens the gripper again before the
     # fingers are closed (they need 5 steps): no success within the 0.5 s limit.
