@@ -25,6 +25,7 @@ def export_run(run_dir: Path, checkpoint: int | None = None, formats: tuple[str,
     """Export ``run_dir``'s newest checkpoint (or ``model_<checkpoint>.pt``); returns the written files.
 
     ``verbose`` prints rsl-rl's printout of the networks when the runner is built."""
+    from legged_manip.obs_layout import EE_ERROR_DIM, EE_ERROR_GROUP
     from legged_manip.policies import make_runner
     from legged_manip.runs import checkpoint_path, load_run_args, outputs_dir
     from legged_manip.tasks.registry import make_env
@@ -36,10 +37,12 @@ def export_run(run_dir: Path, checkpoint: int | None = None, formats: tuple[str,
     env = make_env(dataclasses.replace(args.env, sim=sim), task=args.task)
     runner = make_runner(env, args.agent.to_rsl_rl_dict(), "cpu", verbose=verbose)
     runner.load(str(ckpt), map_location="cpu")
-    robot, layout = env.robot, env.obs_layouts.policy
+    robot, blocks = env.robot, env.obs_layouts.policy.blocks
+    if env.cfg.policy_ee_error:  # the actor reads the group after s_t (EnvCfg.policy_ee_error)
+        blocks += ((EE_ERROR_GROUP, EE_ERROR_DIM),)
     meta = PolicyMetadata(
         joint_names=robot.actuated_joints, default_joint_pos=robot.default_actuated_pos,
-        action_delta_range=env.cfg.control.action_scale, dt=env.dt, observation_layout=layout.blocks,
+        action_delta_range=env.cfg.control.action_scale, dt=env.dt, observation_layout=blocks,
         extra={"task": args.task, "robot": robot.name, "checkpoint": ckpt.name,
                "history_length": env.cfg.history_length},
     )

@@ -41,6 +41,11 @@ def privileged_blocks(robot: RobotDescription) -> tuple[tuple[str, int], ...]:
     )
 
 
+EE_ERROR_GROUP = "ee_error"
+"""Name of the observation group holding the current EE goal less the EE in the goal frame (x, y, z [m]), which the
+actor reads after s_t when the env gives it (``EnvCfg.policy_ee_error``; not part of s_t)."""
+EE_ERROR_DIM = 3
+"""Width of the ``ee_error`` group."""
 JOINT_VEL_SCALE = 0.05
 """Scale of the joint-velocity block of s_t (reference code: ``obs_scales.dof_vel`` 0.05)."""
 ANG_VEL_SCALE = 1.0

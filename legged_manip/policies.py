@@ -14,15 +14,25 @@ import torch
 
 from confcheck import ConfigError
 from legged_manip.deploy.runtime import load_backend
+from legged_manip.obs_layout import EE_ERROR_GROUP
 from legged_manip.run_args import TrainArgs
 from legged_manip.runs import checkpoint_path
+
+
+def actor_state(obs: Any) -> torch.Tensor:
+    """What an exported policy takes as ``obs``: s_t, followed by the ``ee_error`` group when the env gives it
+    (``EnvCfg.policy_ee_error``), as the actor read them in training."""
+    if EE_ERROR_GROUP in obs.keys():  # noqa: SIM118  (a TensorDict refuses `in` on itself)
+        return torch.cat((obs["policy"], obs[EE_ERROR_GROUP]), dim=-1)
+    return obs["policy"]
 
 
 class ExportedPolicy:
     """An exported deployable policy (TorchScript or ONNX) called on the env's batched observations.
 
     The file is loaded by the deploy runtime's backend (:func:`legged_manip.deploy.runtime.load_backend`); this
-    wrapper moves the ``policy`` and ``history`` groups to numpy on the CPU and the actions back to the env device.
+    wrapper moves the actor's state (:func:`actor_state`) and the ``history`` group to numpy on the CPU and the
+    actions back to the env device.
     """
 
     def __init__(self, path: Path, obs_dim: int, history_shape: tuple[int, int], device: torch.device) -> None:
@@ -41,7 +51,7 @@ class ExportedPolicy:
 
     def __call__(self, obs: Any) -> torch.Tensor:
         """Actions ``(N, A)`` on the env device from the ``policy`` and ``history`` groups."""
-        state = obs["policy"].detach().float().cpu().numpy()
+        state = actor_state(obs).detach().float().cpu().numpy()
         history = obs["history"].detach().float().cpu().numpy()
         return torch.as_tensor(self._backend(state, history)).to(self.device)
 
@@ -75,7 +85,7 @@ def load_policy(env: Any, *, run_dir: str | Path = "", checkpoint: int | None = 
             raise ConfigError(f"--latent: an exported policy holds phi only (its inputs are the proprio state and "
                               f"history); --latent {latent} needs a run's checkpoint")
         obs = env.get_observations()
-        policy = ExportedPolicy(Path(policy_file), int(obs["policy"].shape[-1]),
+        policy = ExportedPolicy(Path(policy_file), int(actor_state(obs).shape[-1]),
                                 (int(obs["history"].shape[1]), int(obs["history"].shape[2])), env.device)
         return policy, f"{policy.kind} policy {policy_file}"
     if train_args is None:

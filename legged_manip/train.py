@@ -35,6 +35,7 @@ import yaml
 from confcheck import ConfigError
 from legged_manip.cli import RunFailed, check_device, run_main
 from legged_manip.cli_help import help_registry
+from legged_manip.obs_layout import EE_ERROR_DIM, EE_ERROR_GROUP
 from legged_manip.progress import count
 from legged_manip.run_args import TrainArgs, plain
 from legged_manip.runs import (
@@ -194,11 +195,28 @@ def resolve(args: TrainArgs, devices: bool = True) -> TrainArgs:
         check_device(args.device)
     sim = dataclasses.replace(args.env.sim, device=args.device)
     env = dataclasses.replace(args.env, sim=sim)
+    agent = with_actor_groups(args.agent, env)
     if args.run_dir and (Path(args.run_dir) / ARGS_FILE).exists() and int(os.getenv("RANK", "0")) == 0:
         raise ConfigError(f"run_dir: {args.run_dir} already holds a run; continue it with --resume {args.run_dir}")
     if args.init_from:
         init_checkpoint(args.init_from)  # a missing or unreadable checkpoint fails here, before anything is built
-    return dataclasses.replace(args, env=env)
+    return dataclasses.replace(args, env=env, agent=agent)
+
+
+def with_actor_groups(agent: Any, env: Any) -> Any:
+    """``agent`` with the ``ee_error`` group after the actor's groups when ``env.policy_ee_error`` is on (and not
+    named yet), else unchanged.
+
+    Raises:
+        ConfigError: the actor's groups name ``ee_error`` while the env does not give it.
+    """
+    actor = tuple(agent.obs_groups.get("actor", ()))
+    if EE_ERROR_GROUP in actor and not env.policy_ee_error:
+        raise ConfigError(f"--agent.obs-groups: the actor reads {EE_ERROR_GROUP!r}, which the env gives only with "
+                          f"--env.policy-ee-error")
+    if not env.policy_ee_error or EE_ERROR_GROUP in actor:
+        return agent
+    return dataclasses.replace(agent, obs_groups={**agent.obs_groups, "actor": (*actor, EE_ERROR_GROUP)})
 
 
 def init_checkpoint(path: str | Path) -> Path:
@@ -270,6 +288,32 @@ def widen_critic_input(loaded: dict, current: dict, appended: int) -> int:
     return appended
 
 
+ACTOR_INPUT_WEIGHT = "mlp.trunk.0.weight"
+"""The actor's first layer in its state dict: (hidden, the actor's groups then the latent)."""
+
+
+def widen_actor_input(loaded: dict, current: dict, at: int, inserted: int) -> int:
+    """Widen the first layer of checkpoint ``loaded``'s actor to ``current``'s, in place, when this run's actor reads
+    ``inserted`` inputs more, at column ``at`` (``--env.policy-ee-error`` puts its group after s_t, before the
+    latent): the new inputs get zero weights, so the widened actor acts as the checkpoint's did.
+
+    Returns:
+        The columns added (0 when the widths match or differ by anything but ``inserted``; loading then reports the
+        mismatch).
+    """
+    state = loaded.get("actor_state_dict") or {}
+    old, new = state.get(ACTOR_INPUT_WEIGHT), current.get(ACTOR_INPUT_WEIGHT)
+    if old is None or new is None or inserted <= 0 or old.shape[0] != new.shape[0]:
+        return 0
+    if old.shape[1] + inserted != new.shape[1] or not 0 <= at <= old.shape[1]:
+        return 0
+    widened = old.new_zeros(new.shape)
+    widened[:, :at] = old[:, :at]
+    widened[:, at + inserted:] = old[:, at:]
+    state[ACTOR_INPUT_WEIGHT] = widened
+    return inserted
+
+
 def keep_current_std(loaded: dict, current: dict) -> list[str]:
     """Replace, in place, the action-std parameters of checkpoint ``loaded``'s actor by those of ``current`` (this
     run's actor state, its ``agent.actor.init_std``), for ``--no-init-from-std``; returns the keys replaced."""
@@ -281,17 +325,19 @@ def keep_current_std(loaded: dict, current: dict) -> list[str]:
 
 
 def init_networks(runner: Any, path: Path, device: str, critic: bool = True, appended_critic_inputs: int = 0,
-                  std: bool = True) -> int:
+                  std: bool = True, inserted_actor_inputs: tuple[int, int] = (0, 0)) -> int:
     """Load the actor (and with ``critic`` the critic) weights of checkpoint ``path`` into ``runner``
     (``--init-from``); a checkpoint of other network shapes raises ConfigError naming the field. A critic that
     reads ``appended_critic_inputs`` inputs more than the checkpoint's, appended last, is widened
-    (:func:`widen_critic_input`); returns the columns added. Without ``std`` the actor keeps its own initial action
-    std (:func:`keep_current_std`)."""
+    (:func:`widen_critic_input`); returns the critic's columns added. An actor that reads ``inserted_actor_inputs
+    = (at, count)`` inputs more is widened the same way (:func:`widen_actor_input`). Without ``std`` the actor keeps
+    its own initial action std (:func:`keep_current_std`)."""
     import torch
 
     loaded = torch.load(path, weights_only=False, map_location=device)
     if not std:
         keep_current_std(loaded, runner.alg._raw_actor.state_dict())
+    widen_actor_input(loaded, runner.alg._raw_actor.state_dict(), *inserted_actor_inputs)
     added = widen_critic_input(loaded, runner.alg._raw_critic.state_dict(), appended_critic_inputs) if critic else 0
     try:
         runner.alg.load(loaded, {**INIT_LOAD_CFG, "critic": critic}, strict=True)
@@ -300,6 +346,14 @@ def init_networks(runner: Any, path: Path, device: str, critic: bool = True, app
         raise ConfigError(f"init_from: {path} does not fit this run's networks ({type(err).__name__}: {first}); "
                           f"the actor and critic configs must match the checkpoint's run") from None
     return added
+
+
+def ee_error_columns(env: Any, cfg: Any) -> tuple[int, int]:
+    """Where the ``ee_error`` group enters the actor's first layer and how wide it is, ``(at, count)``: after s_t
+    under ``cfg.policy_ee_error``, else ``(0, 0)``."""
+    if not cfg.policy_ee_error:
+        return (0, 0)
+    return (int(env.get_observations()["policy"].shape[-1]), EE_ERROR_DIM)
 
 
 def init_env_state(env: Any, path: Path) -> bool:
@@ -546,7 +600,7 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None, exit_
         source = init_checkpoint(args.init_from)
         added = init_networks(runner, source, args.device, critic=args.init_from_critic,
                               appended_critic_inputs=HEIGHT_SCAN_DIM if args.env.critic_height_scan else 0,
-                              std=args.init_from_std)
+                              std=args.init_from_std, inserted_actor_inputs=ee_error_columns(env, args.env))
         print(f"{'actor and critic' if args.init_from_critic else 'actor (a fresh critic)'} from {source}"
               f"{'' if args.init_from_std else ', the action std from agent.actor.init_std'}; the "
               f"optimizer, the counters and the schedules start at 0", flush=True)

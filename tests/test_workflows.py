@@ -1073,6 +1073,56 @@ def test_init_from_widens_the_critic_for_the_height_scan(trained_run: Path, tmp_
     assert float(weight[:, old.shape[1]:].abs().max()) < 0.1 * fresh_bound
 
 
+def test_init_from_widens_the_actor_for_the_ee_error(trained_run: Path, tmp_path: Path) -> None:
+    """``--env.policy-ee-error`` gives the actor 3 inputs more, after s_t and before the latent: ``--init-from``
+    inserts zero columns there (the columns on both sides kept), the run's actor reads ``policy`` then ``ee_error``,
+    and the exported policy takes the 78 values and acts in the env it was trained in; the actor's groups may not
+    name the group without the env flag."""
+    import torch
+
+    from legged_manip import export
+    from legged_manip.policies import load_policy
+
+    old = torch.arange(12.0).reshape(2, 6)
+    loaded = {"actor_state_dict": {train.ACTOR_INPUT_WEIGHT: old.clone()}}
+    current = {train.ACTOR_INPUT_WEIGHT: torch.ones(2, 9)}
+    assert train.widen_actor_input(loaded, current, at=4, inserted=3) == 3
+    torch.testing.assert_close(loaded["actor_state_dict"][train.ACTOR_INPUT_WEIGHT],
+                               torch.tensor([[0.0, 1, 2, 3, 0, 0, 0, 4, 5], [6, 7, 8, 9, 0, 0, 0, 10, 11]]))
+    assert train.widen_actor_input({"actor_state_dict": {train.ACTOR_INPUT_WEIGHT: old}}, current, 4, 2) == 0
+
+    source = torch.load(runs.latest_checkpoint(trained_run), weights_only=False, map_location="cpu")
+    before = source["actor_state_dict"][train.ACTOR_INPUT_WEIGHT]
+    run = train.main(["widow_go1", *TINY, "--agent.max-iterations", "1", "--init-from", str(trained_run),
+                      "--env.policy-ee-error", "--run-dir", str(tmp_path / "ee")])
+    agent = yaml.safe_load((run / "params" / "agent.yaml").read_text())
+    assert agent["obs_groups"]["actor"] == ["policy", "ee_error"]
+    after = torch.load(runs.checkpoint_file(run, 0), weights_only=False, map_location="cpu")
+    weight = after["actor_state_dict"][train.ACTOR_INPUT_WEIGHT]
+    s_t = 75
+    assert weight.shape[1] == before.shape[1] + 3
+    fresh_bound = before.shape[1] ** -0.5  # a fresh layer's weights are uniform in [-bound, bound]
+    assert float((weight[:, :s_t] - before[:, :s_t]).abs().max()) < 0.1 * fresh_bound
+    assert float((weight[:, s_t + 3:] - before[:, s_t:]).abs().max()) < 0.1 * fresh_bound
+    assert float(weight[:, s_t:s_t + 3].abs().max()) < 0.1 * fresh_bound
+
+    (onnx,) = export.export_run(run, out=tmp_path / "exported")
+    args = runs.load_run_args(run)
+    from legged_manip.tasks.registry import make_env
+
+    env = make_env(dataclasses.replace(args.env, sim=dataclasses.replace(args.env.sim, num_envs=2)), task=args.task)
+    policy, _ = load_policy(env, policy_file=str(onnx))
+    checkpoint, _ = load_policy(env, run_dir=run, train_args=args)
+    obs = env.get_observations()
+    torch.testing.assert_close(policy(obs), checkpoint(obs), atol=1e-4, rtol=1e-4)
+    env.close()
+
+    plain = train.parse_args(["widow_go1", "--preset", "cpu"], devices=False)
+    named = dataclasses.replace(plain.agent, obs_groups={**plain.agent.obs_groups, "actor": ("policy", "ee_error")})
+    with pytest.raises(ConfigError, match="policy-ee-error"):
+        train.with_actor_groups(named, plain.env)
+
+
 def test_torch_threads_leave_the_workers_their_cores(monkeypatch: pytest.MonkeyPatch) -> None:
     """With the MuJoCo C backend the training process takes the cores its workers leave (at least one): 1 on two
     cores with two workers, 6 on eight with two; in-process stepping leaves them all; a number is kept; Newton keeps

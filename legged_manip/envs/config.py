@@ -398,6 +398,14 @@ class EnvCfg:
     the velocity-tracking reward is then a function of what the critic sees (legged_gym's critic observes it; the
     reference code's critic reads s_t and e_t only, and no part of s_t measures the base's velocity). The policy's
     input is unchanged, so a policy trained with it deploys as any other. Ours; off by default."""
+    policy_ee_error: bool = False
+    """Give the actor the EE's position error: the current goal less the EE, in the goal frame (base xy at the
+    goal frame's fixed height, base yaw; 3 values [m]), as a fourth observation group ``ee_error`` that the actor
+    reads after s_t (``agent.obs_groups['actor']`` gains it). s_t, the history phi reads and the critic are unchanged.
+    The EE follows from the joint angles (forward kinematics), but the frame's height above the base does not: on a
+    robot it needs the base height (from the legs' kinematics), so this is a deviation from the paper's s_t
+    (``docs/fidelity.md``). Ours; off by default. ``--init-from`` a checkpoint without it widens the actor's first
+    layer with zero weights for the new inputs, so the policy starts acting as the checkpoint's did."""
     critic_height_scan: bool = False
     """Append a height scan to the critic's input (after the base velocity when both are on): the base's height
     above the ground at 35 points of a 0.9 m x 0.6 m grid around it in its yaw frame, less ``reset.base_height``

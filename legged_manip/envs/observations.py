@@ -15,6 +15,8 @@ import torch
 from legged_manip.math_utils import wrap_to_pi
 from legged_manip.obs_layout import (  # noqa: F401  (the scales are part of this module's interface)
     ANG_VEL_SCALE,
+    EE_ERROR_DIM,
+    EE_ERROR_GROUP,
     JOINT_VEL_SCALE,
     OBS_CLAMP,
     BlockLayout,
@@ -63,6 +65,12 @@ class Layout(BlockLayout):
     def split(self, obs: torch.Tensor) -> dict[str, torch.Tensor]:
         """Views of every block of (..., dim) observations, by name."""
         return {name: obs[..., s] for name, s in self._slices.items()}
+
+
+def ee_goal_error(goal_cart: torch.Tensor, ee_goal_frame: torch.Tensor) -> torch.Tensor:
+    """The current EE goal less the EE, both Cartesian in the goal frame (N, 3) [m]: the direction and distance the
+    gripper still has to go (``EnvCfg.policy_ee_error``)."""
+    return goal_cart - ee_goal_frame
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import torch
 from tensordict import TensorDict
 
-from legged_manip.envs.observations import Layout, height_scan_mirror
+from legged_manip.envs.observations import EE_ERROR_GROUP, Layout, height_scan_mirror
 from legged_manip.robot import RobotDescription
 
 
@@ -59,6 +59,10 @@ class SignedPermutation:
 def _signs(*signs: float) -> tuple[tuple[int, float], ...]:
     """A block that keeps its entries in place, with these signs."""
     return tuple((i, s) for i, s in enumerate(signs))
+
+
+EE_ERROR_MIRROR = _signs(1.0, -1.0, 1.0)
+"""Mirror of the ``ee_error`` group: x, y, z in the goal frame, which sits on the mirror plane."""
 
 
 def block_rules(robot: RobotDescription) -> dict[str, tuple[tuple[int, float], ...]]:
@@ -138,6 +142,8 @@ class TaskMirror:
         """Mirror of e_t."""
         self.critic = layout_mirror(critic_blocks, rules, device)
         """Mirror of the critic's input."""
+        self.ee_error = SignedPermutation.of(EE_ERROR_MIRROR, device)
+        """Mirror of the ``ee_error`` group (a goal-frame vector: y changes sign)."""
         self.actions_mirror = SignedPermutation.of(robot.joint_mirror()[: robot.num_actuated], device)
         """Mirror of an action vector (policy order)."""
         joints = SignedPermutation.of(robot.joint_mirror(), device)
@@ -147,9 +153,10 @@ class TaskMirror:
                              f"({joints(default).tolist()}); joint offsets cannot be mirrored")
 
     def observations(self, obs: TensorDict) -> TensorDict:
-        """Every group of ``obs`` mirrored (``policy``, ``privileged``, ``history`` frame by frame, ``critic``);
-        raises KeyError on a group it does not know."""
-        maps = {"policy": self.policy, "privileged": self.privileged, "history": self.policy, "critic": self.critic}
+        """Every group of ``obs`` mirrored (``policy``, ``privileged``, ``history`` frame by frame, ``critic``,
+        ``ee_error``); raises KeyError on a group it does not know."""
+        maps = {"policy": self.policy, "privileged": self.privileged, "history": self.policy, "critic": self.critic,
+                EE_ERROR_GROUP: self.ee_error}
         groups = list(obs.keys())
         unknown = sorted(set(groups) - set(maps))
         if unknown:

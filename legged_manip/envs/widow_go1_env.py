@@ -27,10 +27,13 @@ from legged_manip.envs import terminations as term
 from legged_manip.envs.config import FIELD_EDGE_MARGIN, EnvCfg
 from legged_manip.envs.curriculum import initial_levels, update_levels
 from legged_manip.envs.observations import (
+    EE_ERROR_DIM,
+    EE_ERROR_GROUP,
     HEIGHT_SCAN_DIM,
     OBS_CLAMP,
     HistoryBuffer,
     compute_policy_obs,
+    ee_goal_error,
     height_scan,
     height_scan_points,
     obs_layouts,
@@ -155,11 +158,14 @@ class WidowGo1Env(VecEnv):
         """(P, 2) height-scan offsets in the base's yaw frame (``critic_height_scan``)."""
         # Spaces (gymnasium), from the named layouts.
         box = lambda *shape: gym.spaces.Box(-np.inf, np.inf, shape=shape, dtype=np.float32)  # noqa: E731
-        self.observation_space = gym.spaces.Dict({
+        spaces = {
             "policy": box(policy_dim), "privileged": box(privileged_dim),
             "history": box(cfg.history_length, policy_dim),
             "critic": box(sum(width for _, width in self.critic_blocks)),
-        })
+        }
+        if cfg.policy_ee_error:
+            spaces[EE_ERROR_GROUP] = box(EE_ERROR_DIM)
+        self.observation_space = gym.spaces.Dict(spaces)
         """Per-env observation space of each group (the batch dimension is not included)."""
         clip = cfg.control.action_clip
         self.action_space = gym.spaces.Box(-clip, clip, shape=(self.num_actions,), dtype=np.float32)
@@ -519,10 +525,14 @@ class WidowGo1Env(VecEnv):
             scan = height_scan(self.sim.root_pos, state["yaw"], self.sim.terrain_height, self._scan_points,
                                offset=self.cfg.reset.base_height)
             critic += (torch.nan_to_num(scan),)
-        return TensorDict(
-            {"policy": policy, "privileged": privileged, "history": history, "critic": torch.cat(critic, dim=-1)},
-            batch_size=[self.num_envs], device=self.device,
-        )
+        groups = {"policy": policy, "privileged": privileged, "history": history, "critic": torch.cat(critic, dim=-1)}
+        if self.cfg.policy_ee_error:
+            local = mu.world_to_goal_frame(self.sim.ee_pos(), self.sim.root_pos, state["yaw"],
+                                           self.cfg.commands.ee.frame_height)
+            error = ee_goal_error(self.ee_goal.current_cart(), local)
+            groups[EE_ERROR_GROUP] = torch.nan_to_num(error, nan=0.0, posinf=0.0, neginf=0.0).clamp(-OBS_CLAMP,
+                                                                                                      OBS_CLAMP)
+        return TensorDict(groups, batch_size=[self.num_envs], device=self.device)
 
     def state_dict(self) -> dict[str, torch.Tensor]:
         """What a checkpoint keeps of the env beyond the policy: the curriculum levels (host tensors)."""

@@ -118,6 +118,13 @@ def test_height_scan_mirror_by_hand() -> None:
     torch.testing.assert_close(mirrored, points[:, 0] - 10.0 * points[:, 1])
 
 
+def test_ee_error_mirror_by_hand() -> None:
+    """The ``ee_error`` group (goal less EE in the goal frame) keeps x and z and flips y."""
+    mirror = _task_mirror()
+    obs = TensorDict({"ee_error": torch.tensor([[0.05, -0.02, -0.30]])}, batch_size=[1])
+    torch.testing.assert_close(mirror.observations(obs)["ee_error"], torch.tensor([[0.05, 0.02, -0.30]]))
+
+
 @pytest.mark.parametrize(("critic_velocity", "critic_scan"), [(False, False), (True, False), (True, True)])
 def test_every_mirror_is_its_own_inverse_on_every_group(critic_velocity: bool, critic_scan: bool) -> None:
     mirror = _task_mirror(critic_velocity, critic_scan)

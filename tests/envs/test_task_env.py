@@ -188,6 +188,36 @@ def test_critic_base_velocity_appends_the_base_velocity_to_the_critic_only() -> 
     torch.testing.assert_close(obs["critic"][:, :-3], torch.cat((obs["policy"], obs["privileged"]), dim=-1))
 
 
+def test_policy_ee_error_is_the_goal_less_the_ee_in_the_goal_frame() -> None:
+    """``policy_ee_error``: a fourth group, the current goal less the EE in the goal frame, whose length is the
+    Cartesian EE error the rewards use; s_t, the history and the critic are those of the env without it (MuJoCo C
+    worlds, 2 envs, the same seed)."""
+    from legged_manip import math_utils as mu
+    from legged_manip.envs.rewards import ee_position_error
+
+    base = _flat(widow_go1_env_cfg(num_envs=2))
+    base = dataclasses.replace(base, sim=dataclasses.replace(base.sim, backend="mujoco", num_workers=1))
+    plain = WidowGo1Env(base)
+    env = WidowGo1Env(dataclasses.replace(base, policy_ee_error=True))
+    assert "ee_error" not in plain.observation_space.spaces
+    assert env.observation_space["ee_error"].shape == (3,)
+    for _ in range(3):
+        obs, *_ = env.step(torch.zeros(2, env.num_actions))
+        plain_obs, *_ = plain.step(torch.zeros(2, plain.num_actions))
+    for group in ("policy", "history", "critic", "privileged"):
+        torch.testing.assert_close(obs[group], plain_obs[group])
+    yaw = env._state()["yaw"]
+    state = env._reward_state(env._state())
+    distance = ee_position_error(state)
+    torch.testing.assert_close(torch.linalg.vector_norm(obs["ee_error"], dim=-1), distance)
+    assert float(distance.min()) > 0.01  # a real offset, not a zero vector
+    goal_world = env.ee_goal_world()
+    torch.testing.assert_close(goal_world - env.sim.ee_pos(),
+                               mu.rotate_z(obs["ee_error"], yaw))  # the goal frame turns with the base's yaw only
+    plain.close()
+    env.close()
+
+
 def test_critic_height_scan_reads_the_rough_ground_under_the_base() -> None:
     """``critic_height_scan`` with the base velocity: the critic's input is s_t, e_t, the velocity, then 35 heights;
     on rough ground they are the base's height above the ground under each scan point less 0.33 m, and they differ
