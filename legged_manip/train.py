@@ -607,6 +607,9 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None, exit_
         if added:
             print(f"the critic reads {added} height-scan inputs more than the checkpoint's: they start with zero "
                   f"weights", flush=True)
+        if args.env.policy_ee_error:
+            print(f"the actor reads the {EE_ERROR_GROUP!r} group after s_t: where the checkpoint's actor has no "
+                  f"such inputs, they start with zero weights", flush=True)
         note = beta_restart_note(source, float(runner.alg.current_beta))
         if note:
             print(note, flush=True)

@@ -26,7 +26,14 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from legged_manip.deploy.layout import ANG_VEL_SCALE, JOINT_VEL_SCALE, OBS_CLAMP, DeployLayouts, deploy_layouts
+from legged_manip.deploy.layout import (
+    ANG_VEL_SCALE,
+    EE_ERROR_GROUP,
+    JOINT_VEL_SCALE,
+    OBS_CLAMP,
+    DeployLayouts,
+    deploy_layouts,
+)
 from legged_manip.robot import DEFAULT_ROBOT, RobotDescription, get_robot
 
 POLICY_SUFFIXES: dict[str, str] = {".onnx": "onnx", ".pt": "torchscript", ".jit": "torchscript", ".ts": "torchscript"}
@@ -253,6 +260,10 @@ class PolicySpec:
             raise ValueError(f"policy metadata 'joint_names': {meta['joint_names']} is not the policy order of robot "
                              f"{robot.name!r} {list(robot.actuated_joints)}")
         layout = tuple((str(name), int(width)) for name, width in meta["observation_layout"])
+        if layout[: len(layouts.policy.blocks)] == layouts.policy.blocks and EE_ERROR_GROUP in dict(layout):
+            raise ValueError(f"policy metadata 'observation_layout': the policy also reads {EE_ERROR_GROUP!r} "
+                             f"(trained with --env.policy-ee-error), which this runtime does not compute; it runs "
+                             f"policies that read s_t alone")
         if layout != layouts.policy.blocks:
             raise ValueError(f"policy metadata 'observation_layout': {layout} differs from the deploy layout "
                              f"{layouts.policy.blocks} of robot {robot.name!r}")

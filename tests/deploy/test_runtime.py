@@ -142,6 +142,10 @@ def test_bad_inputs_name_the_field() -> None:
     meta["observation_layout"] = meta["observation_layout"][::-1]
     with pytest.raises(ValueError, match=r"'observation_layout'.*differs from the deploy layout"):
         PolicySpec.from_metadata(meta)
+    meta = metadata()
+    meta["observation_layout"] = [*meta["observation_layout"], ["ee_error", 3]]
+    with pytest.raises(ValueError, match=r"also reads 'ee_error' \(trained with --env.policy-ee-error\)"):
+        PolicySpec.from_metadata(meta)
     with pytest.raises(ValueError, match="'joint_names'"):
         PolicySpec.from_metadata({**metadata(), "joint_names": ["a"] * 18})
     with pytest.raises(ValueError, match="no 'dt' entry"):
