@@ -400,12 +400,18 @@ class EnvCfg:
     input is unchanged, so a policy trained with it deploys as any other. Ours; off by default."""
     policy_ee_error: bool = False
     """Give the actor the EE's position error: the current goal less the EE, in the goal frame (base xy at the
-    goal frame's fixed height, base yaw; 3 values [m]), as a fourth observation group ``ee_error`` that the actor
-    reads after s_t (``agent.obs_groups['actor']`` gains it). s_t, the history phi reads and the critic are unchanged.
+    goal frame's fixed height, base yaw; 3 values, metres times ``policy_ee_error_scale``), as a fourth observation
+    group ``ee_error`` that the actor reads after s_t (``agent.obs_groups['actor']`` gains it). s_t, the history phi
+    reads and the critic are unchanged.
     The EE follows from the joint angles (forward kinematics), but the frame's height above the base does not: on a
     robot it needs the base height (from the legs' kinematics), so this is a deviation from the paper's s_t
     (``docs/fidelity.md``). Ours; off by default. ``--init-from`` a checkpoint without it widens the actor's first
     layer with zero weights for the new inputs, so the policy starts acting as the checkpoint's did."""
+    policy_ee_error_scale: Annotated[float, Range(0.0, 1000.0, low_open=True)] = 10.0
+    """Scale of the ``ee_error`` group (10: one unit per 10 cm). The errors that matter are a few centimetres, and
+    zero-initialised weights on inputs of 0.01-0.1 grow slowly: at scale 1 the group's columns of the first layer
+    reached a tenth to a fifth of the median column's norm after 300 iterations (``docs/results.md``, thirty-eighth
+    lever)."""
     critic_height_scan: bool = False
     """Append a height scan to the critic's input (after the base velocity when both are on): the base's height
     above the ground at 35 points of a 0.9 m x 0.6 m grid around it in its yaw frame, less ``reset.base_height``

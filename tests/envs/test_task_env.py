@@ -190,8 +190,8 @@ def test_critic_base_velocity_appends_the_base_velocity_to_the_critic_only() -> 
 
 def test_policy_ee_error_is_the_goal_less_the_ee_in_the_goal_frame() -> None:
     """``policy_ee_error``: a fourth group, the current goal less the EE in the goal frame, whose length is the
-    Cartesian EE error the rewards use; s_t, the history and the critic are those of the env without it (MuJoCo C
-    worlds, 2 envs, the same seed)."""
+    Cartesian EE error the rewards use times the group's scale; s_t, the history and the critic are those of the
+    env without it (MuJoCo C worlds, 2 envs, the same seed)."""
     from legged_manip import math_utils as mu
     from legged_manip.envs.rewards import ee_position_error
 
@@ -209,11 +209,12 @@ def test_policy_ee_error_is_the_goal_less_the_ee_in_the_goal_frame() -> None:
     yaw = env._state()["yaw"]
     state = env._reward_state(env._state())
     distance = ee_position_error(state)
-    torch.testing.assert_close(torch.linalg.vector_norm(obs["ee_error"], dim=-1), distance)
+    scale = env.cfg.policy_ee_error_scale  # 10: one unit per 10 cm
+    torch.testing.assert_close(torch.linalg.vector_norm(obs["ee_error"], dim=-1), scale * distance)
     assert float(distance.min()) > 0.01  # a real offset, not a zero vector
     goal_world = env.ee_goal_world()
     torch.testing.assert_close(goal_world - env.sim.ee_pos(),
-                               mu.rotate_z(obs["ee_error"], yaw))  # the goal frame turns with the base's yaw only
+                               mu.rotate_z(obs["ee_error"] / scale, yaw))  # the goal frame turns with the yaw only
     plain.close()
     env.close()
 
