@@ -42,8 +42,9 @@ def privileged_blocks(robot: RobotDescription) -> tuple[tuple[str, int], ...]:
 
 
 EE_ERROR_GROUP = "ee_error"
-"""Name of the observation group holding the current EE goal less the EE in the goal frame (x, y, z [m]), which the
-actor reads after s_t when the env gives it (``EnvCfg.policy_ee_error``; not part of s_t)."""
+"""Name of the observation group holding the current EE goal less the EE in the goal frame (x, y, z; metres times
+``EnvCfg.policy_ee_error_scale``), which the actor reads after s_t when the env gives it (``EnvCfg.policy_ee_error``;
+not part of s_t)."""
 EE_ERROR_DIM = 3
 """Width of the ``ee_error`` group."""
 JOINT_VEL_SCALE = 0.05
