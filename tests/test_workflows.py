@@ -996,8 +996,8 @@ def test_init_from_starts_a_new_run_from_the_checkpoints_networks(trained_run: P
     seen: dict[str, dict] = {}
     real_init = train.init_networks
 
-    def recording_init(runner, path, device, critic=True, appended_critic_inputs=0, std=True):
-        added = real_init(runner, path, device, critic=critic, appended_critic_inputs=appended_critic_inputs, std=std)
+    def recording_init(runner, path, device, critic=True, **kwargs):
+        added = real_init(runner, path, device, critic=critic, **kwargs)
         seen["actor"] = {k: v.clone() for k, v in runner.alg._raw_actor.state_dict().items()}
         seen["critic"] = {k: v.clone() for k, v in runner.alg._raw_critic.state_dict().items()}
         seen["updates"] = {"num_updates": runner.alg.num_updates, "iteration": runner.current_learning_iteration}
