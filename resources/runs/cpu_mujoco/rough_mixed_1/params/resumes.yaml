@@ -1,0 +1,3 @@
+- time: '2026-12-25T01:08:44'
+  checkpoint: model_265.pt
+  changes: {}
