@@ -267,25 +267,34 @@ CRITIC_INPUT_WEIGHT = "mlp.trunk.0.weight"
 """The critic's first layer in its state dict: (hidden, input width)."""
 
 
+def insert_zero_columns(state: dict, key: str, current: dict, at: int | None, inserted: int) -> int:
+    """Widen ``state[key]`` (a first layer, (hidden, inputs)) to ``current[key]``'s width, in place, with
+    ``inserted`` zero columns at column ``at`` (``None``: after the old columns), so the widened layer maps every old
+    input as before and ignores the new ones.
+
+    Returns:
+        The columns added (0 when a key is missing, the hidden widths differ, or the widths differ by anything but
+        ``inserted``; loading then reports the mismatch).
+    """
+    old, new = state.get(key), current.get(key)
+    if old is None or new is None or inserted <= 0 or old.shape[0] != new.shape[0]:
+        return 0
+    at = old.shape[1] if at is None else at
+    if old.shape[1] + inserted != new.shape[1] or not 0 <= at <= old.shape[1]:
+        return 0
+    widened = old.new_zeros(new.shape)
+    widened[:, :at] = old[:, :at]
+    widened[:, at + inserted:] = old[:, at:]
+    state[key] = widened
+    return inserted
+
+
 def widen_critic_input(loaded: dict, current: dict, appended: int) -> int:
     """Widen the first layer of checkpoint ``loaded``'s critic to ``current``'s input, in place, when this run's
     critic reads the checkpoint's inputs followed by ``appended`` more (``--env.critic-height-scan`` appends its
     heights last): the new inputs get zero weights, so the widened critic values every state as the old one did.
-
-    Returns:
-        The columns added (0 when the widths match or differ by anything but ``appended``; loading then reports
-        the mismatch).
-    """
-    state = loaded.get("critic_state_dict") or {}
-    old, new = state.get(CRITIC_INPUT_WEIGHT), current.get(CRITIC_INPUT_WEIGHT)
-    if old is None or new is None or appended <= 0 or old.shape[0] != new.shape[0]:
-        return 0
-    if old.shape[1] + appended != new.shape[1]:
-        return 0
-    widened = old.new_zeros(new.shape)
-    widened[:, : old.shape[1]] = old
-    state[CRITIC_INPUT_WEIGHT] = widened
-    return appended
+    Returns the columns added (:func:`insert_zero_columns`)."""
+    return insert_zero_columns(loaded.get("critic_state_dict") or {}, CRITIC_INPUT_WEIGHT, current, None, appended)
 
 
 ACTOR_INPUT_WEIGHT = "mlp.trunk.0.weight"
@@ -295,23 +304,9 @@ ACTOR_INPUT_WEIGHT = "mlp.trunk.0.weight"
 def widen_actor_input(loaded: dict, current: dict, at: int, inserted: int) -> int:
     """Widen the first layer of checkpoint ``loaded``'s actor to ``current``'s, in place, when this run's actor reads
     ``inserted`` inputs more, at column ``at`` (``--env.policy-ee-error`` puts its group after s_t, before the
-    latent): the new inputs get zero weights, so the widened actor acts as the checkpoint's did.
-
-    Returns:
-        The columns added (0 when the widths match or differ by anything but ``inserted``; loading then reports the
-        mismatch).
-    """
-    state = loaded.get("actor_state_dict") or {}
-    old, new = state.get(ACTOR_INPUT_WEIGHT), current.get(ACTOR_INPUT_WEIGHT)
-    if old is None or new is None or inserted <= 0 or old.shape[0] != new.shape[0]:
-        return 0
-    if old.shape[1] + inserted != new.shape[1] or not 0 <= at <= old.shape[1]:
-        return 0
-    widened = old.new_zeros(new.shape)
-    widened[:, :at] = old[:, :at]
-    widened[:, at + inserted:] = old[:, at:]
-    state[ACTOR_INPUT_WEIGHT] = widened
-    return inserted
+    latent): the new inputs get zero weights, so the widened actor acts as the checkpoint's did. Returns the columns
+    added (:func:`insert_zero_columns`)."""
+    return insert_zero_columns(loaded.get("actor_state_dict") or {}, ACTOR_INPUT_WEIGHT, current, at, inserted)
 
 
 def keep_current_std(loaded: dict, current: dict) -> list[str]:
@@ -353,7 +348,7 @@ def ee_error_columns(env: Any, cfg: Any) -> tuple[int, int]:
     under ``cfg.policy_ee_error``, else ``(0, 0)``."""
     if not cfg.policy_ee_error:
         return (0, 0)
-    return (int(env.get_observations()["policy"].shape[-1]), EE_ERROR_DIM)
+    return (env.obs_layouts.policy.dim, EE_ERROR_DIM)
 
 
 def init_env_state(env: Any, path: Path) -> bool:

@@ -1099,7 +1099,10 @@ def test_init_from_widens_the_actor_for_the_ee_error(trained_run: Path, tmp_path
     assert agent["obs_groups"]["actor"] == ["policy", "ee_error"]
     after = torch.load(runs.checkpoint_file(run, 0), weights_only=False, map_location="cpu")
     weight = after["actor_state_dict"][train.ACTOR_INPUT_WEIGHT]
-    s_t = 75
+    from legged_manip.envs.observations import obs_layouts
+    from legged_manip.robot import widow_go1
+
+    s_t = obs_layouts(widow_go1()).policy.dim
     assert weight.shape[1] == before.shape[1] + 3
     fresh_bound = before.shape[1] ** -0.5  # a fresh layer's weights are uniform in [-bound, bound]
     assert float((weight[:, :s_t] - before[:, :s_t]).abs().max()) < 0.1 * fresh_bound

@@ -67,12 +67,6 @@ class Layout(BlockLayout):
         return {name: obs[..., s] for name, s in self._slices.items()}
 
 
-def ee_goal_error(goal_cart: torch.Tensor, ee_goal_frame: torch.Tensor) -> torch.Tensor:
-    """The current EE goal less the EE, both Cartesian in the goal frame (N, 3) [m]: the direction and distance the
-    gripper still has to go (``EnvCfg.policy_ee_error``)."""
-    return goal_cart - ee_goal_frame
-
-
 @dataclass(frozen=True)
 class ObsLayouts:
     """The observation layouts of one robot."""

@@ -33,7 +33,6 @@ from legged_manip.envs.observations import (
     OBS_CLAMP,
     HistoryBuffer,
     compute_policy_obs,
-    ee_goal_error,
     height_scan,
     height_scan_points,
     obs_layouts,
@@ -529,7 +528,7 @@ class WidowGo1Env(VecEnv):
         if self.cfg.policy_ee_error:
             local = mu.world_to_goal_frame(self.sim.ee_pos(), self.sim.root_pos, state["yaw"],
                                            self.cfg.commands.ee.frame_height)
-            error = ee_goal_error(self.ee_goal.current_cart(), local) * self.cfg.policy_ee_error_scale
+            error = (self.ee_goal.current_cart() - local) * self.cfg.policy_ee_error_scale  # goal less the EE
             groups[EE_ERROR_GROUP] = torch.nan_to_num(error, nan=0.0, posinf=0.0, neginf=0.0).clamp(-OBS_CLAMP,
                                                                                                       OBS_CLAMP)
         return TensorDict(groups, batch_size=[self.num_envs], device=self.device)
