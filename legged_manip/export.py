@@ -25,7 +25,6 @@ def export_run(run_dir: Path, checkpoint: int | None = None, formats: tuple[str,
     """Export ``run_dir``'s newest checkpoint (or ``model_<checkpoint>.pt``); returns the written files.
 
     ``verbose`` prints rsl-rl's printout of the networks when the runner is built."""
-    from legged_manip.obs_layout import EE_ERROR_DIM, EE_ERROR_GROUP
     from legged_manip.policies import make_runner
     from legged_manip.runs import checkpoint_path, load_run_args, outputs_dir
     from legged_manip.tasks.registry import make_env
@@ -37,9 +36,8 @@ def export_run(run_dir: Path, checkpoint: int | None = None, formats: tuple[str,
     env = make_env(dataclasses.replace(args.env, sim=sim), task=args.task)
     runner = make_runner(env, args.agent.to_rsl_rl_dict(), "cpu", verbose=verbose)
     runner.load(str(ckpt), map_location="cpu")
-    robot, blocks = env.robot, env.obs_layouts.policy.blocks
-    if env.cfg.policy_ee_error:  # the actor reads the group after s_t (EnvCfg.policy_ee_error)
-        blocks += ((EE_ERROR_GROUP, EE_ERROR_DIM),)
+    robot = env.robot
+    blocks = env.obs_layouts.policy.blocks + env.actor_extra_blocks  # the groups the actor reads after s_t
     meta = PolicyMetadata(
         joint_names=robot.actuated_joints, default_joint_pos=robot.default_actuated_pos,
         action_delta_range=env.cfg.control.action_scale, dt=env.dt, observation_layout=blocks,

@@ -47,6 +47,12 @@ EE_ERROR_GROUP = "ee_error"
 not part of s_t)."""
 EE_ERROR_DIM = 3
 """Width of the ``ee_error`` group."""
+HEIGHT_SCAN_GROUP = "height_scan"
+"""Name of the observation group holding the height scan for the actor (the base's height above the ground around
+it, ``legged_manip.envs.observations.height_scan``, times ``EnvCfg.policy_height_scan_scale``), which the actor
+reads after s_t (and after ``ee_error``) when the env gives it (``EnvCfg.policy_height_scan``; not part of s_t)."""
+ACTOR_EXTRA_GROUPS = (EE_ERROR_GROUP, HEIGHT_SCAN_GROUP)
+"""The groups an actor may read besides s_t, in the order it reads them (each behind its own env flag)."""
 JOINT_VEL_SCALE = 0.05
 """Scale of the joint-velocity block of s_t (reference code: ``obs_scales.dof_vel`` 0.05)."""
 ANG_VEL_SCALE = 1.0

@@ -14,17 +14,17 @@ import torch
 
 from confcheck import ConfigError
 from legged_manip.deploy.runtime import load_backend
-from legged_manip.obs_layout import EE_ERROR_GROUP
+from legged_manip.obs_layout import ACTOR_EXTRA_GROUPS
 from legged_manip.run_args import TrainArgs
 from legged_manip.runs import checkpoint_path
 
 
 def actor_state(obs: Any) -> torch.Tensor:
-    """What an exported policy takes as ``obs``: s_t, followed by the ``ee_error`` group when the env gives it
-    (``EnvCfg.policy_ee_error``), as the actor read them in training."""
-    if EE_ERROR_GROUP in obs.keys():  # noqa: SIM118  (a TensorDict refuses `in` on itself)
-        return torch.cat((obs["policy"], obs[EE_ERROR_GROUP]), dim=-1)
-    return obs["policy"]
+    """What an exported policy takes as ``obs``: s_t, followed by the ``ee_error`` and ``height_scan`` groups that
+    the env gives (``EnvCfg.policy_ee_error``, ``EnvCfg.policy_height_scan``), as the actor read them in training."""
+    names = set(obs.keys())
+    extra = [obs[name] for name in ACTOR_EXTRA_GROUPS if name in names]
+    return torch.cat((obs["policy"], *extra), dim=-1) if extra else obs["policy"]
 
 
 class ExportedPolicy:

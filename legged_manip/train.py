@@ -21,12 +21,13 @@ import csv
 import dataclasses
 import datetime
 import io
+import itertools
 import os
 import signal
 import sys
 import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -35,7 +36,7 @@ import yaml
 from confcheck import ConfigError
 from legged_manip.cli import RunFailed, check_device, run_main
 from legged_manip.cli_help import help_registry
-from legged_manip.obs_layout import EE_ERROR_DIM, EE_ERROR_GROUP
+from legged_manip.obs_layout import ACTOR_EXTRA_GROUPS, EE_ERROR_GROUP, HEIGHT_SCAN_GROUP
 from legged_manip.progress import count
 from legged_manip.run_args import TrainArgs, plain
 from legged_manip.runs import (
@@ -203,20 +204,28 @@ def resolve(args: TrainArgs, devices: bool = True) -> TrainArgs:
     return dataclasses.replace(args, env=env, agent=agent)
 
 
+ACTOR_GROUP_FLAGS = {EE_ERROR_GROUP: "policy_ee_error", HEIGHT_SCAN_GROUP: "policy_height_scan"}
+"""The env flag (an ``EnvCfg`` field) behind each group an actor may read besides s_t."""
+
+
 def with_actor_groups(agent: Any, env: Any) -> Any:
-    """``agent`` with the ``ee_error`` group after the actor's groups when ``env.policy_ee_error`` is on (and not
-    named yet), else unchanged.
+    """``agent`` with the groups its env gives the actor besides s_t (``ee_error`` with ``env.policy_ee_error``,
+    ``height_scan`` with ``env.policy_height_scan``) after the actor's groups, in that order, where not named yet.
 
     Raises:
-        ConfigError: the actor's groups name ``ee_error`` while the env does not give it.
+        ConfigError: the actor's groups name such a group while the env does not give it.
     """
     actor = tuple(agent.obs_groups.get("actor", ()))
-    if EE_ERROR_GROUP in actor and not env.policy_ee_error:
-        raise ConfigError(f"--agent.obs-groups: the actor reads {EE_ERROR_GROUP!r}, which the env gives only with "
-                          f"--env.policy-ee-error")
-    if not env.policy_ee_error or EE_ERROR_GROUP in actor:
+    for group in ACTOR_EXTRA_GROUPS:
+        field_name = ACTOR_GROUP_FLAGS[group]
+        if group in actor and not getattr(env, field_name):
+            raise ConfigError(f"--agent.obs-groups: the actor reads {group!r}, which the env gives only with "
+                              f"--env.{field_name.replace('_', '-')}")
+    added = tuple(group for group in ACTOR_EXTRA_GROUPS
+                  if getattr(env, ACTOR_GROUP_FLAGS[group]) and group not in actor)
+    if not added:
         return agent
-    return dataclasses.replace(agent, obs_groups={**agent.obs_groups, "actor": (*actor, EE_ERROR_GROUP)})
+    return dataclasses.replace(agent, obs_groups={**agent.obs_groups, "actor": (*actor, *added)})
 
 
 def init_checkpoint(path: str | Path) -> Path:
@@ -267,24 +276,34 @@ CRITIC_INPUT_WEIGHT = "mlp.trunk.0.weight"
 """The critic's first layer in its state dict: (hidden, input width)."""
 
 
-def insert_zero_columns(state: dict, key: str, current: dict, at: int | None, inserted: int) -> int:
-    """Widen ``state[key]`` (a first layer, (hidden, inputs)) to ``current[key]``'s width, in place, with
-    ``inserted`` zero columns at column ``at`` (``None``: after the old columns), so the widened layer maps every old
-    input as before and ignores the new ones.
+def insert_zero_columns(state: dict, key: str, current: dict, spans: Sequence[tuple[int | None, int]]) -> int:
+    """Widen ``state[key]`` (a first layer, (hidden, inputs)) to ``current[key]``'s width, in place, with zero
+    columns at each ``(at, count)`` of ``spans`` (columns of the widened layer; ``at`` None: the last ``count``), so
+    the widened layer maps every old input as before and ignores the new ones.
 
     Returns:
-        The columns added (0 when a key is missing, the hidden widths differ, or the widths differ by anything but
-        ``inserted``; loading then reports the mismatch).
+        The columns added (0 when a key is missing, the hidden widths differ, the spans overlap or leave the layer, or
+        the widths differ by anything but the spans' total; loading then reports the mismatch).
     """
+    import torch
+
     old, new = state.get(key), current.get(key)
+    inserted = sum(n for _, n in spans)
     if old is None or new is None or inserted <= 0 or old.shape[0] != new.shape[0]:
         return 0
-    at = old.shape[1] if at is None else at
-    if old.shape[1] + inserted != new.shape[1] or not 0 <= at <= old.shape[1]:
+    width = new.shape[1]
+    if old.shape[1] + inserted != width:
+        return 0
+    added = torch.zeros(width, dtype=torch.bool)
+    for at, n in spans:
+        at = width - n if at is None else at
+        if n < 0 or not 0 <= at <= width - n:
+            return 0
+        added[at:at + n] = True
+    if int(added.sum()) != inserted:
         return 0
     widened = old.new_zeros(new.shape)
-    widened[:, :at] = old[:, :at]
-    widened[:, at + inserted:] = old[:, at:]
+    widened[:, ~added.to(old.device)] = old
     state[key] = widened
     return inserted
 
@@ -294,19 +313,30 @@ def widen_critic_input(loaded: dict, current: dict, appended: int) -> int:
     critic reads the checkpoint's inputs followed by ``appended`` more (``--env.critic-height-scan`` appends its
     heights last): the new inputs get zero weights, so the widened critic values every state as the old one did.
     Returns the columns added (:func:`insert_zero_columns`)."""
-    return insert_zero_columns(loaded.get("critic_state_dict") or {}, CRITIC_INPUT_WEIGHT, current, None, appended)
+    return insert_zero_columns(loaded.get("critic_state_dict") or {}, CRITIC_INPUT_WEIGHT, current, ((None, appended),))
 
 
 ACTOR_INPUT_WEIGHT = "mlp.trunk.0.weight"
 """The actor's first layer in its state dict: (hidden, the actor's groups then the latent)."""
 
 
-def widen_actor_input(loaded: dict, current: dict, at: int, inserted: int) -> int:
-    """Widen the first layer of checkpoint ``loaded``'s actor to ``current``'s, in place, when this run's actor reads
-    ``inserted`` inputs more, at column ``at`` (``--env.policy-ee-error`` puts its group after s_t, before the
-    latent): the new inputs get zero weights, so the widened actor acts as the checkpoint's did. Returns the columns
-    added (:func:`insert_zero_columns`)."""
-    return insert_zero_columns(loaded.get("actor_state_dict") or {}, ACTOR_INPUT_WEIGHT, current, at, inserted)
+def widen_actor_input(loaded: dict, current: dict, optional: Sequence[tuple[int, int]]) -> int:
+    """Widen the first layer of checkpoint ``loaded``'s actor to ``current``'s, in place, when the checkpoint's actor
+    lacks some of this run's ``optional`` groups, each an ``(at, count)`` span of this run's columns (the groups
+    after s_t, before the latent: ``--env.policy-ee-error``, ``--env.policy-height-scan``): the groups it lacks are
+    the one combination of spans whose counts add up to the widths' difference, and their inputs get zero weights,
+    so the widened actor acts as the checkpoint's did. Returns the columns added (:func:`insert_zero_columns`; 0
+    when no single combination fits)."""
+    state = loaded.get("actor_state_dict") or {}
+    old, new = state.get(ACTOR_INPUT_WEIGHT), current.get(ACTOR_INPUT_WEIGHT)
+    if old is None or new is None:
+        return 0
+    missing = new.shape[1] - old.shape[1]
+    fits = [spans for k in range(1, len(optional) + 1) for spans in itertools.combinations(optional, k)
+            if sum(n for _, n in spans) == missing]
+    if len(fits) != 1:
+        return 0
+    return insert_zero_columns(state, ACTOR_INPUT_WEIGHT, current, fits[0])
 
 
 def keep_current_std(loaded: dict, current: dict) -> list[str]:
@@ -320,19 +350,19 @@ def keep_current_std(loaded: dict, current: dict) -> list[str]:
 
 
 def init_networks(runner: Any, path: Path, device: str, critic: bool = True, appended_critic_inputs: int = 0,
-                  std: bool = True, inserted_actor_inputs: tuple[int, int] = (0, 0)) -> int:
+                  std: bool = True, optional_actor_inputs: Sequence[tuple[int, int]] = ()) -> int:
     """Load the actor (and with ``critic`` the critic) weights of checkpoint ``path`` into ``runner``
     (``--init-from``); a checkpoint of other network shapes raises ConfigError naming the field. A critic that
     reads ``appended_critic_inputs`` inputs more than the checkpoint's, appended last, is widened
-    (:func:`widen_critic_input`); returns the critic's columns added. An actor that reads ``inserted_actor_inputs
-    = (at, count)`` inputs more is widened the same way (:func:`widen_actor_input`). Without ``std`` the actor keeps
-    its own initial action std (:func:`keep_current_std`)."""
+    (:func:`widen_critic_input`); returns the critic's columns added. An actor whose ``optional_actor_inputs``
+    spans ``(at, count)`` the checkpoint's lacks is widened the same way (:func:`widen_actor_input`). Without
+    ``std`` the actor keeps its own initial action std (:func:`keep_current_std`)."""
     import torch
 
     loaded = torch.load(path, weights_only=False, map_location=device)
     if not std:
         keep_current_std(loaded, runner.alg._raw_actor.state_dict())
-    widen_actor_input(loaded, runner.alg._raw_actor.state_dict(), *inserted_actor_inputs)
+    widen_actor_input(loaded, runner.alg._raw_actor.state_dict(), optional_actor_inputs)
     added = widen_critic_input(loaded, runner.alg._raw_critic.state_dict(), appended_critic_inputs) if critic else 0
     try:
         runner.alg.load(loaded, {**INIT_LOAD_CFG, "critic": critic}, strict=True)
@@ -343,12 +373,14 @@ def init_networks(runner: Any, path: Path, device: str, critic: bool = True, app
     return added
 
 
-def ee_error_columns(env: Any, cfg: Any) -> tuple[int, int]:
-    """Where the ``ee_error`` group enters the actor's first layer and how wide it is, ``(at, count)``: after s_t
-    under ``cfg.policy_ee_error``, else ``(0, 0)``."""
-    if not cfg.policy_ee_error:
-        return (0, 0)
-    return (env.obs_layouts.policy.dim, EE_ERROR_DIM)
+def actor_group_columns(env: Any) -> tuple[tuple[int, int], ...]:
+    """Where each group the actor reads besides s_t enters its first layer, ``(at, count)`` in order: after s_t
+    (``env.actor_extra_blocks``); empty when the actor reads s_t alone."""
+    spans, at = [], env.obs_layouts.policy.dim
+    for _, width in env.actor_extra_blocks:
+        spans.append((at, width))
+        at += width
+    return tuple(spans)
 
 
 def init_env_state(env: Any, path: Path) -> bool:
@@ -595,16 +627,17 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None, exit_
         source = init_checkpoint(args.init_from)
         added = init_networks(runner, source, args.device, critic=args.init_from_critic,
                               appended_critic_inputs=HEIGHT_SCAN_DIM if args.env.critic_height_scan else 0,
-                              std=args.init_from_std, inserted_actor_inputs=ee_error_columns(env, args.env))
+                              std=args.init_from_std, optional_actor_inputs=actor_group_columns(env))
         print(f"{'actor and critic' if args.init_from_critic else 'actor (a fresh critic)'} from {source}"
               f"{'' if args.init_from_std else ', the action std from agent.actor.init_std'}; the "
               f"optimizer, the counters and the schedules start at 0", flush=True)
         if added:
             print(f"the critic reads {added} height-scan inputs more than the checkpoint's: they start with zero "
                   f"weights", flush=True)
-        if args.env.policy_ee_error:
-            print(f"the actor reads the {EE_ERROR_GROUP!r} group after s_t: where the checkpoint's actor has no "
-                  f"such inputs, they start with zero weights", flush=True)
+        if env.actor_extra_blocks:
+            names = " and ".join(repr(name) for name, _ in env.actor_extra_blocks)
+            print(f"the actor reads {names} after s_t: where the checkpoint's actor has no such inputs, they start "
+                  f"with zero weights", flush=True)
         note = beta_restart_note(source, float(runner.alg.current_beta))
         if note:
             print(note, flush=True)

@@ -1086,10 +1086,10 @@ def test_init_from_widens_the_actor_for_the_ee_error(trained_run: Path, tmp_path
     old = torch.arange(12.0).reshape(2, 6)
     loaded = {"actor_state_dict": {train.ACTOR_INPUT_WEIGHT: old.clone()}}
     current = {train.ACTOR_INPUT_WEIGHT: torch.ones(2, 9)}
-    assert train.widen_actor_input(loaded, current, at=4, inserted=3) == 3
+    assert train.widen_actor_input(loaded, current, ((4, 3),)) == 3
     torch.testing.assert_close(loaded["actor_state_dict"][train.ACTOR_INPUT_WEIGHT],
                                torch.tensor([[0.0, 1, 2, 3, 0, 0, 0, 4, 5], [6, 7, 8, 9, 0, 0, 0, 10, 11]]))
-    assert train.widen_actor_input({"actor_state_dict": {train.ACTOR_INPUT_WEIGHT: old}}, current, 4, 2) == 0
+    assert train.widen_actor_input({"actor_state_dict": {train.ACTOR_INPUT_WEIGHT: old}}, current, ((4, 2),)) == 0
 
     source = torch.load(runs.latest_checkpoint(trained_run), weights_only=False, map_location="cpu")
     before = source["actor_state_dict"][train.ACTOR_INPUT_WEIGHT]
@@ -1123,6 +1123,43 @@ def test_init_from_widens_the_actor_for_the_ee_error(trained_run: Path, tmp_path
     plain = train.parse_args(["widow_go1", "--preset", "cpu"], devices=False)
     named = dataclasses.replace(plain.agent, obs_groups={**plain.agent.obs_groups, "actor": ("policy", "ee_error")})
     with pytest.raises(ConfigError, match="policy-ee-error"):
+        train.with_actor_groups(named, plain.env)
+
+
+def test_widen_actor_input_finds_the_groups_the_checkpoint_lacks() -> None:
+    """Two optional groups after s_t (4 columns): 3 at column 4 and 2 at column 7 of this run's 11 (then 2 latent
+    columns). A checkpoint of 6 columns lacks both; one of 8 (s_t, the 2-wide group, the latent) lacks the first,
+    one of 9 the second: each gets zero columns where its missing groups sit. A difference no combination makes
+    (a checkpoint of 10) or two combinations make (equal widths) leaves it as it is."""
+    import torch
+
+    current = {train.ACTOR_INPUT_WEIGHT: torch.ones(1, 11)}
+    spans = ((4, 3), (7, 2))
+
+    def widened(width: int) -> tuple[int, list[float]]:
+        loaded = {"actor_state_dict": {train.ACTOR_INPUT_WEIGHT: torch.arange(1.0, width + 1).unsqueeze(0)}}
+        added = train.widen_actor_input(loaded, current, spans)
+        return added, loaded["actor_state_dict"][train.ACTOR_INPUT_WEIGHT][0].tolist()
+
+    assert widened(6) == (5, [1, 2, 3, 4, 0, 0, 0, 0, 0, 5, 6])
+    assert widened(8) == (3, [1, 2, 3, 4, 0, 0, 0, 5, 6, 7, 8])
+    assert widened(9) == (2, [1, 2, 3, 4, 5, 6, 7, 0, 0, 8, 9])
+    assert widened(10) == (0, [1, 2, 3, 4, 5, 6, 7, 8, 9, 10])
+    same = {"actor_state_dict": {train.ACTOR_INPUT_WEIGHT: torch.ones(1, 9)}}  # either 2-wide group could be missing
+    assert train.widen_actor_input(same, {train.ACTOR_INPUT_WEIGHT: torch.ones(1, 11)}, ((4, 2), (6, 2))) == 0
+
+
+def test_actor_groups_follow_the_env_flags() -> None:
+    """The actor reads ``ee_error`` then ``height_scan`` after its groups when the env gives them, in that order
+    whichever flag is on; naming ``height_scan`` without ``--env.policy-height-scan`` is refused by name."""
+    plain = train.parse_args(["widow_go1", "--preset", "cpu"], devices=False)
+    both = dataclasses.replace(plain.env, policy_ee_error=True, policy_height_scan=True)
+    assert train.with_actor_groups(plain.agent, both).obs_groups["actor"] == ("policy", "ee_error", "height_scan")
+    heights = dataclasses.replace(plain.env, policy_height_scan=True)
+    assert train.with_actor_groups(plain.agent, heights).obs_groups["actor"] == ("policy", "height_scan")
+    assert train.with_actor_groups(plain.agent, plain.env) is plain.agent
+    named = dataclasses.replace(plain.agent, obs_groups={**plain.agent.obs_groups, "actor": ("policy", "height_scan")})
+    with pytest.raises(ConfigError, match="policy-height-scan"):
         train.with_actor_groups(named, plain.env)
 
 

@@ -11,8 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from legged_manip.obs_layout import (  # noqa: F401  (re-exported for the runtime and the bridge)
+    ACTOR_EXTRA_GROUPS,
     ANG_VEL_SCALE,
-    EE_ERROR_GROUP,
     JOINT_VEL_SCALE,
     OBS_CLAMP,
     BlockLayout,

@@ -27,8 +27,8 @@ from typing import Any, Protocol
 import numpy as np
 
 from legged_manip.deploy.layout import (
+    ACTOR_EXTRA_GROUPS,
     ANG_VEL_SCALE,
-    EE_ERROR_GROUP,
     JOINT_VEL_SCALE,
     OBS_CLAMP,
     DeployLayouts,
@@ -260,10 +260,12 @@ class PolicySpec:
             raise ValueError(f"policy metadata 'joint_names': {meta['joint_names']} is not the policy order of robot "
                              f"{robot.name!r} {list(robot.actuated_joints)}")
         layout = tuple((str(name), int(width)) for name, width in meta["observation_layout"])
-        if layout[: len(layouts.policy.blocks)] == layouts.policy.blocks and EE_ERROR_GROUP in dict(layout):
-            raise ValueError(f"policy metadata 'observation_layout': the policy also reads {EE_ERROR_GROUP!r} "
-                             f"(trained with --env.policy-ee-error), which this runtime does not compute; it runs "
-                             f"policies that read s_t alone")
+        extra = [name for name in ACTOR_EXTRA_GROUPS if name in dict(layout)]
+        if layout[: len(layouts.policy.blocks)] == layouts.policy.blocks and extra:
+            flags = " and ".join(f"--env.policy-{name.replace('_', '-')}" for name in extra)
+            raise ValueError(f"policy metadata 'observation_layout': the policy also reads "
+                             f"{', '.join(repr(name) for name in extra)} (trained with {flags}), which this runtime "
+                             f"does not compute; it runs policies that read s_t alone")
         if layout != layouts.policy.blocks:
             raise ValueError(f"policy metadata 'observation_layout': {layout} differs from the deploy layout "
                              f"{layouts.policy.blocks} of robot {robot.name!r}")

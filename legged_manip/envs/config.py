@@ -418,6 +418,16 @@ class EnvCfg:
     (:func:`legged_manip.envs.observations.height_scan`). On rough ground the critic then knows the ground the
     returns depend on (legged_gym's critic and policy see such heights; the reference task's are blind). The
     policy stays blind and deploys as any other. Ours; off by default."""
+    policy_height_scan: bool = False
+    """Give the actor the height scan too (the critic's 35 points, :func:`legged_manip.envs.observations.height_scan`,
+    times ``policy_height_scan_scale``), as an observation group ``height_scan`` that the actor reads after s_t and
+    after ``ee_error`` (``agent.obs_groups['actor']`` gains it). s_t, the history phi reads and the critic are
+    unchanged. A perceptive policy: the paper's is blind, and a robot needs a height map (a depth camera or a
+    scanner) to run it, so this is a deviation (``docs/fidelity.md``). Ours; off by default. ``--init-from`` a
+    checkpoint without it widens the actor's first layer with zero weights for the new inputs."""
+    policy_height_scan_scale: Annotated[float, Range(0.0, 1000.0, low_open=True)] = 5.0
+    """Scale of the actor's ``height_scan`` group (legged_gym's scale of its measured heights): the rough ground's
+    bumps of a few centimetres read as a few tenths."""
 
     def __post_init__(self) -> None:
         """Validate the whole tree (flags ``--env.*``)."""

@@ -14,9 +14,11 @@ import torch
 
 from legged_manip.math_utils import wrap_to_pi
 from legged_manip.obs_layout import (  # noqa: F401  (the scales are part of this module's interface)
+    ACTOR_EXTRA_GROUPS,
     ANG_VEL_SCALE,
     EE_ERROR_DIM,
     EE_ERROR_GROUP,
+    HEIGHT_SCAN_GROUP,
     JOINT_VEL_SCALE,
     OBS_CLAMP,
     BlockLayout,
@@ -136,6 +138,14 @@ HEIGHT_SCAN_Y = (-0.3, -0.15, 0.0, 0.15, 0.3)
 """Lateral offsets [m] of the height-scan points (symmetric: the mirror maps y to -y)."""
 HEIGHT_SCAN_DIM = len(HEIGHT_SCAN_X) * len(HEIGHT_SCAN_Y)
 """Width of the height scan (points x-major: all y of the first x, then the next x)."""
+
+
+def actor_extra_blocks(ee_error: bool, heights: bool) -> tuple[tuple[str, int], ...]:
+    """The groups the actor reads after s_t as ``(name, width)``, in its order (:data:`ACTOR_EXTRA_GROUPS`): the
+    ``ee_error`` group with ``ee_error`` (``EnvCfg.policy_ee_error``), then the ``height_scan`` group with ``heights``
+    (``EnvCfg.policy_height_scan``)."""
+    widths = {EE_ERROR_GROUP: EE_ERROR_DIM if ee_error else 0, HEIGHT_SCAN_GROUP: HEIGHT_SCAN_DIM if heights else 0}
+    return tuple((name, widths[name]) for name in ACTOR_EXTRA_GROUPS if widths[name])
 
 
 def height_scan_points() -> torch.Tensor:

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import torch
 from tensordict import TensorDict
 
-from legged_manip.envs.observations import EE_ERROR_GROUP, Layout, height_scan_mirror
+from legged_manip.envs.observations import EE_ERROR_GROUP, HEIGHT_SCAN_GROUP, Layout, height_scan_mirror
 from legged_manip.robot import RobotDescription
 
 
@@ -144,6 +144,8 @@ class TaskMirror:
         """Mirror of the critic's input."""
         self.ee_error = SignedPermutation.of(EE_ERROR_MIRROR, device)
         """Mirror of the ``ee_error`` group (a goal-frame vector: y changes sign)."""
+        self.height_scan = SignedPermutation.of(height_scan_mirror(), device)
+        """Mirror of the actor's ``height_scan`` group (point (x, y) takes (x, -y))."""
         self.actions_mirror = SignedPermutation.of(robot.joint_mirror()[: robot.num_actuated], device)
         """Mirror of an action vector (policy order)."""
         joints = SignedPermutation.of(robot.joint_mirror(), device)
@@ -154,9 +156,9 @@ class TaskMirror:
 
     def observations(self, obs: TensorDict) -> TensorDict:
         """Every group of ``obs`` mirrored (``policy``, ``privileged``, ``history`` frame by frame, ``critic``,
-        ``ee_error``); raises KeyError on a group it does not know."""
+        ``ee_error``, ``height_scan``); raises KeyError on a group it does not know."""
         maps = {"policy": self.policy, "privileged": self.privileged, "history": self.policy, "critic": self.critic,
-                EE_ERROR_GROUP: self.ee_error}
+                EE_ERROR_GROUP: self.ee_error, HEIGHT_SCAN_GROUP: self.height_scan}
         groups = list(obs.keys())
         unknown = sorted(set(groups) - set(maps))
         if unknown:

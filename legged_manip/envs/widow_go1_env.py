@@ -27,11 +27,12 @@ from legged_manip.envs import terminations as term
 from legged_manip.envs.config import FIELD_EDGE_MARGIN, EnvCfg
 from legged_manip.envs.curriculum import initial_levels, update_levels
 from legged_manip.envs.observations import (
-    EE_ERROR_DIM,
     EE_ERROR_GROUP,
     HEIGHT_SCAN_DIM,
+    HEIGHT_SCAN_GROUP,
     OBS_CLAMP,
     HistoryBuffer,
+    actor_extra_blocks,
     compute_policy_obs,
     height_scan,
     height_scan_points,
@@ -162,8 +163,8 @@ class WidowGo1Env(VecEnv):
             "history": box(cfg.history_length, policy_dim),
             "critic": box(sum(width for _, width in self.critic_blocks)),
         }
-        if cfg.policy_ee_error:
-            spaces[EE_ERROR_GROUP] = box(EE_ERROR_DIM)
+        for name, width in self.actor_extra_blocks:
+            spaces[name] = box(width)
         self.observation_space = gym.spaces.Dict(spaces)
         """Per-env observation space of each group (the batch dimension is not included)."""
         clip = cfg.control.action_clip
@@ -228,6 +229,12 @@ class WidowGo1Env(VecEnv):
         """
         return TaskMirror(self.robot, self.obs_layouts.policy, self.obs_layouts.privileged, self.critic_blocks,
                           self.default_joint_pos, self.device)
+
+    @property
+    def actor_extra_blocks(self) -> tuple[tuple[str, int], ...]:
+        """The groups the actor reads after s_t, ``(name, width)`` in its order: ``ee_error``
+        (``policy_ee_error``), then ``height_scan`` (``policy_height_scan``), each when on."""
+        return actor_extra_blocks(self.cfg.policy_ee_error, self.cfg.policy_height_scan)
 
     @property
     def critic_blocks(self) -> tuple[tuple[str, int], ...]:
@@ -520,10 +527,12 @@ class WidowGo1Env(VecEnv):
         critic = (policy, privileged)
         if self.cfg.critic_base_velocity:
             critic += (torch.nan_to_num(state["lin_vel_b"]).clamp(-OBS_CLAMP, OBS_CLAMP),)
+        scan = None
+        if self.cfg.critic_height_scan or self.cfg.policy_height_scan:
+            scan = torch.nan_to_num(height_scan(self.sim.root_pos, state["yaw"], self.sim.terrain_height,
+                                                self._scan_points, offset=self.cfg.reset.base_height))
         if self.cfg.critic_height_scan:
-            scan = height_scan(self.sim.root_pos, state["yaw"], self.sim.terrain_height, self._scan_points,
-                               offset=self.cfg.reset.base_height)
-            critic += (torch.nan_to_num(scan),)
+            critic += (scan,)
         groups = {"policy": policy, "privileged": privileged, "history": history, "critic": torch.cat(critic, dim=-1)}
         if self.cfg.policy_ee_error:
             local = mu.world_to_goal_frame(self.sim.ee_pos(), self.sim.root_pos, state["yaw"],
@@ -531,6 +540,8 @@ class WidowGo1Env(VecEnv):
             error = (self.ee_goal.current_cart() - local) * self.cfg.policy_ee_error_scale  # goal less the EE
             groups[EE_ERROR_GROUP] = torch.nan_to_num(error, nan=0.0, posinf=0.0, neginf=0.0).clamp(-OBS_CLAMP,
                                                                                                       OBS_CLAMP)
+        if self.cfg.policy_height_scan:
+            groups[HEIGHT_SCAN_GROUP] = scan * self.cfg.policy_height_scan_scale
         return TensorDict(groups, batch_size=[self.num_envs], device=self.device)
 
     def state_dict(self) -> dict[str, torch.Tensor]:

@@ -146,6 +146,10 @@ def test_bad_inputs_name_the_field() -> None:
     meta["observation_layout"] = [*meta["observation_layout"], ["ee_error", 3]]
     with pytest.raises(ValueError, match=r"also reads 'ee_error' \(trained with --env.policy-ee-error\)"):
         PolicySpec.from_metadata(meta)
+    meta["observation_layout"] = [*meta["observation_layout"], ["height_scan", 35]]
+    with pytest.raises(ValueError, match=r"'ee_error', 'height_scan' \(trained with --env.policy-ee-error and "
+                                         r"--env.policy-height-scan\)"):
+        PolicySpec.from_metadata(meta)
     with pytest.raises(ValueError, match="'joint_names'"):
         PolicySpec.from_metadata({**metadata(), "joint_names": ["a"] * 18})
     with pytest.raises(ValueError, match="no 'dt' entry"):

@@ -125,6 +125,14 @@ def test_ee_error_mirror_by_hand() -> None:
     torch.testing.assert_close(mirror.observations(obs)["ee_error"], torch.tensor([[0.05, 0.02, -0.30]]))
 
 
+def test_actor_height_scan_mirror_by_hand() -> None:
+    """The actor's ``height_scan`` group mirrors as the critic's scan block: point (x, y) reads (x, -y)."""
+    mirror = _task_mirror()
+    points = height_scan_points()
+    obs = TensorDict({"height_scan": (points[:, 0] + 10.0 * points[:, 1]).unsqueeze(0)}, batch_size=[1])
+    torch.testing.assert_close(mirror.observations(obs)["height_scan"][0], points[:, 0] - 10.0 * points[:, 1])
+
+
 @pytest.mark.parametrize(("critic_velocity", "critic_scan"), [(False, False), (True, False), (True, True)])
 def test_every_mirror_is_its_own_inverse_on_every_group(critic_velocity: bool, critic_scan: bool) -> None:
     mirror = _task_mirror(critic_velocity, critic_scan)

@@ -244,6 +244,31 @@ def test_critic_height_scan_reads_the_rough_ground_under_the_base() -> None:
     env.close()
 
 
+def test_policy_height_scan_is_the_critics_scan_scaled() -> None:
+    """``policy_height_scan`` on rough ground: a ``height_scan`` group of 35 values, the critic's scan block times
+    the group's scale (5), the two side groups in the actor's order (``ee_error`` first); s_t, the history and the
+    critic are those of the env without it (MuJoCo C worlds, 2 envs, the same seed)."""
+    base = widow_go1_env_cfg(num_envs=2)
+    base = dataclasses.replace(base, sim=dataclasses.replace(base.sim, backend="mujoco", num_workers=1,
+                                                             terrain=TerrainCfg(kind="rough")),
+                               critic_height_scan=True)
+    plain = WidowGo1Env(base)
+    env = WidowGo1Env(dataclasses.replace(base, policy_height_scan=True, policy_ee_error=True))
+    assert "height_scan" not in plain.observation_space.spaces
+    assert env.observation_space["height_scan"].shape == (35,)
+    assert env.actor_extra_blocks == (("ee_error", 3), ("height_scan", 35))
+    for _ in range(3):
+        obs, *_ = env.step(torch.zeros(2, env.num_actions))
+        plain_obs, *_ = plain.step(torch.zeros(2, plain.num_actions))
+    for group in ("policy", "history", "critic", "privileged"):
+        torch.testing.assert_close(obs[group], plain_obs[group])
+    assert env.cfg.policy_height_scan_scale == 5.0
+    torch.testing.assert_close(obs["height_scan"], 5.0 * obs["critic"][:, -35:])
+    assert float((obs["height_scan"].amax(-1) - obs["height_scan"].amin(-1)).min()) > 0.025  # the bumps show
+    plain.close()
+    env.close()
+
+
 def test_world_fixed_goal_stays_put_while_the_base_drifts() -> None:
     """``commands.ee.world_fixed_share`` 1 with a zero velocity command: the base is pushed 0.4 m/s sideways, and
     the goal's world point stays where the frozen frame (the spawn pose) puts the goal path, while the goal the
