@@ -425,9 +425,10 @@ class EnvCfg:
     unchanged. A perceptive policy: the paper's is blind, and a robot needs a height map (a depth camera or a
     scanner) to run it, so this is a deviation (``docs/fidelity.md``). Ours; off by default. ``--init-from`` a
     checkpoint without it widens the actor's first layer with zero weights for the new inputs."""
-    policy_height_scan_scale: Annotated[float, Range(0.0, 1000.0, low_open=True)] = 5.0
-    """Scale of the actor's ``height_scan`` group (legged_gym's scale of its measured heights): the rough ground's
-    bumps of a few centimetres read as a few tenths."""
+    policy_height_scan_scale: Annotated[float, Range(0.0, 1000.0, low_open=True)] = 20.0
+    """Scale of the actor's ``height_scan`` group (20: one unit per 5 cm). At legged_gym's 5 the zero-initialised
+    columns a fine-tune inserts for the group moved too little to act in 200 iterations (a norm of 0.02 against
+    s_t's 0.8; ``docs/results.md``, forty-fourth lever); at 20 the same weights act four times as much."""
 
     def __post_init__(self) -> None:
         """Validate the whole tree (flags ``--env.*``)."""

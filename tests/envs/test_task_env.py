@@ -246,7 +246,7 @@ def test_critic_height_scan_reads_the_rough_ground_under_the_base() -> None:
 
 def test_policy_height_scan_is_the_critics_scan_scaled() -> None:
     """``policy_height_scan`` on rough ground: a ``height_scan`` group of 35 values, the critic's scan block times
-    the group's scale (5), the two side groups in the actor's order (``ee_error`` first); s_t, the history and the
+    the group's scale (20), the two side groups in the actor's order (``ee_error`` first); s_t, the history and the
     critic are those of the env without it (MuJoCo C worlds, 2 envs, the same seed)."""
     base = widow_go1_env_cfg(num_envs=2)
     base = dataclasses.replace(base, sim=dataclasses.replace(base.sim, backend="mujoco", num_workers=1,
@@ -262,9 +262,9 @@ def test_policy_height_scan_is_the_critics_scan_scaled() -> None:
         plain_obs, *_ = plain.step(torch.zeros(2, plain.num_actions))
     for group in ("policy", "history", "critic", "privileged"):
         torch.testing.assert_close(obs[group], plain_obs[group])
-    assert env.cfg.policy_height_scan_scale == 5.0
-    torch.testing.assert_close(obs["height_scan"], 5.0 * obs["critic"][:, -35:])
-    assert float((obs["height_scan"].amax(-1) - obs["height_scan"].amin(-1)).min()) > 0.025  # the bumps show
+    assert env.cfg.policy_height_scan_scale == 20.0
+    torch.testing.assert_close(obs["height_scan"], 20.0 * obs["critic"][:, -35:])
+    assert float((obs["height_scan"].amax(-1) - obs["height_scan"].amin(-1)).min()) > 0.1  # the bumps show
     plain.close()
     env.close()
 
