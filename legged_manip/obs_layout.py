@@ -53,6 +53,8 @@ it, ``legged_manip.envs.observations.height_scan``, times ``EnvCfg.policy_height
 reads after s_t (and after ``ee_error``) when the env gives it (``EnvCfg.policy_height_scan``; not part of s_t)."""
 ACTOR_EXTRA_GROUPS = (EE_ERROR_GROUP, HEIGHT_SCAN_GROUP)
 """The groups an actor may read besides s_t, in the order it reads them (each behind its own env flag)."""
+ACTOR_GROUP_FLAGS = {EE_ERROR_GROUP: "policy_ee_error", HEIGHT_SCAN_GROUP: "policy_height_scan"}
+"""The ``EnvCfg`` field that turns each of :data:`ACTOR_EXTRA_GROUPS` on (``--env.policy-ee-error``, ...)."""
 JOINT_VEL_SCALE = 0.05
 """Scale of the joint-velocity block of s_t (reference code: ``obs_scales.dof_vel`` 0.05)."""
 ANG_VEL_SCALE = 1.0

@@ -36,7 +36,7 @@ import yaml
 from confcheck import ConfigError
 from legged_manip.cli import RunFailed, check_device, run_main
 from legged_manip.cli_help import help_registry
-from legged_manip.obs_layout import ACTOR_EXTRA_GROUPS, EE_ERROR_GROUP, HEIGHT_SCAN_GROUP
+from legged_manip.obs_layout import ACTOR_EXTRA_GROUPS, ACTOR_GROUP_FLAGS
 from legged_manip.progress import count
 from legged_manip.run_args import TrainArgs, plain
 from legged_manip.runs import (
@@ -202,10 +202,6 @@ def resolve(args: TrainArgs, devices: bool = True) -> TrainArgs:
     if args.init_from:
         init_checkpoint(args.init_from)  # a missing or unreadable checkpoint fails here, before anything is built
     return dataclasses.replace(args, env=env, agent=agent)
-
-
-ACTOR_GROUP_FLAGS = {EE_ERROR_GROUP: "policy_ee_error", HEIGHT_SCAN_GROUP: "policy_height_scan"}
-"""The env flag (an ``EnvCfg`` field) behind each group an actor may read besides s_t."""
 
 
 def with_actor_groups(agent: Any, env: Any) -> Any:

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 from legged_manip.obs_layout import (  # noqa: F401  (re-exported for the runtime and the bridge)
     ACTOR_EXTRA_GROUPS,
+    ACTOR_GROUP_FLAGS,
     ANG_VEL_SCALE,
     JOINT_VEL_SCALE,
     OBS_CLAMP,

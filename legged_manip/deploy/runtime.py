@@ -28,6 +28,7 @@ import numpy as np
 
 from legged_manip.deploy.layout import (
     ACTOR_EXTRA_GROUPS,
+    ACTOR_GROUP_FLAGS,
     ANG_VEL_SCALE,
     JOINT_VEL_SCALE,
     OBS_CLAMP,
@@ -262,7 +263,7 @@ class PolicySpec:
         layout = tuple((str(name), int(width)) for name, width in meta["observation_layout"])
         extra = [name for name in ACTOR_EXTRA_GROUPS if name in dict(layout)]
         if layout[: len(layouts.policy.blocks)] == layouts.policy.blocks and extra:
-            flags = " and ".join(f"--env.policy-{name.replace('_', '-')}" for name in extra)
+            flags = " and ".join(f"--env.{ACTOR_GROUP_FLAGS[name].replace('_', '-')}" for name in extra)
             raise ValueError(f"policy metadata 'observation_layout': the policy also reads "
                              f"{', '.join(repr(name) for name in extra)} (trained with {flags}), which this runtime "
                              f"does not compute; it runs policies that read s_t alone")

@@ -9,12 +9,14 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import torch
 
 from legged_manip.math_utils import wrap_to_pi
 from legged_manip.obs_layout import (  # noqa: F401  (the scales are part of this module's interface)
     ACTOR_EXTRA_GROUPS,
+    ACTOR_GROUP_FLAGS,
     ANG_VEL_SCALE,
     EE_ERROR_DIM,
     EE_ERROR_GROUP,
@@ -140,12 +142,15 @@ HEIGHT_SCAN_DIM = len(HEIGHT_SCAN_X) * len(HEIGHT_SCAN_Y)
 """Width of the height scan (points x-major: all y of the first x, then the next x)."""
 
 
-def actor_extra_blocks(ee_error: bool, heights: bool) -> tuple[tuple[str, int], ...]:
-    """The groups the actor reads after s_t as ``(name, width)``, in its order (:data:`ACTOR_EXTRA_GROUPS`): the
-    ``ee_error`` group with ``ee_error`` (``EnvCfg.policy_ee_error``), then the ``height_scan`` group with ``heights``
-    (``EnvCfg.policy_height_scan``)."""
-    widths = {EE_ERROR_GROUP: EE_ERROR_DIM if ee_error else 0, HEIGHT_SCAN_GROUP: HEIGHT_SCAN_DIM if heights else 0}
-    return tuple((name, widths[name]) for name in ACTOR_EXTRA_GROUPS if widths[name])
+ACTOR_GROUP_WIDTHS = {EE_ERROR_GROUP: EE_ERROR_DIM, HEIGHT_SCAN_GROUP: HEIGHT_SCAN_DIM}
+"""Width of each group an actor may read besides s_t."""
+
+
+def actor_extra_blocks(cfg: Any) -> tuple[tuple[str, int], ...]:
+    """The groups the actor of an env config ``cfg`` reads after s_t as ``(name, width)``, in its order
+    (:data:`ACTOR_EXTRA_GROUPS`), each whose flag (:data:`ACTOR_GROUP_FLAGS`, e.g. ``cfg.policy_ee_error``) is on."""
+    return tuple((name, ACTOR_GROUP_WIDTHS[name]) for name in ACTOR_EXTRA_GROUPS
+                 if getattr(cfg, ACTOR_GROUP_FLAGS[name]))
 
 
 def height_scan_points() -> torch.Tensor:

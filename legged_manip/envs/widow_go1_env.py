@@ -234,7 +234,7 @@ class WidowGo1Env(VecEnv):
     def actor_extra_blocks(self) -> tuple[tuple[str, int], ...]:
         """The groups the actor reads after s_t, ``(name, width)`` in its order: ``ee_error``
         (``policy_ee_error``), then ``height_scan`` (``policy_height_scan``), each when on."""
-        return actor_extra_blocks(self.cfg.policy_ee_error, self.cfg.policy_height_scan)
+        return actor_extra_blocks(self.cfg)
 
     @property
     def critic_blocks(self) -> tuple[tuple[str, int], ...]:
