@@ -114,6 +114,10 @@ class RewardState:
     """(N,) float: how many trunk and leg bodies (a calf's box, a knee, the trunk; not the foot spheres) pressed on
     the ground in the last physics step; None when no term reads it (the env measures it only for
     :func:`body_ground_contact` with a non-zero weight)."""
+    goal_anchor_travel: torch.Tensor | None = None
+    """(N,) [m]: how far the base has moved over the ground (xy) since its goal frame froze, for the envs whose EE
+    goal is held in the world under a zero command (``commands.ee.world_fixed_share``); 0 for the others, whose
+    anchor follows the base. None when no goal is held in the world (a share of 0)."""
 
 
 def _measured(state: RewardState, name: str) -> torch.Tensor:
@@ -235,6 +239,22 @@ def standing_drift(state: RewardState) -> torch.Tensor:
     ask."""
     standing = (state.vel_commands == 0.0).all(dim=-1).to(state.base_lin_vel_b.dtype)
     return torch.linalg.vector_norm(state.base_lin_vel_b[:, _AXIS_X:_AXIS_Y + 1], dim=-1) * standing
+
+
+def standing_travel(state: RewardState, *, cap: Annotated[float, Range(0.0, 100.0, low_open=True)] = 0.5
+                    ) -> torch.Tensor:
+    """min(d, ``cap``) [m] under a zero (dead-band) command, d the base's distance over the ground from where its
+    goal frame froze (``RewardState.goal_anchor_travel``); 0 while a command is active. Ours, not in the reference
+    code. :func:`standing_drift` charges the speed, which a slow walk to a goal held in the world keeps low; this
+    charges the displacement, every step until the base is back: a negative weight holds the robot where the
+    goal was set, as a pick-up trial asks, and leaves the reach to the legs' bend and the arm. ``cap`` bounds the
+    cost of a robot that has walked far.
+
+    Raises:
+        ValueError: when the state carries no travel (no goal held in the world).
+    """
+    standing = (state.vel_commands == 0.0).all(dim=-1).to(state.base_lin_vel_b.dtype)
+    return _measured(state, "goal_anchor_travel").clamp(max=cap) * standing
 
 
 def body_ground_contact(state: RewardState) -> torch.Tensor:

@@ -413,6 +413,8 @@ class WidowGo1Env(VecEnv):
             body_ground_contact=(None if self._ground_contact_bodies is None
                                  else sim.ground_touches(GROUND_CONTACT_FORCE)[:, self._ground_contact_bodies]
                                  .sum(dim=-1).float()),
+            goal_anchor_travel=(None if self.cfg.commands.ee.world_fixed_share == 0.0 else
+                                torch.linalg.vector_norm(sim.root_pos[:, :2] - self._goal_anchor_pos[:, :2], dim=-1)),
         )
 
     @property

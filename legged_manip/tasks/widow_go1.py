@@ -94,6 +94,10 @@ def reward_terms() -> dict[str, RewardTermCfg]:
         "stance_under_command": RewardTermCfg(func=func_ref(rw.stance_under_command), weight=0.0, stream="loco"),
         # |v_xy| under a zero command: drifting or walking off while asked to stand (ours; off)
         "standing_drift": RewardTermCfg(func=func_ref(rw.standing_drift), weight=0.0, stream="loco"),
+        # min(distance from where the goal frame froze, cap) under a zero command, goals held in the world: walking
+        # off while asked to stand, charged by the displacement rather than the speed (ours; off; cap 0.5 m)
+        "standing_travel": RewardTermCfg(func=func_ref(rw.standing_travel), weight=0.0, stream="loco",
+                                         params={"cap": 0.5}),
         # sum over the 12 leg joints of the squared change of the policy's action (legged_gym's action_rate; off)
         "leg_action_rate": RewardTermCfg(func=func_ref(rw.leg_action_rate), weight=0.0, stream="loco"),
         # how many trunk and leg bodies (not the feet) press on the ground: legged_gym's collision term (ours; off)

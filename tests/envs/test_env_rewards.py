@@ -50,6 +50,7 @@ def fabricated_state() -> rw.RewardState:
         joints=rw.joint_slices(widow_go1()),
         arm_self_contact=torch.tensor([True, False]),
         body_ground_contact=torch.tensor([2.0, 0.0]),
+        goal_anchor_travel=torch.tensor([0.3, 0.7]),
     )
 
 
@@ -76,6 +77,8 @@ def fabricated_state() -> rw.RewardState:
 # arm_self_contact: env 0 its arm touches the body: 1; env 1 0
 # feet_clearance (target 0.08 m): every foot of both envs is down: 0, 0 (a lifted state in its own test below)
 # body_ground_contact: env 0 two bodies (say a calf and a knee) on the ground: 2; env 1 0
+# standing_travel (cap 0.5 m): env 0 under a command: 0 (its 0.3 m do not count); env 1 zero command, 0.7 m from
+#   its anchor, capped: 0.5
 EE_ERR_0 = 0.2 + 7.0 / (12.0 * math.pi)
 EE_CHORD_0 = math.sqrt(0.25 + 0.36 - 0.6 * (math.cos(0.1) * math.cos(-0.1) * math.cos(-0.3)
                                             + math.sin(0.1) * math.sin(-0.1)))
@@ -98,6 +101,7 @@ EXPECTED = {
     "arm_self_contact": [1.0, 0.0],
     "feet_clearance": [0.0, 0.0],
     "body_ground_contact": [2.0, 0.0],
+    "standing_travel": [0.0, 0.5],
 }
 STREAM_OF = {
     "tracking_lin_vel_x_l1": "loco",
@@ -118,6 +122,7 @@ STREAM_OF = {
     "arm_self_contact": "manip",
     "feet_clearance": "loco",
     "body_ground_contact": "loco",
+    "standing_travel": "loco",
 }
 
 
@@ -140,7 +145,7 @@ def test_streams_order_and_assignment() -> None:
     # selectable, weight 0 by default
     off = {"foot_support_z", "leg_action_rate", "feet_air_time", "stance_under_command", "tracking_ang_vel_yaw_l1",
            "tracking_ee_cartesian_exp", "standing_drift", "arm_self_contact", "body_ground_contact",
-           "feet_clearance"}
+           "feet_clearance", "standing_travel"}
     assert {t.name: t.stream for t in terms} == {k: v for k, v in STREAM_OF.items() if k not in off}
     assert {t.name: t.weight for t in terms} == {
         "tracking_lin_vel_x_l1": 0.5,
@@ -384,6 +389,16 @@ def test_body_ground_contact_needs_the_contact_counts() -> None:
     state = dataclasses.replace(fabricated_state(), body_ground_contact=None)
     with pytest.raises(ValueError, match=r"RewardState\.body_ground_contact"):
         rw.body_ground_contact(state)
+
+
+def test_standing_travel_needs_the_anchor_and_caps_the_distance() -> None:
+    """Without goals held in the world the term names the missing field; below the cap the distance passes as is
+    (0.2 m -> 0.2), above it the cap (3 m -> 1 m at cap 1)."""
+    with pytest.raises(ValueError, match=r"RewardState\.goal_anchor_travel"):
+        rw.standing_travel(dataclasses.replace(fabricated_state(), goal_anchor_travel=None))
+    state = dataclasses.replace(fabricated_state(), vel_commands=torch.zeros(2, 2),
+                                goal_anchor_travel=torch.tensor([0.2, 3.0]))
+    torch.testing.assert_close(rw.standing_travel(state, cap=1.0), torch.tensor([0.2, 1.0]))
 
 
 def test_standing_drift_counts_sideways_motion() -> None:

@@ -272,7 +272,8 @@ def test_policy_height_scan_is_the_critics_scan_scaled() -> None:
 def test_world_fixed_goal_stays_put_while_the_base_drifts() -> None:
     """``commands.ee.world_fixed_share`` 1 with a zero velocity command: the base is pushed 0.4 m/s sideways, and
     the goal's world point stays where the frozen frame (the spawn pose) puts the goal path, while the goal the
-    policy sees moves in the goal frame; with the share 0 the goal follows the base (MuJoCo C worlds, 2 envs)."""
+    policy sees moves in the goal frame, and the reward state's ``goal_anchor_travel`` is the base's distance from
+    the spawn; with the share 0 the goal follows the base and no travel is measured (MuJoCo C worlds, 2 envs)."""
     from legged_manip import math_utils as mu
     from legged_manip.envs import commands as cmd
 
@@ -301,6 +302,11 @@ def test_world_fixed_goal_stays_put_while_the_base_drifts() -> None:
             worst = max(worst, float((env.ee_goal_world() - expected).norm(dim=-1).max()))
             travel = float((env.sim.root_pos[:, :2] - spawn[:, :2]).norm(dim=-1).min())
         assert bool(cmd.is_zero_command(env.vel_commands).all())
+        anchor_travel = env._reward_state(env._state()).goal_anchor_travel
+        if share == 0.0:
+            assert anchor_travel is None
+        else:
+            torch.testing.assert_close(anchor_travel, (env.sim.root_pos[:, :2] - spawn[:, :2]).norm(dim=-1))
         env.close()
         return worst, travel
 
