@@ -49,6 +49,7 @@ from legged_manip.envs.rewards import (
     compute_rewards,
     joint_slices,
     penalty_scale,
+    standing_travel,
 )
 from legged_manip.envs.symmetry import TaskMirror
 from legged_manip.robot import RobotDescription, arm_and_body_indices
@@ -73,11 +74,19 @@ class WidowGo1Env(VecEnv):
 
     def __init__(self, cfg: EnvCfg, robot: RobotDescription | None = None) -> None:
         """Build the simulation of ``robot`` (default: the one ``cfg.sim.robot`` names), sample the per-env
-        randomization, and reset every env. Raises ConfigError when the task left the action scales unset."""
+        randomization, and reset every env. Raises ConfigError when the task left the action scales unset, or when a
+        term reads the travel from goals held in the world and no goal is held there (``standing_travel`` with
+        ``commands.ee.world_fixed_share`` 0), before the simulation starts."""
         for name in ("leg_delta_range", "arm_delta_range"):
             if not getattr(cfg.control, name):
                 raise ConfigError(f"--env.control.{name.replace('_', '-')}: not set; a task factory sets one action "
                                   f"scale per joint of its robot (legged_manip.tasks.widow_go1)")
+        reward_terms = build_reward_terms(cfg.rewards)
+        travel_terms = [t.name for t in reward_terms if t.func is standing_travel]
+        if travel_terms and cfg.commands.ee.world_fixed_share == 0.0:
+            raise ConfigError(f"--env.commands.ee.world-fixed-share: 0 (no EE goal held in the world), but the reward "
+                              f"term(s) {travel_terms} charge the travel from where such a goal was set; set the "
+                              f"share in (0, 1] or the term's weight to 0")
         self.cfg = cfg
         self.sim = build_sim(cfg.sim, robot)
         self.robot = self.sim.robot
@@ -143,7 +152,7 @@ class WidowGo1Env(VecEnv):
         # Observations, rewards, bookkeeping.
         policy_dim, privileged_dim = self.obs_layouts.policy.dim, self.obs_layouts.privileged.dim
         self.history = HistoryBuffer(n, cfg.history_length, policy_dim, dev)
-        self.reward_terms = build_reward_terms(cfg.rewards)
+        self.reward_terms = reward_terms
         self.reward_logger = RewardLogger(self.reward_terms, n, dev)
         self._self_contact_bodies = (arm_and_body_indices(self.sim.body_names, self.robot)
                                      if any(t.func is arm_self_contact for t in self.reward_terms) else None)

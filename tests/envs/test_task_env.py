@@ -317,6 +317,17 @@ def test_world_fixed_goal_stays_put_while_the_base_drifts() -> None:
     assert worst_following > 0.8 * travel  # without the share the goal went along with the base
 
 
+def test_standing_travel_without_goals_held_in_the_world_is_refused() -> None:
+    """The travel term with ``commands.ee.world_fixed_share`` 0 has no anchor to measure from: the env refuses it
+    before the simulation starts, naming the share's flag and the term."""
+    from confcheck import ConfigError
+
+    cfg = widow_go1_env_cfg(num_envs=2)
+    cfg = dataclasses.replace(cfg, rewards=cfg.rewards.replace_term("standing_travel", weight=-1.0))
+    with pytest.raises(ConfigError, match=r"--env\.commands\.ee\.world-fixed-share: 0 .*'standing_travel'"):
+        WidowGo1Env(cfg)
+
+
 REACH_UNDER = (0.0, 1.0, 1.2, 0.0, 1.7, 0.0)
 """Arm targets that bend the arm down in front of the trunk, the wrist folded in: the arm strikes the body."""
 FOLDED_LEG = (0.0, 0.0, -2.7)
