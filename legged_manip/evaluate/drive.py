@@ -16,6 +16,8 @@ import torch
 from confcheck import ConfigError
 from legged_manip import math_utils as mu
 from legged_manip.envs.config import CurriculumCfg, EnvCfg, RandomizationCfg
+from legged_manip.envs.rewards import standing_travel
+from legged_manip.funcref import resolve_func
 from legged_manip.sim.config import BACKENDS, TERRAIN_KINDS
 
 NEVER_S = 1.0e6
@@ -91,8 +93,13 @@ def evaluation_env_cfg(env_cfg: EnvCfg, *, num_envs: int, device: str, seed: int
     randomization = dataclasses.replace(randomization, **{f"randomize_{f}": False for f in held})
     termination = dataclasses.replace(env_cfg.termination, episode_length_s=episode_length_s,
                                       roll_limit=fall_tilt, pitch_limit=fall_tilt)
+    # Without goals held in the world the travel term has no anchor (the env refuses it); the trials read no reward.
+    rewards = env_cfg.rewards
+    for name, term in env_cfg.rewards.terms.items():
+        if resolve_func(term.func) is standing_travel and term.weight != 0.0:
+            rewards = rewards.replace_term(name, weight=0.0)
     return dataclasses.replace(env_cfg, sim=sim, commands=commands, randomization=randomization,
-                               termination=termination, curriculum=CurriculumCfg())
+                               termination=termination, curriculum=CurriculumCfg(), rewards=rewards)
 
 
 class CommandDriver:

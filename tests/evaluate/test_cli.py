@@ -150,7 +150,8 @@ def test_evaluation_ground_of_another_noise_seed() -> None:
 
 def test_evaluation_env_writes_the_goal_itself() -> None:
     """A run trained with world-fixed goals is evaluated with the share off (the driver re-expresses a world goal in
-    the current frame every step; the env must not move it again); the other goal settings stay the run's."""
+    the current frame every step; the env must not move it again); the other goal settings stay the run's, and the
+    travel term, which needs such goals, is off (the trials read no reward; the env would refuse it)."""
     import dataclasses
 
     from legged_manip.evaluate.drive import evaluation_env_cfg
@@ -158,10 +159,13 @@ def test_evaluation_env_writes_the_goal_itself() -> None:
 
     base = widow_go1_env_cfg(num_envs=4)
     ee = dataclasses.replace(base.commands.ee, world_fixed_share=1.0, low_goal_share=0.2)
-    run = dataclasses.replace(base, commands=dataclasses.replace(base.commands, ee=ee))
+    run = dataclasses.replace(base, commands=dataclasses.replace(base.commands, ee=ee),
+                              rewards=base.rewards.replace_term("standing_travel", weight=-2.0))
     cfg = evaluation_env_cfg(run, num_envs=2, device="cpu", seed=0)
     assert cfg.commands.ee.world_fixed_share == 0.0
     assert cfg.commands.ee == dataclasses.replace(ee, world_fixed_share=0.0)
+    assert cfg.rewards.terms["standing_travel"].weight == 0.0
+    assert cfg.rewards.terms["standing_drift"] == run.rewards.terms["standing_drift"]
 
 
 def test_a_second_replay_of_a_checkpoint_keeps_the_first_recording(tmp_path) -> None:
