@@ -246,9 +246,10 @@ def standing_travel(state: RewardState, *, cap: Annotated[float, Range(0.0, 100.
     """min(d, ``cap``) [m] under a zero (dead-band) command, d the base's distance over the ground from where its
     goal frame froze (``RewardState.goal_anchor_travel``); 0 while a command is active. Ours, not in the reference
     code. :func:`standing_drift` charges the speed, which a slow walk to a goal held in the world keeps low; this
-    charges the displacement, every step until the base is back: a negative weight holds the robot where the
-    goal was set, as a pick-up trial asks, and leaves the reach to the legs' bend and the arm. ``cap`` bounds the
-    cost of a robot that has walked far.
+    charges the displacement, every step until the base is back, meant to hold the robot where the goal was set, as
+    a pick-up trial asks. ``cap`` bounds the cost of a robot that has walked far. Measured (``docs/results.md``,
+    forty-seventh and forty-eighth levers): in the loco stream, clipped at 0 per step, a large weight saturates and
+    the base walks off; in the manipulation stream it does not hold the base better than the drift cost alone.
 
     Raises:
         ValueError: when the state carries no travel (no goal held in the world).
