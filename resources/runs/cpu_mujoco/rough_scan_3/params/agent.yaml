@@ -1,5 +1,5 @@
 num_steps_per_env: 40
-max_iterations: 800
+max_iterations: 1200
 save_interval: 50
 save_minutes: 2.0
 seed: 1
