@@ -1,5 +1,5 @@
 num_steps_per_env: 40
-max_iterations: 600
+max_iterations: 500
 save_interval: 50
 seed: 1
 experiment_name: widow_go1

@@ -24,3 +24,15 @@
     mujoco: 3.17.0
     mujoco-warp: 3.17.0
     rsl-rl-lib: 6.1.0
+- started: '2026-12-25T08:20:33+00:00'
+  command: python -m legged_manip.train --resume logs/cpu_mujoco/rough_scan_vx_1 --agent.max-iterations
+    500
+  device: cpu
+  device_name: cpu
+  versions:
+    torch: 2.13.0+cpu
+    warp-lang: 1.20.1
+    newton: 1.8.0
+    mujoco: 3.17.0
+    mujoco-warp: 3.17.0
+    rsl-rl-lib: 6.1.0
