@@ -67,7 +67,7 @@ class TrainArgs:
     pressed against its old floor falls only slowly by itself)."""
     init_from_env_state: bool = True
     """With ``init_from``, also restore the env state the checkpoint saved: the terrain curriculum's levels, when
-    this run has a curriculum with the same number of envs and rows (otherwise nothing changes), so a fine-tune of a
+    both runs have a curriculum with the same number of envs and rows (otherwise nothing changes), so a fine-tune of a
     curriculum run starts on the rows its source reached; ``--no-init-from-env-state`` starts at the initial levels."""
     torch_threads: int = 0
     """Intra-op threads of the training process's torch. 0: chosen for the cores there are: with the MuJoCo C backend

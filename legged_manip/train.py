@@ -381,16 +381,16 @@ def actor_group_columns(env: Any) -> tuple[tuple[int, int], ...]:
 
 def init_env_state(env: Any, path: Path) -> bool:
     """Hand the env state saved in checkpoint ``path`` (``infos["env_state"]``, e.g. the curriculum's levels) to
-    ``env.load_state_dict`` (``--init-from`` with ``--init-from-env-state``); False when the checkpoint holds none or
-    the env keeps no state. The env itself ignores a state that does not fit it."""
+    ``env.load_state_dict`` (``--init-from`` with ``--init-from-env-state``); False when the checkpoint holds none,
+    the env keeps no state or the env did not take it (a state that does not fit it, or levels of a run without a
+    curriculum)."""
     import torch
 
     infos = torch.load(path, weights_only=False, map_location="cpu").get("infos")
     restore = getattr(env, "load_state_dict", None)
     if not callable(restore) or not isinstance(infos, dict) or "env_state" not in infos:
         return False
-    restore(infos["env_state"])
-    return True
+    return restore(infos["env_state"]) is not False
 
 
 class MetricsWriter:

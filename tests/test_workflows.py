@@ -1303,6 +1303,11 @@ def test_init_from_hands_the_checkpoints_env_state_to_the_env(tmp_path: Path) ->
         assert env.terrain_levels.tolist() == [0, 0]
         assert not train.init_env_state(env, bare) and env.terrain_levels.tolist() == [0, 0]
         assert train.init_env_state(env, saved) and env.terrain_levels.tolist() == [3, 1]
+        # the levels of a run without a curriculum are not taken: the env keeps its own
+        flat = tmp_path / "model_8.pt"
+        state = {"terrain_levels": torch.tensor([0, 0]), "curriculum": torch.tensor(False)}
+        torch.save({"infos": {"env_state": state}}, flat)
+        assert not train.init_env_state(env, flat) and env.terrain_levels.tolist() == [3, 1]
     finally:
         env.close()
     assert not train.init_env_state(object(), saved)  # an env without state

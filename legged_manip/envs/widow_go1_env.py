@@ -556,17 +556,25 @@ class WidowGo1Env(VecEnv):
         return TensorDict(groups, batch_size=[self.num_envs], device=self.device)
 
     def state_dict(self) -> dict[str, torch.Tensor]:
-        """What a checkpoint keeps of the env beyond the policy: the curriculum levels (host tensors)."""
-        return {"terrain_levels": self.terrain_levels.detach().cpu()}
+        """What a checkpoint keeps of the env beyond the policy: the curriculum levels and whether a curriculum moved
+        them (host tensors)."""
+        return {"terrain_levels": self.terrain_levels.detach().cpu(),
+                "curriculum": torch.tensor(self.cfg.curriculum.enabled)}
 
-    def load_state_dict(self, state: dict[str, torch.Tensor]) -> None:
-        """Restore :meth:`state_dict`'s levels when they fit this env (same number of envs, levels in range); a
-        checkpoint of another size or without a curriculum leaves the levels as they are."""
+    def load_state_dict(self, state: dict[str, torch.Tensor]) -> bool:
+        """Restore :meth:`state_dict`'s levels when they fit this env (a curriculum here, the same number of envs,
+        levels in range) and came from a curriculum; True when they were taken. The levels of a run without a
+        curriculum (all row 0) are not taken, so a curriculum run started from its checkpoint keeps its initial
+        levels; a checkpoint older than the ``curriculum`` flag counts as without one when all its levels are 0."""
         levels = state.get("terrain_levels")
         if (not self.cfg.curriculum.enabled or levels is None or levels.shape != self.terrain_levels.shape
                 or int(levels.max()) >= self.num_levels):
-            return
+            return False
+        moved = state.get("curriculum")
+        if (not bool(moved)) if moved is not None else not bool(levels.any()):
+            return False
         self.terrain_levels.copy_(levels.to(self.device))
+        return True
 
     def close(self) -> None:
         """Release the simulation: the MuJoCo C backend's worker processes (Warp frees its arrays with the model)."""

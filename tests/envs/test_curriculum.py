@@ -98,11 +98,20 @@ def test_envs_spawn_on_the_row_of_their_level() -> None:
     assert float(extras["log"]["Curriculum/mean_level"]) == pytest.approx(float(env.terrain_levels.float().mean()))
     # The levels travel in checkpoints: restored when they fit, ignored when the env count differs
     saved = env.state_dict()
+    assert bool(saved["curriculum"])
     env.terrain_levels.zero_()
-    env.load_state_dict({"terrain_levels": torch.tensor([4, 3, 2, 1])})
+    assert env.load_state_dict({"terrain_levels": torch.tensor([4, 3, 2, 1])})
     assert env.terrain_levels.tolist() == [4, 3, 2, 1]
-    env.load_state_dict({"terrain_levels": torch.tensor([1, 1])})
-    env.load_state_dict({})
+    assert not env.load_state_dict({"terrain_levels": torch.tensor([1, 1])})
+    assert not env.load_state_dict({})
     assert env.terrain_levels.tolist() == [4, 3, 2, 1]
+    # A run without a curriculum saves all rows 0: not taken, flagged or (an older checkpoint) not
+    assert not env.load_state_dict({"terrain_levels": torch.zeros(4, dtype=torch.long),
+                                    "curriculum": torch.tensor(False)})
+    assert not env.load_state_dict({"terrain_levels": torch.zeros(4, dtype=torch.long)})
+    assert not env.load_state_dict({"terrain_levels": torch.tensor([1, 0, 0, 0]), "curriculum": torch.tensor(False)})
+    assert env.terrain_levels.tolist() == [4, 3, 2, 1]
+    assert env.load_state_dict({"terrain_levels": torch.zeros(4, dtype=torch.long), "curriculum": torch.tensor(True)})
+    assert env.terrain_levels.tolist() == [0, 0, 0, 0]
     env.load_state_dict(saved)
     assert env.terrain_levels.tolist() == saved["terrain_levels"].tolist()
