@@ -637,10 +637,14 @@ def train(args: TrainArgs, run_dir: Path, resume_from: Path | None = None, exit_
         note = beta_restart_note(source, float(runner.alg.current_beta))
         if note:
             print(note, flush=True)
-        if args.init_from_env_state and init_env_state(env, source) and args.env.curriculum.enabled:
-            levels = env.terrain_levels.float()
-            print(f"terrain levels from {source.name}: mean row {float(levels.mean()):.2f}, highest "
-                  f"{int(levels.max())} (--no-init-from-env-state starts at the initial levels)", flush=True)
+        if args.init_from_env_state and args.env.curriculum.enabled:
+            if init_env_state(env, source):
+                levels = env.terrain_levels.float()
+                print(f"terrain levels from {source.name}: mean row {float(levels.mean()):.2f}, highest "
+                      f"{int(levels.max())} (--no-init-from-env-state starts at the initial levels)", flush=True)
+            else:
+                print(f"terrain levels: {source.name} holds none of a curriculum of this run's envs and rows; the "
+                      f"envs start at the initial levels", flush=True)
     if resume_from is not None:
         runner.load(str(resume_from), map_location=args.device)  # a GPU run may resume on another device
         start = runner.current_learning_iteration + 1 if runner.current_learning_iteration is not None else 0

@@ -1023,6 +1023,18 @@ def test_init_from_starts_a_new_run_from_the_checkpoints_networks(trained_run: P
     assert "init_from" in str(err.value.code) and "does not fit" in str(err.value.code)
 
 
+def test_init_from_a_run_without_a_curriculum_keeps_the_initial_levels(trained_run: Path, tmp_path: Path,
+                                                                        capsys: pytest.CaptureFixture[str]) -> None:
+    """A curriculum fine-tune of a run without a curriculum does not take that checkpoint's levels (all row 0) and
+    says so."""
+    train.main(["widow_go1", *TINY, "--agent.max-iterations", "1", "--init-from", str(trained_run),
+                "--env.sim.terrain.kind", "rough", "--env.sim.terrain.levels", "4", "--env.curriculum.enabled",
+                "--env.curriculum.initial-max-level", "3", "--run-dir", str(tmp_path / "curriculum")])
+    out = capsys.readouterr().out
+    assert "holds none of a curriculum of this run's envs and rows; the envs start at the initial levels" in out
+    assert "terrain levels from" not in out
+
+
 def test_init_from_with_a_fresh_critic_of_another_input(trained_run: Path, tmp_path: Path) -> None:
     """A critic that also sees the base velocity (``--env.critic-base-velocity``) has another input width: the
     checkpoint's critic does not fit it, and ``--no-init-from-critic`` takes the actor alone."""
