@@ -570,8 +570,9 @@ class WidowGo1Env(VecEnv):
         if (not self.cfg.curriculum.enabled or levels is None or levels.shape != self.terrain_levels.shape
                 or int(levels.max()) >= self.num_levels):
             return False
-        moved = state.get("curriculum")
-        if (not bool(moved)) if moved is not None else not bool(levels.any()):
+        flag = state.get("curriculum")
+        from_curriculum = bool(flag) if flag is not None else bool(levels.any())
+        if not from_curriculum:
             return False
         self.terrain_levels.copy_(levels.to(self.device))
         return True
