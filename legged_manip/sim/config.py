@@ -39,6 +39,9 @@ TERRAIN_KINDS: tuple[str, ...] = ("flat", "rough", "reference")
 """The grounds :attr:`TerrainCfg.kind` names (also the ``--terrain`` choices of the evaluation tools)."""
 BACKENDS: tuple[str, ...] = ("newton", "mujoco")
 """The simulation backends :attr:`SimCfg.backend` names (also the ``--backend`` choices of the evaluation tools)."""
+CONTACT_PIPELINES: tuple[str, ...] = ("mujoco", "newton")
+"""The contact finders :attr:`ContactCfg.pipeline` names for the Newton backend (also the ``--contact-pipeline``
+choices of the evaluation tools)."""
 
 
 @dataclass(kw_only=True, frozen=True)
@@ -174,7 +177,7 @@ class PDCfg:
 
 @dataclass(kw_only=True, frozen=True)
 class ContactCfg:
-    """Contact generation and buffer sizes of the MuJoCo-Warp solver."""
+    """Contact generation and buffer sizes of the Newton backend (MuJoCo-Warp solver)."""
 
     gap: Annotated[float, Range(0.0, 0.2)] = 0.005
     """Contact detection distance [m]: shape pairs closer than this produce contact candidates (Newton's default
@@ -185,6 +188,14 @@ class ContactCfg:
     """Constraint rows per world (contacts x cone edges + joint limits)."""
     foot_contact_threshold: Annotated[float, Range(0.0, 1e4)] = 1.5
     """A foot is in contact when the norm of its contact force exceeds this [N] (reference code: 1.5)."""
+    pipeline: Annotated[str, Choice(*CONTACT_PIPELINES)] = "newton"
+    """Who finds the contacts of the Newton backend: ``"newton"`` (Newton's collision pipeline before every physics
+    substep, its contacts handed to the solver, which gives them MuJoCo's contact parameters) or ``"mujoco"``
+    (MuJoCo-Warp's own detection inside the solver step, this project's path before 2026-12-25). The two agree on
+    flat ground; on the rough heightfield MuJoCo-Warp keeps at most 4 contacts per heightfield-geom pair where MuJoCo
+    C keeps up to 50, its stand chatters, and a walking policy falls far more often than in MuJoCo C, while Newton's
+    pipeline stands and walks as MuJoCo C does (docs/fidelity.md). The MuJoCo C backend always uses MuJoCo's own
+    detection and ignores this field."""
 
 
 @dataclass(kw_only=True, frozen=True)

@@ -203,6 +203,8 @@ class WidowGo1Sim(StateViews):
             enable_self_collisions=True,
         )
         self._set_fused_mass_properties(rb)
+        if self.newton_contacts:  # MuJoCo's own detection applies its parent filter itself
+            self._filter_parent_child_contacts(rb)
         labels = [lbl.split("/")[-1] for lbl in rb.joint_label]
         # The URDF lists the non-root joints in policy order and Newton keeps the file order (depth-first), so policy
         # index i is Newton joint i.
@@ -224,6 +226,23 @@ class WidowGo1Sim(StateViews):
         # Robot shapes win MuJoCo's contact-parameter priority over the ground: a contact takes the robot's
         # friction, so the per-world friction randomization is the effective coefficient.
         return rb
+
+    @staticmethod
+    def _filter_parent_child_contacts(rb: newton.ModelBuilder) -> None:
+        """Keep the colliding shapes of every jointed parent and child body out of each other's contacts, MuJoCo's
+        parent filter, for Newton's collision pipeline: Newton 1.8.0's ``collapse_fixed_joints`` loses some of the
+        builder's own joint filters (the calves with their thighs, the hips with the trunk, the fingers with the
+        gripper), pairs the pipeline would otherwise collide (35 N between a standing robot's gripper and each
+        finger). Not for MuJoCo-Warp's detection: Newton encodes the filters into MuJoCo's ``contype`` /
+        ``conaffinity`` bits, and these extra ones cost the encoding the ground's pairs."""
+        colliding = int(newton.ShapeFlags.COLLIDE_SHAPES)
+        for parent, child in zip(rb.joint_parent, rb.joint_child, strict=True):
+            if parent < 0:
+                continue
+            for a in rb.body_shapes.get(parent, ()):
+                for b in rb.body_shapes.get(child, ()):
+                    if rb.shape_flags[a] & colliding and rb.shape_flags[b] & colliding:
+                        rb.add_shape_collision_filter_pair(a, b)
 
     def _set_fused_mass_properties(self, rb: newton.ModelBuilder) -> None:
         """Give every body the mass properties of its fused links (:func:`fused_mass_properties`): Newton 1.8.0's
@@ -303,6 +322,12 @@ class WidowGo1Sim(StateViews):
         if self.model.body_count != self._bodies_per_world * cfg.num_envs:
             raise RuntimeError("unexpected body layout after replication")
 
+    @property
+    def newton_contacts(self) -> bool:
+        """Whether Newton's collision pipeline finds the contacts (``contact.pipeline == "newton"``) rather than
+        MuJoCo-Warp's own detection inside the solver step."""
+        return self.cfg.contact.pipeline == "newton"
+
     def _build_solver(self) -> None:
         cfg = self.cfg
         self.solver = newton.solvers.SolverMuJoCo(
@@ -311,6 +336,7 @@ class WidowGo1Sim(StateViews):
             njmax=cfg.contact.njmax_per_world,
             cone="pyramidal",
             integrator="implicitfast",
+            use_mujoco_contacts=not self.newton_contacts,
         )
         n, per_world = cfg.num_envs, self._shapes_per_world
         foot_shapes = [w * per_world + s for w in range(n) for s in self._foot_shapes]
@@ -416,6 +442,8 @@ class WidowGo1Sim(StateViews):
                 wp.launch(_foot_velocity_kernel, dim=legs,
                           inputs=[bodies[0], bodies[1], self._wp_body_com, self._wp_calves, foot],
                           outputs=[self._wp_foot_vel])
+            if self.newton_contacts:  # Newton finds the contacts of this substep's start state
+                self.collision_pipeline.collide(cur[0], self.contacts)
             self.solver.step(cur[0], nxt[0], self.control, self.contacts, dt,
                              observables=self.observables if last else None)
             cur, nxt = nxt, cur
@@ -609,6 +637,19 @@ class WidowGo1Sim(StateViews):
         parity command compares with the MuJoCo C backend's."""
         return self.solver.mj_model
 
+    def collision_body_pairs(self) -> set[tuple[str, str]]:
+        """The body pairs (sorted names, the ground as ``"world"``) whose shapes Newton's collision pipeline tests in
+        the first world: :func:`legged_manip.sim.mj_params.collision_pairs` of MuJoCo C's model is the same set."""
+        shape_body = self.model.shape_body.numpy()
+        nb = self._bodies_per_world
+        pairs = set()
+        for a, b in self.model.shape_contact_pairs.numpy():
+            bodies = (int(shape_body[a]), int(shape_body[b]))
+            if max(bodies) >= nb or max(bodies) < 0:  # another world's pair
+                continue
+            pairs.add(tuple(sorted("world" if body < 0 else self.body_names[body] for body in bodies)))
+        return pairs
+
     def contact_count(self) -> torch.Tensor:
         """Number of active contacts in the last step over all worlds (a 0-dim tensor)."""
         return wp.to_torch(self.solver.mjw_data.nacon)[0].clone()
@@ -623,9 +664,9 @@ class WidowGo1Sim(StateViews):
         """(N, len(bodies_a), len(bodies_b)) bool: in the last substep, body ``bodies_a[i]`` touched body
         ``bodies_b[j]`` in that world. Body indices are per world.
 
-        Reads the solver's contacts (MuJoCo-Warp's, exported into :attr:`contacts` on the last substep) and counts a
-        pair when the norm of its contact force exceeds ``min_force`` [N]; pairs merely within the detection gap
-        carry no force and do not count. No host sync: the contacts that match no pair go to a spare slot.
+        Reads the contacts of the last substep (:attr:`contacts`: MuJoCo-Warp's, exported there, or Newton's) and
+        counts a pair when the norm of its contact force exceeds ``min_force`` [N]; pairs merely within the detection
+        gap carry no force and do not count. No host sync: the contacts that match no pair go to a spare slot.
         """
         nb, na, nbb = self._bodies_per_world, len(bodies_a), len(bodies_b)
         shape0, shape1, count, force, shape_body = self._contacts_of_last_substep()

@@ -209,19 +209,27 @@ def test_a_fresh_worlds_first_step_blow_up_is_reported(tmp_path, monkeypatch) ->
 # Parity with Newton (slow: builds the Newton simulation on Warp's CPU device)
 # ------------------------------------------------------------------------------------------------------------------
 @pytest.mark.slow
-@pytest.mark.parametrize(("terrain", "height_tol"), [("flat", 0.002), ("rough", 0.006)])
-def test_stand_matches_newton(terrain: str, height_tol: float) -> None:
-    """Zero actions for 2 s from 0.45 m above the ground at three places (``legged_manip.bench.parity.stand``): the
-    base height over the ground within 2 mm of Newton's on flat ground (measured: 0.2991 against 0.2993 m) and 6 mm
-    on the rough heightfield (measured: within 5 mm; the two triangulate the grid differently); every foot's load
-    within 5 % of Newton's on flat ground (measured: within 1 %), the feet's total on rough ground."""
+@pytest.mark.parametrize(("terrain", "pipeline", "height_tol"),
+                         [("flat", "newton", 0.002), ("rough", "newton", 0.0015), ("rough", "mujoco", 0.006)])
+def test_stand_matches_newton(terrain: str, pipeline: str, height_tol: float) -> None:
+    """Zero actions for 2 s from 0.45 m above the ground at three places (``legged_manip.bench.parity.stand``), Newton
+    with its own collision pipeline (the default) or MuJoCo-Warp's detection (``pipeline``): the base height over the
+    ground within 2 mm of Newton's on flat ground (measured: 0.2991 m in all three) and on the rough heightfield
+    within 1.5 mm with Newton's pipeline (measured: 0.6 mm), 6 mm with MuJoCo-Warp's (measured: 3.2 mm); every foot's
+    load within 5 % on flat ground (measured: the same to 0.01 N) and within 2 N on rough ground with Newton's
+    pipeline (measured: 0.5 N), where no total load of the last 0.5 s passes 1.05x the weight (MuJoCo-Warp's
+    contacts chatter there: 180 N at the second place); the feet's total within 2 % with MuJoCo-Warp's."""
     from legged_manip.bench.parity import stand
 
-    out = {backend: stand(backend, terrain) for backend in ("newton", "mujoco")}
+    out = {"newton": stand("newton", terrain, pipeline), "mujoco": stand("mujoco", terrain)}
     assert torch.allclose(out["mujoco"]["height"], out["newton"]["height"], atol=height_tol)
     loads = {backend: r["loads"] for backend, r in out.items()}
     if terrain == "flat":
         assert torch.allclose(loads["mujoco"], loads["newton"], rtol=0.05)
+    elif pipeline == "newton":
+        assert torch.allclose(loads["mujoco"], loads["newton"], atol=2.0)
+        weight = float(loads["mujoco"].sum(-1).mean())
+        assert float(out["newton"]["peak"].max()) < 1.05 * weight
     else:  # four feet on uneven ground share the load in a way small differences change (measured: up to 4 N)
         assert torch.allclose(loads["mujoco"].sum(-1), loads["newton"].sum(-1), rtol=0.02)
 

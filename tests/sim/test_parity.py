@@ -16,7 +16,7 @@ import torch
 
 from legged_manip.robot import widow_go1
 from legged_manip.sim.inertia import MassProperties, fused_mass_properties, link_mass_properties, merge
-from legged_manip.sim.mj_params import body_parameters
+from legged_manip.sim.mj_params import body_parameters, collision_pairs
 from legged_manip.sim.mjcf import MujocoSimCfg, build_model
 
 ROBOT = widow_go1()
@@ -92,8 +92,6 @@ KNOWN_DIFFERENCES = {
     ("joint widow_left_finger", "damping"): "the MuJoCo C backend's finger servo damps through the joint (implicit "
                                             "under Euler), Newton's through the servo (implicit under implicitfast)",
     ("joint widow_right_finger", "damping"): "the same, right finger",
-    ("collision pairs", "only in one"): "Newton 1.8.0 encodes its collision filter into MuJoCo contype/conaffinity "
-                                        "bits, which drops four pairs its own filter allows (docs/fidelity.md)",
 }
 """The differences the parameter comparison finds, each with its reason; any other is a parity break."""
 
@@ -116,8 +114,6 @@ def test_models_agree_body_by_body_and_joint_by_joint(sims) -> None:
 
     diffs = parameter_differences(sims["newton"], sims["mujoco"])
     assert {(d.item, d.field) for d in diffs} == set(KNOWN_DIFFERENCES), [(d.item, d.field, d.a, d.b) for d in diffs]
-    pairs = next(d for d in diffs if d.item == "collision pairs")
-    assert pairs.a == [] and len(pairs.b) == 4
     fused = fused_mass_properties(ROBOT.urdf_path)
     newton = sims["newton"].mujoco_model
     for b in range(1, newton.nbody):
@@ -126,6 +122,25 @@ def test_models_agree_body_by_body_and_joint_by_joint(sims) -> None:
                                    err_msg=name)
     limits = newton.jnt_solref[newton.jnt_type != mujoco.mjtJoint.mjJNT_FREE]
     np.testing.assert_allclose(limits, np.tile([0.02, 1.0], (len(limits), 1)), rtol=1e-6)
+
+
+@pytest.mark.slow
+def test_newton_pipeline_tests_the_pairs_mujoco_c_does(sims) -> None:
+    """Newton's collision pipeline (the Newton backend's default) tests exactly the body pairs MuJoCo C's filter lets
+    touch, the ground's included: none of the jointed parent-child pairs Newton's fixed-joint collapse loses the
+    filters of (measured before the fix: 12 extra, 35 N between the gripper and each finger at a stand), and the four
+    pairs MuJoCo-Warp's own detection drops."""
+    from legged_manip.bench.parity import one_flat_world, parameter_differences
+
+    assert sims["newton"].newton_contacts
+    theirs = collision_pairs(build_model(ROBOT, MujocoSimCfg()))
+    assert sims["newton"].collision_body_pairs() == theirs
+    assert ("FL_calf", "RR_hip") in theirs and ("FL_calf", "FL_thigh") not in theirs
+    # MuJoCo-Warp's detection (contact.pipeline mujoco) reads Newton 1.8.0's contype / conaffinity encoding of the
+    # filter instead, which drops those four pairs and nothing else
+    mjw = one_flat_world("newton", "mujoco")
+    pairs = [d for d in parameter_differences(mjw, sims["mujoco"]) if d.item == "collision pairs"]
+    assert len(pairs) == 1 and pairs[0].a == [] and len(pairs[0].b) == 4 and ("FL_calf", "RR_hip") in pairs[0].b
 
 
 @pytest.mark.slow

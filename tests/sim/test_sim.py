@@ -99,8 +99,10 @@ def test_stands_for_two_seconds(terrain: TerrainCfg) -> None:
     # Feet rest on the ground: the sphere bottom sits at the terrain height under it.
     gap = feet[..., 2] - ROBOT.foot_radius - sim.terrain_height(feet[..., :2])
     assert torch.all(gap.abs() < 0.01), gap
-    # Standing uses a handful of contacts per world: one per foot on a plane, a few per foot on the heightfield.
-    assert int(sim.contact_count()) <= 12 * sim.num_envs
+    # Standing uses a handful of contacts per world on a plane (one per foot); on the heightfield Newton's pipeline
+    # reports every triangle within the detection gap of a foot (measured: 30 a world), well inside the buffer.
+    per_world = 12 if terrain.kind == "flat" else 0.75 * sim.cfg.contact.nconmax_per_world
+    assert int(sim.contact_count()) <= per_world * sim.num_envs
     # The feet carry the robot's weight.
     assert sim.foot_forces[..., 2].sum(-1).mean() == pytest.approx(sim.total_mass * 9.81, rel=0.1)
 
