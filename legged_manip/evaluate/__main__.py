@@ -56,7 +56,7 @@ from legged_manip.evaluate.report import pickup_table
 from legged_manip.evaluate.trials import GripperCfg
 from legged_manip.policies import LATENTS
 from legged_manip.progress import count
-from legged_manip.sim.config import BACKENDS
+from legged_manip.sim.config import BACKENDS, CONTACT_PIPELINES, ContactCfg
 
 
 def _add_output_flags(p: argparse.ArgumentParser, evaluation: str) -> None:
@@ -142,6 +142,9 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--randomization", action="store_true", help="keep the task's dynamics randomization")
     c.add_argument("--backend", choices=BACKENDS, default=None,
                    help="simulation backend (mujoco: MuJoCo C on CPU threads, --device cpu; default: the run's)")
+    c.add_argument("--contact-pipeline", choices=CONTACT_PIPELINES, default=None,
+                   help="with the newton backend: who finds the contacts, mujoco (MuJoCo-Warp's detection) or newton "
+                        "(Newton's collision pipeline, closer to MuJoCo C on rough ground; default: the run's)")
     c.add_argument("--ee-goal", type=float, nargs=3, default=e.home_sphere, metavar=("L", "P", "Y"),
                    help="EE goal every world holds, spherical (l [m], pitch, yaw [rad]) in the goal frame "
                         f"(default: {' '.join(f'{v:g}' for v in e.home_sphere)}, about the arm's default pose)")
@@ -181,7 +184,7 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, PickupCfg | Command
         return ns, CommandsEvalCfg(worlds_per_command=ns.worlds, measure_s=ns.seconds, seed=ns.seed,
                                    device=ns.device, terrain=ns.terrain, randomize_dynamics=ns.randomization,
                                    backend=ns.backend or "", home_sphere=tuple(ns.ee_goal), roughness=ns.roughness,
-                                   terrain_seed=ns.terrain_seed, **extra)
+                                   terrain_seed=ns.terrain_seed, contact_pipeline=ns.contact_pipeline or "", **extra)
     if not ns.run_dir and ns.baseline == "none":
         raise ConfigError("nothing to evaluate: give a run directory, or --baseline ik")
     _check_run_dir(ns.run_dir)
@@ -216,14 +219,17 @@ def _policy_loader(ns: argparse.Namespace, device: str, train_args: Any, describ
 
 
 def commands_folder_name(cfg: CommandsEvalCfg, run_backend: str, latent: str | None = None,
-                         run_latent: str = "phi") -> str:
-    """``commands``, with a suffix for every setting off its default (another backend than the run's, the latent
-    when ``latent`` is not the run's default ``run_latent``, the ground, the EE goal, the seed), so that tables
-    made with other settings never overwrite each other."""
+                         run_latent: str = "phi", run_pipeline: str = ContactCfg().pipeline) -> str:
+    """``commands``, with a suffix for every setting off its default (another backend than the run's, another
+    contact pipeline than the run's ``run_pipeline``, the latent when ``latent`` is not the run's default
+    ``run_latent``, the ground, the EE goal, the seed), so that tables made with other settings never overwrite each
+    other."""
     default = CommandsEvalCfg()
     parts = ["commands"]
     if cfg.backend and cfg.backend != run_backend:
         parts.append(cfg.backend)
+    if cfg.contact_pipeline and cfg.contact_pipeline != run_pipeline:
+        parts.append(f"{cfg.contact_pipeline}contacts")
     if latent is not None and latent != run_latent:
         parts.append(latent)
     if cfg.terrain != default.terrain:
@@ -330,8 +336,10 @@ def commands(ns: argparse.Namespace, cfg: CommandsEvalCfg) -> dict[str, Any]:
         interrupted("before the measurement began: nothing written")
     backend = cfg.backend or train_args.env.sim.backend
     run_latent = "mu" if train_args.agent.algorithm.mode == "expert" else "phi"
-    out = output_folder(ns, commands_folder_name(cfg, train_args.env.sim.backend, ns.latent, run_latent))
-    simulator = "Newton" if backend == "newton" else "MuJoCo C worlds"
+    run_pipeline = train_args.env.sim.contact.pipeline
+    out = output_folder(ns, commands_folder_name(cfg, train_args.env.sim.backend, ns.latent, run_latent, run_pipeline))
+    pipeline = cfg.contact_pipeline or run_pipeline
+    simulator = f"Newton, {pipeline}'s contacts" if backend == "newton" else "MuJoCo C worlds"
     ground = (f"{cfg.terrain} ground" + (f" at {cfg.roughness:g} of its amplitude" if cfg.roughness != 1.0 else "")
               + (f", noise seed {cfg.terrain_seed}" if cfg.terrain_seed is not None else ""))
     measured = (f"{cfg.measure_s} s measured" if stopped is None else

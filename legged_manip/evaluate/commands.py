@@ -32,14 +32,14 @@ from legged_manip.envs.rewards import GROUND_CONTACT_FORCE
 from legged_manip.evaluate.checks import check_config
 from legged_manip.evaluate.drive import TERRAINS, CommandDriver, evaluation_env_cfg
 from legged_manip.progress import Progress, count
-from legged_manip.sim.config import BACKENDS
+from legged_manip.sim.config import BACKENDS, CONTACT_PIPELINES
 
 COMMANDS_PATH = "commands"
 """Name of a :class:`CommandsEvalCfg` in messages of fields without a flag (``commands.settle_s``)."""
 COMMANDS_FLAGS: dict[str, str] = {
     "worlds_per_command": "--worlds", "measure_s": "--seconds", "seed": "--seed", "device": "--device",
     "terrain": "--terrain", "commands": "--command", "backend": "--backend", "home_sphere": "--ee-goal",
-    "roughness": "--roughness", "terrain_seed": "--terrain-seed",
+    "roughness": "--roughness", "terrain_seed": "--terrain-seed", "contact_pipeline": "--contact-pipeline",
 }
 """Field path -> the flag of ``python -m legged_manip.evaluate commands`` that sets it."""
 
@@ -94,6 +94,9 @@ class CommandsEvalCfg:
     """Roll or pitch [rad] at which a robot counts as fallen."""
     backend: Annotated[str, Choice("", *BACKENDS)] = ""
     """Simulation backend, ``newton`` or ``mujoco`` (MuJoCo C worlds on the CPU); empty: the run's."""
+    contact_pipeline: Annotated[str, Choice("", *CONTACT_PIPELINES)] = ""
+    """Who finds the Newton backend's contacts, ``mujoco`` (MuJoCo-Warp's detection) or ``newton`` (Newton's
+    collision pipeline, closer to MuJoCo C on rough ground); empty: the run's (``sim.contact.pipeline``)."""
 
     def __post_init__(self) -> None:
         """Check the declared bounds once (names: :data:`COMMANDS_FLAGS`, else ``commands.*``)."""
@@ -231,7 +234,7 @@ def run_commands(env_cfg: EnvCfg, cfg: CommandsEvalCfg, load_policy: Callable[[A
                                   randomize_dynamics=cfg.randomize_dynamics,
                                   episode_length_s=cfg.settle_s + cfg.measure_s + 1.0, fall_tilt=cfg.fall_tilt,
                                   backend=cfg.backend, roughness=cfg.roughness,
-                                  terrain_seed=cfg.terrain_seed)
+                                  terrain_seed=cfg.terrain_seed, contact_pipeline=cfg.contact_pipeline)
     started = time.monotonic()
     env = make_env(eval_cfg)
     policy = load_policy(env)

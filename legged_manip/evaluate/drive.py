@@ -18,7 +18,7 @@ from legged_manip import math_utils as mu
 from legged_manip.envs.config import CurriculumCfg, EnvCfg, RandomizationCfg
 from legged_manip.envs.rewards import standing_travel
 from legged_manip.funcref import resolve_func
-from legged_manip.sim.config import BACKENDS, TERRAIN_KINDS
+from legged_manip.sim.config import BACKENDS, CONTACT_PIPELINES, TERRAIN_KINDS
 
 NEVER_S = 1.0e6
 """A resampling period longer than any episode [s]."""
@@ -39,7 +39,7 @@ added_mass, com_offset, payload, motor_strength), each of which an evaluation ca
 def evaluation_env_cfg(env_cfg: EnvCfg, *, num_envs: int, device: str, seed: int, terrain: str = "flat",
                        randomize_dynamics: bool = True, nominal: Sequence[str] = (), episode_length_s: float = 30.0,
                        fall_tilt: float = 1.0, backend: str = "", roughness: float = 1.0,
-                       terrain_seed: int | None = None) -> EnvCfg:
+                       terrain_seed: int | None = None, contact_pipeline: str = "") -> EnvCfg:
     """The task's env config turned into an evaluation's: ``num_envs`` worlds, no pushes, commands from outside
     (the EE goal's ``world_fixed_share`` off: the driver writes the goal in the current goal frame).
 
@@ -62,6 +62,8 @@ def evaluation_env_cfg(env_cfg: EnvCfg, *, num_envs: int, device: str, seed: int
             0.5: every height halved), to see how rough a ground a policy still walks on.
         terrain_seed: ``rough`` or ``reference``: the seed of the ground's noise; None: the run's own
             (``sim.terrain.seed``, the field it trained on). Another seed is a ground the policy has never seen.
+        contact_pipeline: Who finds the Newton backend's contacts, ``mujoco`` or ``newton``
+            (``--env.sim.contact.pipeline``); empty: the run's.
     """
     if terrain not in TERRAINS:
         raise ConfigError(f"--terrain: {terrain!r} must be one of {list(TERRAINS)}")
@@ -70,6 +72,8 @@ def evaluation_env_cfg(env_cfg: EnvCfg, *, num_envs: int, device: str, seed: int
         raise ConfigError(f"--nominal: {unknown[0]!r} must be one of {list(DYNAMICS_FACTORS)}")
     if backend not in ("", *BACKENDS):
         raise ConfigError(f"--backend: {backend!r} must be one of {list(BACKENDS)}")
+    if contact_pipeline not in ("", *CONTACT_PIPELINES):
+        raise ConfigError(f"--contact-pipeline: {contact_pipeline!r} must be one of {list(CONTACT_PIPELINES)}")
     if not 0.0 < roughness <= 1.0:
         raise ConfigError(f"--roughness: {roughness!r} must be in (0, 1]")
     if roughness != 1.0 and terrain != "rough":
@@ -80,8 +84,12 @@ def evaluation_env_cfg(env_cfg: EnvCfg, *, num_envs: int, device: str, seed: int
     ground = dataclasses.replace(env_cfg.sim.terrain, kind=terrain, levels=1,
                                  amplitude=env_cfg.sim.terrain.amplitude * roughness,
                                  seed=env_cfg.sim.terrain.seed if terrain_seed is None else terrain_seed)
+    if contact_pipeline and (backend or env_cfg.sim.backend) != "newton":
+        raise ConfigError(f"--contact-pipeline: {contact_pipeline!r} applies to the newton backend only (the MuJoCo C "
+                          f"worlds always use MuJoCo's own detection); add --backend newton")
+    contact = dataclasses.replace(env_cfg.sim.contact, pipeline=contact_pipeline or env_cfg.sim.contact.pipeline)
     sim = dataclasses.replace(env_cfg.sim, num_envs=num_envs, device=device, seed=seed, terrain=ground,
-                              backend=backend or env_cfg.sim.backend)
+                              backend=backend or env_cfg.sim.backend, contact=contact)
     velocity = dataclasses.replace(env_cfg.commands.velocity, lin_vel_x_range=(0.0, 0.0),
                                    ang_vel_yaw_range=(0.0, 0.0), resampling_time=NEVER_S)
     # The driver writes the goal in the current goal frame every step (a world-fixed one re-expressed there).

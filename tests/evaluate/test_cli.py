@@ -197,3 +197,27 @@ def test_pickup_holds_named_factors_at_nominal() -> None:
     assert all(getattr(held, f"randomize_{f}") for f in DYNAMICS_FACTORS if f != "motor_strength")
     with pytest.raises(ConfigError, match=r"--nominal: 'speed' must be one of \['friction'"):
         evaluation_env_cfg(base, num_envs=2, device="cpu", seed=0, nominal=("speed",))
+
+
+def test_evaluation_contact_pipeline_of_the_newton_backend() -> None:
+    """``--contact-pipeline`` picks who finds the Newton backend's contacts for the evaluation (the run's by default);
+    with the MuJoCo C backend, or an unknown name, it is refused by name before anything is built."""
+    from legged_manip.evaluate.commands import CommandsEvalCfg
+    from legged_manip.evaluate.drive import evaluation_env_cfg
+    from legged_manip.tasks.widow_go1 import widow_go1_env_cfg
+
+    base = widow_go1_env_cfg(num_envs=4)
+    assert base.sim.backend == "newton" and base.sim.contact.pipeline == "newton"
+    own = evaluation_env_cfg(base, num_envs=2, device="cpu", seed=0).sim.contact
+    theirs = evaluation_env_cfg(base, num_envs=2, device="cpu", seed=0, contact_pipeline="mujoco").sim.contact
+    assert (own.pipeline, theirs.pipeline) == ("newton", "mujoco")
+    assert theirs.nconmax_per_world == own.nconmax_per_world  # nothing else of the contact settings moves
+    cfg = parse_args(["commands", SHIPPED, "--backend", "newton", "--contact-pipeline", "mujoco"])[1]
+    assert cfg.contact_pipeline == "mujoco"
+    assert parse_args(["commands", SHIPPED])[1].contact_pipeline == ""
+    with pytest.raises(ConfigError, match=r"--contact-pipeline: 'newton' applies to the newton backend only"):
+        evaluation_env_cfg(base, num_envs=2, device="cpu", seed=0, backend="mujoco", contact_pipeline="newton")
+    with pytest.raises(ConfigError, match=r"--contact-pipeline: 'bullet' must be one of"):
+        evaluation_env_cfg(base, num_envs=2, device="cpu", seed=0, contact_pipeline="bullet")
+    with pytest.raises(ConfigError, match="--contact-pipeline"):
+        CommandsEvalCfg(contact_pipeline="bullet")

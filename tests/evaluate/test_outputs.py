@@ -93,6 +93,10 @@ def test_commands_with_other_settings_keep_both_tables() -> None:
         "commands_mujoco_rough_seed3"
     assert commands_folder_name(CommandsEvalCfg(terrain="rough", roughness=0.5), "newton") == "commands_rough_x0.5"
     assert commands_folder_name(CommandsEvalCfg(terrain="rough", terrain_seed=7), "mujoco") == "commands_rough_ground7"
+    # the contact pipeline: another than the run's gets its suffix, the run's own none
+    other = CommandsEvalCfg(backend="newton", terrain="rough", contact_pipeline="mujoco")
+    assert commands_folder_name(other, "mujoco") == "commands_newton_mujococontacts_rough"
+    assert commands_folder_name(other, "newton", run_pipeline="mujoco") == "commands_rough"
     # the latent: phi's and mu's tables of one run side by side; the run's own default adds nothing
     assert commands_folder_name(CommandsEvalCfg(), "mujoco", "mu") == "commands_mu"
     assert commands_folder_name(CommandsEvalCfg(), "mujoco", "phi") == "commands"
