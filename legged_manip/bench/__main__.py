@@ -13,10 +13,10 @@ import sys
 
 import torch
 
-from legged_manip.bench.env_step import bench_env, bench_training
+from legged_manip.bench.env_step import bench_env, bench_training, pipeline_variants, variant_label
 from legged_manip.bench.physics import graph_and_eager_trajectories, graph_eager_differences, measure
 from legged_manip.cli import run_main
-from legged_manip.sim.config import TERRAIN_KINDS
+from legged_manip.sim.config import CONTACT_PIPELINES, TERRAIN_KINDS
 
 
 def graph_gap(device: str) -> str:
@@ -40,6 +40,8 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=50)
     parser.add_argument("--backend", nargs="+", default=["newton"], choices=("newton", "mujoco"),
                         help="simulation backends of the env and training tables (mujoco: --device cpu only)")
+    parser.add_argument("--contact-pipeline", nargs="+", default=None, choices=CONTACT_PIPELINES,
+                        help="who finds the newton backend's contacts, one row each (default: the task's)")
     parser.add_argument("--out", default="")
     parser.add_argument("--check-graph", action="store_true",
                         help="first compare 25 steps of the graph and eager physics paths (CUDA) and print the gap")
@@ -58,12 +60,13 @@ def main() -> None:
     emit("| backend | terrain | envs | physics env-steps/s | full env-steps/s | full / physics time | "
          "MiB per env (torch) |")
     emit("|---|---|---|---|---|---|---|")
-    for backend in args.backend:
+    variants = pipeline_variants(args.backend, args.contact_pipeline)
+    for backend, pipeline in variants:
         for terrain in args.terrain:
             for n in args.envs:
-                r = bench_env(n, args.device, terrain, args.steps, warmup=5, backend=backend)
-                emit(f"| {backend} | {terrain} | {n} | {r['physics']:,.0f} | {r['full']:,.0f} | {r['ratio']:.2f} | "
-                     f"{r['mem_mib'] / n:.3f} |")
+                r = bench_env(n, args.device, terrain, args.steps, warmup=5, backend=backend, pipeline=pipeline)
+                emit(f"| {variant_label(backend, pipeline)} | {terrain} | {n} | {r['physics']:,.0f} | "
+                     f"{r['full']:,.0f} | {r['ratio']:.2f} | {r['mem_mib'] / n:.3f} |")
     if args.device.startswith("cuda"):
         graph_envs = args.graph_envs if args.graph_envs is not None else args.envs[1:2]
         emit()
@@ -78,10 +81,10 @@ def main() -> None:
         emit()
         emit("| backend | envs | training samples/s (rollout + PPO, 40 steps/env) | torch peak MiB |")
         emit("|---|---|---|---|")
-        for backend in args.backend:
+        for backend, pipeline in variants:
             for n in args.train_envs:
-                r = bench_training(n, args.device, args.train_iterations, backend)
-                emit(f"| {backend} | {n} | {r['samples_per_s']:,.0f} | {r['mem_mib']:.0f} |")
+                r = bench_training(n, args.device, args.train_iterations, backend, pipeline)
+                emit(f"| {variant_label(backend, pipeline)} | {n} | {r['samples_per_s']:,.0f} | {r['mem_mib']:.0f} |")
     if args.out:
         with open(args.out, "w") as f:
             f.write("\n".join(lines) + "\n")

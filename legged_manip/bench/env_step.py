@@ -16,22 +16,40 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import time
+from typing import Any
 
 import torch
 
 from legged_manip.bench.physics import sync
 from legged_manip.cli import run_main
-from legged_manip.sim.config import TERRAIN_KINDS, TerrainCfg
+from legged_manip.sim.config import TERRAIN_KINDS, SimCfg, TerrainCfg
 from legged_manip.tasks.registry import get_task, make_env
 
 
+def pipeline_variants(backends: list[str], pipelines: list[str] | None) -> list[tuple[str, str | None]]:
+    """(backend, contact pipeline) of every row of a bench table: each of ``pipelines`` for ``newton``, the
+    default (None) where none is given; MuJoCo C has its own detection only."""
+    return [(b, p) for b in backends for p in (pipelines or [None] if b == "newton" else [None])]
+
+
+def variant_label(backend: str, pipeline: str | None) -> str:
+    """A row's backend column: ``newton (newton contacts)`` where a pipeline is named."""
+    return backend if pipeline is None else f"{backend} ({pipeline} contacts)"
+
+
+def _sim_cfg(sim: SimCfg, pipeline: str | None, **changes: Any) -> SimCfg:
+    """``sim`` with ``changes`` and, unless ``pipeline`` is None, that contact pipeline."""
+    contact = sim.contact if pipeline is None else dataclasses.replace(sim.contact, pipeline=pipeline)
+    return dataclasses.replace(sim, contact=contact, **changes)
+
+
 def bench_env(num_envs: int, device: str, terrain: str, steps: int, warmup: int,
-              backend: str = "newton") -> dict[str, float]:
+              backend: str = "newton", pipeline: str | None = None) -> dict[str, float]:
     """Time the simulation core alone and the full env step on the same env (``backend``: ``newton`` or
-    ``mujoco``, ``--env.sim.backend``); returns the figures."""
+    ``mujoco``, ``--env.sim.backend``; ``pipeline``: who finds Newton's contacts, ``--env.sim.contact.pipeline``,
+    None: the task's); returns the figures."""
     cfg = get_task("widow_go1").env_cfg_factory(num_envs=num_envs, device=device)
-    cfg = dataclasses.replace(cfg, sim=dataclasses.replace(cfg.sim, terrain=TerrainCfg(kind=terrain),
-                                                           backend=backend))
+    cfg = dataclasses.replace(cfg, sim=_sim_cfg(cfg.sim, pipeline, terrain=TerrainCfg(kind=terrain), backend=backend))
     if device.startswith("cuda"):
         torch.cuda.reset_peak_memory_stats()
     env = make_env(cfg)
@@ -56,14 +74,15 @@ def bench_env(num_envs: int, device: str, terrain: str, steps: int, warmup: int,
             "mem_mib": mem}
 
 
-def bench_training(num_envs: int, device: str, iterations: int, backend: str = "newton") -> dict[str, float]:
+def bench_training(num_envs: int, device: str, iterations: int, backend: str = "newton",
+                   pipeline: str | None = None) -> dict[str, float]:
     """Samples/s of the rsl-rl loop (40 steps per env, 5 epochs x 4 mini-batches), after one warm-up iteration, on
-    the simulation ``backend``."""
+    the simulation ``backend`` (``pipeline``: who finds Newton's contacts; None: the task's)."""
     from rsl_rl_ext.runner import ROAOnPolicyRunner
 
     spec = get_task("widow_go1")
     cfg = spec.env_cfg_factory(num_envs=num_envs, device=device)
-    env = make_env(dataclasses.replace(cfg, sim=dataclasses.replace(cfg.sim, backend=backend)))
+    env = make_env(dataclasses.replace(cfg, sim=_sim_cfg(cfg.sim, pipeline, backend=backend)))
     agent = dataclasses.replace(spec.agent_cfg_factory(), num_steps_per_env=40, save_interval=10_000_000)
     runner = ROAOnPolicyRunner(env, agent.to_rsl_rl_dict(), log_dir=None, device=device)
     runner.learn(num_learning_iterations=1)

@@ -16,11 +16,12 @@ from typing import Any
 import numpy as np
 import torch
 
+from legged_manip.bench.env_step import pipeline_variants, variant_label
 from legged_manip.cli import run_main
 from legged_manip.robot import widow_go1
 from legged_manip.sim.backends import build_sim
-from legged_manip.sim.config import BACKENDS, SimCfg, TerrainCfg
-from legged_manip.sim.mj_params import Difference, body_parameters, compare_models, joint_parameters
+from legged_manip.sim.config import BACKENDS, CONTACT_PIPELINES, ContactCfg, SimCfg, TerrainCfg
+from legged_manip.sim.mj_params import Difference, body_parameters, collision_pairs, compare_models, joint_parameters
 from legged_manip.sim.mjcf import MujocoSimCfg, build_model
 
 PLACES = ((0.0, 0.0), (1.5, -1.0), (-2.0, 2.3))
@@ -41,12 +42,20 @@ LOAD_WINDOW = 25
 """Policy steps (0.5 s) at the end of :func:`stand` over which the foot loads are averaged."""
 
 
-def stand(backend: str, terrain: str) -> dict[str, torch.Tensor]:
+def _contact(pipeline: str | None) -> ContactCfg:
+    """The contact settings with ``pipeline`` (None: the default one)."""
+    return ContactCfg() if pipeline is None else ContactCfg(pipeline=pipeline)
+
+
+def stand(backend: str, terrain: str, pipeline: str | None = None) -> dict[str, torch.Tensor]:
     """Zero actions for 2 s from 0.45 m above the ground at :data:`PLACES`: ``height`` (3,) of the base over the
     ground under it at the end [m], ``loads`` (3, 4) the mean vertical contact force on each foot over the last
     :data:`LOAD_WINDOW` steps [N] (Newton's contacts on the heightfield chatter at one place, +30 % spikes about once a
-    second, so one step's reading is not the stand's load) and ``peak`` (3,) the largest total load in that window."""
-    sim = build_sim(SimCfg(num_envs=len(PLACES), terrain=TERRAINS[terrain], backend=backend))
+    second, so one step's reading is not the stand's load) and ``peak`` (3,) the largest total load in that window.
+    ``pipeline``: who finds Newton's contacts (:attr:`ContactCfg.pipeline`; None: the default; the MuJoCo C backend
+    ignores it)."""
+    sim = build_sim(SimCfg(num_envs=len(PLACES), terrain=TERRAINS[terrain], backend=backend,
+                           contact=_contact(pipeline)))
     xy = torch.tensor(PLACES)
     z = sim.terrain_height(xy) + 0.45
     pose = torch.cat((xy, z[:, None], torch.tensor([0.0, 0.0, 0.0, 1.0]).repeat(len(PLACES), 1)), dim=1)
@@ -65,9 +74,10 @@ def stand(backend: str, terrain: str) -> dict[str, torch.Tensor]:
     return out
 
 
-def one_flat_world(backend: str) -> Any:
-    """The simulation of one world of ``backend`` on flat ground, as every comparison below builds it."""
-    return build_sim(SimCfg(num_envs=1, terrain=TERRAINS["flat"], backend=backend))
+def one_flat_world(backend: str, pipeline: str | None = None) -> Any:
+    """The simulation of one world of ``backend`` on flat ground, as every comparison below builds it (``pipeline``:
+    who finds Newton's contacts, :attr:`ContactCfg.pipeline`; None: the default)."""
+    return build_sim(SimCfg(num_envs=1, terrain=TERRAINS["flat"], backend=backend, contact=_contact(pipeline)))
 
 
 def _with_sim(sim_or_backend: Any, run: Any) -> Any:
@@ -187,9 +197,19 @@ def into_limits(sim_or_backend: Any, steps: int = 5) -> torch.Tensor:
 
 def parameter_differences(newton_sim: Any, mujoco_sim: Any, rtol: float = 0.02) -> list[Difference]:
     """The MuJoCo models of both backends' sims compared body by body and joint by joint
-    (:func:`legged_manip.sim.mj_params.compare_models`, Newton's model first)."""
-    return compare_models(newton_sim.mujoco_model, mujoco_sim.mujoco_model, prefix_a=f"{newton_sim.robot.name}_",
-                          rtol=rtol)
+    (:func:`legged_manip.sim.mj_params.compare_models`, Newton's model first). Where Newton's collision pipeline
+    finds the contacts, the pairs it tests (:meth:`WidowGo1Sim.collision_body_pairs`) stand for the collision
+    pairs of Newton's MuJoCo model, whose ``contype`` / ``conaffinity`` bits nothing reads then."""
+    diffs = compare_models(newton_sim.mujoco_model, mujoco_sim.mujoco_model, prefix_a=f"{newton_sim.robot.name}_",
+                           rtol=rtol)
+    if not newton_sim.newton_contacts:
+        return diffs
+    diffs = [d for d in diffs if d.item != "collision pairs"]
+    ours, theirs = newton_sim.collision_body_pairs(), collision_pairs(mujoco_sim.mujoco_model)
+    if ours != theirs:
+        diffs.append(Difference("collision pairs", "only in one", sorted(ours - theirs), sorted(theirs - ours),
+                                math.inf))
+    return diffs
 
 
 def parameter_table(sims: dict[str, Any]) -> str:
@@ -227,6 +247,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--backend", nargs="+", default=list(BACKENDS), choices=BACKENDS)
     parser.add_argument("--terrain", nargs="+", default=list(TERRAINS), choices=list(TERRAINS))
+    parser.add_argument("--contact-pipeline", nargs="+", default=list(CONTACT_PIPELINES), choices=CONTACT_PIPELINES,
+                        help="who finds the newton backend's contacts in the stand table, a row each")
     args = parser.parse_args()
     if set(args.backend) == set(BACKENDS):
         sims = {b: one_flat_world(b) for b in BACKENDS}
@@ -243,13 +265,14 @@ def main() -> None:
     print("| backend | ground | base height over the ground [m] | mean foot loads FR, FL, RR, RL over the last 0.5 s "
           "[N] (first place) | largest total load in that 0.5 s, per place [N] |")
     print("|---|---|---|---|---|")
+    variants = pipeline_variants(args.backend, args.contact_pipeline)
     for terrain in args.terrain:
-        for backend in args.backend:
-            r = stand(backend, terrain)
+        for backend, pipeline in variants:
+            r = stand(backend, terrain, pipeline)
             heights = ", ".join(f"{v:.4f}" for v in r["height"].tolist())
             loads = ", ".join(f"{v:.2f}" for v in r["loads"][0].tolist())
             peaks = ", ".join(f"{v:.1f}" for v in r["peak"].tolist())
-            print(f"| {backend} | {terrain} | {heights} | {loads} | {peaks} |", flush=True)
+            print(f"| {variant_label(backend, pipeline)} | {terrain} | {heights} | {loads} | {peaks} |", flush=True)
     print("\n| backend | foot sensor at rest [N] | peak at a 5 cm drop, per foot [N] |\n|---|---|---|")
     for backend in args.backend:
         r = landing(backend)
