@@ -133,6 +133,9 @@ class CommandResult:
     :data:`~legged_manip.envs.rewards.GROUND_CONTACT_FORCE`)."""
     ground_bodies: dict[str, float] = dataclasses.field(default_factory=dict)
     """Per body that touched: the share of the measured world-steps it did, largest first."""
+    leg_action_change_by_kind: dict[str, float] = dataclasses.field(default_factory=dict)
+    """Per leg joint kind (hip, thigh, calf): the mean |a_t - a_{t-1}| over that kind's joints of the four legs,
+    which joints make :attr:`leg_action_change`; empty when not measured per joint."""
 
 
 class CommandsInterrupted(KeyboardInterrupt):
@@ -147,7 +150,7 @@ class CommandsInterrupted(KeyboardInterrupt):
 
 def summarize(commands: Sequence[tuple[float, float]], v_x: torch.Tensor, yaw: torch.Tensor, valid: torch.Tensor,
               fell: torch.Tensor, action_change: torch.Tensor | None = None, ground: torch.Tensor | None = None,
-              body_names: Sequence[str] = ()) -> list[CommandResult]:
+              body_names: Sequence[str] = (), joint_kinds: Sequence[str] = ()) -> list[CommandResult]:
     """One :class:`CommandResult` per command from per-step measurements.
 
     Args:
@@ -156,11 +159,21 @@ def summarize(commands: Sequence[tuple[float, float]], v_x: torch.Tensor, yaw: t
         yaw: (T, N) yaw rate [rad/s].
         valid: (T, N) bool, the world had not fallen at that step.
         fell: (N,) bool, the world fell at some time.
-        action_change: (T, N) mean over the leg joints of |a_t - a_{t-1}|; None: not measured (NaN).
+        action_change: (T, N) mean over the leg joints of |a_t - a_{t-1}|, or (T, N, J) per leg joint, the joints'
+            kinds in ``joint_kinds``; None: not measured (NaN).
         ground: (T, N, B) bool, body ``b`` (``body_names``) other than a foot on the ground; None: not measured.
         body_names: The names of the B bodies.
+        joint_kinds: The kind (hip, thigh, calf) of each of the J joints of a per-joint ``action_change``.
     """
     n = v_x.shape[1]
+    by_kind: dict[str, torch.Tensor] = {}
+    if action_change is not None and action_change.dim() == 3:
+        if len(joint_kinds) != action_change.shape[-1]:
+            raise ValueError(f"a per-joint action change of {action_change.shape[-1]} joints needs as many joint kinds,"
+                             f" got {len(joint_kinds)}")
+        by_kind = {kind: action_change[..., [j for j, k in enumerate(joint_kinds) if k == kind]].mean(-1)
+                   for kind in dict.fromkeys(joint_kinds)}
+        action_change = action_change.mean(-1)
     k = n // len(commands)
     if k * len(commands) != n:
         raise ValueError(f"{n} worlds do not split into {len(commands)} equal groups")
@@ -187,7 +200,9 @@ def summarize(commands: Sequence[tuple[float, float]], v_x: torch.Tensor, yaw: t
             standing_error=abs(vc) + abs(wc), fell=int(fell[cols].sum()), worlds=k,
             leg_action_change=(float((action_change[:, cols] * m).sum() / steps)
                                if action_change is not None and bool(m.any()) else math.nan),
-            body_ground_share=share, ground_bodies=bodies))
+            body_ground_share=share, ground_bodies=bodies,
+            leg_action_change_by_kind={kind: round(float((c[:, cols] * m).sum() / steps), 4)
+                                       for kind, c in by_kind.items()} if bool(m.any()) else {}))
     return results
 
 
@@ -260,7 +275,8 @@ def run_commands(env_cfg: EnvCfg, cfg: CommandsEvalCfg, load_policy: Callable[[A
         if steps == 0:
             return []
         v_x, yaw, valid, change, ground = (torch.stack(s[:steps]) for s in series)
-        return summarize(cfg.commands, v_x, yaw, valid, fell, change, ground, env.sim.body_names)
+        kinds = [kind for _ in env.robot.legs for kind in env.robot.leg_joint_kinds]  # leg_joints' order
+        return summarize(cfg.commands, v_x, yaw, valid, fell, change, ground, env.sim.body_names, kinds)
 
     try:
         _drive(env, policy, obs, driver, command, home, settle + measure, settle, fell, clips, progress, series)
@@ -279,7 +295,8 @@ def _drive(env: Any, policy: Callable[[Any], torch.Tensor], obs: Any, driver: Co
            home: torch.Tensor, steps: int, settle: int, fell: torch.Tensor, clips: list[Any], progress: Progress,
            series: tuple[list[torch.Tensor], ...]) -> None:
     """Step ``env`` ``steps`` times under the held commands, appending each measured step (after ``settle``) to the
-    lists of ``series`` (v_x, yaw rate, valid, leg-action change, ground touches) and or-ing falls into ``fell``."""
+    lists of ``series`` (v_x, yaw rate, valid, per-leg-joint action change, ground touches) and or-ing falls into
+    ``fell``."""
     from legged_manip import math_utils as mu
 
     v_x, yaw, valid, change, ground = series
@@ -300,7 +317,7 @@ def _drive(env: Any, policy: Callable[[Any], torch.Tensor], obs: Any, driver: Co
                 v_x.append(v_b[:, 0].clone())
                 yaw.append(w_b[:, 2].clone())
                 valid.append(~fell)
-                change.append((env.last_actions[:, legs] - env.previous_actions[:, legs]).abs().mean(-1))
+                change.append((env.last_actions[:, legs] - env.previous_actions[:, legs]).abs())
                 ground.append(env.sim.ground_touches(GROUND_CONTACT_FORCE))
             progress.update(step + 1, "settling" if step < settle else "measuring")
 

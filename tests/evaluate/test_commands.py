@@ -46,8 +46,23 @@ def test_summary_by_hand() -> None:
     table = commands_table([forward, turn])
     assert "| 0.50 | +0.00 | +0.400 ± 0.000 | +0.000 | 0.150 | 0.500 | 0.200 | 25.0 % (FL_calf 25.0 %) | 0/2 |" in table
     assert math.isnan(summarize([(0.5, 0.0)], v_x[:, :2], yaw[:, :2], valid[:, :2], fell[:2])[0].leg_action_change)
+    assert forward.leg_action_change_by_kind == {}  # measured as a mean over the joints: no kinds
     with pytest.raises(ValueError, match="equal groups"):
         summarize([(0.5, 0.0), (0.0, 1.0)], v_x[:, :3], yaw[:, :3], valid[:, :3], fell[:3])
+
+
+def test_leg_action_change_by_joint_kind() -> None:
+    """Per joint, kinds (hip, calf, hip, calf): one command, two worlds, one step. World 0 changes (0.1, 0.3, 0.1,
+    0.5), world 1 (0.3, 0.1, 0.1, 0.3): hips (0.1 + 0.1 + 0.3 + 0.1) / 4 = 0.15, calves (0.3 + 0.5 + 0.1 + 0.3) / 4 =
+    0.3, all joints 0.225, the mean of the per-joint means as before."""
+    v_x, yaw, valid, fell = torch.zeros(1, 2), torch.zeros(1, 2), torch.ones(1, 2, dtype=torch.bool), torch.zeros(2) > 0
+    change = torch.tensor([[[0.1, 0.3, 0.1, 0.5], [0.3, 0.1, 0.1, 0.3]]])
+    (result,) = summarize([(0.5, 0.0)], v_x, yaw, valid, fell, change, joint_kinds=("hip", "calf", "hip", "calf"))
+    assert result.leg_action_change == pytest.approx(0.225)
+    assert result.leg_action_change_by_kind == pytest.approx({"hip": 0.15, "calf": 0.3})
+    assert list(result.leg_action_change_by_kind) == ["hip", "calf"]
+    with pytest.raises(ValueError, match="needs as many joint kinds"):
+        summarize([(0.5, 0.0)], v_x, yaw, valid, fell, change, joint_kinds=("hip", "calf"))
 
 
 def test_bad_settings_name_the_flag() -> None:
