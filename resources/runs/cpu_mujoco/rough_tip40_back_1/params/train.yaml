@@ -1,0 +1,14 @@
+task: widow_go1
+preset: cpu-mujoco
+device: cpu
+run_name: ''
+run_dir: logs/cpu_mujoco/rough_tip40_back_1
+logs_dir: logs
+init_from: logs/cpu_mujoco/rough_tip40_1/model_250.pt
+init_from_critic: true
+init_from_std: false
+init_from_env_state: true
+torch_threads: 0
+plot: true
+rsl_rl_console: false
+requested_use_cuda_graph: true
